@@ -1,0 +1,56 @@
+//! # multifilm
+//!
+//! Optics of multilayer thin films after H. Hirayama, K. Kaneda, H. Yamashita, Y. Monden,
+//! *An Accurate Illumination Model for Objects Coated with Multilayer Films*, Eurographics 2000
+//! (short presentations): complex refractive indices, Fresnel coefficients, the composite
+//! reflectivity γ and transmissivity τ of an N-layer film by the recurrence of the paper's
+//! Eqs. 1–4, and reflectance and transmittance by Eqs. 5–6.
+//!
+//! ## Conventions
+//! - Complex refractive index ñ = n + ik, k ≥ 0 absorbs; fields vary as exp(i(k·r − ωt)).
+//! - Wavelengths are vacuum wavelengths in nm; thicknesses and roughness lengths in nm.
+//! - Medium 0 is the ambient medium (real n₀ > 0), layers 1..N from the ambient side down,
+//!   the substrate is medium N+1; boundary j lies between media j−1 and j.
+//! - Hot functions take cos θ₀ (incidence in the ambient medium), clamped to [0, 1].
+//! - q_j = ñ_j cos θ_j = √((ñ_j − s)(ñ_j + s)) with s = n₀ sin θ₀, on the branch Im q ≥ 0
+//!   (Re q ≥ 0 when Im q = 0).
+//! - p coefficients follow Born & Wolf (r_p = −r_s at normal incidence).
+//! - Unpolarized values are the mean of s and p (Eq. 5); both are always available.
+//!
+//! ## Example
+//! ```
+//! use multifilm::{Layer, Material, Stack};
+//! // The paper's Teapot stack (Table 1) with constant indices.
+//! let d = |n: f64| Material::constant(n, 0.0).unwrap();
+//! let stack = Stack::with_ambient_index(
+//!     1.0,
+//!     vec![
+//!         Layer::new(d(1.4), 1000.0),
+//!         Layer::new(Material::constant(0.05, 3.3)?, 5.0),
+//!         Layer::new(d(1.4), 1000.0),
+//!     ],
+//!     Material::constant(1.0, 6.9)?,
+//! )?;
+//! let at_550 = stack.sample(550.0)?;
+//! let r = at_550.evaluate(1.0); // normal incidence
+//! assert!(r.r() > 0.0 && r.r() < 1.0);
+//! assert_eq!(r.kt(), 0.0); // the paper's k_t is 0 on an absorbing substrate
+//! # Ok::<(), multifilm::Error>(())
+//! ```
+
+mod error;
+pub mod fresnel;
+pub mod material;
+pub mod recurrence;
+pub mod stack;
+
+pub use error::{Error, Result};
+pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};
+pub use num_complex::Complex64;
+pub use recurrence::{Amplitudes, Polarized, Response, SampledStack, SpectralPlan};
+pub use stack::{Layer, Roughness, Stack};
+
+/// cos θ from an angle in degrees (a helper for the edges of a program; hot code takes cos θ).
+pub fn cos_from_degrees(angle_deg: f64) -> f64 {
+    angle_deg.to_radians().cos()
+}
