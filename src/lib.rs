@@ -40,6 +40,7 @@
 
 mod error;
 pub mod fresnel;
+pub mod library;
 pub mod material;
 pub mod recurrence;
 pub mod stack;
