@@ -21,9 +21,13 @@ use crate::Polarized;
 #[inline]
 pub fn sqrt_branch(z: Complex64) -> Complex64 {
     let (x, y) = (z.re, z.im);
-    let m = x.hypot(y);
-    if m == 0.0 {
-        return Complex64::new(0.0, 0.0);
+    // |z| without hypot's cost; hypot only where x² + y² would underflow or overflow.
+    let mut m = (x * x + y * y).sqrt();
+    if !(m > 1e-300 && m < 1e300) {
+        m = x.hypot(y);
+        if m == 0.0 {
+            return Complex64::new(0.0, 0.0);
+        }
     }
     let w = if x >= 0.0 {
         let a = (0.5 * (m + x)).sqrt();
@@ -70,7 +74,8 @@ pub fn coefficients(n1: Complex64, q1: Complex64, n2: Complex64, q2: Complex64) 
     let (rs, ts) = if ds == zero {
         (zero, one)
     } else {
-        ((q1 - q2) / ds, 2.0 * q1 / ds)
+        let inv = ds.inv();
+        ((q1 - q2) * inv, 2.0 * q1 * inv)
     };
     let a = n2 * n2 * q1;
     let b = n1 * n1 * q2;
@@ -78,7 +83,8 @@ pub fn coefficients(n1: Complex64, q1: Complex64, n2: Complex64, q2: Complex64) 
     let (rp, tp) = if dp == zero {
         (zero, one)
     } else {
-        ((a - b) / dp, 2.0 * n1 * n2 * q1 / dp)
+        let inv = dp.inv();
+        ((a - b) * inv, 2.0 * n1 * n2 * q1 * inv)
     };
     Coefficients {
         r: Polarized { s: rs, p: rp },
@@ -93,5 +99,10 @@ pub fn interface(n1: f64, n2: Complex64, cos_theta: f64) -> Coefficients {
     let c = cos_theta.clamp(0.0, 1.0);
     let s = n1 * (1.0 - c * c).sqrt();
     let n1c = Complex64::new(n1, 0.0);
-    coefficients(n1c, Complex64::new(n1 * c, 0.0), n2, normal_wavenumber(n2, s))
+    coefficients(
+        n1c,
+        Complex64::new(n1 * c, 0.0),
+        n2,
+        normal_wavenumber(n2, s),
+    )
 }

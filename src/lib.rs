@@ -40,6 +40,8 @@
 
 mod error;
 pub mod fresnel;
+#[cfg(feature = "serde")]
+pub mod json;
 pub mod library;
 pub mod material;
 pub mod recurrence;

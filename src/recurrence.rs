@@ -9,7 +9,7 @@
 
 use num_complex::Complex64;
 
-use crate::fresnel::{coefficients, normal_wavenumber};
+use crate::fresnel::normal_wavenumber;
 
 /// A pair of values for the s (TE, ⊥) and p (TM, ∥) polarizations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -103,7 +103,11 @@ impl Response {
     /// for an absorbing one (a renderer never sees light inside a metal).
     #[inline]
     pub fn kt(&self) -> f64 {
-        if self.substrate_absorbs { 0.0 } else { self.t() }
+        if self.substrate_absorbs {
+            0.0
+        } else {
+            self.t()
+        }
     }
 }
 
@@ -210,6 +214,20 @@ impl SampledStack {
 
     /// γ and τ given the Snell invariant s and q₀ = n₀ cos θ₀ (s² + q₀² = n₀²).
     pub(crate) fn amplitudes_at(&self, s: f64, q0: f64) -> Amplitudes {
+        self.run::<true>(s, q0)
+    }
+
+    /// Unpolarized-ready reflectances R_s, R_p only (τ is not computed: cheaper than
+    /// [`SampledStack::evaluate`]).
+    pub fn reflectance(&self, cos_theta: f64) -> Polarized<f64> {
+        let (s, q0) = self.invariants(cos_theta);
+        let a = self.run::<false>(s, q0);
+        a.gamma.map(|g| g.norm_sqr().clamp(0.0, 1.0))
+    }
+
+    /// The recurrence; with `WITH_TAU = false` τ is left at zero.
+    #[inline]
+    fn run<const WITH_TAU: bool>(&self, s: f64, q0: f64) -> Amplitudes {
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
         let last = self.media.len() - 1;
@@ -231,21 +249,23 @@ impl SampledStack {
             if q.norm_sqr() < SINGULAR_Q * SINGULAR_Q * m.n.norm_sqr()
                 && beta.im.abs() < SINGULAR_MAX_IM_BETA
             {
-                let (mut f, t_entry, n_entry) = fields.take().unwrap_or_else(|| {
-                    (enter_fields(g, q_lo, n2_lo), t, n_lo)
-                });
+                let (mut f, t_entry, n_entry) = fields
+                    .take()
+                    .unwrap_or_else(|| (enter_fields(g, q_lo, n2_lo), t, n_lo));
                 apply_layer_matrix(&mut f, q, m.n2, m.k0d, beta);
                 fields = Some((f, t_entry, n_entry));
             } else {
                 let (gamma, tau) = match fields.take() {
                     Some((f, t_entry, n_entry)) => exit_fields(f, t_entry, n_entry, m.n, m.n2, q),
-                    None => cross(m.n, q, n_lo, q_lo, g, t),
+                    None => cross((m.n, m.n2, q), (n_lo, n2_lo, q_lo), g, t),
                 };
                 // Propagate through layer j to its top: e^{iβ}, and e^{2iβ} = (e^{iβ})².
                 let e1 = exp_i(beta);
                 let e2 = e1 * e1;
                 g = gamma.map(|x| x * e2);
-                t = tau.map(|x| x * e1);
+                if WITH_TAU {
+                    t = tau.map(|x| x * e1);
+                }
             }
             n_lo = m.n;
             n2_lo = m.n2;
@@ -255,7 +275,7 @@ impl SampledStack {
         let q0c = Complex64::new(q0, 0.0);
         let (gamma, tau) = match fields {
             Some((f, t_entry, n_entry)) => exit_fields(f, t_entry, n_entry, n0, n0 * n0, q0c),
-            None => cross(n0, q0c, n_lo, q_lo, g, t),
+            None => cross((n0, n0 * n0, q0c), (n_lo, n2_lo, q_lo), g, t),
         };
         Amplitudes { gamma, tau }
     }
@@ -302,22 +322,34 @@ fn exp_i(beta: Complex64) -> Complex64 {
 }
 
 /// Crosses the boundary from medium "lo" (below) up into medium "hi" (Eqs. 3–4 without the phase).
+///
+/// The Fresnel coefficients of [`crate::fresnel::coefficients`] folded in, sharing one reciprocal
+/// per polarization between r and t, with the squared indices precomputed.
 #[inline]
 fn cross(
-    n_hi: Complex64,
-    q_hi: Complex64,
-    n_lo: Complex64,
-    q_lo: Complex64,
+    hi: (Complex64, Complex64, Complex64),
+    lo: (Complex64, Complex64, Complex64),
     g: Polarized<Complex64>,
     t: Polarized<Complex64>,
 ) -> (Polarized<Complex64>, Polarized<Complex64>) {
-    let c = coefficients(n_hi, q_hi, n_lo, q_lo);
-    let step = |r: Complex64, tt: Complex64, g: Complex64, t: Complex64| {
-        let inv = 1.0 / (1.0 + r * g);
-        ((r + g) * inv, tt * t * inv)
+    let (n_hi, n2_hi, q_hi) = hi;
+    let (n_lo, n2_lo, q_lo) = lo;
+    let zero = Complex64::new(0.0, 0.0);
+    // s: r = (q_hi − q_lo)/(q_hi + q_lo), t = 2 q_hi/(q_hi + q_lo); composite with G:
+    // Γ = (r + G)/(1 + rG) = (num_r + G den)/(den + num_r G), τ = 2q_hi T/(den + num_r G).
+    let step = |num_r: Complex64, den: Complex64, num_t: Complex64, g: Complex64, t: Complex64| {
+        if den == zero {
+            // Identical media at their grazing limit: the boundary is absent.
+            return (g, t);
+        }
+        let d = den + num_r * g;
+        let inv = d.inv();
+        ((num_r + g * den) * inv, num_t * t * inv)
     };
-    let (gs, ts) = step(c.r.s, c.t.s, g.s, t.s);
-    let (gp, tp) = step(c.r.p, c.t.p, g.p, t.p);
+    let (gs, ts) = step(q_hi - q_lo, q_hi + q_lo, 2.0 * q_hi, g.s, t.s);
+    let a = n2_lo * q_hi;
+    let b = n2_hi * q_lo;
+    let (gp, tp) = step(a - b, a + b, 2.0 * n_hi * n_lo * q_hi, g.p, t.p);
     (Polarized { s: gs, p: gp }, Polarized { s: ts, p: tp })
 }
 
@@ -344,7 +376,13 @@ fn enter_fields(g: Polarized<Complex64>, q_lo: Complex64, n2_lo: Complex64) -> P
 }
 
 /// Carries tangential fields from the bottom to the top of a layer with its characteristic matrix.
-fn apply_layer_matrix(f: &mut Polarized<Fields>, q: Complex64, n2: Complex64, k0d: f64, beta: Complex64) {
+fn apply_layer_matrix(
+    f: &mut Polarized<Fields>,
+    q: Complex64,
+    n2: Complex64,
+    k0d: f64,
+    beta: Complex64,
+) {
     let i = Complex64::new(0.0, 1.0);
     let (sin, cos) = (beta.sin(), beta.cos());
     // sin β / q = k₀d · sinc β, regular at q = 0.
@@ -401,7 +439,9 @@ fn sinc(z: Complex64) -> Complex64 {
     if z.norm_sqr() < 1e-4 {
         let z2 = z * z;
         // 1 − z²/6 + z⁴/120 − z⁶/5040 (next term < 3e-21 for |z| < 1e-2).
-        Complex64::new(1.0, 0.0) - z2 / 6.0 * (Complex64::new(1.0, 0.0) - z2 / 20.0 * (Complex64::new(1.0, 0.0) - z2 / 42.0))
+        Complex64::new(1.0, 0.0)
+            - z2 / 6.0
+                * (Complex64::new(1.0, 0.0) - z2 / 20.0 * (Complex64::new(1.0, 0.0) - z2 / 42.0))
     } else {
         z.sin() / z
     }
@@ -452,7 +492,11 @@ impl SpectralPlan {
         if cos_theta.is_empty() {
             return;
         }
-        for (sample, row) in self.samples.iter().zip(out.chunks_exact_mut(cos_theta.len())) {
+        for (sample, row) in self
+            .samples
+            .iter()
+            .zip(out.chunks_exact_mut(cos_theta.len()))
+        {
             for (&c, o) in cos_theta.iter().zip(row.iter_mut()) {
                 *o = sample.evaluate(c);
             }

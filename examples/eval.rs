@@ -1,0 +1,329 @@
+//! `eval`: a command-line evaluator of multilayer stacks described in JSON.
+//!
+//! ```text
+//! cargo run --release --example eval -- examples/stacks/teapot.json --angles 0:89:1 --wavelengths 380:780:5
+//! cargo run --release --example eval -- --cases cases.jsonl [--amplitudes]
+//! ```
+//! Run with `--help` for everything.
+
+use std::io::{BufRead, BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use multifilm::{Error, Stack, cos_from_degrees};
+use serde_json::{Map, Value};
+
+const HELP: &str = "\
+eval — reflectance and transmittance of a multilayer film stack (multifilm)
+
+USAGE:
+  eval STACK.json [--angles A] [--wavelengths W] [--from-substrate]
+  eval --cases FILE|- [--amplitudes]
+  eval --list-materials
+  eval --help
+
+GRID MODE (STACK.json):
+  Prints CSV with the header wavelength_nm,angle_deg,Rs,Rp,R,Ts,Tp,T,A for every
+  wavelength (outer loop) and angle (inner loop).
+  --angles A        incidence angles in degrees in the ambient medium, 0..=90:
+                    START:STOP:STEP (inclusive), or a comma list. Default 0:89:1.
+  --wavelengths W   vacuum wavelengths in nm: START:STOP:STEP or a comma list.
+                    Default 380:780:5.
+  --from-substrate  light comes from the substrate side (transparent substrates only).
+
+CASES MODE (--cases FILE, or - for standard input):
+  Each input line is a JSON object {\"stack\": {...}, \"angle_deg\": x, \"wavelength_nm\": y}.
+  Each output line, in order, is {\"Rs\":..,\"Rp\":..,\"Ts\":..,\"Tp\":..,\"R\":..,\"T\":..,\"A\":..}
+  with shortest round-trip numbers; --amplitudes adds gamma_s_re, gamma_s_im, gamma_p_re,
+  gamma_p_im, tau_s_re, tau_s_im, tau_p_re, tau_p_im. A line that fails to parse or validate
+  prints {\"error\": \"line N: ...\"} instead and the others go on; the exit status is 1 if
+  any line failed. Blank lines are skipped (but counted).
+
+QUANTITIES:
+  R = |gamma|^2 (Eq. 5 of Hirayama et al. 2000, per polarization; R is the mean of s and p),
+  T = power flux into the substrate over incident flux, A = 1 - R - T (absorbed in the layers).
+
+STACK FILES: see docs/stack-format.md. Example: examples/stacks/teapot.json.
+";
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match run(&args) {
+        Ok(code) => code,
+        Err(message) => {
+            eprintln!("eval: {message}");
+            eprintln!("Run `eval --help` for usage.");
+            ExitCode::from(2)
+        }
+    }
+}
+
+#[derive(Default)]
+struct Options {
+    stack: Option<PathBuf>,
+    cases: Option<String>,
+    angles: Option<String>,
+    wavelengths: Option<String>,
+    amplitudes: bool,
+    from_substrate: bool,
+    list_materials: bool,
+}
+
+fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
+    let mut o = Options::default();
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        let mut value = |name: &str| {
+            it.next()
+                .cloned()
+                .ok_or_else(|| format!("{name} needs a value"))
+        };
+        match arg.as_str() {
+            "-h" | "--help" => return Ok(None),
+            "--angles" => o.angles = Some(value("--angles")?),
+            "--wavelengths" => o.wavelengths = Some(value("--wavelengths")?),
+            "--cases" => o.cases = Some(value("--cases")?),
+            "--amplitudes" => o.amplitudes = true,
+            "--from-substrate" => o.from_substrate = true,
+            "--list-materials" => o.list_materials = true,
+            s if s.starts_with('-') && s != "-" => return Err(format!("unknown option '{s}'")),
+            s => {
+                if o.stack.is_some() {
+                    return Err(format!(
+                        "unexpected extra argument '{s}' (one stack file only)"
+                    ));
+                }
+                o.stack = Some(PathBuf::from(s));
+            }
+        }
+    }
+    Ok(Some(o))
+}
+
+fn run(args: &[String]) -> Result<ExitCode, String> {
+    let Some(o) = parse_args(args)? else {
+        print!("{HELP}");
+        return Ok(ExitCode::SUCCESS);
+    };
+    if o.list_materials {
+        list_materials();
+        return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(cases) = &o.cases {
+        if o.stack.is_some() || o.angles.is_some() || o.wavelengths.is_some() {
+            return Err("--cases takes no stack file, --angles or --wavelengths".into());
+        }
+        return run_cases(cases, o.amplitudes);
+    }
+    if o.amplitudes {
+        return Err("--amplitudes goes with --cases".into());
+    }
+    let Some(path) = &o.stack else {
+        return Err("no stack file given".into());
+    };
+    let angles = parse_list(o.angles.as_deref().unwrap_or("0:89:1"), "--angles")?;
+    if let Some(a) = angles.iter().find(|a| !(0.0..=90.0).contains(*a)) {
+        return Err(format!("--angles: {a} is outside 0..=90 degrees"));
+    }
+    let wavelengths = parse_list(
+        o.wavelengths.as_deref().unwrap_or("380:780:5"),
+        "--wavelengths",
+    )?;
+    if let Some(w) = wavelengths.iter().find(|w| **w <= 0.0) {
+        return Err(format!("--wavelengths: {w} nm must be > 0"));
+    }
+    let mut stack = multifilm::json::load_stack(path).map_err(|e| e.to_string())?;
+    if o.from_substrate {
+        stack = stack.reversed().map_err(|e| e.to_string())?;
+    }
+    run_grid(&stack, &angles, &wavelengths).map_err(|e| e.to_string())?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn list_materials() {
+    for name in ["air", "vacuum"] {
+        println!("{name}");
+    }
+}
+
+/// START:STOP:STEP (inclusive, tolerant to rounding) or a comma-separated list.
+fn parse_list(text: &str, name: &str) -> Result<Vec<f64>, String> {
+    let num = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{name}: '{s}' is not a finite number"))
+    };
+    if text.contains(':') {
+        let parts: Vec<&str> = text.split(':').collect();
+        if parts.len() != 3 {
+            return Err(format!("{name}: expected START:STOP:STEP, found '{text}'"));
+        }
+        let (start, stop, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+        if step <= 0.0 || stop < start {
+            return Err(format!(
+                "{name}: need STEP > 0 and STOP >= START in '{text}'"
+            ));
+        }
+        let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
+        if count > 10_000_000 {
+            return Err(format!("{name}: '{text}' has too many points ({count})"));
+        }
+        Ok((0..count).map(|i| start + step * i as f64).collect())
+    } else {
+        let v: Vec<f64> = text.split(',').map(num).collect::<Result<_, _>>()?;
+        if v.is_empty() {
+            return Err(format!("{name}: empty list"));
+        }
+        Ok(v)
+    }
+}
+
+fn run_grid(stack: &Stack, angles: &[f64], wavelengths: &[f64]) -> Result<(), Error> {
+    let plan = stack.plan(wavelengths)?;
+    let cos: Vec<f64> = angles.iter().map(|&a| cos_from_degrees(a)).collect();
+    let mut out = BufWriter::new(std::io::stdout().lock());
+    let mut responses = vec![multifilm::Response::default(); cos.len()];
+    let _ = writeln!(out, "wavelength_nm,angle_deg,Rs,Rp,R,Ts,Tp,T,A");
+    for sample in plan.samples() {
+        for (r, &c) in responses.iter_mut().zip(&cos) {
+            *r = sample.evaluate(c);
+        }
+        for (r, a) in responses.iter().zip(angles) {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{},{},{},{}",
+                sample.wavelength_nm(),
+                a,
+                r.reflectance.s,
+                r.reflectance.p,
+                r.r(),
+                r.transmittance.s,
+                r.transmittance.p,
+                r.t(),
+                r.a()
+            );
+        }
+    }
+    let _ = out.flush();
+    Ok(())
+}
+
+fn run_cases(source: &str, amplitudes: bool) -> Result<ExitCode, String> {
+    let (reader, base): (Box<dyn BufRead>, Option<PathBuf>) = if source == "-" {
+        (Box::new(std::io::stdin().lock()), None)
+    } else {
+        let file = std::fs::File::open(source)
+            .map_err(|e| format!("cannot read cases file '{source}': {e}"))?;
+        let base = Path::new(source).parent().map(Path::to_path_buf);
+        (Box::new(std::io::BufReader::new(file)), base)
+    };
+    let mut out = BufWriter::new(std::io::stdout().lock());
+    let mut failed = false;
+    for (i, line) in reader.lines().enumerate() {
+        let n = i + 1;
+        let line = match line {
+            Ok(l) => l,
+            Err(e) => {
+                failed = true;
+                let _ = writeln!(out, "{}", error_line(n, &format!("cannot read: {e}")));
+                continue;
+            }
+        };
+        if line.trim().is_empty() {
+            continue;
+        }
+        match case(&line, base.as_deref(), amplitudes) {
+            Ok(v) => {
+                let _ = writeln!(out, "{v}");
+            }
+            Err(message) => {
+                failed = true;
+                let _ = writeln!(out, "{}", error_line(n, &message));
+            }
+        }
+    }
+    let _ = out.flush();
+    Ok(if failed {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn error_line(n: usize, message: &str) -> String {
+    let mut m = Map::new();
+    m.insert(
+        "error".into(),
+        Value::String(format!("line {n}: {message}")),
+    );
+    Value::Object(m).to_string()
+}
+
+fn field_f64(map: &Map<String, Value>, key: &str) -> Result<f64, String> {
+    let v = map
+        .get(key)
+        .ok_or_else(|| format!("missing field '{key}'"))?;
+    v.as_f64()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| format!("{key}: expected a finite number"))
+}
+
+fn case(line: &str, base: Option<&Path>, amplitudes: bool) -> Result<String, String> {
+    let value: Value = serde_json::from_str(line)
+        .map_err(|e| format!("malformed JSON at column {}: {e}", e.column()))?;
+    let map = value
+        .as_object()
+        .ok_or_else(|| "expected a JSON object".to_string())?;
+    for key in map.keys() {
+        if !["stack", "angle_deg", "wavelength_nm"].contains(&key.as_str()) {
+            return Err(format!(
+                "unknown field '{key}' (expected stack, angle_deg, wavelength_nm)"
+            ));
+        }
+    }
+    let stack_value = map.get("stack").ok_or("missing field 'stack'")?;
+    let stack =
+        multifilm::json::stack_from_value(stack_value, base).map_err(|e| format!("stack: {e}"))?;
+    let angle = field_f64(map, "angle_deg")?;
+    if !(0.0..=90.0).contains(&angle) {
+        return Err(format!("angle_deg: {angle} is outside 0..=90"));
+    }
+    let wavelength = field_f64(map, "wavelength_nm")?;
+    let sample = stack.sample(wavelength).map_err(|e| e.to_string())?;
+    let cos = cos_from_degrees(angle);
+    let r = sample.evaluate(cos);
+    let mut fields = vec![
+        ("Rs", r.reflectance.s),
+        ("Rp", r.reflectance.p),
+        ("Ts", r.transmittance.s),
+        ("Tp", r.transmittance.p),
+        ("R", r.r()),
+        ("T", r.t()),
+        ("A", r.a()),
+    ];
+    if amplitudes {
+        let a = sample.amplitudes(cos);
+        fields.extend([
+            ("gamma_s_re", a.gamma.s.re),
+            ("gamma_s_im", a.gamma.s.im),
+            ("gamma_p_re", a.gamma.p.re),
+            ("gamma_p_im", a.gamma.p.im),
+            ("tau_s_re", a.tau.s.re),
+            ("tau_s_im", a.tau.s.im),
+            ("tau_p_re", a.tau.p.re),
+            ("tau_p_im", a.tau.p.im),
+        ]);
+    }
+    Ok(json_object(&fields))
+}
+
+/// A JSON object with the fields in the given order; numbers in shortest round-trip form.
+fn json_object(fields: &[(&str, f64)]) -> String {
+    let body: Vec<String> = fields
+        .iter()
+        .map(|(k, v)| format!("\"{k}\":{}", Value::from(*v)))
+        .collect();
+    format!("{{{}}}", body.join(","))
+}
