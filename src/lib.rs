@@ -57,3 +57,7 @@ pub use stack::{Layer, Roughness, Stack};
 pub fn cos_from_degrees(angle_deg: f64) -> f64 {
     angle_deg.to_radians().cos()
 }
+
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
