@@ -46,16 +46,23 @@ QUANTITIES:
 STACK FILES: see docs/stack-format.md. Example: examples/stacks/teapot.json.
 ";
 
+#[allow(dead_code)] // the tests include this file as a module and call `run` directly
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    match run(&args) {
+    let stdin = std::io::stdin();
+    let mut input = stdin.lock();
+    let mut out = BufWriter::new(std::io::stdout().lock());
+    let code = match run(&args, &mut input, &mut out) {
         Ok(code) => code,
         Err(message) => {
+            let _ = out.flush();
             eprintln!("eval: {message}");
             eprintln!("Run `eval --help` for usage.");
-            ExitCode::from(2)
+            2
         }
-    }
+    };
+    let _ = out.flush();
+    ExitCode::from(code)
 }
 
 #[derive(Default)]
@@ -100,20 +107,22 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
     Ok(Some(o))
 }
 
-fn run(args: &[String]) -> Result<ExitCode, String> {
+/// Runs the command line `args` (without the program name), reading `--cases -` from `input` and
+/// writing results to `out`. Returns the exit status, or a usage/input error message (status 2).
+pub fn run(args: &[String], input: &mut dyn BufRead, out: &mut dyn Write) -> Result<u8, String> {
     let Some(o) = parse_args(args)? else {
-        print!("{HELP}");
-        return Ok(ExitCode::SUCCESS);
+        let _ = write!(out, "{HELP}");
+        return Ok(0);
     };
     if o.list_materials {
-        list_materials();
-        return Ok(ExitCode::SUCCESS);
+        list_materials(out);
+        return Ok(0);
     }
     if let Some(cases) = &o.cases {
         if o.stack.is_some() || o.angles.is_some() || o.wavelengths.is_some() {
             return Err("--cases takes no stack file, --angles or --wavelengths".into());
         }
-        return run_cases(cases, o.amplitudes);
+        return run_cases(cases, o.amplitudes, input, out);
     }
     if o.amplitudes {
         return Err("--amplitudes goes with --cases".into());
@@ -136,13 +145,13 @@ fn run(args: &[String]) -> Result<ExitCode, String> {
     if o.from_substrate {
         stack = stack.reversed().map_err(|e| e.to_string())?;
     }
-    run_grid(&stack, &angles, &wavelengths).map_err(|e| e.to_string())?;
-    Ok(ExitCode::SUCCESS)
+    run_grid(&stack, &angles, &wavelengths, out).map_err(|e| e.to_string())?;
+    Ok(0)
 }
 
-fn list_materials() {
+fn list_materials(out: &mut dyn Write) {
     for name in ["air", "vacuum"] {
-        println!("{name}");
+        let _ = writeln!(out, "{name}");
     }
 }
 
@@ -180,10 +189,14 @@ fn parse_list(text: &str, name: &str) -> Result<Vec<f64>, String> {
     }
 }
 
-fn run_grid(stack: &Stack, angles: &[f64], wavelengths: &[f64]) -> Result<(), Error> {
+fn run_grid(
+    stack: &Stack,
+    angles: &[f64],
+    wavelengths: &[f64],
+    out: &mut dyn Write,
+) -> Result<(), Error> {
     let plan = stack.plan(wavelengths)?;
     let cos: Vec<f64> = angles.iter().map(|&a| cos_from_degrees(a)).collect();
-    let mut out = BufWriter::new(std::io::stdout().lock());
     let mut responses = vec![multifilm::Response::default(); cos.len()];
     let _ = writeln!(out, "wavelength_nm,angle_deg,Rs,Rp,R,Ts,Tp,T,A");
     for sample in plan.samples() {
@@ -206,20 +219,25 @@ fn run_grid(stack: &Stack, angles: &[f64], wavelengths: &[f64]) -> Result<(), Er
             );
         }
     }
-    let _ = out.flush();
     Ok(())
 }
 
-fn run_cases(source: &str, amplitudes: bool) -> Result<ExitCode, String> {
-    let (reader, base): (Box<dyn BufRead>, Option<PathBuf>) = if source == "-" {
-        (Box::new(std::io::stdin().lock()), None)
+fn run_cases(
+    source: &str,
+    amplitudes: bool,
+    input: &mut dyn BufRead,
+    out: &mut dyn Write,
+) -> Result<u8, String> {
+    let mut file_reader;
+    let (reader, base): (&mut dyn BufRead, Option<PathBuf>) = if source == "-" {
+        (input, None)
     } else {
         let file = std::fs::File::open(source)
             .map_err(|e| format!("cannot read cases file '{source}': {e}"))?;
+        file_reader = std::io::BufReader::new(file);
         let base = Path::new(source).parent().map(Path::to_path_buf);
-        (Box::new(std::io::BufReader::new(file)), base)
+        (&mut file_reader, base)
     };
-    let mut out = BufWriter::new(std::io::stdout().lock());
     let mut failed = false;
     for (i, line) in reader.lines().enumerate() {
         let n = i + 1;
@@ -244,12 +262,7 @@ fn run_cases(source: &str, amplitudes: bool) -> Result<ExitCode, String> {
             }
         }
     }
-    let _ = out.flush();
-    Ok(if failed {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    })
+    Ok(if failed { 1 } else { 0 })
 }
 
 fn error_line(n: usize, message: &str) -> String {

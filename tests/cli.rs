@@ -1,0 +1,174 @@
+//! The `eval` example's command line: output formats, and a clear message for every failure.
+#![cfg(feature = "serde")]
+
+#[path = "../examples/eval.rs"]
+#[allow(dead_code)]
+mod eval;
+
+/// Runs `eval` with `args` and `stdin`; returns (status, stdout) or the usage error message.
+fn run(args: &[&str], stdin: &str) -> Result<(u8, String), String> {
+    let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+    let mut input = std::io::Cursor::new(stdin.as_bytes().to_vec());
+    let mut out = Vec::new();
+    let code = eval::run(&args, &mut input, &mut out)?;
+    Ok((code, String::from_utf8(out).unwrap()))
+}
+
+fn err(args: &[&str]) -> String {
+    run(args, "").expect_err("expected a usage error")
+}
+
+const TEAPOT: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/examples/stacks/teapot-constant.json"
+);
+
+#[test]
+fn grid_csv_has_the_header_and_one_row_per_sample() {
+    let (code, out) = run(
+        &[TEAPOT, "--angles", "0:60:30", "--wavelengths", "400,550"],
+        "",
+    )
+    .unwrap();
+    assert_eq!(code, 0);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "wavelength_nm,angle_deg,Rs,Rp,R,Ts,Tp,T,A");
+    assert_eq!(lines.len(), 1 + 2 * 3);
+    assert!(lines[1].starts_with("400,0,"));
+    assert!(lines[6].starts_with("550,60,"));
+    for line in &lines[1..] {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(v.len(), 9);
+        // R is the mean of Rs and Rp, T of Ts and Tp, and R + T + A = 1.
+        assert!((v[4] - 0.5 * (v[2] + v[3])).abs() < 1e-15);
+        assert!((v[7] - 0.5 * (v[5] + v[6])).abs() < 1e-15);
+        assert!((v[4] + v[7] + v[8] - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn cases_print_one_line_per_input_in_order_and_report_errors() {
+    let input = concat!(
+        r#"{"stack": {"ambient": 1, "substrate": {"n": 1.5}}, "angle_deg": 0, "wavelength_nm": 500}"#,
+        "\n",
+        r#"{"stack": {"ambient": 1, "substrate": {"n": -1.5}}, "angle_deg": 0, "wavelength_nm": 500}"#,
+        "\nnot json\n",
+        r#"{"stack": {"ambient": 1, "substrate": {"n": 1.5}}, "angle_deg": 100, "wavelength_nm": 500}"#,
+        "\n",
+        r#"{"stack": {"ambient": 1, "substrate": {"n": 1.5}}, "wavelength_nm": 500}"#,
+        "\n",
+        r#"{"stack": {"ambient": 1, "substrate": {"n": 1.5}}, "angle_deg": 10, "wavelength_nm": 500, "x": 1}"#,
+        "\n",
+        r#"{"stack": {"ambient": 1, "substrate": {"n": 2.0}}, "angle_deg": 0, "wavelength_nm": 500}"#,
+        "\n",
+    );
+    let (code, out) = run(&["--cases", "-"], input).unwrap();
+    assert_eq!(code, 1, "a failed line makes the exit status 1");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), 7);
+    // Bare interface, normal incidence: R = ((1 − 1.5)/(1 + 1.5))² = 0.04.
+    let first: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
+    assert!((first["R"].as_f64().unwrap() - 0.04).abs() < 1e-15);
+    assert!(
+        lines[0].starts_with(r#"{"Rs":"#),
+        "fields in the documented order: {}",
+        lines[0]
+    );
+    let keys: Vec<&str> = first
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(|s| s.as_str())
+        .collect();
+    for k in ["Rs", "Rp", "Ts", "Tp", "R", "T", "A"] {
+        assert!(keys.contains(&k));
+    }
+    assert!(lines[1].contains(r#""error":"line 2: "#) && lines[1].contains("n = -1.5 must be > 0"));
+    assert!(lines[2].contains("line 3: malformed JSON"));
+    assert!(lines[3].contains("line 4: angle_deg: 100 is outside 0..=90"));
+    assert!(lines[4].contains("line 5: missing field 'angle_deg'"));
+    assert!(lines[5].contains("line 6: unknown field 'x'"));
+    let last: serde_json::Value = serde_json::from_str(lines[6]).unwrap();
+    assert!((last["R"].as_f64().unwrap() - 1.0 / 9.0).abs() < 1e-15);
+}
+
+#[test]
+fn amplitudes_are_added_on_request() {
+    let input = r#"{"stack": {"ambient": 1, "substrate": {"n": 1.5}}, "angle_deg": 0, "wavelength_nm": 500}"#;
+    let (code, out) = run(&["--cases", "-", "--amplitudes"], input).unwrap();
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    // r_s = (1 − 1.5)/(1 + 1.5) = −0.2, r_p = +0.2 (Born & Wolf), t = 2/(2.5) = 0.8.
+    assert!((v["gamma_s_re"].as_f64().unwrap() + 0.2).abs() < 1e-15);
+    assert!((v["gamma_p_re"].as_f64().unwrap() - 0.2).abs() < 1e-15);
+    assert!((v["tau_s_re"].as_f64().unwrap() - 0.8).abs() < 1e-15);
+    assert_eq!(v["tau_p_im"].as_f64().unwrap(), 0.0);
+}
+
+#[test]
+fn help_explains_the_modes() {
+    let (code, out) = run(&["--help"], "").unwrap();
+    assert_eq!(code, 0);
+    for word in [
+        "--angles",
+        "--wavelengths",
+        "--cases",
+        "--amplitudes",
+        "--list-materials",
+    ] {
+        assert!(out.contains(word), "help mentions {word}");
+    }
+}
+
+#[test]
+fn bad_arguments_give_clear_messages() {
+    assert!(err(&["--bogus"]).contains("unknown option '--bogus'"));
+    assert!(err(&[]).contains("no stack file given"));
+    assert!(err(&[TEAPOT, "--angles"]).contains("--angles needs a value"));
+    assert!(err(&[TEAPOT, "--angles", "0:95:5"]).contains("outside 0..=90"));
+    assert!(err(&[TEAPOT, "--angles", "a,b"]).contains("'a' is not a finite number"));
+    assert!(err(&[TEAPOT, "--angles", "10:0:1"]).contains("STOP >= START"));
+    assert!(err(&[TEAPOT, "--angles", "0:10"]).contains("START:STOP:STEP"));
+    assert!(err(&[TEAPOT, "--wavelengths", "0,500"]).contains("must be > 0"));
+    assert!(err(&[TEAPOT, TEAPOT]).contains("unexpected extra argument"));
+    assert!(err(&["missing.json"]).contains("cannot read stack file 'missing.json'"));
+    assert!(err(&["--cases", "missing.jsonl"]).contains("cannot read cases file"));
+    assert!(err(&["--cases", "-", TEAPOT]).contains("--cases takes no stack file"));
+    assert!(err(&[TEAPOT, "--amplitudes"]).contains("--amplitudes goes with --cases"));
+}
+
+#[test]
+fn bad_stack_files_name_the_problem() {
+    let dir = std::env::temp_dir().join(format!("multifilm-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    let bad_json = write("bad.json", "{\"ambient\": 1.0,\n \"substrate\": }");
+    let msg = err(&[&bad_json]);
+    assert!(msg.contains("malformed JSON at line 2"), "{msg}");
+    let neg = write(
+        "neg.json",
+        r#"{"layers": [{"material": {"n": 1.4}, "thickness_nm": -3}], "substrate": {"n": 1.5}}"#,
+    );
+    assert!(err(&[&neg]).contains("layer 1: thickness_nm = -3 must be >= 0"));
+    let range = write(
+        "range.json",
+        r#"{"layers": [{"material": {"table": [[400, 1.4, 0], [600, 1.5, 0]]}, "thickness_nm": 10}], "substrate": {"n": 1.5}}"#,
+    );
+    let msg = err(&[&range, "--wavelengths", "380"]);
+    assert!(
+        msg.contains("layer 1") && msg.contains("380 nm") && msg.contains("400-600 nm"),
+        "{msg}"
+    );
+    let absorbing = write(
+        "abs.json",
+        r#"{"ambient": {"n": 1.0, "k": 0.1}, "substrate": {"n": 1.5}}"#,
+    );
+    assert!(err(&[&absorbing]).contains("must not absorb"));
+    let metal_substrate = write("metal.json", r#"{"substrate": {"n": 1.0, "k": 6.9}}"#);
+    assert!(err(&[&metal_substrate, "--from-substrate"]).contains("must not absorb"));
+    std::fs::remove_dir_all(&dir).ok();
+}
