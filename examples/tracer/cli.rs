@@ -1,0 +1,118 @@
+//! Command-line options of the tracer.
+
+use crate::optics::Evaluation;
+use crate::scene::Figure;
+
+/// The usage text printed by `--help`.
+pub const USAGE: &str = "\
+tracer: render the multilayer-film scenes of Hirayama et al. (Eurographics 2000), Figs. 8 and 9
+
+USAGE:
+    cargo run --release --example tracer -- [OPTIONS]
+
+OPTIONS:
+    --scene fig8|fig9   fig8: 3x3 panels of coated (left) and bare (right) spheres, rows Si / Al / Al,
+                        columns sigma0 = 0, 25, 50 nm (tau = 300 nm); fig9: the Table 1 objects
+                        (teapot stand-in, cylinder, sphere)                          [default: fig9]
+    --rough             fig9 only: rough substrates, sigma0 = 50 nm, tau = 300 nm (Eq. 8)
+                        instead of ideally smooth ones (Eq. 7)
+    --width W           image width in pixels                                        [default: 800]
+    --height H          image height in pixels                                       [default: 533]
+    --spp N             samples per pixel; a square number gives an n x n grid       [default: 4]
+    --direct            evaluate the crate at every hit instead of interpolating tables
+    --threads N         worker threads                                 [default: all cores]
+    --out FILE.png      output PNG                         [default: target/<scene>.png]
+    --stats             print the CIELAB chroma of every coated and bare object (Markdown)
+    --help              print this text
+";
+
+/// Parsed options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    pub figure: Figure,
+    pub rough: bool,
+    pub width: usize,
+    pub height: usize,
+    pub spp: usize,
+    pub evaluation: Evaluation,
+    pub threads: Option<usize>,
+    pub out: String,
+    pub stats: bool,
+    pub help: bool,
+}
+
+fn number(flag: &str, value: Option<&String>, max: usize) -> Result<usize, String> {
+    let value = value.ok_or_else(|| format!("{flag} needs a value"))?;
+    let n: usize = value
+        .parse()
+        .map_err(|_| format!("{flag} expects a positive whole number, got '{value}'"))?;
+    if n == 0 || n > max {
+        return Err(format!("{flag} must be between 1 and {max}, got {n}"));
+    }
+    Ok(n)
+}
+
+/// Parses the arguments after the program name.
+///
+/// # Errors
+/// A message naming the offending argument.
+pub fn parse(args: &[String]) -> Result<Options, String> {
+    let mut o = Options {
+        figure: Figure::Fig9,
+        rough: false,
+        width: 800,
+        height: 533,
+        spp: 4,
+        evaluation: Evaluation::Table,
+        threads: None,
+        out: String::new(),
+        stats: false,
+        help: false,
+    };
+    let mut it = args.iter();
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--scene" => {
+                o.figure = match it.next().map(String::as_str) {
+                    Some("fig8") => Figure::Fig8,
+                    Some("fig9") => Figure::Fig9,
+                    Some(other) => {
+                        return Err(format!("--scene expects fig8 or fig9, got '{other}'"));
+                    }
+                    None => return Err("--scene needs a value (fig8 or fig9)".into()),
+                }
+            }
+            "--rough" => o.rough = true,
+            "--width" => o.width = number("--width", it.next(), 16384)?,
+            "--height" => o.height = number("--height", it.next(), 16384)?,
+            "--spp" => o.spp = number("--spp", it.next(), 4096)?,
+            "--threads" => o.threads = Some(number("--threads", it.next(), 1024)?),
+            "--direct" => o.evaluation = Evaluation::Direct,
+            "--stats" => o.stats = true,
+            "--out" => {
+                o.out = it
+                    .next()
+                    .ok_or_else(|| "--out needs a file name".to_string())?
+                    .clone();
+                if o.out.is_empty() {
+                    return Err("--out needs a file name".into());
+                }
+            }
+            "--help" | "-h" => o.help = true,
+            other => return Err(format!("unknown argument '{other}' (see --help)")),
+        }
+    }
+    if o.rough && o.figure == Figure::Fig8 {
+        return Err(
+            "--rough applies to fig9 only (fig8 shows sigma0 = 0, 25, 50 nm side by side)".into(),
+        );
+    }
+    if o.out.is_empty() {
+        o.out = match (o.figure, o.rough) {
+            (Figure::Fig8, _) => "target/fig8.png".into(),
+            (Figure::Fig9, false) => "target/fig9-smooth.png".into(),
+            (Figure::Fig9, true) => "target/fig9-rough.png".into(),
+        };
+    }
+    Ok(o)
+}

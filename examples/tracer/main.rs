@@ -1,0 +1,90 @@
+//! The example ray tracer: the paper's Multilayer Film Raytracer (MFRT, Hirayama et al.,
+//! *An Accurate Illumination Model for Objects Coated with Multilayer Films*, Eurographics 2000,
+//! Secs. 4–6) remade on this crate. It renders Fig. 8 and Fig. 9 to PNG.
+//!
+//! ```text
+//! cargo run --release --example tracer -- --scene fig9 --rough --out target/fig9-rough.png
+//! ```
+//! See `docs/tracer.md` and `--help`.
+
+mod camera;
+mod cli;
+mod geometry;
+mod optics;
+mod render;
+mod scene;
+mod shading;
+
+use std::process::ExitCode;
+use std::time::Instant;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let options = match cli::parse(&args) {
+        Ok(o) => o,
+        Err(message) => {
+            eprintln!("error: {message}");
+            return ExitCode::from(2);
+        }
+    };
+    if options.help {
+        print!("{}", cli::USAGE);
+        return ExitCode::SUCCESS;
+    }
+    match run(&options) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(o: &cli::Options) -> Result<(), String> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = o.threads {
+        pool = pool.num_threads(n);
+    }
+    let pool = pool.build().map_err(|e| format!("thread pool: {e}"))?;
+    let started = Instant::now();
+    let layout = pool
+        .install(|| scene::build(o.figure, o.rough, o.width, o.height, o.evaluation))
+        .map_err(|e| e.to_string())?;
+    let setup_s = started.elapsed().as_secs_f64();
+    let colour = render::Colour::new();
+    let t = Instant::now();
+    let image = pool.install(|| render::render(&layout, o.spp, &colour, true));
+    let render_s = t.elapsed().as_secs_f64();
+    if image.non_finite {
+        return Err("a sample produced a non-finite radiance (a bug: please report)".into());
+    }
+    let path = std::path::Path::new(&o.out);
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    }
+    render::write_png(&image, path)?;
+    println!(
+        "wrote {} ({}x{}, {} spp, {}, {} threads): setup {:.2} s, render {:.2} s, total {:.2} s",
+        o.out,
+        o.width,
+        o.height,
+        o.spp,
+        match o.evaluation {
+            optics::Evaluation::Table => "tables",
+            optics::Evaluation::Direct => "direct",
+        },
+        pool.current_num_threads(),
+        setup_s,
+        render_s,
+        started.elapsed().as_secs_f64()
+    );
+    if o.stats {
+        for panel in &layout.panels {
+            let films: Vec<&str> = panel.scene.films.iter().map(|f| f.name.as_str()).collect();
+            println!("{}: {}", panel.caption, films.join("; "));
+        }
+        let stats = render::object_stats(&layout, &image);
+        render::print_stats(&stats, &mut std::io::stdout()).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}

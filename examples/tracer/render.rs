@@ -1,0 +1,386 @@
+//! Rendering on all cores, colour conversion to sRGB, PNG output and per-object colour statistics.
+
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+
+use crate::optics::{BINS, Spectrum};
+use crate::scene::{Layout, Role};
+use crate::shading::{intersect, trace};
+
+/// "No single object covers this pixel" in the object-id buffer.
+pub const NO_OBJECT: u32 = u32::MAX;
+
+/// A rendered image: 8-bit sRGB pixels and, per pixel, the object every sample hit.
+pub struct Image {
+    pub width: usize,
+    pub height: usize,
+    /// Row-major RGB triples.
+    pub rgb: Vec<[u8; 3]>,
+    /// Row-major object ids: `panel_index << 16 | object_index`, or [`NO_OBJECT`] when the
+    /// samples of the pixel hit different objects (edges) or nothing.
+    pub ids: Vec<u32>,
+    /// Whether any sample produced a non-finite radiance (must never happen).
+    pub non_finite: bool,
+}
+
+/// The sample positions in a pixel: an n×n grid when `spp` is a square (2×2 for 4, like the
+/// paper), else the first `spp` points of the R2 low-discrepancy sequence. Deterministic.
+pub fn sample_offsets(spp: usize) -> Vec<(f64, f64)> {
+    let root = (spp as f64).sqrt().round() as usize;
+    if root * root == spp {
+        let mut v = Vec::with_capacity(spp);
+        for j in 0..root {
+            for i in 0..root {
+                v.push((
+                    (i as f64 + 0.5) / root as f64,
+                    (j as f64 + 0.5) / root as f64,
+                ));
+            }
+        }
+        v
+    } else {
+        // R2 sequence (the plastic number's powers).
+        let g = 1.324_717_957_244_746_f64;
+        let (a1, a2) = (1.0 / g, 1.0 / (g * g));
+        (0..spp)
+            .map(|i| {
+                let k = i as f64 + 1.0;
+                ((0.5 + a1 * k).fract(), (0.5 + a2 * k).fract())
+            })
+            .collect()
+    }
+}
+
+/// Renders a layout with `spp` samples per pixel on the current rayon pool; a progress bar
+/// appears on stderr once the render has taken a second (if `progress`).
+pub fn render(layout: &Layout, spp: usize, colour: &Colour, progress: bool) -> Image {
+    let (width, height) = (layout.width, layout.height);
+    let offsets = sample_offsets(spp.max(1));
+    let bar = ProgressBar::with_draw_target(Some(height as u64), ProgressDrawTarget::hidden());
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {percent:>3}% rows, {elapsed} elapsed, ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let shown = AtomicBool::new(false);
+    let start = Instant::now();
+    let rows: Vec<(Vec<[u8; 3]>, Vec<u32>, bool)> = (0..height)
+        .into_par_iter()
+        .map(|y| {
+            let mut rgb = Vec::with_capacity(width);
+            let mut ids = Vec::with_capacity(width);
+            let mut non_finite = false;
+            for x in 0..width {
+                let (pi, panel) = layout
+                    .panels
+                    .iter()
+                    .enumerate()
+                    .find(|(_, p)| x >= p.x0 && x < p.x1 && y >= p.y0 && y < p.y1)
+                    .expect("the panels tile the image");
+                let (pw, ph) = ((panel.x1 - panel.x0) as f64, (panel.y1 - panel.y0) as f64);
+                let mut sum = Spectrum::ZERO;
+                let mut id = None;
+                for &(dx, dy) in &offsets {
+                    let u = ((x - panel.x0) as f64 + dx) / pw;
+                    let v = ((y - panel.y0) as f64 + dy) / ph;
+                    let ray = panel.scene.camera.ray(u, v);
+                    let hit = intersect(&panel.scene, &ray, f64::INFINITY)
+                        .map_or(NO_OBJECT, |(_, i)| ((pi as u32) << 16) | i as u32);
+                    id = match id {
+                        None => Some(hit),
+                        Some(prev) if prev == hit => Some(hit),
+                        Some(_) => Some(NO_OBJECT),
+                    };
+                    let s = trace(&panel.scene, &ray, 0, 1.0);
+                    non_finite |= !s.is_finite();
+                    sum += s;
+                }
+                let mean = sum.scaled(1.0 / offsets.len() as f32);
+                rgb.push(colour.srgb8(&mean));
+                ids.push(id.unwrap_or(NO_OBJECT));
+            }
+            if progress {
+                bar.inc(1);
+                if !shown.load(Ordering::Relaxed) && start.elapsed() > Duration::from_secs(1) {
+                    shown.store(true, Ordering::Relaxed);
+                    bar.set_draw_target(ProgressDrawTarget::stderr());
+                }
+            }
+            (rgb, ids, non_finite)
+        })
+        .collect();
+    bar.finish_and_clear();
+    let mut image = Image {
+        width,
+        height,
+        rgb: Vec::with_capacity(width * height),
+        ids: Vec::with_capacity(width * height),
+        non_finite: false,
+    };
+    for (rgb, ids, nf) in rows {
+        image.rgb.extend(rgb);
+        image.ids.extend(ids);
+        image.non_finite |= nf;
+    }
+    image
+}
+
+/// Writes `image` as an 8-bit RGB PNG.
+///
+/// # Errors
+/// I/O and encoding errors, as text.
+pub fn write_png(image: &Image, path: &std::path::Path) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut encoder = png::Encoder::new(
+        std::io::BufWriter::new(file),
+        image.width as u32,
+        image.height as u32,
+    );
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    let mut writer = encoder
+        .write_header()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let data: Vec<u8> = image.rgb.iter().flatten().copied().collect();
+    writer
+        .write_image_data(&data)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    writer
+        .finish()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(())
+}
+
+/// Colour statistics of the pixels of one labelled object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectStats {
+    pub label: String,
+    pub role: Role,
+    /// Pixels whose samples all hit this object.
+    pub pixels: usize,
+    /// Mean CIELAB chroma C*ab (D65 white) of those pixels, from their 8-bit sRGB values.
+    pub mean_chroma: f64,
+    /// The 90th percentile of C*ab.
+    pub p90_chroma: f64,
+    /// How many of the twelve 30° hue sectors hold at least 2% of the pixels with C*ab ≥ 10.
+    pub hue_sectors: usize,
+}
+
+/// CIELAB (D65) of an 8-bit sRGB colour.
+pub fn lab_of_srgb8(rgb: [u8; 3]) -> [f64; 3] {
+    Colour::lab_of_srgb8(rgb)
+}
+
+/// The statistics of every labelled film object of the image.
+pub fn object_stats(layout: &Layout, image: &Image) -> Vec<ObjectStats> {
+    let mut out: Vec<(ObjectStats, Vec<[f64; 3]>)> = Vec::new();
+    for (rgb, &id) in image.rgb.iter().zip(&image.ids) {
+        if id == NO_OBJECT {
+            continue;
+        }
+        let (pi, oi) = ((id >> 16) as usize, (id & 0xffff) as usize);
+        let object = &layout.panels[pi].scene.objects[oi];
+        if !matches!(object.role, Role::Coated | Role::Uncoated) {
+            continue;
+        }
+        let slot = match out.iter().position(|(s, _)| s.label == object.label) {
+            Some(i) => i,
+            None => {
+                out.push((
+                    ObjectStats {
+                        label: object.label.clone(),
+                        role: object.role,
+                        pixels: 0,
+                        mean_chroma: 0.0,
+                        p90_chroma: 0.0,
+                        hue_sectors: 0,
+                    },
+                    Vec::new(),
+                ));
+                out.len() - 1
+            }
+        };
+        out[slot].1.push(lab_of_srgb8(*rgb));
+    }
+    out.into_iter()
+        .map(|(mut s, labs)| {
+            let mut chroma: Vec<f64> = labs.iter().map(|l| l[1].hypot(l[2])).collect();
+            s.pixels = labs.len();
+            s.mean_chroma = chroma.iter().sum::<f64>() / chroma.len().max(1) as f64;
+            chroma.sort_by(f64::total_cmp);
+            s.p90_chroma = chroma
+                .get((chroma.len() * 9 / 10).min(chroma.len().saturating_sub(1)))
+                .copied()
+                .unwrap_or(0.0);
+            let mut sectors = [0usize; 12];
+            let mut chromatic = 0;
+            for l in &labs {
+                if l[1].hypot(l[2]) >= 10.0 {
+                    let h = l[2].atan2(l[1]).to_degrees().rem_euclid(360.0);
+                    sectors[((h / 30.0) as usize).min(11)] += 1;
+                    chromatic += 1;
+                }
+            }
+            s.hue_sectors = sectors
+                .iter()
+                .filter(|&&c| chromatic > 0 && c as f64 >= 0.02 * chromatic as f64)
+                .count();
+            s
+        })
+        .collect()
+}
+
+/// Prints the statistics as a Markdown table.
+pub fn print_stats(stats: &[ObjectStats], out: &mut impl Write) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "| object | pixels | mean C*ab | 90th pct C*ab | hue sectors (of 12) |"
+    )?;
+    writeln!(out, "|---|---:|---:|---:|---:|")?;
+    for s in stats {
+        writeln!(
+            out,
+            "| {} | {} | {:.1} | {:.1} | {} |",
+            s.label, s.pixels, s.mean_chroma, s.p90_chroma, s.hue_sectors
+        )?;
+    }
+    Ok(())
+}
+
+/// Spectrum → XYZ → sRGB.
+pub struct Colour {
+    /// XYZ weight of each bin (a perfect reflector under the lamp gives Y = 1).
+    weights: [[f64; 3]; BINS],
+}
+
+impl Default for Colour {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Colour {
+    /// TEMPORARY: an analytic fit of the CIE 1931 observer and an equal-energy lamp until the
+    /// colour module lands on main.
+    pub fn new() -> Self {
+        let mut weights = [[0.0; 3]; BINS];
+        let mut y_sum = 0.0;
+        for (b, w) in weights.iter_mut().enumerate() {
+            let (lo, hi) = (
+                crate::optics::FIRST_NM + b as f64 * 25.0,
+                crate::optics::FIRST_NM + (b + 1) as f64 * 25.0,
+            );
+            let mut l = lo + 0.5;
+            while l < hi {
+                let c = temporary::cmf(l);
+                for k in 0..3 {
+                    w[k] += c[k];
+                }
+                y_sum += c[1];
+                l += 1.0;
+            }
+        }
+        for w in &mut weights {
+            for v in w.iter_mut() {
+                *v /= y_sum;
+            }
+        }
+        Self { weights }
+    }
+
+    /// CIE XYZ of a spectrum relative to the lamp.
+    pub fn xyz(&self, s: &Spectrum) -> [f64; 3] {
+        let mut xyz = [0.0; 3];
+        for (v, w) in s.0.iter().zip(&self.weights) {
+            for k in 0..3 {
+                xyz[k] += *v as f64 * w[k];
+            }
+        }
+        xyz
+    }
+
+    /// 8-bit sRGB of a spectrum (clipped to the gamut).
+    pub fn srgb8(&self, s: &Spectrum) -> [u8; 3] {
+        let xyz = self.xyz(s);
+        let lin = temporary::xyz_to_linear_srgb(xyz);
+        lin.map(|c| (temporary::encode(c.clamp(0.0, 1.0)) * 255.0).round() as u8)
+    }
+
+    /// CIELAB (D65) of an 8-bit sRGB colour.
+    pub fn lab_of_srgb8(rgb: [u8; 3]) -> [f64; 3] {
+        let lin = rgb.map(|c| temporary::decode(c as f64 / 255.0));
+        temporary::lab(temporary::linear_srgb_to_xyz(lin))
+    }
+}
+
+mod temporary {
+    fn lobe(l: f64, mu: f64, s1: f64, s2: f64) -> f64 {
+        let s = if l < mu { s1 } else { s2 };
+        (-0.5 * ((l - mu) / s).powi(2)).exp()
+    }
+
+    /// Wyman–Sloan–Shirley (2013) multi-lobe fit of the CIE 1931 observer.
+    pub fn cmf(l: f64) -> [f64; 3] {
+        [
+            1.056 * lobe(l, 599.8, 37.9, 31.0) + 0.362 * lobe(l, 442.0, 16.0, 26.7)
+                - 0.065 * lobe(l, 501.1, 20.4, 26.2),
+            0.821 * lobe(l, 568.8, 46.9, 40.5) + 0.286 * lobe(l, 530.9, 16.3, 31.1),
+            1.217 * lobe(l, 437.0, 11.8, 36.0) + 0.681 * lobe(l, 459.0, 26.0, 13.8),
+        ]
+    }
+
+    const M: [[f64; 3]; 3] = [
+        [3.2406, -1.5372, -0.4986],
+        [-0.9689, 1.8758, 0.0415],
+        [0.0557, -0.2040, 1.0570],
+    ];
+    const MI: [[f64; 3]; 3] = [
+        [0.4124, 0.3576, 0.1805],
+        [0.2126, 0.7152, 0.0722],
+        [0.0193, 0.1192, 0.9505],
+    ];
+
+    fn mul(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+        [0, 1, 2].map(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
+    }
+
+    pub fn xyz_to_linear_srgb(xyz: [f64; 3]) -> [f64; 3] {
+        mul(&M, xyz)
+    }
+
+    pub fn linear_srgb_to_xyz(rgb: [f64; 3]) -> [f64; 3] {
+        mul(&MI, rgb)
+    }
+
+    pub fn encode(c: f64) -> f64 {
+        if c <= 0.0031308 {
+            12.92 * c
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        }
+    }
+
+    pub fn decode(c: f64) -> f64 {
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    }
+
+    pub fn lab(xyz: [f64; 3]) -> [f64; 3] {
+        let white = [0.95047, 1.0, 1.08883];
+        let f = |t: f64| {
+            if t > 216.0 / 24389.0 {
+                t.cbrt()
+            } else {
+                (24389.0 / 27.0 * t + 16.0) / 116.0
+            }
+        };
+        let [fx, fy, fz] = [0, 1, 2].map(|k| f(xyz[k] / white[k]));
+        [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+    }
+}

@@ -1,0 +1,394 @@
+//! The scenes: the paper's Fig. 8 (a 3×3 grid of panels with two spheres each) and Fig. 9 (the
+//! Table 1 objects), with a floor, a back wall, two lamps and a graded sky.
+
+use multifilm::{Error, Layer, Material, Roughness, Stack};
+
+use crate::camera::Camera;
+use crate::geometry::{Shape, Vec3};
+use crate::optics::{Evaluation, Film, Spectrum};
+
+/// How a surface is shaded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Surface {
+    /// A coated or bare substrate: index into [`Scene::films`].
+    Film(usize),
+    /// A Lambertian backdrop with a spectrally flat albedo.
+    Matte { albedo: f32 },
+    /// A Lambertian checkerboard in x–z with cells `size` wide.
+    Checker { light: f32, dark: f32, size: f64 },
+    /// The visible bulb of a lamp, radiance relative to the lamp spectrum.
+    Lamp { radiance: f32 },
+}
+
+/// What an object is in the figure (for the statistics).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// An object with a multilayer film.
+    Coated,
+    /// The same substrate with no film.
+    Uncoated,
+    /// Floor, walls.
+    Backdrop,
+    /// A lamp bulb.
+    Lamp,
+}
+
+/// One object of a scene.
+pub struct Object {
+    pub shape: Shape,
+    pub surface: Surface,
+    pub role: Role,
+    /// A label such as `(b) coated sphere` (objects of one label are measured together).
+    pub label: String,
+    pub casts_shadow: bool,
+}
+
+/// A point light: position and intensity (relative to the CIE F8 spectrum).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Light {
+    pub position: Vec3,
+    pub intensity: f32,
+}
+
+/// A scene: camera, objects, lights, films and the backdrop's sky and ambient level.
+pub struct Scene {
+    pub camera: Camera,
+    pub objects: Vec<Object>,
+    pub lights: Vec<Light>,
+    pub films: Vec<Film>,
+    /// Sky radiance at the horizon and at the zenith.
+    pub sky_horizon: f32,
+    pub sky_zenith: f32,
+    /// Ambient irradiance / π added to the Lambertian backdrop.
+    pub ambient: f32,
+}
+
+impl Scene {
+    /// The graded sky seen by a ray leaving the scene in direction `dir`.
+    pub fn sky(&self, dir: Vec3) -> Spectrum {
+        let up = dir.y.clamp(0.0, 1.0) as f32;
+        Spectrum::splat(self.sky_horizon + (self.sky_zenith - self.sky_horizon) * up)
+    }
+
+    fn add_film(&mut self, film: Film) -> usize {
+        self.films.push(film);
+        self.films.len() - 1
+    }
+
+    fn add(&mut self, shape: Shape, surface: Surface, role: Role, label: &str) {
+        self.objects.push(Object {
+            shape,
+            surface,
+            role,
+            label: label.to_string(),
+            casts_shadow: role != Role::Lamp,
+        });
+    }
+
+    /// An empty room: floor, back wall, two lamps with visible bulbs.
+    fn room(camera: Camera, lamps: &[(Vec3, f32)]) -> Self {
+        let mut scene = Self {
+            camera,
+            objects: Vec::new(),
+            lights: Vec::new(),
+            films: Vec::new(),
+            sky_horizon: 0.35,
+            sky_zenith: 0.9,
+            ambient: 0.12,
+        };
+        let floor = Shape::Plane {
+            point: Vec3::new(0.0, 0.0, 0.0),
+            normal: Vec3::new(0.0, 1.0, 0.0),
+        };
+        let checker = Surface::Checker {
+            light: 0.8,
+            dark: 0.25,
+            size: 1.0,
+        };
+        scene.add(floor, checker, Role::Backdrop, "floor");
+        let wall = Shape::Plane {
+            point: Vec3::new(0.0, 0.0, -6.0),
+            normal: Vec3::new(0.0, 0.0, 1.0),
+        };
+        scene.add(wall, Surface::Matte { albedo: 0.6 }, Role::Backdrop, "wall");
+        for &(position, intensity) in lamps {
+            let radius = 0.25;
+            scene.lights.push(Light {
+                position,
+                intensity,
+            });
+            // A sphere of radiance L has intensity L π r², matching the point light.
+            let radiance = intensity / (std::f32::consts::PI * (radius * radius) as f32);
+            scene.add(
+                Shape::Sphere {
+                    centre: position,
+                    radius,
+                },
+                Surface::Lamp { radiance },
+                Role::Lamp,
+                "lamp",
+            );
+        }
+        scene
+    }
+}
+
+/// A rectangle of the image rendered from one scene.
+pub struct Panel {
+    pub x0: usize,
+    pub y0: usize,
+    pub x1: usize,
+    pub y1: usize,
+    /// A caption such as `(a) Si, σ0 = 0 nm`.
+    pub caption: String,
+    pub scene: Scene,
+}
+
+/// The whole image: its size and panels.
+pub struct Layout {
+    pub width: usize,
+    pub height: usize,
+    pub panels: Vec<Panel>,
+}
+
+/// Which figure to render.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Figure {
+    Fig8,
+    Fig9,
+}
+
+/// The library material `name`.
+///
+/// TEMPORARY: constant indices at about 550 nm until the materials library lands on main.
+fn metal(name: &str) -> Result<Material, Error> {
+    multifilm::library::material(name).or_else(|_| {
+        let (n, k) = match name {
+            "Ag" => (0.06, 3.6),
+            "Au" => (0.42, 2.47),
+            "Al" => (0.96, 6.69),
+            "Cu" => (1.0, 2.58),
+            "Si" => (4.08, 0.03),
+            _ => (1.5, 0.0),
+        };
+        Ok(Material::constant(n, k)?.with_name(name.to_string()))
+    })
+}
+
+fn dielectric(n: f64) -> Result<Material, Error> {
+    Ok(Material::constant(n, 0.0)?.with_name(format!("{n}")))
+}
+
+/// A stack in air from (material, thickness) pairs and a substrate, smooth when σ0 = 0.
+fn stack(
+    layers: Vec<(Material, f64)>,
+    substrate: Material,
+    rms_height_nm: f64,
+    correlation_length_nm: f64,
+) -> Result<(String, Stack), Error> {
+    let mut name = String::from("air");
+    for (m, d) in &layers {
+        name.push_str(&format!("|{} {d}", m.name()));
+    }
+    name.push_str(&format!("|{}", substrate.name()));
+    let layers = layers.into_iter().map(|(m, d)| Layer::new(m, d)).collect();
+    let mut stack = Stack::with_ambient_index(1.0, layers, substrate)?;
+    if rms_height_nm > 0.0 {
+        stack = stack.with_roughness(Roughness::new(rms_height_nm, correlation_length_nm)?)?;
+        name.push_str(&format!(" (σ0 {rms_height_nm} τ {correlation_length_nm})"));
+    }
+    Ok((name, stack))
+}
+
+/// The paper's three-layer coating: dielectric n = 1.4 (1000 nm) / metal (5 nm) / dielectric.
+fn sandwich(metal_name: &str) -> Result<Vec<(Material, f64)>, Error> {
+    Ok(vec![
+        (dielectric(1.4)?, 1000.0),
+        (metal(metal_name)?, 5.0),
+        (dielectric(1.4)?, 1000.0),
+    ])
+}
+
+/// The correlation length τ of every rough surface (paper, Sec. 6).
+pub const TAU_NM: f64 = 300.0;
+
+/// Builds the layout of a figure at `width × height` pixels.
+///
+/// # Errors
+/// Whatever the crate reports for the stacks.
+pub fn build(
+    figure: Figure,
+    rough: bool,
+    width: usize,
+    height: usize,
+    evaluation: Evaluation,
+) -> Result<Layout, Error> {
+    let panels = match figure {
+        Figure::Fig8 => {
+            let mut panels = Vec::new();
+            let rows = [("Si", "Ag"), ("Al", "Ag"), ("Al", "Au")];
+            let sigmas = [0.0, 25.0, 50.0];
+            for (r, (substrate, coat)) in rows.iter().enumerate() {
+                for (c, &sigma) in sigmas.iter().enumerate() {
+                    let letter = (b'a' + (3 * r + c) as u8) as char;
+                    let (x0, x1) = (c * width / 3, (c + 1) * width / 3);
+                    let (y0, y1) = (r * height / 3, (r + 1) * height / 3);
+                    let aspect = (x1 - x0).max(1) as f64 / (y1 - y0).max(1) as f64;
+                    let scene = fig8_panel(letter, substrate, coat, sigma, aspect, evaluation)?;
+                    panels.push(Panel {
+                        x0,
+                        y0,
+                        x1,
+                        y1,
+                        caption: format!("({letter}) {substrate}, σ0 = {sigma} nm"),
+                        scene,
+                    });
+                }
+            }
+            panels
+        }
+        Figure::Fig9 => {
+            let aspect = width.max(1) as f64 / height.max(1) as f64;
+            let sigma = if rough { 50.0 } else { 0.0 };
+            vec![Panel {
+                x0: 0,
+                y0: 0,
+                x1: width,
+                y1: height,
+                caption: format!("Fig. 9 ({})", if rough { "rough" } else { "smooth" }),
+                scene: fig9(sigma, aspect, evaluation)?,
+            }]
+        }
+    };
+    Ok(Layout {
+        width,
+        height,
+        panels,
+    })
+}
+
+fn fig8_panel(
+    letter: char,
+    substrate: &str,
+    coat: &str,
+    sigma: f64,
+    aspect: f64,
+    evaluation: Evaluation,
+) -> Result<Scene, Error> {
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 1.7, 6.0),
+        Vec3::new(0.0, 0.95, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        28.0,
+        aspect,
+    );
+    let lamps = [
+        (Vec3::new(-4.0, 6.0, 5.0), 60.0),
+        (Vec3::new(5.0, 5.0, 3.0), 45.0),
+    ];
+    let mut scene = Scene::room(camera, &lamps);
+    let (coated_name, coated) = stack(sandwich(coat)?, metal(substrate)?, sigma, TAU_NM)?;
+    let (bare_name, bare) = stack(Vec::new(), metal(substrate)?, sigma, TAU_NM)?;
+    let f_coated = scene.add_film(Film::new(coated_name, &coated, evaluation)?);
+    let f_bare = scene.add_film(Film::new(bare_name, &bare, evaluation)?);
+    let radius = 1.0;
+    scene.add(
+        Shape::Sphere {
+            centre: Vec3::new(-1.15, radius, 0.0),
+            radius,
+        },
+        Surface::Film(f_coated),
+        Role::Coated,
+        &format!("({letter}) coated sphere"),
+    );
+    scene.add(
+        Shape::Sphere {
+            centre: Vec3::new(1.15, radius, 0.0),
+            radius,
+        },
+        Surface::Film(f_bare),
+        Role::Uncoated,
+        &format!("({letter}) uncoated sphere"),
+    );
+    Ok(scene)
+}
+
+fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation) -> Result<Scene, Error> {
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 2.4, 8.0),
+        Vec3::new(0.0, 0.9, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        30.0,
+        aspect,
+    );
+    let lamps = [
+        (Vec3::new(-4.5, 7.0, 6.0), 90.0),
+        (Vec3::new(5.5, 6.0, 4.0), 70.0),
+    ];
+    let mut scene = Scene::room(camera, &lamps);
+    let d = dielectric;
+    // Table 1.
+    let (teapot_name, teapot) = stack(sandwich("Ag")?, metal("Al")?, sigma, TAU_NM)?;
+    let (cyl_name, cylinder) = stack(
+        vec![
+            (d(2.0)?, 1000.0),
+            (d(1.4)?, 1000.0),
+            (d(2.0)?, 1000.0),
+            (d(1.4)?, 1000.0),
+        ],
+        metal("Si")?,
+        sigma,
+        TAU_NM,
+    )?;
+    let (sphere_name, sphere) = stack(sandwich("Au")?, metal("Cu")?, sigma, TAU_NM)?;
+    let f_teapot = scene.add_film(Film::new(teapot_name, &teapot, evaluation)?);
+    let f_cyl = scene.add_film(Film::new(cyl_name, &cylinder, evaluation)?);
+    let f_sphere = scene.add_film(Film::new(sphere_name, &sphere, evaluation)?);
+    // The teapot stand-in: a squat body, a lid knob and a spout, all with the teapot's film.
+    let body_centre = Vec3::new(-2.1, 0.8, 0.2);
+    let pot = [
+        Shape::Ellipsoid {
+            centre: body_centre,
+            radii: Vec3::new(1.15, 0.8, 1.15),
+        },
+        Shape::Sphere {
+            centre: body_centre + Vec3::new(0.0, 0.88, 0.0),
+            radius: 0.2,
+        },
+        Shape::Cylinder {
+            base: body_centre + Vec3::new(0.75, -0.1, 0.0),
+            axis: Vec3::new(0.8, 0.6, 0.0).normalized(),
+            radius: 0.14,
+            height: 0.95,
+        },
+    ];
+    for shape in pot {
+        scene.add(
+            shape,
+            Surface::Film(f_teapot),
+            Role::Coated,
+            "teapot (stand-in)",
+        );
+    }
+    scene.add(
+        Shape::Cylinder {
+            base: Vec3::new(0.2, 0.0, -1.4),
+            axis: Vec3::new(0.0, 1.0, 0.0),
+            radius: 0.75,
+            height: 2.1,
+        },
+        Surface::Film(f_cyl),
+        Role::Coated,
+        "cylinder",
+    );
+    scene.add(
+        Shape::Sphere {
+            centre: Vec3::new(2.2, 0.9, 0.5),
+            radius: 0.9,
+        },
+        Surface::Film(f_sphere),
+        Role::Coated,
+        "sphere",
+    );
+    Ok(scene)
+}
