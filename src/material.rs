@@ -265,6 +265,16 @@ impl Material {
         })
     }
 
+    /// A material of the built-in library by name, case-insensitive: a short name (`Ag`, `SiO2`,
+    /// `BK7`, `air`, …), a table's file stem (`Ag_JohnsonChristy1972`) or a formula's name
+    /// (`SiO2_fused_Malitson1965`). The same as [`crate::library::material`].
+    ///
+    /// # Errors
+    /// [`Error::UnknownMaterial`] with the closest names.
+    pub fn named(name: &str) -> Result<Self> {
+        crate::library::material(name)
+    }
+
     /// A tabulated material from rows `[wavelength_nm, n, k]`.
     ///
     /// # Errors
