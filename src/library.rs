@@ -167,7 +167,7 @@ const DEFAULTS: [Default; 14] = [
     Default {
         name: "ZnS",
         target: "ZnS_OzakiAdachi1993",
-        reason: "covers 221-1033 nm with the UV absorption edge; the Debenham and Amotchkina formulas start at 405 and 400 nm",
+        reason: "the only ZnS data covering 360-830 nm (221-1033 nm, with the UV absorption edge); the Debenham and Amotchkina formulas start at 405 and 400 nm. Caveat: the fit's k of 0.03-0.07 in 400-830 nm is a model tail (real ZnS is nearly transparent there), so layers thicker than ~50 nm absorb too much: use ZnS_Amotchkina2020 (an evaporated film, k = 0) when 400-830 nm is enough",
     },
     Default {
         name: "H2O",
