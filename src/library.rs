@@ -117,22 +117,22 @@ const DEFAULTS: [Default; 14] = [
     Default {
         name: "Ag",
         target: "Ag_McPeak2015",
-        reason: "10 nm sampling (48 points in 360-830 nm) against Johnson & Christy's 16 points 20-35 nm apart, so linear interpolation follows the spectrum; a modern low-loss evaporated film",
+        reason: "10 nm sampling (48 points in 360-830 nm) against Johnson & Christy's 16 points 14-65 nm apart (even steps in photon energy), so linear interpolation follows the spectrum; a modern low-loss evaporated film",
     },
     Default {
         name: "Au",
         target: "Au_McPeak2015",
-        reason: "10 nm sampling resolves the steep interband edge near 500 nm that Johnson & Christy sample only every 20-35 nm",
+        reason: "10 nm sampling resolves the steep interband edge near 500 nm, where Johnson & Christy have points 25-28 nm apart",
     },
     Default {
         name: "Cu",
         target: "Cu_McPeak2015",
-        reason: "10 nm sampling resolves the interband edge near 580 nm that Johnson & Christy sample only every 20-35 nm",
+        reason: "10 nm sampling resolves the interband edge near 580 nm, where Johnson & Christy have points 33-35 nm apart",
     },
     Default {
         name: "Al",
         target: "Al_McPeak2015",
-        reason: "5 nm sampling (95 points in 360-830 nm); Rakic 1995 has 13 points there, with a 516.6-563.6 nm gap, and barely resolves the interband dip near 800 nm",
+        reason: "5 nm sampling (95 points in 360-830 nm); Rakic 1995 has 13 points there, 20-56 nm apart (516.6 then 563.6 nm)",
     },
     Default {
         name: "Si",
@@ -147,7 +147,7 @@ const DEFAULTS: [Default; 14] = [
     Default {
         name: "MgF2",
         target: "MgF2_o_Dodge1984",
-        reason: "evaporated MgF2 coatings are polycrystalline with the c axis near the film normal, so light near normal incidence sees the ordinary index",
+        reason: "the ordinary ray, which the database recommends for evaporated MgF2 coatings (polycrystalline films); the crystal's birefringence is only 0.012",
     },
     Default {
         name: "TiO2",
@@ -162,7 +162,7 @@ const DEFAULTS: [Default; 14] = [
     Default {
         name: "Si3N4",
         target: "Si3N4_Luke2015",
-        reason: "a stoichiometric LPCVD film measured over 310-5504 nm; the Philipp 1973 fit ends at 1240 nm",
+        reason: "an LPCVD film (340 nm on SiO2) measured over 310-5504 nm; the Philipp 1973 fit ends at 1240 nm",
     },
     Default {
         name: "ZnS",
