@@ -93,7 +93,10 @@ fn every_data_file_is_in_the_library_and_in_this_test() {
     stems.sort();
     let mut listed: Vec<String> = CSV.iter().map(|(s, _)| s.to_string()).collect();
     listed.sort();
-    assert_eq!(stems, listed, "tests/materials.rs must list every data/nk file");
+    assert_eq!(
+        stems, listed,
+        "tests/materials.rs must list every data/nk file"
+    );
     for stem in &stems {
         assert!(library::material(stem).is_ok(), "{stem}");
         assert!(
@@ -205,8 +208,16 @@ fn interpolation_is_exact_at_data_points_and_linear_between() {
                 let k = k0 * (1.0 - t) + k1 * t;
                 // Tolerance: rounding of t and of the blend, a few ulps of the values.
                 let tol = |a: f64, b: f64| 1e-12 * (a.abs() + b.abs()) + 1e-300;
-                assert!((got.re - n).abs() <= tol(n0, n1), "{stem} n at {w} nm: {} vs {n}", got.re);
-                assert!((got.im - k).abs() <= tol(k0, k1), "{stem} k at {w} nm: {} vs {k}", got.im);
+                assert!(
+                    (got.re - n).abs() <= tol(n0, n1),
+                    "{stem} n at {w} nm: {} vs {n}",
+                    got.re
+                );
+                assert!(
+                    (got.im - k).abs() <= tol(k0, k1),
+                    "{stem} k at {w} nm: {} vs {k}",
+                    got.im
+                );
             }
         }
     }
@@ -289,9 +300,9 @@ fn formulas_reproduce_every_check_value_to_its_digits() {
 fn formula_indices_at_the_d_line_match_the_published_values() {
     // data/README.md, "Index values at the d line", and the original papers / data sheet.
     let d_line = [
-        ("SiO2", 1.45846),                       // Malitson 1965
-        ("MgF2_o_Dodge1984", 1.37774),           // Dodge 1984
-        ("MgF2_e_Dodge1984", 1.38956),           // Dodge 1984
+        ("SiO2", 1.45846),                      // Malitson 1965
+        ("MgF2_o_Dodge1984", 1.37774),          // Dodge 1984
+        ("MgF2_e_Dodge1984", 1.38956),          // Dodge 1984
         ("Al2O3_o_MalitsonDodge1972", 1.76817), // Malitson & Dodge 1972
         ("Al2O3_e_MalitsonDodge1972", 1.76010),
         ("TiO2_rutile_o_Devore1951", 2.61426),
@@ -304,7 +315,11 @@ fn formula_indices_at_the_d_line_match_the_published_values() {
         ("BK7", 1.51680), // SCHOTT n_d
     ];
     for (name, n_d) in d_line {
-        let n = library::material(name).unwrap().index_at(587.56).unwrap().re;
+        let n = library::material(name)
+            .unwrap()
+            .index_at(587.56)
+            .unwrap()
+            .re;
         assert!((n - n_d).abs() < 1e-5, "{name}: {n} vs {n_d}");
     }
 }
@@ -317,13 +332,22 @@ fn sanity_values_from_the_literature() {
     let at = |name: &str, w: f64| library::material(name).unwrap().index_at(w).unwrap();
     // Johnson & Christy 1972, Table I (interpolated to 550 nm: data/README.md gives 0.0596 + 3.597i).
     let ag = at("Ag_JohnsonChristy1972", 550.0);
-    assert!((ag.re - 0.060).abs() < 0.002 && (ag.im - 3.60).abs() < 0.01, "{ag}");
+    assert!(
+        (ag.re - 0.060).abs() < 0.002 && (ag.im - 3.60).abs() < 0.01,
+        "{ag}"
+    );
     // Johnson & Christy 1972: Au ≈ 0.42 + 2.47i at 550 nm (0.43 + 2.455i tabulated at 548.6 nm).
     let au = at("Au_JohnsonChristy1972", 550.0);
-    assert!((au.re - 0.42).abs() < 0.01 && (au.im - 2.47).abs() < 0.01, "{au}");
+    assert!(
+        (au.re - 0.42).abs() < 0.01 && (au.im - 2.47).abs() < 0.01,
+        "{au}"
+    );
     // Fused silica at the d line (587.6 nm): 1.45846 (Malitson 1965).
     let silica = at("SiO2_fused_Malitson1965", 587.6);
-    assert!((silica.re - 1.45846).abs() < 1e-5 && silica.im == 0.0, "{silica}");
+    assert!(
+        (silica.re - 1.45846).abs() < 1e-5 && silica.im == 0.0,
+        "{silica}"
+    );
     // data/README.md sanity table at 550 nm (independent Python interpolation).
     for (name, n, k, tol_n, tol_k) in [
         ("Ag_McPeak2015", 0.0438, 3.610, 5e-4, 5e-3),
@@ -502,7 +526,11 @@ fn out_of_range_is_an_error_naming_material_range_and_wavelength() {
     .unwrap();
     assert!(stack.sample(826.6).is_ok());
     let message = stack.sample(830.0).unwrap_err().to_string();
-    for part in ["substrate (Si_AspnesStudna1983)", "830 nm", "206.6-826.6 nm"] {
+    for part in [
+        "substrate (Si_AspnesStudna1983)",
+        "830 nm",
+        "206.6-826.6 nm",
+    ] {
         assert!(message.contains(part), "{message}");
     }
     assert!(stack.plan(&[400.0, 600.0, 830.0]).is_err());
@@ -516,8 +544,14 @@ fn clamping_only_when_asked_and_then_the_end_value() {
     let clamped = library::material("Si_AspnesStudna1983")
         .unwrap()
         .with_clamping();
-    assert_eq!(clamped.index_at(830.0).unwrap(), Complex64::new(last[1], last[2]));
-    assert_eq!(clamped.index_at(150.0).unwrap(), Complex64::new(first[1], first[2]));
+    assert_eq!(
+        clamped.index_at(830.0).unwrap(),
+        Complex64::new(last[1], last[2])
+    );
+    assert_eq!(
+        clamped.index_at(150.0).unwrap(),
+        Complex64::new(first[1], first[2])
+    );
     let bk7 = library::material("BK7").unwrap().with_clamping();
     let at_2500 = bk7.index_at(2500.0).unwrap();
     assert_eq!(bk7.index_at(3000.0).unwrap(), at_2500);
@@ -575,11 +609,20 @@ fn user_tables_are_validated_like_built_in_ones() {
         Error::EmptyTable { points: 1, .. }
     ));
     let message = bad("lambda,n,k\n400,1.5,0\n500,1.5,0\n").to_string();
-    assert!(message.contains("line 1") && message.contains("wavelength_nm,n,k"), "{message}");
+    assert!(
+        message.contains("line 1") && message.contains("wavelength_nm,n,k"),
+        "{message}"
+    );
     let message = bad(&format!("{header}400,1.5,0\n500,1.5\n")).to_string();
-    assert!(message.contains("line 3") && message.contains("3 comma-separated"), "{message}");
+    assert!(
+        message.contains("line 3") && message.contains("3 comma-separated"),
+        "{message}"
+    );
     let message = bad(&format!("{header}400,1.5,0\n500,x,0\n")).to_string();
-    assert!(message.contains("line 3") && message.contains("'x'"), "{message}");
+    assert!(
+        message.contains("line 3") && message.contains("'x'"),
+        "{message}"
+    );
     // Inline rows go through the same checks.
     assert!(matches!(
         Material::table("inline", &[[500.0, 1.5, 0.0], [400.0, 1.5, 0.0]]),
@@ -615,7 +658,10 @@ fn reflectance_curve(name: &str, from: u32, to: u32, step: u32) -> Vec<(f64, f64
             let w = f64::from(w);
             let r = bare_reflectance(&m, w);
             let direct = fresnel_normal(m.index_at(w).unwrap());
-            assert!((r - direct).abs() < 1e-12, "{name} at {w} nm: {r} vs {direct}");
+            assert!(
+                (r - direct).abs() < 1e-12,
+                "{name} at {w} nm: {r} vs {direct}"
+            );
             (w, r)
         })
         .collect()
@@ -658,7 +704,10 @@ fn copper_reflectance_rises_from_blue_to_red() {
     for name in ["Cu", "Cu_JohnsonChristy1972"] {
         let curve = reflectance_curve(name, 450, 700, 10);
         let r = |w: f64| curve.iter().find(|(x, _)| *x == w).unwrap().1;
-        assert!(r(450.0) < r(550.0) && r(550.0) < r(650.0), "{name}: {curve:?}");
+        assert!(
+            r(450.0) < r(550.0) && r(550.0) < r(650.0),
+            "{name}: {curve:?}"
+        );
         assert!(r(450.0) < 0.7, "{name}: R(450) = {}", r(450.0));
         assert!(r(650.0) > 0.9, "{name}: R(650) = {}", r(650.0));
     }
@@ -671,5 +720,37 @@ fn silicon_reflects_a_third_to_a_half_in_the_visible() {
         for (w, r) in reflectance_curve(name, 400, 800, 10) {
             assert!(r > 0.3 && r < 0.6, "{name} at {w} nm: R = {r}");
         }
+    }
+}
+
+#[test]
+fn reflectance_table() {
+    // The table of docs/materials.md (run with --nocapture to print it). Each value is checked
+    // against the textbook formula inside reflectance_curve and must be a reflectance.
+    let wavelengths = [400, 450, 500, 550, 600, 650, 700, 800];
+    for name in [
+        "Ag",
+        "Ag_JohnsonChristy1972",
+        "Au",
+        "Au_JohnsonChristy1972",
+        "Al",
+        "Al_Rakic1995",
+        "Cu",
+        "Cu_JohnsonChristy1972",
+        "Si",
+        "Si_AspnesStudna1983",
+    ] {
+        let curve = reflectance_curve(name, 400, 800, 50);
+        let mut line = format!("{name:<24}");
+        for w in wavelengths {
+            let w = f64::from(w);
+            let r = curve.iter().find(|(x, _)| *x == w).unwrap().1;
+            assert!(r > 0.0 && r < 1.0, "{name} at {w} nm: {r}");
+            line += &format!(" {r:.3}");
+        }
+        println!("{line}");
+    }
+    for name in ["Agg", "ag_johnson", "gold", "unobtainium"] {
+        println!("{}", library::material(name).unwrap_err());
     }
 }
