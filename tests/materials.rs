@@ -250,9 +250,12 @@ fn bk7_combines_the_formula_n_with_the_k_table() {
 // ---------------------------------------------------------------------------------------------
 // Formulas
 
-/// `(name, [(wavelength_um, n, text of n)])` for every entry of dielectrics.toml.
-fn toml_sections() -> Vec<(String, Vec<(f64, f64, String)>)> {
-    let mut out: Vec<(String, Vec<(f64, f64, String)>)> = Vec::new();
+/// One `check` value: wavelength in µm, n, and n as written.
+type Check = (f64, f64, String);
+
+/// `(name, checks)` for every entry of dielectrics.toml.
+fn toml_sections() -> Vec<(String, Vec<Check>)> {
+    let mut out: Vec<(String, Vec<Check>)> = Vec::new();
     for line in TOML.lines() {
         let line = line.trim();
         if let Some(name) = line.strip_prefix("[\"").and_then(|l| l.strip_suffix("\"]")) {
