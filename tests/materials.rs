@@ -757,3 +757,192 @@ fn reflectance_table() {
         println!("{}", library::material(name).unwrap_err());
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Example stacks (examples/stacks/*.json)
+
+#[cfg(feature = "serde")]
+mod example_stacks {
+    use super::*;
+    use multifilm::json::load_stack;
+    use std::path::PathBuf;
+
+    fn path(file: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/stacks")
+            .join(file)
+    }
+
+    /// (file, layer materials, layer thicknesses, substrate) of every example of issue 3.
+    fn expected() -> Vec<(&'static str, Vec<&'static str>, Vec<f64>, &'static str)> {
+        let a = "n=1.4";
+        let b = "n=2";
+        let mut mirror_layers = Vec::new();
+        let mut mirror_d = Vec::new();
+        for i in 0..15 {
+            let high = i % 2 == 0;
+            mirror_layers.push(if high {
+                "TiO2_Siefke2016"
+            } else {
+                "SiO2_fused_Malitson1965"
+            });
+            mirror_d.push(if high { 56.45 } else { 94.18 });
+        }
+        vec![
+            (
+                "teapot.json",
+                vec![a, "Ag_McPeak2015", a],
+                vec![1000.0, 5.0, 1000.0],
+                "Al_McPeak2015",
+            ),
+            (
+                "cylinder.json",
+                vec![b, a, b, a],
+                vec![1000.0; 4],
+                "Si_Green2008",
+            ),
+            (
+                "sphere.json",
+                vec![a, "Au_McPeak2015", a],
+                vec![1000.0, 5.0, 1000.0],
+                "Cu_McPeak2015",
+            ),
+            (
+                "fig8-si-ag.json",
+                vec![a, "Ag_McPeak2015", a],
+                vec![1000.0, 5.0, 1000.0],
+                "Si_Green2008",
+            ),
+            (
+                "fig8-al-ag.json",
+                vec![a, "Ag_McPeak2015", a],
+                vec![1000.0, 5.0, 1000.0],
+                "Al_McPeak2015",
+            ),
+            (
+                "fig8-al-au.json",
+                vec![a, "Au_McPeak2015", a],
+                vec![1000.0, 5.0, 1000.0],
+                "Al_McPeak2015",
+            ),
+            (
+                "mgf2-ar-bk7.json",
+                vec!["MgF2_o_Dodge1984"],
+                vec![99.75],
+                "N-BK7_SCHOTT",
+            ),
+            (
+                "tio2-sio2-mirror.json",
+                mirror_layers,
+                mirror_d,
+                "N-BK7_SCHOTT",
+            ),
+            (
+                "sio2-on-si.json",
+                vec!["SiO2_fused_Malitson1965"],
+                vec![100.0],
+                "Si_Green2008",
+            ),
+        ]
+    }
+
+    #[test]
+    fn every_example_loads_with_the_right_materials_and_covers_the_visible() {
+        let grid: Vec<f64> = (360..=830).step_by(5).map(f64::from).collect();
+        for (file, materials, thicknesses, substrate) in expected() {
+            let stack = load_stack(&path(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+            let names: Vec<&str> = stack.layers().iter().map(|l| l.material.name()).collect();
+            assert_eq!(names, materials, "{file}");
+            let d: Vec<f64> = stack.layers().iter().map(|l| l.thickness_nm).collect();
+            assert_eq!(d, thicknesses, "{file}");
+            assert_eq!(stack.substrate().name(), substrate, "{file}");
+            assert_eq!(
+                stack.ambient().index_at(550.0).unwrap(),
+                Complex64::new(1.0, 0.0)
+            );
+            let plan = stack.plan(&grid).unwrap_or_else(|e| panic!("{file}: {e}"));
+            for r in plan.evaluate(&[1.0, 0.5, 0.0]) {
+                assert!((0.0..=1.0).contains(&r.r()), "{file}: R = {}", r.r());
+            }
+        }
+        // Every .json here is one of the examples above (or the lead's constant-index teapot).
+        let mut files: Vec<String> = std::fs::read_dir(path(""))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|f| f.ends_with(".json"))
+            .collect();
+        files.sort();
+        for f in &files {
+            assert!(load_stack(&path(f)).is_ok(), "{f}");
+        }
+    }
+
+    fn r_normal(file: &str, wavelength_nm: f64) -> f64 {
+        let stack = load_stack(&path(file)).unwrap();
+        stack.sample(wavelength_nm).unwrap().evaluate(1.0).r()
+    }
+
+    fn n_at(name: &str, wavelength_nm: f64) -> Complex64 {
+        library::material(name)
+            .unwrap()
+            .index_at(wavelength_nm)
+            .unwrap()
+    }
+
+    #[test]
+    fn mgf2_coat_gives_the_quarter_wave_reflectance() {
+        // Quarter-wave single layer on a substrate, from air: R = ((n_s − n_f²)/(n_s + n_f²))².
+        let n_s = n_at("BK7", 550.0).re;
+        let n_f = n_at("MgF2", 550.0).re;
+        let expected = ((n_s - n_f * n_f) / (n_s + n_f * n_f)).powi(2);
+        let bare = ((n_s - 1.0) / (n_s + 1.0)).powi(2);
+        let r = r_normal("mgf2-ar-bk7.json", 550.0);
+        // Tolerance: the thickness is rounded to 0.01 nm, BK7's k is 7e-9.
+        assert!((r - expected).abs() < 1e-6, "{r} vs {expected}");
+        assert!((expected - 0.0125).abs() < 5e-5 && (bare - 0.0424).abs() < 5e-5);
+        // Off the design wavelength the coat reflects more, but still less than bare glass.
+        for w in [450.0, 650.0] {
+            let r = r_normal("mgf2-ar-bk7.json", w);
+            assert!(r > expected && r < bare, "{w} nm: {r}");
+        }
+    }
+
+    #[test]
+    fn quarter_wave_mirror_reflects_as_the_closed_form_says() {
+        // (HL)^7 H on a substrate, all quarter-wave: R = ((1 − Y)/(1 + Y))², Y = (n_H/n_L)^14 n_H²/n_s.
+        let n_h = n_at("TiO2", 550.0).re;
+        let n_l = n_at("SiO2", 550.0).re;
+        let n_s = n_at("BK7", 550.0).re;
+        let y = (n_h / n_l).powi(14) * n_h * n_h / n_s;
+        let expected = ((1.0 - y) / (1.0 + y)).powi(2);
+        let r = r_normal("tio2-sio2-mirror.json", 550.0);
+        assert!(r > 0.999, "{r}");
+        // Tolerance: TiO2's k of 5e-8, thicknesses rounded to 0.01 nm.
+        assert!((r - expected).abs() < 1e-5, "{r} vs {expected}");
+        // Outside the stop band (R > 0.99 over about 500-600 nm) it falls away.
+        assert!(r_normal("tio2-sio2-mirror.json", 400.0) < 0.6);
+        assert!(r_normal("tio2-sio2-mirror.json", 800.0) < 0.6);
+    }
+
+    #[test]
+    fn oxide_on_silicon_matches_the_airy_formula() {
+        // One film between air and an absorbing substrate at normal incidence:
+        // r = (r01 + r12 e^{2iδ}) / (1 + r01 r12 e^{2iδ}), δ = 2π n1 d / λ.
+        for w in (400..=800).step_by(50).map(f64::from) {
+            let one = Complex64::new(1.0, 0.0);
+            let n1 = n_at("SiO2", w);
+            let n2 = n_at("Si", w);
+            let r01 = (one - n1) / (one + n1);
+            let r12 = (n1 - n2) / (n1 + n2);
+            let phase =
+                (Complex64::new(0.0, 2.0) * n1 * (2.0 * std::f64::consts::PI * 100.0 / w)).exp();
+            let r = (r01 + r12 * phase) / (one + r01 * r12 * phase);
+            let got = r_normal("sio2-on-si.json", w);
+            assert!(
+                (got - r.norm_sqr()).abs() < 1e-12,
+                "{w} nm: {got} vs {}",
+                r.norm_sqr()
+            );
+        }
+    }
+}
