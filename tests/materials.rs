@@ -838,6 +838,12 @@ mod example_stacks {
                 "N-BK7_SCHOTT",
             ),
             (
+                "user-materials.json",
+                vec!["Si3N4 (5 points)"],
+                vec![150.0],
+                "Au (user CSV)",
+            ),
+            (
                 "sio2-on-si.json",
                 vec!["SiO2_fused_Malitson1965"],
                 vec![100.0],
@@ -944,5 +950,32 @@ mod example_stacks {
                 r.norm_sqr()
             );
         }
+    }
+
+    #[test]
+    fn user_materials_from_json_match_their_sources() {
+        let stack = load_stack(&path("user-materials.json")).unwrap();
+        // The CSV substrate holds the Johnson & Christy gold rows: same values as the library's.
+        let jc = library::material("Au_JohnsonChristy1972").unwrap();
+        assert_eq!(stack.substrate().range_nm(), Some((354.2, 892.0)));
+        for row in nk_rows("Au_JohnsonChristy1972") {
+            if (354.2..=892.0).contains(&row[0]) {
+                let got = stack.substrate().index_at(row[0]).unwrap();
+                assert_eq!(got, jc.index_at(row[0]).unwrap(), "{} nm", row[0]);
+            }
+        }
+        // The inline table reproduces the Luke 2015 formula at its points (7 decimals)...
+        let film = &stack.layers()[0].material;
+        let luke = library::material("Si3N4_Luke2015").unwrap();
+        for w in [400.0, 550.0, 800.0] {
+            let d = (film.index_at(w).unwrap().re - luke.index_at(w).unwrap().re).abs();
+            assert!(d < 0.5e-7 + 1e-13, "{w} nm: {d}");
+        }
+        // ... and, like any table, refuses to extrapolate.
+        let message = stack.sample(900.0).unwrap_err().to_string();
+        assert!(
+            message.contains("layer 1 (Si3N4 (5 points))") && message.contains("350-850 nm"),
+            "{message}"
+        );
     }
 }
