@@ -93,13 +93,9 @@ pub(crate) struct FormulaData {
     valid_nm: (f64, f64),
     /// The original publication(s).
     source: &'static str,
-    /// The database's comments (temperature, ray, sample).
-    #[allow(dead_code)]
-    comments: &'static str,
     /// The refractiveindex.info page.
     database_page: &'static str,
     /// The formula with its numbers filled in.
-    #[allow(dead_code)]
     explicit: &'static str,
     /// The stem of a k table to combine with the formula's n.
     k_table: Option<&'static str>,
@@ -376,6 +372,8 @@ pub enum EntryKind {
     Formula {
         /// The refractiveindex.info formula type: `ri1`, `ri2` or `ri4`.
         formula_type: &'static str,
+        /// The formula with its coefficients filled in (λ as `L`, in µm).
+        explicit: &'static str,
         /// The k table combined with it, if any.
         k_table: Option<&'static str>,
     },
@@ -452,6 +450,7 @@ fn build_entries() -> Vec<Entry> {
                     FormulaKind::Ri2 => "ri2",
                     FormulaKind::Ri4 => "ri4",
                 },
+                explicit: f.explicit,
                 k_table: f.k_table,
             },
             description: f.label,
@@ -504,6 +503,7 @@ impl fmt::Display for Entry {
             EntryKind::Formula {
                 formula_type,
                 k_table,
+                ..
             } => {
                 write!(f, "  formula {formula_type}")?;
                 if let Some(k) = k_table {

@@ -97,7 +97,6 @@ def generate():
             f"        coefficients: &[{coefficients}],",
             f"        valid_nm: ({um_to_nm(lo)}, {um_to_nm(hi)}),",
             f"        source: {rust_str(e['source'])},",
-            f"        comments: {rust_str(e.get('comments', ''))},",
             f"        database_page: {rust_str(e['database_page'])},",
             f"        explicit: {rust_str(e['explicit'])},",
             f"        k_table: {k_table},",
