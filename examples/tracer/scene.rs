@@ -158,21 +158,9 @@ pub enum Figure {
     Fig9,
 }
 
-/// The library material `name`.
-///
-/// TEMPORARY: constant indices at about 550 nm until the materials library lands on main.
+/// The library material `name` (its default dataset, e.g. `Ag` → `Ag_McPeak2015`).
 fn metal(name: &str) -> Result<Material, Error> {
-    multifilm::library::material(name).or_else(|_| {
-        let (n, k) = match name {
-            "Ag" => (0.06, 3.6),
-            "Au" => (0.42, 2.47),
-            "Al" => (0.96, 6.69),
-            "Cu" => (1.0, 2.58),
-            "Si" => (4.08, 0.03),
-            _ => (1.5, 0.0),
-        };
-        Ok(Material::constant(n, k)?.with_name(name.to_string()))
-    })
+    multifilm::library::material(name)
 }
 
 fn dielectric(n: f64) -> Result<Material, Error> {
