@@ -14,6 +14,7 @@ OPTIONS:
     --scene fig8|fig9   fig8: 3x3 panels of coated (left) and bare (right) spheres, rows Si / Al / Al,
                         columns sigma0 = 0, 25, 50 nm (tau = 300 nm); fig9: the Table 1 objects
                         (teapot stand-in, cylinder, sphere)                          [default: fig9]
+    --panel a..i        fig8 only: render just that panel over the whole image
     --rough             fig9 only: rough substrates, sigma0 = 50 nm, tau = 300 nm (Eq. 8)
                         instead of ideally smooth ones (Eq. 7)
     --width W           image width in pixels                                        [default: 800]
@@ -31,6 +32,7 @@ OPTIONS:
 pub struct Options {
     pub figure: Figure,
     pub rough: bool,
+    pub panel: Option<usize>,
     pub width: usize,
     pub height: usize,
     pub spp: usize,
@@ -60,6 +62,7 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options {
         figure: Figure::Fig9,
         rough: false,
+        panel: None,
         width: 800,
         height: 533,
         spp: 4,
@@ -83,6 +86,16 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
                 }
             }
             "--rough" => o.rough = true,
+            "--panel" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| "--panel needs a letter a..i".to_string())?;
+                let b = v.as_bytes();
+                if b.len() != 1 || !(b'a'..=b'i').contains(&b[0]) {
+                    return Err(format!("--panel expects a letter a..i, got '{v}'"));
+                }
+                o.panel = Some((b[0] - b'a') as usize);
+            }
             "--width" => o.width = number("--width", it.next(), 16384)?,
             "--height" => o.height = number("--height", it.next(), 16384)?,
             "--spp" => o.spp = number("--spp", it.next(), 4096)?,
@@ -94,6 +107,9 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
                     .next()
                     .ok_or_else(|| "--out needs a file name".to_string())?
                     .clone();
+                if o.panel.is_some() && o.figure != Figure::Fig8 {
+                    return Err("--panel applies to --scene fig8 only".into());
+                }
                 if o.out.is_empty() {
                     return Err("--out needs a file name".into());
                 }
@@ -106,6 +122,9 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
         return Err(
             "--rough applies to fig9 only (fig8 shows sigma0 = 0, 25, 50 nm side by side)".into(),
         );
+    }
+    if o.panel.is_some() && o.figure != Figure::Fig8 {
+        return Err("--panel applies to --scene fig8 only".into());
     }
     if o.out.is_empty() {
         o.out = match (o.figure, o.rough) {

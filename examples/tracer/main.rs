@@ -48,7 +48,7 @@ fn run(o: &cli::Options) -> Result<(), String> {
     let pool = pool.build().map_err(|e| format!("thread pool: {e}"))?;
     let started = Instant::now();
     let layout = pool
-        .install(|| scene::build(o.figure, o.rough, o.width, o.height, o.evaluation))
+        .install(|| scene::build(o.figure, o.rough, o.panel, o.width, o.height, o.evaluation))
         .map_err(|e| e.to_string())?;
     let setup_s = started.elapsed().as_secs_f64();
     let colour = render::Colour::new();

@@ -165,6 +165,8 @@ pub struct ObjectStats {
     pub mean_chroma: f64,
     /// The 90th percentile of C*ab.
     pub p90_chroma: f64,
+    /// √(var a* + var b*) over those pixels: how widely their colours spread in the a*b* plane.
+    pub ab_spread: f64,
     /// How many of the twelve 30° hue sectors hold at least 2% of the pixels with C*ab ≥ 10.
     pub hue_sectors: usize,
 }
@@ -196,6 +198,7 @@ pub fn object_stats(layout: &Layout, image: &Image) -> Vec<ObjectStats> {
                         pixels: 0,
                         mean_chroma: 0.0,
                         p90_chroma: 0.0,
+                        ab_spread: 0.0,
                         hue_sectors: 0,
                     },
                     Vec::new(),
@@ -215,6 +218,15 @@ pub fn object_stats(layout: &Layout, image: &Image) -> Vec<ObjectStats> {
                 .get((chroma.len() * 9 / 10).min(chroma.len().saturating_sub(1)))
                 .copied()
                 .unwrap_or(0.0);
+            let count = labs.len().max(1) as f64;
+            let mean_a = labs.iter().map(|l| l[1]).sum::<f64>() / count;
+            let mean_b = labs.iter().map(|l| l[2]).sum::<f64>() / count;
+            let var = labs
+                .iter()
+                .map(|l| (l[1] - mean_a).powi(2) + (l[2] - mean_b).powi(2))
+                .sum::<f64>()
+                / count;
+            s.ab_spread = var.sqrt();
             let mut sectors = [0usize; 12];
             let mut chromatic = 0;
             for l in &labs {
@@ -237,14 +249,14 @@ pub fn object_stats(layout: &Layout, image: &Image) -> Vec<ObjectStats> {
 pub fn print_stats(stats: &[ObjectStats], out: &mut impl Write) -> std::io::Result<()> {
     writeln!(
         out,
-        "| object | pixels | mean C*ab | 90th pct C*ab | hue sectors (of 12) |"
+        "| object | pixels | mean C*ab | 90th pct C*ab | a*b* spread | hue sectors (of 12) |"
     )?;
-    writeln!(out, "|---|---:|---:|---:|---:|")?;
+    writeln!(out, "|---|---:|---:|---:|---:|---:|")?;
     for s in stats {
         writeln!(
             out,
-            "| {} | {} | {:.1} | {:.1} | {} |",
-            s.label, s.pixels, s.mean_chroma, s.p90_chroma, s.hue_sectors
+            "| {} | {} | {:.1} | {:.1} | {:.1} | {} |",
+            s.label, s.pixels, s.mean_chroma, s.p90_chroma, s.ab_spread, s.hue_sectors
         )?;
     }
     Ok(())

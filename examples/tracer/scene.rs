@@ -200,13 +200,15 @@ fn sandwich(metal_name: &str) -> Result<Vec<(Material, f64)>, Error> {
 /// The correlation length τ of every rough surface (paper, Sec. 6).
 pub const TAU_NM: f64 = 300.0;
 
-/// Builds the layout of a figure at `width × height` pixels.
+/// Builds the layout of a figure at `width × height` pixels; for Fig. 8, `panel` = Some(0..9)
+/// renders only that panel (a…i) over the whole image.
 ///
 /// # Errors
 /// Whatever the crate reports for the stacks.
 pub fn build(
     figure: Figure,
     rough: bool,
+    panel: Option<usize>,
     width: usize,
     height: usize,
     evaluation: Evaluation,
@@ -218,9 +220,18 @@ pub fn build(
             let sigmas = [0.0, 25.0, 50.0];
             for (r, (substrate, coat)) in rows.iter().enumerate() {
                 for (c, &sigma) in sigmas.iter().enumerate() {
-                    let letter = (b'a' + (3 * r + c) as u8) as char;
-                    let (x0, x1) = (c * width / 3, (c + 1) * width / 3);
-                    let (y0, y1) = (r * height / 3, (r + 1) * height / 3);
+                    let index = 3 * r + c;
+                    let (x0, x1, y0, y1) = match panel {
+                        Some(p) if p != index => continue,
+                        Some(_) => (0, width, 0, height),
+                        None => (
+                            c * width / 3,
+                            (c + 1) * width / 3,
+                            r * height / 3,
+                            (r + 1) * height / 3,
+                        ),
+                    };
+                    let letter = (b'a' + index as u8) as char;
                     let aspect = (x1 - x0).max(1) as f64 / (y1 - y0).max(1) as f64;
                     let scene = fig8_panel(letter, substrate, coat, sigma, aspect, evaluation)?;
                     panels.push(Panel {
