@@ -150,8 +150,8 @@ pub fn run(args: &[String], input: &mut dyn BufRead, out: &mut dyn Write) -> Res
 }
 
 fn list_materials(out: &mut dyn Write) {
-    for name in ["air", "vacuum"] {
-        let _ = writeln!(out, "{name}");
+    for entry in multifilm::library::entries() {
+        let _ = writeln!(out, "{entry}");
     }
 }
 

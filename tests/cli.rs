@@ -172,3 +172,33 @@ fn bad_stack_files_name_the_problem() {
     assert!(err(&[&metal_substrate, "--from-substrate"]).contains("must not absorb"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn list_materials_names_every_dataset_with_its_range() {
+    let (code, out) = run(&["--list-materials"], "").unwrap();
+    assert_eq!(code, 0);
+    for name in [
+        "Ag_JohnsonChristy1972",
+        "Al_Rakic1995",
+        "Si_Green2008",
+        "SiO2_fused_Malitson1965",
+        "BK7",
+        "air",
+    ] {
+        assert!(out.lines().any(|l| l.starts_with(name)), "{name} listed");
+    }
+    let ag = out.lines().find(|l| l.starts_with("Ag ")).unwrap();
+    assert!(ag.contains("300-1700 nm") && ag.contains("McPeak"), "{ag}");
+}
+
+#[test]
+fn library_stacks_evaluate() {
+    let teapot = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/stacks/teapot.json");
+    let (code, out) = run(
+        &[teapot, "--angles", "0", "--wavelengths", "360:830:10"],
+        "",
+    )
+    .unwrap();
+    assert_eq!(code, 0);
+    assert_eq!(out.lines().count(), 1 + 48);
+}
