@@ -9,7 +9,7 @@
 
 use num_complex::Complex64;
 
-use crate::fresnel::normal_wavenumber;
+use crate::fresnel::sqrt_branch;
 
 /// A pair of values for the s (TE, ⊥) and p (TM, ∥) polarizations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -118,6 +118,40 @@ struct Medium {
     n2: Complex64,
     /// k₀·d = 2π d / λ (0 for the substrate).
     k0d: f64,
+}
+
+/// How q_j = √(ñ_j² − s²) is evaluated at one angle: √((ñ_j − a)(ñ_j + a) + b).
+///
+/// Near normal incidence (q₀ ≥ s) a = s, b = 0: the factored form of DESIGN.md. Beyond 45°
+/// (q₀ < s) a = n₀, b = q₀², using ñ_j² − s² = (ñ_j² − n₀²) + q₀². The second form does not round
+/// s at all, so a medium index-matched to the ambient one gets q_j = q₀ exactly; with the first,
+/// s = n₀√((1 − c)(1 + c)) rounded to f64 puts such a medium at a false critical angle near
+/// grazing (glass | glass at cos θ₀ = 1e-9 gave R = 1 instead of 0, and R, T errors ~1e-6 at
+/// cos θ₀ = 1e-5). Its rounding error, ~ε·(|ñ_j² − n₀²| + q₀²), is the smaller of the two when
+/// q₀ < s. The result depends on a layer's q_j only through q_j², so this matters for the
+/// substrate (a branch point at ñ_B = s); every medium uses the same form so that index-matched
+/// neighbours get identical q.
+#[derive(Clone, Copy)]
+struct WaveNumbers {
+    a: f64,
+    b: f64,
+}
+
+impl WaveNumbers {
+    #[inline]
+    fn new(n0: f64, s: f64, q0: f64) -> Self {
+        if q0 < s {
+            Self { a: n0, b: q0 * q0 }
+        } else {
+            Self { a: s, b: 0.0 }
+        }
+    }
+
+    /// q on the branch Im q ≥ 0 (Re q ≥ 0 when Im q = 0).
+    #[inline]
+    fn q(&self, index: Complex64) -> Complex64 {
+        sqrt_branch((index - self.a) * (index + self.a) + self.b)
+    }
 }
 
 /// A layer counts as singular when |q_j| < this × |ñ_j| and its phase is not too absorbing.
@@ -232,10 +266,11 @@ impl SampledStack {
         let zero = Complex64::new(0.0, 0.0);
         let last = self.media.len() - 1;
         let sub = self.media[last];
+        let wave = WaveNumbers::new(self.n0, s, q0);
         // State in medium "lo" (initially the substrate) at its top boundary.
         let mut n_lo = sub.n;
         let mut n2_lo = sub.n2;
-        let mut q_lo = normal_wavenumber(sub.n, s);
+        let mut q_lo = wave.q(sub.n);
         // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
         let mut g = Polarized::both(zero);
         let mut t = Polarized::both(one);
@@ -244,7 +279,13 @@ impl SampledStack {
 
         for j in (0..last).rev() {
             let m = self.media[j];
-            let q = normal_wavenumber(m.n, s);
+            if m.k0d == 0.0 {
+                // A zero-thickness layer is absent: skipping it makes that exact (crossing into
+                // and out of it by Eqs. 3–4 costs digits, e.g. ~1e-8 in T for a 0 nm metal layer
+                // between index-matched media at cos θ₀ = 1e-9).
+                continue;
+            }
+            let q = wave.q(m.n);
             let beta = q * m.k0d;
             if q.norm_sqr() < SINGULAR_Q * SINGULAR_Q * m.n.norm_sqr()
                 && beta.im.abs() < SINGULAR_MAX_IM_BETA
@@ -290,7 +331,7 @@ impl SampledStack {
     /// Energies from amplitudes: R = |γ|², T_s = Re q_B /q₀ |τ_s|², T_p = Re(q_B ñ_B*/ñ_B)/q₀ |τ_p|².
     pub(crate) fn response_from(&self, a: &Amplitudes, s: f64, q0: f64) -> Response {
         let sub = self.media[self.media.len() - 1];
-        let q_sub = normal_wavenumber(sub.n, s);
+        let q_sub = WaveNumbers::new(self.n0, s, q0).q(sub.n);
         let (fs, fp) = if q0 > 0.0 {
             let fs = q_sub.re / q0;
             let fp = (q_sub * sub.n.conj() / sub.n).re / q0;
