@@ -12,7 +12,9 @@ Method (written independently of the crate's gamma/tau recurrence)
 ------------------------------------------------------------------
 The characteristic (transfer) matrix method on continuous tangential field pairs (U, V).
 In a medium of index N = n + ik with Snell invariant s = n0 sin(theta0) the normal wave number is
-q = sqrt((N - s)(N + s)) on the branch Im q >= 0 (Re q >= 0 when Im q = 0), and the
+q = sqrt(N^2 - s^2) on the branch Im q >= 0 (Re q >= 0 when Im q = 0), evaluated as
+sqrt((N - n0)(N + n0) + q0^2) with q0 = n0 cos(theta0) (no cancellation for media matched to the
+ambient index near grazing incidence), and the
 "admittance" is Y = q (s polarization, U = E_y) or Y = q / N^2 (p polarization, U = H_y).
 With forward/backward amplitudes A, B: U = A + B, V = Y (A - B), and both U and V are
 continuous at every boundary. Across a layer of thickness d (beta = 2 pi q d / lambda) the pair
@@ -41,17 +43,19 @@ underflow; the growing mode of the matrix is the physical one, so no cancellatio
 Input rounding
 --------------
 Inputs are f64 values (written to JSON with Python's shortest round-trip repr) and are used
-exactly. An f64 implementation cannot represent s = n0 sin(theta0) exactly; near a critical angle
-of the substrate the result is infinitely sensitive to s (q_sub = sqrt(...) has a branch point).
-So each case also records "input_spread": the largest change of any recorded quantity when s is
-moved by a relative 2^-51 (about 4 ulp) either way, with q0 = n0 cos(theta0) kept. It is ~1e-16
-except near a substrate critical angle. Cases of the category "substrate_critical" also record
-"f64_snell_s" = fl(n0 * sqrt((1 - c)(1 + c))) and R/T computed exactly at that s
-("Rs_at_f64_snell", ...), which checks an f64 implementation's handling of q_sub ~ 0 without the
-input-rounding spread. "Singular layer" cases choose the layer index as
+exactly. Near a critical angle of the substrate (N_sub ~ s) the exact answer is infinitely
+sensitive to the inputs (q_sub has a branch point), and an f64 implementation that rounds
+s = n0 sin(theta0), cos(theta0) or the substrate index cannot do better than that sensitivity
+allows. So each case also records "input_spread": the largest change of any recorded quantity
+when s is moved by a relative 2^-51 (about 4 ulp) either way, with q0 = n0 cos(theta0) kept, or
+when the substrate index is scaled by 1 +- 2^-51. It is ~1e-16 except near a substrate critical
+angle (category "substrate_critical") and for vanishing layers between index-matched media near
+grazing incidence ("matched_vanishing"). A bare boundary or a real film between exactly
+index-matched media ("matched_substrate") is computable exactly (q_sub = q0), although its spread
+is large: there the exact equality of the inputs matters, and a test should grant no spread. "Singular layer" cases choose the layer index as
 fl(n0 * sqrt((1 - c)(1 + c))), the f64 value of s by DESIGN.md's formula, so that an f64
-implementation sees q_j = 0 exactly (the result is smooth in q_j^2 there, so this choice does
-not make the reference ill-conditioned).
+implementation sees q_j = 0 or within rounding of it (the result is smooth in q_j^2 there, so
+this choice does not make the reference ill-conditioned).
 
 How to run
 ----------
@@ -95,8 +99,13 @@ def branch_sqrt(z):
     return w
 
 
-def normal_wavenumber(index, s):
-    return branch_sqrt((index - s) * (index + s))
+def normal_wavenumber(index, n0, q0, ds2):
+    """q = sqrt(N^2 - s^2) written as sqrt((N - n0)(N + n0) + q0^2 - ds2).
+
+    With s^2 = n0^2 - q0^2 + ds2 (ds2 = 0 for the case itself, a tiny shift for the input-rounding
+    spread). This form has no cancellation for a medium index-matched to the ambient one.
+    """
+    return branch_sqrt((index - n0) * (index + n0) + q0 * q0 - ds2)
 
 
 def sinc(z):
@@ -105,12 +114,13 @@ def sinc(z):
     return mpmath.sin(z) / z
 
 
-def solve(n0, layers, substrate, s, q0, wavelength_nm):
-    """Amplitudes and energies for one polarization pair at Snell invariant s and q0 (mp numbers)."""
+def solve(n0, layers, substrate, q0, ds2, wavelength_nm):
+    """Amplitudes and energies for both polarizations at q0 = n0 cos(theta0), with the Snell
+    invariant s^2 = n0^2 - q0^2 + ds2 (mp numbers)."""
     n0 = mpf(n0)
     k0 = 2 * mp.pi / mpf(wavelength_nm)
     n_sub = mpc(substrate[0], substrate[1])
-    q_sub = normal_wavenumber(n_sub, s)
+    q_sub = normal_wavenumber(n_sub, n0, q0, ds2)
     out = {}
     for pol in ("s", "p"):
         if pol == "s":
@@ -122,7 +132,7 @@ def solve(n0, layers, substrate, s, q0, wavelength_nm):
         u, v = mpc(1), y_sub
         for n, k, d in reversed(layers):
             index = mpc(n, k)
-            q = normal_wavenumber(index, s)
+            q = normal_wavenumber(index, n0, q0, ds2)
             k0d = k0 * mpf(d)
             beta = q * k0d
             c, sn = mpmath.cos(beta), mpmath.sin(beta)
@@ -167,20 +177,21 @@ def flat(res):
 
 
 def invariants(n0, cos_theta):
+    """s^2 and q0 for a cos_theta (exact f64 value)."""
     c = mpf(cos_theta)
     n0 = mpf(n0)
-    return n0 * mpmath.sqrt((1 - c) * (1 + c)), n0 * c
+    return n0 * n0 * (1 - c) * (1 + c), n0 * c
 
 
 def evaluate_case(case):
     n0, layers, sub = case["ambient"], case["layers"], case["substrate"]
     lam, ct = case["wavelength_nm"], case["cos_theta"]
     with mp.workdps(CHECK_DIGITS):
-        s, q0 = invariants(n0, ct)
-        hi = flat(solve(n0, layers, sub, s, q0, lam))
+        _, q0 = invariants(n0, ct)
+        hi = flat(solve(n0, layers, sub, q0, 0, lam))
     with mp.workdps(DIGITS):
-        s, q0 = invariants(n0, ct)
-        res = solve(n0, layers, sub, s, q0, lam)
+        s2, q0 = invariants(n0, ct)
+        res = solve(n0, layers, sub, q0, 0, lam)
         base = flat(res)
         for a, b in zip(base, hi):
             if abs(a - b) > mpf("1e-35"):
@@ -193,8 +204,13 @@ def evaluate_case(case):
                     raise SystemExit(f"energy self-check failed for case {case['id']} ({pol}): R+T = {total}")
         spread = mpf(0)
         for sign in (-1, 1):
-            s2 = s * (1 + sign * mpf(2) ** -51)
-            other = flat(solve(n0, layers, sub, s2, q0, lam))
+            # s -> s (1 + delta): s^2 grows by s^2 ((1 + delta)^2 - 1).
+            delta = sign * mpf(2) ** -51
+            other = flat(solve(n0, layers, sub, q0, s2 * ((1 + delta) ** 2 - 1), lam))
+            spread = max(spread, max(abs(a - b) for a, b in zip(base, other)))
+            # The substrate index N_sub -> N_sub (1 + delta).
+            moved = [mpf(sub[0]) * (1 + delta), mpf(sub[1]) * (1 + delta)]
+            other = flat(solve(n0, layers, moved, q0, 0, lam))
             spread = max(spread, max(abs(a - b) for a, b in zip(base, other)))
     rec = dict(case)
     fmt = lambda x: mpmath.nstr(x, OUT_DIGITS, strip_zeros=False)
@@ -204,15 +220,6 @@ def evaluate_case(case):
         rec[key + "_re"] = fmt(res[key].real)
         rec[key + "_im"] = fmt(res[key].imag)
     rec["input_spread"] = mpmath.nstr(spread, 3)
-    if case["category"] == "substrate_critical":
-        # Also the exact result for the f64 Snell invariant an implementation of DESIGN.md's
-        # formula computes, to check the q_sub = 0 handling itself to high accuracy.
-        with mp.workdps(DIGITS):
-            s64 = mpf(f64_snell(n0, ct))
-            at = solve(n0, layers, sub, s64, mpf(n0) * mpf(ct), lam)
-        rec["f64_snell_s"] = f64_snell(n0, ct)
-        for key in KEYS:
-            rec[key + "_at_f64_snell"] = fmt(at[key])
     return rec
 
 
@@ -364,6 +371,21 @@ def cases():
             add("substrate_critical", n0, [[1.8, 0.0, 150.0], [0.05, 3.3, 4.0]], [s + off, 0.0], c, 600.0)
             # Singular last layer on a substrate at its critical angle (same index: q = 0 on both sides).
             add("substrate_critical", n0, [[1.8, 0.0, 150.0], [s + off, 0.0, 300.0]], [s + off, 0.0], c, 600.0)
+
+    # A substrate index-matched to the ambient medium near grazing incidence (the substrate is then
+    # at its critical angle too): a free-standing film (air | water | air), a bare matched boundary,
+    # and a thin coat between matched media.
+    for c in [1e-9, 1e-7, 1e-5, 1e-3, 0.05]:
+        add("matched_substrate", 1.0, [[1.33, 0.0, 500.0]], [1.0, 0.0], c, 550.0)
+        add("matched_substrate", 1.0, [[1.33, 0.0, 10.0]], [1.0, 0.0], c, 550.0)
+        add("matched_substrate", 1.5, [], [1.5, 0.0], c, 550.0)
+        add("matched_substrate", 1.5, [[1.38, 0.0, 100.0]], [1.5, 0.0], c, 550.0)
+        add("matched_substrate", 1.5, [[0.05, 3.3, 5.0]], [1.5, 0.0], c, 550.0)
+        # Vanishing layers between matched media: a zero-thickness metal layer, a 0.01 nm one.
+        add("matched_vanishing", 1.0, [[0.13, 3.0, 0.0]], [1.0, 0.0], c, 530.0)
+        add("matched_vanishing", 1.0, [[0.13, 3.0, 0.01]], [1.0, 0.0], c, 530.0)
+        add("matched_vanishing", 1.5, [[2.3, 0.0, 0.0], [1.38, 0.0, 0.01]], [1.5, 0.0], c, 530.0)
+        add("matched_vanishing", 1.5, [[1.38, 0.0, 0.01], [0.05, 3.3, 0.0], [1.38, 0.0, 0.01]], [1.5, 0.0], c, 530.0)
 
     # Frustrated total internal reflection across a gap of n = 1.0 between n = 1.5 media.
     for gap in [100e3, 10e3, 1000.0, 300.0, 100.0, 10.0]:
