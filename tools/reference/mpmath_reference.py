@@ -36,7 +36,8 @@ Precision and self-checks
 -------------------------
 Every case is computed at 50 and again at 80 significant digits; the script stops if any
 recorded quantity differs by more than 1e-35 between the two. For lossless stacks it checks
-R + T = 1 to 1e-35 (with T = 0 beyond a critical angle of the substrate). mpmath has an
+R + T = 1 to 1e-35 (with T = 0 beyond a critical angle of the substrate), and for bare
+boundaries it checks gamma and tau against DESIGN.md's Fresnel formulas to 1e-40. mpmath has an
 unbounded exponent range, so opaque layers and frustrated-TIR gaps neither overflow nor
 underflow; the growing mode of the matrix is the physical one, so no cancellation hurts R or T.
 
@@ -202,6 +203,21 @@ def evaluate_case(case):
                 total = res["R" + pol] + res["T" + pol]
                 if abs(total - 1) > mpf("1e-35"):
                     raise SystemExit(f"energy self-check failed for case {case['id']} ({pol}): R+T = {total}")
+        if not layers:
+            # A bare boundary must reproduce DESIGN.md's Fresnel coefficients (Born & Wolf p).
+            n_a, n_b = mpf(n0), mpc(sub[0], sub[1])
+            qa = q0
+            qb = normal_wavenumber(n_b, n_a, q0, 0)
+            dp = n_b * n_b * qa + n_a * n_a * qb
+            fresnel = {
+                "gamma_s": (qa - qb) / (qa + qb) if qa + qb != 0 else None,
+                "tau_s": 2 * qa / (qa + qb) if qa + qb != 0 else None,
+                "gamma_p": (n_b * n_b * qa - n_a * n_a * qb) / dp if dp != 0 else None,
+                "tau_p": 2 * n_a * n_b * qa / dp if dp != 0 else None,
+            }
+            for key, want in fresnel.items():
+                if want is not None and abs(res[key] - want) > mpf("1e-40"):
+                    raise SystemExit(f"Fresnel self-check failed for case {case['id']} ({key}): {res[key]} vs {want}")
         spread = mpf(0)
         for sign in (-1, 1):
             # s -> s (1 + delta): s^2 grows by s^2 ((1 + delta)^2 - 1).
