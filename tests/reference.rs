@@ -6,7 +6,8 @@
 //! (grazing incidence, the singular layer q_j = 0, a substrate at its critical angle, frustrated
 //! TIR across 100 µm, a 10 µm metal layer, k = 1e-12 and k = 20, λ = 200 and 2000 nm, 0.01 nm
 //! layers, 1000-layer Bragg mirrors). Every value is compared with the crate's
-//! `SampledStack::evaluate` (R, T) and `SampledStack::amplitudes` (γ, τ).
+//! `SampledStack::evaluate` (R, T), `SampledStack::reflectance` (R only), the batch path
+//! `Stack::plan(..).evaluate(..)` (R, T) and `SampledStack::amplitudes` (γ, τ).
 //!
 //! Each category has its own stated tolerance (absolute, in R and T and in |Δγ|, |Δτ|); they are a
 //! little above the measured maxima, and never looser than issue 2 asks (1e-12 in R and T for
@@ -265,6 +266,20 @@ struct Worst {
     beyond_spread: f64,
 }
 
+/// The largest absolute difference, infinite if a value is not finite.
+fn max_error(got: &[f64], want: &[f64]) -> f64 {
+    got.iter()
+        .zip(want)
+        .map(|(g, w)| {
+            if g.is_finite() {
+                (g - w).abs()
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
 fn complex_at(case: &Json, key: &str) -> Complex64 {
     Complex64::new(
         case.field(&format!("{key}_re")).f64(),
@@ -328,17 +343,21 @@ fn recurrence_matches_the_mpmath_reference() {
             response.transmittance.p,
         ];
         let want = ["Rs", "Rp", "Ts", "Tp"].map(|k| case.field(k).f64());
-        let rt_err = got
-            .iter()
-            .zip(want)
-            .map(|(g, w)| {
-                if g.is_finite() {
-                    (g - w).abs()
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .fold(0.0, f64::max);
+        // The R-only path and the batch path must meet the same tolerance.
+        let fast = sampled.reflectance(cos_theta);
+        let batch = stack
+            .plan(&[case.field("wavelength_nm").f64()])
+            .unwrap()
+            .evaluate(&[cos_theta])[0];
+        let batch = [
+            batch.reflectance.s,
+            batch.reflectance.p,
+            batch.transmittance.s,
+            batch.transmittance.p,
+        ];
+        let rt_err = max_error(&got, &want)
+            .max(max_error(&[fast.s, fast.p], &want[..2]))
+            .max(max_error(&batch, &want));
         let got_amp = [
             amplitudes.gamma.s,
             amplitudes.gamma.p,
