@@ -5,7 +5,7 @@
 //! for lossless stacks, by R + T = 1), on random stacks and on the hard cases of issue 2
 //! (grazing incidence, the singular layer q_j = 0, a substrate at its critical angle, frustrated
 //! TIR across 100 µm, a 10 µm metal layer, k = 1e-12 and k = 20, λ = 200 and 2000 nm, 0.01 nm
-//! layers, 1000-layer Bragg mirrors). Every value is compared with the crate's
+//! layers, 1000-layer Bragg mirrors, incidence from the substrate side). Every value is compared with the crate's
 //! `SampledStack::evaluate` (R, T), `SampledStack::reflectance` (R only), the batch path
 //! `Stack::plan(..).evaluate(..)` (R, T) and `SampledStack::amplitudes` (γ, τ).
 //!
@@ -250,6 +250,9 @@ const TOLERANCES: &[(&str, f64, f64)] = &[
     ("bragg", 5e-13, 5e-13),
     // Measured 8.2e-15 / 6.2e-15.
     ("tir", 2e-14, 2e-14),
+    // Random stacks with transparent substrates seen from the substrate side (`Stack::reversed`):
+    // measured 8.9e-16 / 2.7e-13 (|τ| up to ~1.8 into a rarer medium).
+    ("from_substrate", 1e-14, 5e-13),
 ];
 
 /// The categories that are allowed `tolerance + input_spread` (see the module docs).
@@ -306,25 +309,32 @@ fn recurrence_matches_the_mpmath_reference() {
             .iter()
             .find(|(c, _, _)| *c == category)
             .unwrap_or_else(|| panic!("no tolerance stated for category {category}"));
-        let layers = case
-            .field("layers")
-            .arr()
-            .iter()
-            .map(|l| {
-                let l = l.arr();
-                Layer::new(
-                    Material::constant(l[0].f64(), l[1].f64()).unwrap(),
-                    l[2].f64(),
-                )
-            })
-            .collect();
-        let sub = case.field("substrate").arr();
-        let stack = Stack::with_ambient_index(
-            case.field("ambient").f64(),
-            layers,
-            Material::constant(sub[0].f64(), sub[1].f64()).unwrap(),
-        )
-        .unwrap();
+        let build = |spec: &Json| {
+            let layers = spec
+                .field("layers")
+                .arr()
+                .iter()
+                .map(|l| {
+                    let l = l.arr();
+                    Layer::new(
+                        Material::constant(l[0].f64(), l[1].f64()).unwrap(),
+                        l[2].f64(),
+                    )
+                })
+                .collect();
+            let sub = spec.field("substrate").arr();
+            Stack::with_ambient_index(
+                spec.field("ambient").f64(),
+                layers,
+                Material::constant(sub[0].f64(), sub[1].f64()).unwrap(),
+            )
+            .unwrap()
+        };
+        // Incidence from the substrate side goes through `Stack::reversed`.
+        let stack = match case.get("reverse_of") {
+            Some(original) => build(original).reversed().unwrap(),
+            None => build(case),
+        };
         let sampled = stack.sample(case.field("wavelength_nm").f64()).unwrap();
         let cos_theta = case.field("cos_theta").f64();
         let response = sampled.evaluate(cos_theta);

@@ -446,6 +446,24 @@ def cases():
                 continue
             add("bragg", 1.0, layers, [1.52, 0.0], c, lam)
 
+    # Incidence from the substrate side of stacks with a transparent substrate: the case is the
+    # reversed stack; "reverse_of" records the stack as written from the ambient side.
+    rng = random.Random(20007)
+    added = 0
+    while added < 24:
+        n0, layers, sub = random_stack(rng, 12)
+        if sub[1] != 0.0:
+            continue
+        c = random_cos(rng)
+        lam = rng.uniform(380.0, 780.0)
+        add("from_substrate", sub[0], list(reversed(layers)), [n0, 0.0], c, lam)
+        out[-1]["reverse_of"] = {
+            "ambient": float(n0),
+            "layers": [[float(n), float(k), float(d)] for n, k, d in layers],
+            "substrate": [float(sub[0]), float(sub[1])],
+        }
+        added += 1
+
     # Total internal reflection at a bare or coated boundary from a dense ambient medium.
     for c in [0.0, 0.3, 0.6, 0.7454, 0.9]:
         add("tir", 1.5, [], [1.0, 0.0], c, 550.0)
