@@ -275,10 +275,10 @@ fn fig8_panel(
     evaluation: Evaluation,
 ) -> Result<Scene, Error> {
     let camera = Camera::look_at(
-        Vec3::new(0.0, 1.7, 6.0),
-        Vec3::new(0.0, 0.95, 0.0),
+        Vec3::new(0.0, 1.8, 6.6),
+        Vec3::new(0.0, 0.9, 0.0),
         Vec3::new(0.0, 1.0, 0.0),
-        28.0,
+        29.0,
         aspect,
     );
     let lamps = [
