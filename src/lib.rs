@@ -38,6 +38,7 @@
 //! # Ok::<(), multifilm::Error>(())
 //! ```
 
+pub mod colour;
 mod error;
 pub mod fresnel;
 pub mod library;

@@ -1,0 +1,433 @@
+//! Colorimetry and band-averaged sampling: reference values from the CIE tables and published
+//! test data, and independent sums computed here from the data files.
+
+use multifilm::colour::{
+    self, Adaptation, BandOptions, BandPlan, Bins, Clamping, Illuminant, Lab, LinearSrgb, Observer,
+    Sampling, SpectralWeights, Spectrum, StackColour, Xyz, bradford_matrix, delta_e_2000,
+};
+use multifilm::{Error, Layer, Material, Stack};
+
+const CMF_1931_CSV: &str = include_str!("../data/cie/cie1931_2deg_1nm.csv");
+const D65_CSV: &str = include_str!("../data/cie/illuminant_D65_1nm.csv");
+const F8_CSV: &str = include_str!("../data/cie/illuminant_F8_5nm.csv");
+
+/// Rows of a CSV file (header skipped), parsed here independently of the crate.
+fn rows(text: &str) -> Vec<Vec<f64>> {
+    text.lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
+        .collect()
+}
+
+fn dielectric(n: f64) -> Material {
+    Material::constant(n, 0.0).unwrap()
+}
+
+fn film_on_si(thickness_nm: f64) -> Stack {
+    Stack::with_ambient_index(
+        1.0,
+        vec![Layer::new(dielectric(1.4), thickness_nm)],
+        Material::constant(4.0, 0.03).unwrap(),
+    )
+    .unwrap()
+}
+
+fn mat(m: &[[f64; 3]; 3], v: Xyz) -> Xyz {
+    let r = |row: &[f64; 3]| row[0] * v.x + row[1] * v.y + row[2] * v.z;
+    Xyz::new(r(&m[0]), r(&m[1]), r(&m[2]))
+}
+
+#[test]
+fn cmf_sums_match_the_published_values() {
+    // CIE 015:2018: Σ x̄, ȳ, z̄ over 360–830 nm at 1 nm; the 1964 sums are those of
+    // data/cie (README sanity table). Tolerance 1e-3 (the sums are quoted to 4 decimals).
+    for (observer, expected) in [
+        (Observer::Cie1931, [106.8655, 106.8569, 106.8923]),
+        (Observer::Cie1964, [116.6485, 116.6619, 116.6740]),
+    ] {
+        let cmf = observer.cmf();
+        assert_eq!(cmf.len(), colour::CIE_NODES);
+        for c in 0..3 {
+            let sum: f64 = cmf.iter().map(|r| r[c]).sum();
+            assert!(
+                (sum - expected[c]).abs() < 1e-3,
+                "{observer:?} channel {c}: {sum}"
+            );
+        }
+    }
+    // ȳ peaks at 1.0 at 555 nm (1931).
+    let y555 = Observer::Cie1931.cmf_at(555.0)[1];
+    assert!((y555 - 1.0).abs() < 1e-6, "ybar(555) = {y555}");
+}
+
+#[test]
+fn d65_white_point() {
+    let w = Illuminant::d65().white(Observer::Cie1931);
+    for (got, want) in [(w.x, 0.95047), (w.y, 1.0), (w.z, 1.08883)] {
+        assert!((got - want).abs() < 1e-4, "{w:?}");
+    }
+    // A (CIE 15: xy = 0.44757, 0.40745).
+    let (x, y) = Illuminant::by_name("A")
+        .unwrap()
+        .white(Observer::Cie1931)
+        .chromaticity();
+    assert!(
+        (x - 0.44757).abs() < 2e-5 && (y - 0.40745).abs() < 2e-5,
+        "A: {x} {y}"
+    );
+}
+
+#[test]
+fn perfect_reflector_is_srgb_white_under_d65_and_adapted_f8() {
+    let one = Spectrum::from_fn_cie_grid(|_| 1.0).unwrap();
+    let d65 = Illuminant::d65();
+    let xyz = one.xyz(d65, Observer::Cie1931);
+    assert!((xyz.y - 1.0).abs() < 1e-12);
+    let rgb = LinearSrgb::from_xyz(xyz);
+    for v in [rgb.r, rgb.g, rgb.b] {
+        assert!((v - 1.0).abs() < 1e-3, "D65 white: {rgb:?}");
+    }
+
+    let f8 = Illuminant::by_name("F8").unwrap();
+    let xyz_f8 = one.xyz(f8, Observer::Cie1931);
+    let unadapted = LinearSrgb::from_xyz(xyz_f8);
+    // Without adaptation the F8 white is visibly warm (not (1, 1, 1)): blue is low.
+    assert!(unadapted.b < 0.9, "{unadapted:?}");
+    let m = bradford_matrix(f8.white(Observer::Cie1931), d65.white(Observer::Cie1931));
+    let adapted = LinearSrgb::from_xyz(mat(&m, xyz_f8));
+    for v in [adapted.r, adapted.g, adapted.b] {
+        assert!((v - 1.0).abs() < 1e-3, "F8 adapted white: {adapted:?}");
+    }
+    // The same through StackColour's adaptation option, on an (imperfect) mirror stack:
+    // the adapted colour of the illuminant white is white.
+    let stack = film_on_si(100.0);
+    let c = StackColour::new(&stack, f8, Observer::Cie1931, Sampling::Cie1nm)
+        .unwrap()
+        .with_adaptation(Adaptation::BradfordToD65);
+    let white = c.linear_srgb(c.white());
+    for v in [white.r, white.g, white.b] {
+        assert!((v - 1.0).abs() < 1e-3, "{white:?}");
+    }
+}
+
+#[test]
+fn ciede2000_reproduces_the_sharma_pairs() {
+    let pairs = rows(colour::SHARMA_2005_CSV);
+    assert_eq!(pairs.len(), 34);
+    for p in &pairs {
+        let a = Lab {
+            l: p[1],
+            a: p[2],
+            b: p[3],
+        };
+        let b = Lab {
+            l: p[4],
+            a: p[5],
+            b: p[6],
+        };
+        let d = delta_e_2000(a, b);
+        // The published ΔE00 has 4 decimals: ±1e-4 (half a unit in the last place plus rounding).
+        assert!((d - p[7]).abs() <= 1e-4, "pair {}: {d} vs {}", p[0], p[7]);
+        assert!(
+            (delta_e_2000(b, a) - d).abs() < 1e-12,
+            "symmetry, pair {}",
+            p[0]
+        );
+    }
+    let lab = Lab {
+        l: 50.0,
+        a: 10.0,
+        b: -5.0,
+    };
+    assert_eq!(delta_e_2000(lab, lab), 0.0);
+}
+
+#[test]
+fn illuminant_lookup_is_case_insensitive_and_suggests() {
+    for (asked, name) in [
+        ("d65", "D65"),
+        ("f8", "F8"),
+        ("fl3.10", "FL3.10"),
+        ("FL3_2", "FL3.2"),
+        ("FL11", "F11"),
+    ] {
+        assert_eq!(Illuminant::by_name(asked).unwrap().name(), name);
+    }
+    assert_eq!(Illuminant::names().count(), 2 + 12 + 15);
+    match Illuminant::by_name("D56") {
+        Err(Error::InvalidParameter { what, reason }) => {
+            assert_eq!(what, "illuminant");
+            assert!(reason.contains("D65"), "{reason}");
+        }
+        other => panic!("expected an error, got {other:?}"),
+    }
+    assert_eq!(Observer::from_name("10").unwrap(), Observer::Cie1964);
+    assert_eq!(Observer::from_name("CIE 1931").unwrap(), Observer::Cie1931);
+    assert!(Observer::from_name("1976").is_err());
+    // F-series tables cover 380–780 nm; outside it S = 0.
+    let f1 = Illuminant::by_name("F1").unwrap();
+    assert_eq!(f1.data_range_nm(), (380.0, 780.0));
+    assert_eq!(f1.spd()[0], 0.0);
+    // F1 at 382 nm lies 2/5 of the way from 380 (1.87) to 385 (2.36).
+    let s382 = f1.spd()[22];
+    assert!(
+        (s382 - (1.87 + 0.4 * (2.36 - 1.87))).abs() < 1e-12,
+        "{s382}"
+    );
+}
+
+#[test]
+fn srgb_encoding_clamping_and_gamut() {
+    assert!((colour::encode_channel(0.5) - 0.735_356_983_052_449).abs() < 1e-12);
+    for v in [0.0, 0.001, 0.003_130_8, 0.2, 0.5, 1.0] {
+        assert!((colour::decode_channel(colour::encode_channel(v)) - v).abs() < 1e-12);
+    }
+    let grey = LinearSrgb {
+        r: 0.5,
+        g: 0.5,
+        b: 0.5,
+    };
+    assert_eq!(grey.encode(Clamping::Clip).to_u8(), [188, 188, 188]);
+
+    // A narrow band at 510 nm is outside the sRGB gamut: red is negative.
+    let band = Spectrum::from_fn_cie_grid(|w| {
+        if (505.0..=515.0).contains(&w) {
+            1.0
+        } else {
+            0.0
+        }
+    })
+    .unwrap();
+    let rgb = LinearSrgb::from_xyz(band.xyz(Illuminant::d65(), Observer::Cie1931));
+    let excess = rgb.gamut_excess();
+    assert!(
+        rgb.r < 0.0 && excess.below > 0.0 && !excess.is_within(1e-6),
+        "{rgb:?}"
+    );
+    let clipped = rgb.clamped(Clamping::Clip);
+    assert!(clipped.gamut_excess().is_within(0.0));
+    let desat = rgb.clamped(Clamping::Desaturate);
+    assert!(desat.gamut_excess().is_within(1e-12), "{desat:?}");
+    // Desaturation keeps green dominant and lifts red to zero exactly.
+    assert!(desat.r.abs() < 1e-12 && desat.g > desat.b);
+    let raw = rgb.encode(Clamping::None);
+    assert!(raw.r < 0.0, "unclamped encoding keeps the sign: {raw:?}");
+    assert_eq!(raw.to_u8()[0], 0);
+    // Lab of the white is (100, 0, 0).
+    let w = Illuminant::d65().white(Observer::Cie1931);
+    let lab = w.to_lab(w);
+    assert!((lab.l - 100.0).abs() < 1e-12 && lab.a.abs() < 1e-12 && lab.b.abs() < 1e-12);
+}
+
+#[test]
+fn bin_weights_sum_to_the_white() {
+    let f8 = Illuminant::by_name("F8").unwrap();
+    for count in [1, 7, 32, 401] {
+        let w = SpectralWeights::for_bins(&Bins::visible(count).unwrap(), f8, Observer::Cie1964);
+        let sum = w.xyz(&vec![1.0; count]);
+        let white = f8.white(Observer::Cie1964);
+        for (a, b) in [(sum.x, white.x), (sum.y, white.y), (sum.z, white.z)] {
+            assert!((a - b).abs() < 1e-12, "{count} bins: {sum:?} vs {white:?}");
+        }
+    }
+    // Bins wider than the colour range see nothing outside 360–830 nm.
+    let wide = SpectralWeights::for_bins(
+        &Bins::from_edges(vec![300.0, 360.0, 830.0, 900.0]).unwrap(),
+        Illuminant::d65(),
+        Observer::Cie1931,
+    );
+    assert_eq!(wide.weights()[0], [0.0; 3]);
+    assert_eq!(wide.weights()[2], [0.0; 3]);
+}
+
+/// The plain CIE 1 nm sum, computed here from the data files: X = Σ S x̄ R / Σ S ȳ; also the
+/// largest possible effect of the half weights at 360 and 830 nm the crate uses (R ≤ 1):
+/// ½ (S x̄(360) + S x̄(830)) / Σ S ȳ, and likewise for Y and Z.
+fn plain_sum_xyz(stack: &Stack, cos_theta: f64, spd: &[f64]) -> (Xyz, [f64; 3]) {
+    let cmf = rows(CMF_1931_CSV);
+    let mut s = [0.0; 3];
+    let mut norm = 0.0;
+    for (row, &sv) in cmf.iter().zip(spd) {
+        let r = stack.sample(row[0]).unwrap().evaluate(cos_theta).r();
+        for c in 0..3 {
+            s[c] += sv * row[c + 1] * r;
+        }
+        norm += sv * row[2];
+    }
+    let last = cmf.len() - 1;
+    let ends = |c: usize| 0.5 * (spd[0] * cmf[0][c + 1] + spd[last] * cmf[last][c + 1]) / norm;
+    // Normalising by the trapezoid Σ S ȳ changes values by at most the Y end term, relatively.
+    let bound = [ends(0) + ends(1), 2.0 * ends(1), ends(2) + ends(1)];
+    (Xyz::new(s[0] / norm, s[1] / norm, s[2] / norm), bound)
+}
+
+#[test]
+fn thin_film_colours_match_an_independent_sum() {
+    let d65: Vec<f64> = rows(D65_CSV)
+        .iter()
+        .filter(|r| r[0] >= 360.0)
+        .map(|r| r[1])
+        .collect();
+    // F8 onto 1 nm by linear interpolation, zero outside 380–780 nm.
+    let f8_rows = rows(F8_CSV);
+    let f8: Vec<f64> = (360..=830)
+        .map(|w| {
+            let w = w as f64;
+            match f8_rows.windows(2).find(|p| p[0][0] <= w && w <= p[1][0]) {
+                Some(p) => p[0][1] + (w - p[0][0]) / (p[1][0] - p[0][0]) * (p[1][1] - p[0][1]),
+                None => 0.0,
+            }
+        })
+        .collect();
+    assert_eq!(d65.len(), 471);
+    for (name, spd) in [("D65", &d65), ("F8", &f8)] {
+        let illuminant = Illuminant::by_name(name).unwrap();
+        for thickness in [100.0, 300.0, 500.0] {
+            let stack = film_on_si(thickness);
+            let colour =
+                StackColour::new(&stack, illuminant, Observer::Cie1931, Sampling::Cie1nm).unwrap();
+            for angle in [0.0f64, 45.0, 75.0] {
+                let c = angle.to_radians().cos();
+                let got = colour.reflectance_xyz(c);
+                let (want, bound) = plain_sum_xyz(&stack, c, spd);
+                // The only difference allowed is the crate's half weights at 360 and 830 nm.
+                for (i, (a, b)) in [(got.x, want.x), (got.y, want.y), (got.z, want.z)]
+                    .into_iter()
+                    .enumerate()
+                {
+                    assert!(
+                        (a - b).abs() <= bound[i] + 1e-14,
+                        "{name} {thickness} nm {angle}°: {got:?} vs {want:?}"
+                    );
+                }
+                assert!(bound.iter().all(|&b| b < 2e-6), "{bound:?}");
+            }
+        }
+    }
+}
+
+/// The mean of f over [a, b] by the midpoint rule with `n` points, straight from Stack::sample.
+fn fine_mean(stack: &Stack, a: f64, b: f64, n: usize, cos_theta: f64) -> f64 {
+    let h = (b - a) / n as f64;
+    (0..n)
+        .map(|i| {
+            stack
+                .sample(a + (i as f64 + 0.5) * h)
+                .unwrap()
+                .evaluate(cos_theta)
+                .r()
+        })
+        .sum::<f64>()
+        / n as f64
+}
+
+#[test]
+fn band_average_converges_to_the_fine_mean() {
+    let stack = film_on_si(5000.0);
+    let bins = Bins::from_edges(vec![450.0, 480.0]).unwrap();
+    let reference = fine_mean(&stack, 450.0, 480.0, 30_000, 1.0);
+    let mut errors = Vec::new();
+    for m in [2, 8, 32, 128] {
+        let plan = BandPlan::new(&stack, bins.clone(), BandOptions::fixed(m)).unwrap();
+        assert_eq!(plan.total_subsamples(), m);
+        errors.push((plan.evaluate(1.0)[0].r() - reference).abs());
+    }
+    // The bin holds ≈ 1.9 periods of λ²/OPD (OPD = 14 µm): 2 sub-samples are far off, 128 converged.
+    assert!(errors[0] > 1e-2, "{errors:?}");
+    assert!(errors[3] < 1e-5, "{errors:?}");
+    assert!(errors.windows(2).all(|e| e[1] < e[0]), "{errors:?}");
+    // The adaptive choice lands near the converged value too.
+    let adaptive = BandPlan::new(&stack, bins, BandOptions::default()).unwrap();
+    assert!(
+        adaptive.subsample_count(0) >= 15,
+        "{}",
+        adaptive.subsample_count(0)
+    );
+    assert!((adaptive.evaluate(1.0)[0].r() - reference).abs() < 1e-3);
+}
+
+#[test]
+fn lossless_band_means_conserve_energy() {
+    // Cylinder-like dielectric stack on glass: R + T = 1 in every bin for s and p.
+    let stack = Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(dielectric(2.0), 1000.0),
+            Layer::new(dielectric(1.4), 1000.0),
+            Layer::new(dielectric(2.0), 1000.0),
+            Layer::new(dielectric(1.4), 1000.0),
+        ],
+        dielectric(1.5),
+    )
+    .unwrap();
+    let plan = BandPlan::new(&stack, Bins::visible(32).unwrap(), BandOptions::default()).unwrap();
+    for angle in [0.0f64, 45.0, 75.0] {
+        for (b, m) in plan.evaluate(angle.to_radians().cos()).iter().enumerate() {
+            for (r, t) in [
+                (m.reflectance.s, m.transmittance.s),
+                (m.reflectance.p, m.transmittance.p),
+            ] {
+                assert!(
+                    (r + t - 1.0).abs() < 1e-12,
+                    "bin {b} at {angle}°: R {r} T {t}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn thick_film_band_colour_is_close_to_a_fine_reference() {
+    // 20 µm of n = 1.4 on Si under F8: 32 band-averaged bins against a 0.05 nm reference.
+    let stack = film_on_si(20_000.0);
+    let f8 = Illuminant::by_name("F8").unwrap();
+    let reference = StackColour::new(
+        &stack,
+        f8,
+        Observer::Cie1931,
+        Sampling::Bands(9400, BandOptions::fixed(1)),
+    )
+    .unwrap();
+    let bands = StackColour::new(
+        &stack,
+        f8,
+        Observer::Cie1931,
+        Sampling::Bands(32, BandOptions::default()),
+    )
+    .unwrap();
+    let points = StackColour::new(&stack, f8, Observer::Cie1931, Sampling::Points(32)).unwrap();
+    let lab = |c: &StackColour| c.lab(c.reflectance_xyz(1.0));
+    let de_band = delta_e_2000(lab(&reference), lab(&bands));
+    let de_point = delta_e_2000(lab(&reference), lab(&points));
+    assert!(de_band < 1.0, "band ΔE00 {de_band}");
+    assert!(
+        de_point > 2.0 * de_band,
+        "point ΔE00 {de_point} vs band {de_band}"
+    );
+}
+
+#[test]
+fn bad_inputs_are_errors() {
+    assert!(Bins::visible(0).is_err());
+    assert!(Bins::uniform(500.0, 400.0, 4).is_err());
+    assert!(Bins::from_edges(vec![400.0, 400.0]).is_err());
+    assert!(Spectrum::new(vec![400.0, 500.0], vec![1.0]).is_err());
+    assert!(Spectrum::new(vec![400.0, 500.0], vec![1.0, f64::NAN]).is_err());
+    let stack = film_on_si(100.0);
+    let bad = BandOptions {
+        samples_per_period: f64::NAN,
+        ..BandOptions::default()
+    };
+    assert!(BandPlan::new(&stack, Bins::visible(4).unwrap(), bad).is_err());
+    assert!(BandPlan::new(&stack, Bins::visible(4).unwrap(), BandOptions::fixed(0)).is_err());
+    assert!(
+        StackColour::new(
+            &stack,
+            Illuminant::d65(),
+            Observer::Cie1931,
+            Sampling::Points(0)
+        )
+        .is_err()
+    );
+}
