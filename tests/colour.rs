@@ -431,3 +431,50 @@ fn bad_inputs_are_errors() {
         .is_err()
     );
 }
+
+#[test]
+fn integrated_sample_weights_are_consistent() {
+    let d65 = Illuminant::d65();
+    // A constant spectrum on an irregular grid (partly outside 360–830 nm) gives the white.
+    let grid = [300.0, 371.3, 402.0, 555.5, 556.0, 700.25, 901.0];
+    let w = SpectralWeights::for_samples_integrated(&grid, d65, Observer::Cie1931).unwrap();
+    let white = d65.white(Observer::Cie1931);
+    let sum = w.xyz(&[1.0; 7]);
+    for (a, b) in [(sum.x, white.x), (sum.y, white.y), (sum.z, white.z)] {
+        assert!((a - b).abs() < 1e-12, "{sum:?} vs {white:?}");
+    }
+    // A smooth spectrum: 0.05 nm samples integrated exactly agree with the CIE 1 nm sum to the
+    // size of the trapezoid rule's error (h²/12 · (R·S·x̄)'' ≲ 1e-5 here).
+    let f = |w: f64| 0.5 + 0.4 * (w / 60.0).sin();
+    let fine: Vec<f64> = (0..9400).map(|i| 360.025 + 0.05 * i as f64).collect();
+    let values: Vec<f64> = fine.iter().map(|&x| f(x)).collect();
+    let exact = SpectralWeights::for_samples_integrated(&fine, d65, Observer::Cie1931)
+        .unwrap()
+        .xyz(&values);
+    let cie = Spectrum::from_fn_cie_grid(f)
+        .unwrap()
+        .xyz(d65, Observer::Cie1931);
+    for (a, b) in [(exact.x, cie.x), (exact.y, cie.y), (exact.z, cie.z)] {
+        assert!((a - b).abs() < 1e-5, "{exact:?} vs {cie:?}");
+    }
+}
+
+#[test]
+fn bin_means_are_worse_than_subsample_weights_under_f8() {
+    // 5 µm film at normal incidence under F8 with 32 bins: holding bin means constant misses
+    // where the mercury lines fall inside the bins (docs/spectral-sampling.md).
+    let stack = film_on_si(5000.0);
+    let f8 = Illuminant::by_name("F8").unwrap();
+    let make = |s| StackColour::new(&stack, f8, Observer::Cie1931, s).unwrap();
+    let reference = make(Sampling::Bands(9400, BandOptions::fixed(1)));
+    let bands = make(Sampling::Bands(32, BandOptions::default()));
+    let means = make(Sampling::BinMeans(32, BandOptions::default()));
+    assert_eq!(bands.cost(), means.cost());
+    let lab = |c: &StackColour| c.lab(c.reflectance_xyz(1.0));
+    let de_bands = delta_e_2000(lab(&reference), lab(&bands));
+    let de_means = delta_e_2000(lab(&reference), lab(&means));
+    assert!(
+        de_bands < 0.5 && de_means > 1.0,
+        "bands {de_bands}, bin means {de_means}"
+    );
+}

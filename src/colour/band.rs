@@ -264,6 +264,11 @@ impl BandPlan {
         }
     }
 
+    /// The stack sampled at every sub-sample, bin after bin (wavelengths increasing).
+    pub fn spectral_plan(&self) -> &SpectralPlan {
+        &self.plan
+    }
+
     /// Per-bin means into a new vector (see [`BandPlan::evaluate_into`]).
     pub fn evaluate(&self, cos_theta: f64) -> Vec<Response> {
         let mut out = vec![Response::default(); self.len()];
@@ -278,10 +283,19 @@ impl BandPlan {
 pub enum Sampling {
     /// Point samples at the 471 nodes 360, 361, …, 830 nm (the CIE 1 nm summation).
     Cie1nm,
-    /// Point samples at the centres of `count` equal bins over 360–830 nm, linear between them.
+    /// Point samples at the centres of `count` equal bins over 360–830 nm, linear between them
+    /// ([`SpectralWeights::for_samples_integrated`]).
     Points(usize),
-    /// Band means over `count` equal bins over 360–830 nm ([`BandPlan`]).
+    /// Band-averaged sampling over `count` equal bins over 360–830 nm: the sub-samples of a
+    /// [`BandPlan`], each weighted by the exact integral of its hat function against the CIE
+    /// products ([`SpectralWeights::for_samples_integrated`] on the sub-sample grid). This is the
+    /// anti-aliased colour path.
     Bands(usize, BandOptions),
+    /// The per-bin means of a [`BandPlan`], each held constant over its bin
+    /// ([`SpectralWeights::for_bins`]): what a renderer that stores binned spectra sees. Less
+    /// accurate than [`Sampling::Bands`] under line spectra such as F8 (see
+    /// `docs/spectral-sampling.md`).
+    BinMeans(usize, BandOptions),
 }
 
 /// Chromatic adaptation applied before converting to sRGB.
@@ -298,8 +312,10 @@ pub enum Adaptation {
 
 #[derive(Debug, Clone, PartialEq)]
 enum Evaluator {
-    Points(SpectralPlan),
-    Bands(BandPlan),
+    /// One weight per sampled wavelength.
+    Samples(SpectralPlan),
+    /// One weight per bin mean.
+    BinMeans(BandPlan),
 }
 
 /// The colour of a stack's reflection or transmission under an illuminant, at any angle:
@@ -341,18 +357,24 @@ impl StackColour {
             Sampling::Cie1nm => {
                 let w: Vec<f64> = (0..CIE_NODES).map(cie_node_nm).collect();
                 let weights = SpectralWeights::for_samples(&w, illuminant, observer)?;
-                (Evaluator::Points(stack.plan(&w)?), weights)
+                (Evaluator::Samples(stack.plan(&w)?), weights)
             }
             Sampling::Points(count) => {
                 let w = Bins::uniform(CIE_MIN_NM, CIE_MAX_NM, count)?.centres_nm();
-                let weights = SpectralWeights::for_samples(&w, illuminant, observer)?;
-                (Evaluator::Points(stack.plan(&w)?), weights)
+                let weights = SpectralWeights::for_samples_integrated(&w, illuminant, observer)?;
+                (Evaluator::Samples(stack.plan(&w)?), weights)
             }
             Sampling::Bands(count, options) => {
+                let plan = BandPlan::new(stack, Bins::visible(count)?, options)?.plan;
+                let w: Vec<f64> = plan.wavelengths_nm().collect();
+                let weights = SpectralWeights::for_samples_integrated(&w, illuminant, observer)?;
+                (Evaluator::Samples(plan), weights)
+            }
+            Sampling::BinMeans(count, options) => {
                 let bins = Bins::visible(count)?;
                 let weights = SpectralWeights::for_bins(&bins, illuminant, observer);
                 (
-                    Evaluator::Bands(BandPlan::new(stack, bins, options)?),
+                    Evaluator::BinMeans(BandPlan::new(stack, bins, options)?),
                     weights,
                 )
             }
@@ -396,8 +418,8 @@ impl StackColour {
     /// The number of stack evaluations one colour costs.
     pub fn cost(&self) -> usize {
         match &self.evaluator {
-            Evaluator::Points(p) => p.len(),
-            Evaluator::Bands(b) => b.total_subsamples(),
+            Evaluator::Samples(p) => p.len(),
+            Evaluator::BinMeans(b) => b.total_subsamples(),
         }
     }
 
@@ -412,12 +434,12 @@ impl StackColour {
             s[2] += w[i][2] * v;
         };
         match &self.evaluator {
-            Evaluator::Points(plan) => {
+            Evaluator::Samples(plan) => {
                 for (i, sample) in plan.samples().iter().enumerate() {
                     add(i, f(&sample.evaluate(cos_theta)));
                 }
             }
-            Evaluator::Bands(plan) => {
+            Evaluator::BinMeans(plan) => {
                 for b in 0..plan.len() {
                     add(b, plan.bin_mean(b, cos_theta, &f));
                 }

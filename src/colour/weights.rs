@@ -261,6 +261,72 @@ impl SpectralWeights {
         }
     }
 
+    /// Weights for values at `wavelengths_nm` reconstructed linearly between them (end values
+    /// beyond them) and integrated exactly against the linearly interpolated S·x̄, S·ȳ, S·z̄:
+    /// Wᵢ = k ∫ hᵢ(λ) S(λ)(x̄, ȳ, z̄)(λ) dλ with hᵢ the hat function of sample i. Unlike
+    /// [`SpectralWeights::for_samples`] this sees every sample however fine or irregular the grid,
+    /// and it is what [`StackColour`](super::StackColour) uses for point samples and band sub-samples.
+    ///
+    /// # Errors
+    /// As [`Spectrum::new`] for the grid.
+    pub fn for_samples_integrated(
+        wavelengths_nm: &[f64],
+        illuminant: Illuminant,
+        observer: Observer,
+    ) -> Result<Self> {
+        check_grid("sample wavelengths_nm", wavelengths_nm, 1)?;
+        let products = node_products(illuminant, observer);
+        let w_at = |x: f64| super::interpolate_node_rows(&products, x);
+        // Breakpoints: the 1 nm nodes and the samples inside the colour range. On each piece both
+        // the reconstruction and the weight function are linear, so Simpson's rule is exact.
+        let mut points: Vec<f64> = (0..CIE_NODES).map(cie_node_nm).collect();
+        points.extend(
+            wavelengths_nm
+                .iter()
+                .copied()
+                .filter(|&w| w > CIE_MIN_NM && w < CIE_MAX_NM),
+        );
+        points.sort_by(f64::total_cmp);
+        points.dedup();
+        let mut weights = vec![[0.0; 3]; wavelengths_nm.len()];
+        for piece in points.windows(2) {
+            let (u, v) = (piece[0], piece[1]);
+            let m = 0.5 * (u + v);
+            let (j, _) = locate(wavelengths_nm, m);
+            let (wu, wm, wv) = (w_at(u), w_at(m), w_at(v));
+            let h6 = (v - u) / 6.0;
+            // Hat values of samples j and j + 1 at u, m, v (sample j alone beyond the ends).
+            let frac = |x: f64| {
+                let (jj, t) = locate(wavelengths_nm, x);
+                if jj == j {
+                    t
+                } else if jj > j {
+                    1.0
+                } else {
+                    0.0
+                }
+            };
+            let single = j + 1 >= wavelengths_nm.len() || m <= wavelengths_nm[0];
+            let (tu, tm, tv) = if single {
+                (0.0, 0.0, 0.0)
+            } else {
+                (frac(u), frac(m), frac(v))
+            };
+            for c in 0..3 {
+                let upper = h6 * (tu * wu[c] + 4.0 * tm * wm[c] + tv * wv[c]);
+                let total = h6 * (wu[c] + 4.0 * wm[c] + wv[c]);
+                weights[j][c] += total - upper;
+                if !single {
+                    weights[j + 1][c] += upper;
+                }
+            }
+        }
+        Ok(Self {
+            weights,
+            white: illuminant.white(observer),
+        })
+    }
+
     /// Weights for bin means: Wᵦ = k ∫ over bin b of S·[x̄, ȳ, z̄] dλ (zero outside 360–830 nm).
     pub fn for_bins(bins: &Bins, illuminant: Illuminant, observer: Observer) -> Self {
         let products = node_products(illuminant, observer);
