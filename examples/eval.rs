@@ -18,6 +18,7 @@ eval — reflectance and transmittance of a multilayer film stack (multifilm)
 
 USAGE:
   eval STACK.json [--angles A] [--wavelengths W] [--from-substrate]
+  eval STACK.json --colour ILLUMINANT [--angles A] [--bins N] [--observer 1931|1964] [--adapt]
   eval --cases FILE|- [--amplitudes]
   eval --list-materials
   eval --help
@@ -30,6 +31,21 @@ GRID MODE (STACK.json):
   --wavelengths W   vacuum wavelengths in nm: START:STOP:STEP or a comma list.
                     Default 380:780:5.
   --from-substrate  light comes from the substrate side (transparent substrates only).
+
+COLOUR MODE (STACK.json --colour ILLUMINANT):
+  Prints CSV with the header angle_deg,X,Y,Z,L,a,b,r_lin,g_lin,b_lin,r,g,b: the colour of the
+  unpolarized reflected light at each angle under the illuminant (D65, A, F1..F12,
+  FL3.1..FL3.15, case-insensitive). X,Y,Z are scaled so the perfect reflector has Y = 1; L,a,b
+  is CIELAB relative to the illuminant's white; r_lin,g_lin,b_lin is linear sRGB (IEC 61966-2-1
+  matrix), unclamped (out-of-gamut colours have components < 0 or > 1); r,g,b is encoded sRGB
+  in [0,1] after clipping each linear channel to [0,1].
+  By default the spectrum is sampled at 1 nm over 360-830 nm (the CIE summation).
+  --bins N          N band-averaged bins over 360-830 nm instead (sub-samples per bin chosen
+                    from the stack's optical thickness: anti-aliased for thick films;
+                    see docs/spectral-sampling.md).
+  --observer O      1931 (2 deg, default) or 1964 (10 deg).
+  --adapt           Bradford adaptation from the illuminant's white to D65 before sRGB
+                    (X,Y,Z and L,a,b are not adapted).
 
 CASES MODE (--cases FILE, or - for standard input):
   Each input line is a JSON object {\"stack\": {...}, \"angle_deg\": x, \"wavelength_nm\": y}.
@@ -74,6 +90,10 @@ struct Options {
     amplitudes: bool,
     from_substrate: bool,
     list_materials: bool,
+    colour: Option<String>,
+    bins: Option<String>,
+    observer: Option<String>,
+    adapt: bool,
 }
 
 fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
@@ -93,6 +113,10 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
             "--amplitudes" => o.amplitudes = true,
             "--from-substrate" => o.from_substrate = true,
             "--list-materials" => o.list_materials = true,
+            "--colour" | "--color" => o.colour = Some(value("--colour")?),
+            "--bins" => o.bins = Some(value("--bins")?),
+            "--observer" => o.observer = Some(value("--observer")?),
+            "--adapt" => o.adapt = true,
             s if s.starts_with('-') && s != "-" => return Err(format!("unknown option '{s}'")),
             s => {
                 if o.stack.is_some() {
@@ -119,13 +143,17 @@ pub fn run(args: &[String], input: &mut dyn BufRead, out: &mut dyn Write) -> Res
         return Ok(0);
     }
     if let Some(cases) = &o.cases {
-        if o.stack.is_some() || o.angles.is_some() || o.wavelengths.is_some() {
-            return Err("--cases takes no stack file, --angles or --wavelengths".into());
+        if o.stack.is_some() || o.angles.is_some() || o.wavelengths.is_some() || o.colour.is_some()
+        {
+            return Err("--cases takes no stack file, --angles, --wavelengths or --colour".into());
         }
         return run_cases(cases, o.amplitudes, input, out);
     }
     if o.amplitudes {
         return Err("--amplitudes goes with --cases".into());
+    }
+    if o.colour.is_none() && (o.bins.is_some() || o.observer.is_some() || o.adapt) {
+        return Err("--bins, --observer and --adapt go with --colour".into());
     }
     let Some(path) = &o.stack else {
         return Err("no stack file given".into());
@@ -133,6 +161,21 @@ pub fn run(args: &[String], input: &mut dyn BufRead, out: &mut dyn Write) -> Res
     let angles = parse_list(o.angles.as_deref().unwrap_or("0:89:1"), "--angles")?;
     if let Some(a) = angles.iter().find(|a| !(0.0..=90.0).contains(*a)) {
         return Err(format!("--angles: {a} is outside 0..=90 degrees"));
+    }
+    if let Some(illuminant) = &o.colour {
+        if o.wavelengths.is_some() {
+            return Err(
+                "--colour samples 360-830 nm itself: use --bins N instead of --wavelengths".into(),
+            );
+        }
+        if o.from_substrate {
+            return Err(
+                "--colour is for the reflection from the ambient side; drop --from-substrate"
+                    .into(),
+            );
+        }
+        let stack = multifilm::json::load_stack(path).map_err(|e| e.to_string())?;
+        return run_colour(&stack, &angles, illuminant, &o, out);
     }
     let wavelengths = parse_list(
         o.wavelengths.as_deref().unwrap_or("380:780:5"),
@@ -146,6 +189,57 @@ pub fn run(args: &[String], input: &mut dyn BufRead, out: &mut dyn Write) -> Res
         stack = stack.reversed().map_err(|e| e.to_string())?;
     }
     run_grid(&stack, &angles, &wavelengths, out).map_err(|e| e.to_string())?;
+    Ok(0)
+}
+
+/// Colour mode: one CSV row per angle (see HELP).
+fn run_colour(
+    stack: &Stack,
+    angles: &[f64],
+    illuminant: &str,
+    o: &Options,
+    out: &mut dyn Write,
+) -> Result<u8, String> {
+    use multifilm::colour::{
+        Adaptation, BandOptions, Clamping, Illuminant, Observer, Sampling, StackColour,
+    };
+    let illuminant = Illuminant::by_name(illuminant).map_err(|e| format!("--colour: {e}"))?;
+    let observer = match &o.observer {
+        Some(name) => Observer::from_name(name).map_err(|e| format!("--observer: {e}"))?,
+        None => Observer::Cie1931,
+    };
+    let sampling = match &o.bins {
+        None => Sampling::Cie1nm,
+        Some(text) => {
+            let n: usize = text
+                .trim()
+                .parse()
+                .ok()
+                .filter(|&n| (1..=100_000).contains(&n))
+                .ok_or_else(|| format!("--bins: '{text}' is not a whole number in 1..=100000"))?;
+            Sampling::Bands(n, BandOptions::default())
+        }
+    };
+    let adaptation = if o.adapt {
+        Adaptation::BradfordToD65
+    } else {
+        Adaptation::None
+    };
+    let colour = StackColour::new(stack, illuminant, observer, sampling)
+        .map_err(|e| e.to_string())?
+        .with_adaptation(adaptation);
+    let _ = writeln!(out, "angle_deg,X,Y,Z,L,a,b,r_lin,g_lin,b_lin,r,g,b");
+    for &a in angles {
+        let xyz = colour.reflectance_xyz(cos_from_degrees(a));
+        let lab = colour.lab(xyz);
+        let lin = colour.linear_srgb(xyz);
+        let enc = lin.encode(Clamping::Clip);
+        let _ = writeln!(
+            out,
+            "{a},{},{},{},{},{},{},{},{},{},{},{},{}",
+            xyz.x, xyz.y, xyz.z, lab.l, lab.a, lab.b, lin.r, lin.g, lin.b, enc.r, enc.g, enc.b
+        );
+    }
     Ok(0)
 }
 

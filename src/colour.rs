@@ -43,6 +43,11 @@ pub use weights::{Bins, SpectralWeights, Spectrum};
 
 use crate::error::{Error, Result};
 
+/// The code in `docs/colour.md` is compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/colour.md")]
+pub struct ColourDocTests;
+
 /// The shortest wavelength of the colour grid, in nm.
 pub const CIE_MIN_NM: f64 = 360.0;
 /// The longest wavelength of the colour grid, in nm.

@@ -478,3 +478,131 @@ fn bin_means_are_worse_than_subsample_weights_under_f8() {
         "bands {de_bands}, bin means {de_means}"
     );
 }
+
+#[cfg(feature = "serde")]
+#[path = "../examples/eval.rs"]
+#[allow(dead_code)]
+mod eval;
+
+/// Runs `eval` with `args`; returns (status, stdout) or the usage error.
+#[cfg(feature = "serde")]
+fn eval_run(args: &[&str]) -> Result<(u8, String), String> {
+    let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+    let mut input = std::io::Cursor::new(Vec::new());
+    let mut out = Vec::new();
+    let code = eval::run(&args, &mut input, &mut out)?;
+    Ok((code, String::from_utf8(out).unwrap()))
+}
+
+#[cfg(feature = "serde")]
+fn csv_rows(out: &str) -> Vec<Vec<f64>> {
+    out.lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
+#[cfg(feature = "serde")]
+#[test]
+fn eval_colour_prints_the_colour_csv() {
+    let teapot = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/stacks/teapot-constant.json"
+    );
+    let (code, out) = eval_run(&[teapot, "--colour", "d65", "--angles", "0,45,75"]).unwrap();
+    assert_eq!(code, 0);
+    assert_eq!(
+        out.lines().next().unwrap(),
+        "angle_deg,X,Y,Z,L,a,b,r_lin,g_lin,b_lin,r,g,b"
+    );
+    let table = csv_rows(&out);
+    assert_eq!(table.len(), 3);
+    // The same stack built here; XYZ against the independent plain 1 nm sum.
+    let d = |n: f64| Material::constant(n, 0.0).unwrap();
+    let stack = Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(d(1.4), 1000.0),
+            Layer::new(Material::constant(0.05, 3.3).unwrap(), 5.0),
+            Layer::new(d(1.4), 1000.0),
+        ],
+        Material::constant(1.0, 6.9).unwrap(),
+    )
+    .unwrap();
+    let d65: Vec<f64> = rows(D65_CSV)
+        .iter()
+        .filter(|r| r[0] >= 360.0)
+        .map(|r| r[1])
+        .collect();
+    let white = Illuminant::d65().white(Observer::Cie1931);
+    for row in &table {
+        let c = row[0].to_radians().cos();
+        let (want, bound) = plain_sum_xyz(&stack, c, &d65);
+        for (i, w) in [want.x, want.y, want.z].into_iter().enumerate() {
+            assert!(
+                (row[1 + i] - w).abs() <= bound[i] + 1e-12,
+                "{row:?} vs {want:?}"
+            );
+        }
+        // L* from Y by the CIE formula (Y/Yn > (6/29)³ here).
+        assert!((row[4] - (116.0 * (row[2] / white.y).cbrt() - 16.0)).abs() < 1e-9);
+        // Encoded sRGB is the clipped linear value through the transfer function.
+        for i in 0..3 {
+            let lin = row[7 + i].clamp(0.0, 1.0);
+            assert!((row[10 + i] - colour::encode_channel(lin)).abs() < 1e-12);
+        }
+    }
+    // 32 band-averaged bins agree with the 1 nm sum to well under ΔE00 = 1 for this stack.
+    let (_, banded) = eval_run(&[
+        teapot, "--colour", "D65", "--angles", "0,45,75", "--bins", "32",
+    ])
+    .unwrap();
+    for (a, b) in table.iter().zip(csv_rows(&banded)) {
+        let lab = |r: &[f64]| Lab {
+            l: r[4],
+            a: r[5],
+            b: r[6],
+        };
+        let de = delta_e_2000(lab(a), lab(&b));
+        assert!(de < 1.0 && de > 0.0, "ΔE00 {de}");
+    }
+    // --adapt changes RGB, not XYZ; --observer 1964 changes XYZ.
+    let (_, f8) = eval_run(&[teapot, "--colour", "F8", "--angles", "0"]).unwrap();
+    let (_, f8a) = eval_run(&[teapot, "--colour", "F8", "--angles", "0", "--adapt"]).unwrap();
+    let (f8, f8a) = (&csv_rows(&f8)[0], &csv_rows(&f8a)[0]);
+    assert_eq!(f8[1..7], f8a[1..7]);
+    assert!(
+        (f8[9] - f8a[9]).abs() > 0.05,
+        "adaptation raises blue: {f8:?} {f8a:?}"
+    );
+    let (_, o64) = eval_run(&[
+        teapot,
+        "--colour",
+        "F8",
+        "--angles",
+        "0",
+        "--observer",
+        "1964",
+    ])
+    .unwrap();
+    assert!((csv_rows(&o64)[0][1] - f8[1]).abs() > 1e-4);
+}
+
+#[cfg(feature = "serde")]
+#[test]
+fn eval_colour_errors_are_clear() {
+    let teapot = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/stacks/teapot-constant.json"
+    );
+    let e = eval_run(&[teapot, "--colour", "D56"]).unwrap_err();
+    assert!(e.contains("D56") && e.contains("D65"), "{e}");
+    let e = eval_run(&[teapot, "--colour", "D65", "--bins", "0"]).unwrap_err();
+    assert!(e.contains("--bins"), "{e}");
+    let e = eval_run(&[teapot, "--colour", "D65", "--wavelengths", "400,500"]).unwrap_err();
+    assert!(e.contains("--bins"), "{e}");
+    let e = eval_run(&[teapot, "--bins", "32"]).unwrap_err();
+    assert!(e.contains("--colour"), "{e}");
+    let e = eval_run(&[teapot, "--colour", "D65", "--observer", "1976"]).unwrap_err();
+    assert!(e.contains("1931"), "{e}");
+}
