@@ -287,6 +287,7 @@ fn main() -> Fallible<()> {
         }
         writeln!(md)?;
     }
+    write_incoherent_section(&mut md)?;
     writeln!(md, "\n## Every case\n")?;
     writeln!(
         md,
@@ -327,6 +328,70 @@ fn main() -> Fallible<()> {
             worst(2, bi)
         );
     }
+    Ok(())
+}
+
+/// The incoherent limit of a lossless film n₁ between n₀ and n₂ at normal incidence.
+fn incoherent_r(n0: f64, n1: f64, n2: f64) -> f64 {
+    let r1 = ((n0 - n1) / (n0 + n1)).powi(2);
+    let r2 = ((n1 - n2) / (n1 + n2)).powi(2);
+    r1 + (1.0 - r1).powi(2) * r2 / (1.0 - r1 * r2)
+}
+
+/// Bin means of very thick films against the incoherent limit.
+fn write_incoherent_section(md: &mut String) -> Fallible<()> {
+    use multifilm::colour::{BandPlan, Bins};
+    let limit = incoherent_r(1.0, 1.4, 1.5);
+    writeln!(md, "## The incoherent limit\n")?;
+    writeln!(
+        md,
+        "A lossless film of n = 1.4 on glass (n = 1.5) at normal incidence, 32 bins over 360–830 nm: \
+         the largest distance of a bin value from the incoherent reflectance \
+         R₁ + (1 − R₁)²R₂/(1 − R₁R₂) = {limit:.5}, where the coherent R swings between \
+         {:.3} (quarter-wave) and {:.3} (half-wave).\n",
+        ((1.5f64 - 1.96) / (1.5 + 1.96)).powi(2),
+        ((1.0f64 - 1.5) / 2.5).powi(2)
+    )?;
+    writeln!(
+        md,
+        "| thickness | band: max \\|R̄ − R_inc\\| | band: sub-samples per bin | point (bin centres): max \\|R − R_inc\\| |"
+    )?;
+    writeln!(md, "|---:|---:|---:|---:|")?;
+    for d in [20_000.0, 200_000.0, 1_000_000.0] {
+        let stack = Stack::with_ambient_index(
+            1.0,
+            vec![Layer::new(constant(1.4, 0.0)?, d)],
+            constant(1.5, 0.0)?,
+        )?;
+        let bins = Bins::visible(32)?;
+        let plan = BandPlan::new(&stack, bins.clone(), BandOptions::default())?;
+        let band = plan
+            .evaluate(1.0)
+            .iter()
+            .map(|m| (m.r() - limit).abs())
+            .fold(0.0, f64::max);
+        let (lo, hi) = (0..plan.len())
+            .map(|b| plan.subsample_count(b))
+            .fold((usize::MAX, 0), |(a, b), m| (a.min(m), b.max(m)));
+        let point = bins
+            .centres_nm()
+            .iter()
+            .map(|&w| Ok((stack.sample(w)?.evaluate(1.0).r() - limit).abs()))
+            .collect::<Fallible<Vec<f64>>>()?
+            .into_iter()
+            .fold(0.0, f64::max);
+        writeln!(
+            md,
+            "| {} µm | {band:.1e} | {lo}–{hi} | {point:.1e} |",
+            d / 1000.0
+        )?;
+    }
+    writeln!(
+        md,
+        "\nAt 1 mm every bin needs more than the cap of 256 sub-samples; the capped count is chosen so \
+         that the phase step is far from a multiple of 2π (step 3 of the method), and the bin mean \
+         still lands near the incoherent value. Point samples land anywhere in the swing.\n"
+    )?;
     Ok(())
 }
 
@@ -455,8 +520,8 @@ each wavelength bin.
    and the stack is sampled at every one of them at plan time (`Stack::plan`).
    When M would exceed the cap, M is chosen in [128, 256] so that the phase step between
    sub-samples is far from a multiple of 2π (its fractional part closest to the golden ratio);
-   the oscillating part of the sum then stays small instead of aliasing (none of the cases below
-   reach the cap).
+   the oscillating part of the sum then stays small instead of aliasing (none of the ΔE cases
+   below reach the cap; the 1 mm film of the incoherent-limit section does).
 4. At evaluation each sub-sample is one call of `SampledStack::evaluate(cos θ)`; nothing
    allocates. `BandPlan::evaluate_into` returns the mean of R_s, R_p, T_s, T_p over each bin.
 5. The colour (`Sampling::Bands` in `StackColour`) is a dot product of the sub-sample values with

@@ -606,3 +606,41 @@ fn eval_colour_errors_are_clear() {
     let e = eval_run(&[teapot, "--colour", "D65", "--observer", "1976"]).unwrap_err();
     assert!(e.contains("1931"), "{e}");
 }
+
+/// The incoherent (intensity-summed) reflectance of a lossless film between two dielectrics at
+/// normal incidence: R = R₁ + (1 − R₁)² R₂ / (1 − R₁ R₂), with R₁, R₂ the two interfaces.
+fn incoherent_r(n0: f64, n1: f64, n2: f64) -> f64 {
+    let r1 = ((n0 - n1) / (n0 + n1)).powi(2);
+    let r2 = ((n1 - n2) / (n1 + n2)).powi(2);
+    r1 + (1.0 - r1).powi(2) * r2 / (1.0 - r1 * r2)
+}
+
+#[test]
+fn thick_film_band_means_tend_to_the_incoherent_limit() {
+    let limit = incoherent_r(1.0, 1.4, 1.5);
+    // 200 µm is resolved (≈ 8 sub-samples per period); 1 mm hits the 256 cap in every bin.
+    for (thickness, tolerance) in [(200_000.0, 1e-3), (1_000_000.0, 5e-4)] {
+        let stack = Stack::with_ambient_index(
+            1.0,
+            vec![Layer::new(dielectric(1.4), thickness)],
+            dielectric(1.5),
+        )
+        .unwrap();
+        let plan =
+            BandPlan::new(&stack, Bins::visible(32).unwrap(), BandOptions::default()).unwrap();
+        let means = plan.evaluate(1.0);
+        let worst = means
+            .iter()
+            .map(|m| (m.r() - limit).abs())
+            .fold(0.0, f64::max);
+        // The coherent R swings over [R_min, R_max] ≈ limit ± 0.03: the bin means are far
+        // inside that band.
+        assert!(
+            worst < tolerance,
+            "{thickness} nm: worst |mean R − incoherent| = {worst}"
+        );
+        if thickness > 500_000.0 {
+            assert!((0..plan.len()).all(|b| plan.subsample_count(b) <= 256));
+        }
+    }
+}
