@@ -42,6 +42,7 @@ pub use spaces::{
 pub use weights::{Bins, SpectralWeights, Spectrum};
 
 use crate::error::{Error, Result};
+use crate::stack::Stack;
 
 /// The code in `docs/colour.md` is compiled and run as a doctest.
 #[cfg(doctest)]
@@ -287,4 +288,54 @@ fn edit_distance(a: &str, b: &str) -> usize {
         prev = cur;
     }
     prev[b.len()]
+}
+
+/// XYZ of the unpolarized reflection of `stack` at incidence cos θ₀ under `illuminant`, with
+/// `bins` band-averaged bins over 360–830 nm ([`Sampling::Bands`] with default options).
+///
+/// This plans the stack on every call; to evaluate many angles keep a [`StackColour`].
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for `bins` = 0; the errors of [`Stack::sample`].
+pub fn reflection_xyz(
+    stack: &Stack,
+    cos_theta: f64,
+    illuminant: Illuminant,
+    observer: Observer,
+    bins: usize,
+) -> Result<Xyz> {
+    let c = StackColour::new(
+        stack,
+        illuminant,
+        observer,
+        Sampling::Bands(bins, BandOptions::default()),
+    )?;
+    Ok(c.reflectance_xyz(cos_theta))
+}
+
+/// Encoded sRGB of the unpolarized reflection of `stack` at incidence cos θ₀ under `illuminant`
+/// (CIE 1931 observer, `bins` band-averaged bins), after `adaptation` and `clamping`; also returns
+/// the unclamped linear sRGB so that out-of-gamut colours can be seen.
+///
+/// This plans the stack on every call; to evaluate many angles keep a [`StackColour`].
+///
+/// # Errors
+/// As [`reflection_xyz`].
+pub fn reflection_srgb(
+    stack: &Stack,
+    cos_theta: f64,
+    illuminant: Illuminant,
+    bins: usize,
+    adaptation: Adaptation,
+    clamping: Clamping,
+) -> Result<(Srgb, LinearSrgb)> {
+    let c = StackColour::new(
+        stack,
+        illuminant,
+        Observer::Cie1931,
+        Sampling::Bands(bins, BandOptions::default()),
+    )?
+    .with_adaptation(adaptation);
+    let linear = c.linear_srgb(c.reflectance_xyz(cos_theta));
+    Ok((linear.encode(clamping), linear))
 }

@@ -644,3 +644,49 @@ fn thick_film_band_means_tend_to_the_incoherent_limit() {
         }
     }
 }
+
+#[test]
+fn band_plan_samples_dispersive_materials_at_every_subsample() {
+    // A steeply dispersive film (n from 2.0 at 400 nm to 1.5 at 700 nm): the plan's bin mean is
+    // the mean over its own sub-sample wavelengths of R from Stack::sample there.
+    let film = Material::table("steep", &[[400.0, 2.0, 0.0], [700.0, 1.5, 0.0]]).unwrap();
+    let stack =
+        Stack::with_ambient_index(1.0, vec![Layer::new(film, 3000.0)], dielectric(1.5)).unwrap();
+    let bins = Bins::uniform(420.0, 680.0, 8).unwrap();
+    let plan = BandPlan::new(&stack, bins, BandOptions::default()).unwrap();
+    let means = plan.evaluate(0.8);
+    for (b, m) in means.iter().enumerate() {
+        let w: Vec<f64> = plan.subsample_wavelengths_nm(b).collect();
+        let direct = w
+            .iter()
+            .map(|&x| stack.sample(x).unwrap().evaluate(0.8).r())
+            .sum::<f64>()
+            / w.len() as f64;
+        assert!((m.r() - direct).abs() < 1e-14, "bin {b}");
+        let (lo, hi) = plan.bins().bin(b);
+        assert!(w.iter().all(|&x| lo < x && x < hi));
+    }
+    // Outside the table's range the plan is an error naming the layer.
+    let err = BandPlan::new(&stack, Bins::visible(4).unwrap(), BandOptions::default()).unwrap_err();
+    assert!(err.to_string().contains("layer 1"), "{err}");
+}
+
+#[test]
+fn convenience_functions_agree_with_stack_colour() {
+    let stack = film_on_si(300.0);
+    let d65 = Illuminant::d65();
+    let xyz = colour::reflection_xyz(&stack, 0.9, d65, Observer::Cie1931, 16).unwrap();
+    let c = StackColour::new(
+        &stack,
+        d65,
+        Observer::Cie1931,
+        Sampling::Bands(16, BandOptions::default()),
+    )
+    .unwrap();
+    assert_eq!(xyz, c.reflectance_xyz(0.9));
+    let (srgb, linear) =
+        colour::reflection_srgb(&stack, 0.9, d65, 16, Adaptation::None, Clamping::Clip).unwrap();
+    assert_eq!(linear, LinearSrgb::from_xyz(xyz));
+    assert_eq!(srgb, linear.encode(Clamping::Clip));
+    assert!(colour::reflection_xyz(&stack, 0.9, d65, Observer::Cie1931, 0).is_err());
+}

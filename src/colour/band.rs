@@ -7,7 +7,8 @@
 //! apart than that alias. [`BandPlan`] instead returns the mean of R and T over each wavelength
 //! bin, by the midpoint rule with a number of sub-samples chosen per bin from the number of
 //! periods Φ sweeps across it (see `docs/spectral-sampling.md` for the method, its cost and its
-//! measured error).
+//! measured error). [`StackColour`] with [`Sampling::Bands`] turns those sub-samples into a colour
+//! by a dot product with weights integrated exactly for the sub-sample layout.
 
 use super::{
     Bins, CIE_MAX_NM, CIE_MIN_NM, CIE_NODES, Illuminant, Lab, LinearSrgb, Observer,
