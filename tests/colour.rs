@@ -690,3 +690,31 @@ fn convenience_functions_agree_with_stack_colour() {
     assert_eq!(srgb, linear.encode(Clamping::Clip));
     assert!(colour::reflection_xyz(&stack, 0.9, d65, Observer::Cie1931, 0).is_err());
 }
+
+#[test]
+fn plans_for_an_oblique_angle_need_fewer_subsamples() {
+    let stack = film_on_si(20_000.0);
+    let c75 = 75f64.to_radians().cos();
+    let bins = Bins::visible(32).unwrap();
+    let all = BandPlan::new(&stack, bins.clone(), BandOptions::default()).unwrap();
+    let oblique = BandPlan::for_angle(&stack, bins, BandOptions::default(), c75).unwrap();
+    // Re q = √(1.4² − sin²75°) = 1.013 against 1.4: about 0.72 of the sub-samples.
+    let ratio = oblique.total_subsamples() as f64 / all.total_subsamples() as f64;
+    assert!(ratio > 0.65 && ratio < 0.8, "{ratio}");
+    // Both give bin means close to a fine reference at 75°.
+    let (a, b) = oblique.bins().bin(10);
+    let reference = fine_mean(&stack, a, b, 20_000, c75);
+    for plan in [&all, &oblique] {
+        let m = plan.evaluate(c75)[10].r();
+        assert!((m - reference).abs() < 5e-4, "{m} vs {reference}");
+    }
+    assert!(
+        BandPlan::for_angle(
+            &film_on_si(10.0),
+            Bins::visible(2).unwrap(),
+            BandOptions::default(),
+            1.5
+        )
+        .is_err()
+    );
+}

@@ -15,6 +15,7 @@ use super::{
     SpectralWeights, Xyz, bradford_matrix, cie_node_nm,
 };
 use crate::error::{Error, Result};
+use crate::fresnel::normal_wavenumber;
 use crate::recurrence::{Response, SampledStack, SpectralPlan};
 use crate::stack::Stack;
 
@@ -75,30 +76,30 @@ impl BandOptions {
     }
 }
 
-/// The optical path difference Σ 2 Re(ñ_j) d_j at normal incidence (the largest over all angles:
-/// Re q_j = Re √(ñ_j² − s²) decreases with s), down to the first layer below which the stack is
-/// opaque.
-fn optical_path_nm(sample: &SampledStack) -> f64 {
+/// The optical path difference Σ 2 Re(q_j) d_j for the Snell invariant s = n₀ sin θ₀, down to the
+/// first layer below which the stack is opaque. At s = 0 it is the largest over all angles
+/// (Re q_j = Re √(ñ_j² − s²) decreases as s grows).
+fn optical_path_nm(sample: &SampledStack, s: f64) -> f64 {
     let k0 = 2.0 * std::f64::consts::PI / sample.wavelength_nm();
     let mut opd = 0.0;
     let mut attenuation = 0.0;
     for j in 1..=sample.layer_count() {
-        let n = sample.index(j);
+        let q = normal_wavenumber(sample.index(j), s);
         let d = sample.thickness_nm(j);
-        let a = 2.0 * k0 * n.im * d;
+        let a = 2.0 * k0 * q.im * d;
         if attenuation + a > OPAQUE_CUT {
             break;
         }
         attenuation += a;
-        opd += 2.0 * n.re * d;
+        opd += 2.0 * q.re * d;
     }
     opd
 }
 
 /// The number of oscillation periods the stack sweeps over a bin [a, b].
-fn periods_in_bin(at_a: &SampledStack, at_b: &SampledStack) -> f64 {
+fn periods_in_bin(at_a: &SampledStack, at_b: &SampledStack, s: f64) -> f64 {
     let (a, b) = (at_a.wavelength_nm(), at_b.wavelength_nm());
-    let (oa, ob) = (optical_path_nm(at_a), optical_path_nm(at_b));
+    let (oa, ob) = (optical_path_nm(at_a, s), optical_path_nm(at_b, s));
     // Φ/2π = OPD/λ; the local estimate h·OPD/λ² guards against dispersion folding Φ back.
     let swept = (oa / a - ob / b).abs();
     let local = (b - a) * (oa / (a * a)).max(ob / (b * b));
@@ -157,6 +158,36 @@ impl BandPlan {
     /// [`Error::InvalidParameter`] for bad options; the errors of [`Stack::sample`] at the first
     /// bin edge or sub-sample wavelength where the stack cannot be sampled.
     pub fn new(stack: &Stack, bins: Bins, options: BandOptions) -> Result<Self> {
+        Self::planned(stack, bins, options, None)
+    }
+
+    /// Like [`BandPlan::new`], but with sub-samples chosen for one angle of incidence cos θ₀
+    /// (fewer at oblique incidence, where Re q_j and so the optical path difference are smaller).
+    /// Evaluating the plan at a more normal angle than it was made for may under-sample thick films.
+    ///
+    /// # Errors
+    /// As [`BandPlan::new`], and [`Error::InvalidParameter`] for a `cos_theta` outside [0, 1].
+    pub fn for_angle(
+        stack: &Stack,
+        bins: Bins,
+        options: BandOptions,
+        cos_theta: f64,
+    ) -> Result<Self> {
+        if !(0.0..=1.0).contains(&cos_theta) {
+            return Err(Error::InvalidParameter {
+                what: "cos_theta".into(),
+                reason: format!("{cos_theta} must be in [0, 1]"),
+            });
+        }
+        Self::planned(stack, bins, options, Some(cos_theta))
+    }
+
+    fn planned(
+        stack: &Stack,
+        bins: Bins,
+        options: BandOptions,
+        cos_theta: Option<f64>,
+    ) -> Result<Self> {
         let options = options.validated()?;
         let edges = bins.edges_nm();
         let at_edges = if options.min_subsamples == options.max_subsamples {
@@ -176,7 +207,13 @@ impl BandPlan {
             let (lo, hi) = bins.bin(b);
             let m = match &at_edges {
                 None => options.min_subsamples,
-                Some(s) => subsample_count(periods_in_bin(&s[b], &s[b + 1]), &options),
+                Some(at) => {
+                    // s = n₀ sin θ₀ (0 plans for every angle).
+                    let s = cos_theta.map_or(0.0, |c| {
+                        at[b].ambient_index() * ((1.0 - c) * (1.0 + c)).sqrt()
+                    });
+                    subsample_count(periods_in_bin(&at[b], &at[b + 1], s), &options)
+                }
             };
             let h = (hi - lo) / m as f64;
             wavelengths.extend((0..m).map(|i| lo + (i as f64 + 0.5) * h));
