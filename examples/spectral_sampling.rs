@@ -514,7 +514,8 @@ each wavelength bin.
    are used as they are there) and the number of periods it sweeps is estimated as
    P = max(|OPD(a)/a − OPD(b)/b|, (b − a)·max(OPD(a)/a², OPD(b)/b²)), with OPD at normal
    incidence. Normal incidence gives the largest OPD at any angle (Re √(ñ² − s²) falls as s
-   grows), so one plan serves every angle. Layers below a cumulative double-pass attenuation of
+   grows), so one plan serves every angle (`BandPlan::for_angle` plans for a single angle
+   instead, with about Re q/n as many sub-samples: 0.72 for n = 1.4 at 75°). Layers below a cumulative double-pass attenuation of
    e⁻¹² are left out: nothing below an opaque layer can oscillate in the reflection.
 3. The bin gets M = clamp(⌈8·P⌉, 2, 256) sub-samples at the midpoints of M equal sub-intervals,
    and the stack is sampled at every one of them at plan time (`Stack::plan`).
