@@ -212,6 +212,13 @@ fn main() -> Fallible<()> {
         v[v.len() / 2]
     };
 
+    let first_below = |m: usize| {
+        (0..BIN_COUNTS.len())
+            .find(|&bi| (bi..BIN_COUNTS.len()).all(|j| worst(m, j) <= 1.0))
+            .map_or("none of those tried".to_string(), |bi| {
+                BIN_COUNTS[bi].to_string()
+            })
+    };
     let mut md = String::new();
     write_doc_head(&mut md);
     writeln!(md, "## Summary\n")?;
@@ -219,7 +226,8 @@ fn main() -> Fallible<()> {
         md,
         "ΔE₀₀ against the 0.05 nm reference, over all {} cases ({} stacks × {} angles × {} illuminants). \
          Times are per colour (one stack at one angle), averaged over the cases, on the machine that \
-         ran the example (release build); the plan time is paid once per stack and illuminant.\n",
+         ran the example (release build; the machine is shared, and times vary by up to 3× between \
+         runs); the plan time is paid once per stack and illuminant.\n",
         rows.len(),
         cases.len(),
         ANGLES_DEG.len(),
@@ -267,6 +275,15 @@ fn main() -> Fallible<()> {
     )?;
     writeln!(
         md,
+        "Smallest number of bins with every case under ΔE₀₀ = 1: point sampling {}, band-averaged {}. \
+         The band-averaged cost follows the stack rather than N: the number of evaluations grows \
+         with the optical thickness (table below), so thin films stay cheap and thick films get \
+         what they need.\n",
+        first_below(0),
+        first_below(1)
+    )?;
+    writeln!(
+        md,
         "![ΔE2000 against the number of bins](images/spectral-sampling.png)\n"
     )?;
     writeln!(md, "## Sub-samples per stack\n")?;
@@ -287,6 +304,7 @@ fn main() -> Fallible<()> {
         }
         writeln!(md)?;
     }
+    writeln!(md)?;
     write_incoherent_section(&mut md)?;
     writeln!(md, "\n## Every case\n")?;
     writeln!(
