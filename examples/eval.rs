@@ -244,8 +244,8 @@ fn run_colour(
 }
 
 fn list_materials(out: &mut dyn Write) {
-    for name in ["air", "vacuum"] {
-        let _ = writeln!(out, "{name}");
+    for entry in multifilm::library::entries() {
+        let _ = writeln!(out, "{entry}");
     }
 }
 
