@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 use multifilm::colour::{BandOptions, Illuminant, Lab, Observer, Sampling, StackColour};
-use multifilm::{Layer, Material, Stack};
+use multifilm::{Layer, Material, Stack, library};
 use plotters::prelude::*;
 
 const BIN_COUNTS: [usize; 5] = [8, 16, 32, 81, 401];
@@ -24,9 +24,10 @@ fn constant(n: f64, k: f64) -> Fallible<Material> {
     Ok(Material::constant(n, k)?)
 }
 
-/// The test cases: name and stack (constant indices; see the report for the values).
+/// The test cases: name and stack (Si, Au and Cu from the crate's library, other indices
+/// constant; see the report).
 fn cases() -> Fallible<Vec<(String, Stack)>> {
-    let si = || constant(4.0, 0.03);
+    let si = || -> Fallible<Material> { Ok(library::material("Si")?) };
     let mut out = Vec::new();
     for d in [100.0, 500.0, 1000.0, 5000.0, 20000.0] {
         let label = if d >= 1000.0 {
@@ -71,10 +72,10 @@ fn cases() -> Fallible<Vec<(String, Stack)>> {
             1.0,
             vec![
                 film(1.4, 0.0, 1000.0)?,
-                film(0.42, 2.47, 5.0)?,
+                Layer::new(library::material("Au")?, 5.0),
                 film(1.4, 0.0, 1000.0)?,
             ],
-            constant(1.0, 2.58)?,
+            library::material("Cu")?,
         )?,
     ));
     Ok(out)
@@ -574,11 +575,13 @@ between them, integrated with the same exact weights: exactly N evaluations.
   the 20 µm film), integrated with the same exact weights.
 - Colours: CIE 1931 observer, unpolarized reflectance, CIELAB relative to the illuminant's white,
   ΔE₀₀ (CIEDE2000) between the method and the reference.
-- Stacks (constant indices, since the crate's material library did not yet hold Si, Au and Cu):
-  films of n = 1.4 with thickness 100 nm, 500 nm, 1 µm, 5 µm and 20 µm on Si (ñ = 4.0 + 0.03i); the
+- Stacks: films of n = 1.4 with thickness 100 nm, 500 nm, 1 µm, 5 µm and 20 µm on Si; the
   paper's Table 1 stacks — Teapot: air | 1.4, 1000 nm | 0.05 + 3.3i, 5 nm | 1.4, 1000 nm |
-  1.0 + 6.9i; Cylinder: air | 2.0 | 1.4 | 2.0 | 1.4 (each 1000 nm) | Si; Sphere: air | 1.4,
-  1000 nm | Au (0.42 + 2.47i), 5 nm | 1.4, 1000 nm | Cu (1.0 + 2.58i).
+  1.0 + 6.9i (the paper's constant indices); Cylinder: air | 2.0 | 1.4 | 2.0 | 1.4 (each
+  1000 nm) | Si; Sphere: air | 1.4, 1000 nm | Au, 5 nm | 1.4, 1000 nm | Cu. Si, Au and Cu are the
+  crate's library materials (`library::material`: Si = Green 2008, Au and Cu = McPeak et al.
+  2015, tabulated n, k interpolated linearly), so the plan samples dispersive indices at every
+  sub-sample.
 - Angles 0°, 45°, 75°; illuminants D65 and F8.
 
 "#,
