@@ -422,7 +422,7 @@ fn plot(path: &str, cases: &[(String, Stack)], rows: &[Row]) -> Fallible<()> {
     }
     let root = BitMapBackend::new(path, (1100, 720)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (lo, hi) = (1e-4f64, 100.0f64);
+    let (lo, hi) = (1e-5f64, 100.0f64);
     let mut chart = ChartBuilder::on(&root)
         .caption(
             "Worst ΔE2000 over angles 0°, 45°, 75° and D65/F8 — solid: band-averaged, dashed: point samples",
