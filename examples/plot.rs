@@ -132,6 +132,7 @@ fn load(path: &Path) -> Result<Stack, String> {
     ))
 }
 
+#[allow(dead_code)] // the tests include this file as a module and call `run` directly
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match run(&args) {
@@ -146,7 +147,8 @@ fn main() -> ExitCode {
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
-fn run(args: &[String]) -> Result<(), String> {
+/// Runs the command line `args` (without the program name); an error is the message to print.
+pub fn run(args: &[String]) -> Result<(), String> {
     let Some(o) = parse_args(args)? else {
         print!("{HELP}");
         return Ok(());

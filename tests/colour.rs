@@ -718,3 +718,36 @@ fn plans_for_an_oblique_angle_need_fewer_subsamples() {
         .is_err()
     );
 }
+
+#[path = "../examples/plot.rs"]
+#[allow(dead_code)]
+mod plot;
+
+#[test]
+fn plot_example_writes_three_pngs_and_reports_bad_input() {
+    let dir = std::env::temp_dir().join(format!("multifilm-plot-test-{}", std::process::id()));
+    let out = dir.to_str().unwrap();
+    let args = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    plot::run(&args(&[
+        "--out",
+        out,
+        "--name",
+        "t",
+        "--illuminant",
+        "f8",
+        "--adapt",
+    ]))
+    .unwrap();
+    for suffix in ["angle", "wavelength", "colour"] {
+        let bytes = std::fs::read(dir.join(format!("t-{suffix}.png"))).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{suffix}");
+        assert!(bytes.len() > 5_000, "{suffix}: {} bytes", bytes.len());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+    let e = plot::run(&args(&["--illuminant", "D56"])).unwrap_err();
+    assert!(e.contains("D65"), "{e}");
+    let e = plot::run(&args(&["--bogus"])).unwrap_err();
+    assert!(e.contains("--bogus"), "{e}");
+    let e = plot::run(&args(&["--wavelengths", "500,x"])).unwrap_err();
+    assert!(e.contains("'x'"), "{e}");
+}
