@@ -7,14 +7,19 @@
 
 use std::ops::{Add, AddAssign, Mul};
 
+use multifilm::colour::Bins;
 use multifilm::{Error, Stack};
 
-/// The number of wavelength bins the tracer carries.
-pub const BINS: usize = 16;
-/// The first bin edge in nm.
-pub const FIRST_NM: f64 = 380.0;
-/// The last bin edge in nm.
-pub const LAST_NM: f64 = 780.0;
+/// The number of wavelength bins the tracer carries (equal bins over 360–830 nm).
+pub const BINS: usize = 32;
+/// The lamps' spectrum: CIE F8, the closest CIE illuminant to the paper's neutral-white
+/// "fluorescent lamp (N)".
+pub const LAMP: &str = "F8";
+
+/// The tracer's wavelength bins: [`BINS`] equal bins over the CIE range 360–830 nm.
+pub fn bins() -> Bins {
+    Bins::visible(BINS).expect("a valid bin count")
+}
 
 /// A spectral quantity, one value per wavelength bin (radiance relative to the lamp, or a
 /// reflectance).
@@ -128,7 +133,8 @@ impl Film {
 
 /// The centre of bin `i` in nm.
 pub fn bin_centre_nm(i: usize) -> f64 {
-    FIRST_NM + (i as f64 + 0.5) * (LAST_NM - FIRST_NM) / BINS as f64
+    let (lo, hi) = bins().bin(i);
+    0.5 * (lo + hi)
 }
 
 fn side_optics(stack: &Stack, evaluation: Evaluation) -> Result<Box<dyn SideOptics>, Error> {
@@ -142,21 +148,25 @@ fn side_optics(stack: &Stack, evaluation: Evaluation) -> Result<Box<dyn SideOpti
 /// TEMPORARY stand-ins for the colour (band-averaged bins), rough and tables modules, which land
 /// on main during the session; replaced as they do.
 mod temporary {
-    use super::{BINS, SideOptics, Spectrum, bin_centre_nm};
-    use multifilm::{Error, SampledStack, Stack};
+    use super::{BINS, SideOptics, Spectrum, bin_centre_nm, bins};
+    use multifilm::colour::{BandOptions, BandPlan};
+    use multifilm::{Error, Response, SampledStack, Stack};
 
-    /// Point samples at the bin centres, evaluated directly.
+    /// Band-averaged bins (the colour module), evaluated directly.
     pub struct Direct {
+        band: BandPlan,
         samples: Vec<SampledStack>,
         rms_height_nm: f64,
     }
 
     impl Direct {
         pub fn new(stack: &Stack) -> Result<Self, Error> {
+            let band = BandPlan::new(&stack.clone().smooth(), bins(), BandOptions::default())?;
             let samples = (0..BINS)
                 .map(|i| stack.sample(bin_centre_nm(i)))
                 .collect::<Result<Vec<_>, _>>()?;
             Ok(Self {
+                band,
                 samples,
                 rms_height_nm: stack.roughness().map_or(0.0, |r| r.rms_height_nm),
             })
@@ -173,8 +183,9 @@ mod temporary {
         fn specular(&self, cos_i: f64) -> (Spectrum, Spectrum) {
             let mut kr = Spectrum::ZERO;
             let mut kt = Spectrum::ZERO;
-            for (i, s) in self.samples.iter().enumerate() {
-                let r = s.evaluate(cos_i);
+            let mut out = [Response::default(); BINS];
+            self.band.evaluate_into(cos_i, &mut out);
+            for (i, r) in out.iter().enumerate() {
                 kr.0[i] = (r.r() * self.attenuation(i, cos_i)) as f32;
                 kt.0[i] = r.kt() as f32;
             }
@@ -225,6 +236,7 @@ mod temporary {
                 kt.push(t);
             }
             let direct_diffuse = (direct.rms_height_nm > 0.0).then(|| Direct {
+                band: direct.band.clone(),
                 samples: direct.samples.clone(),
                 rms_height_nm: direct.rms_height_nm,
             });

@@ -7,7 +7,11 @@ use std::time::{Duration, Instant};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 
-use crate::optics::{BINS, Spectrum};
+use multifilm::colour::{
+    Clamping, Illuminant, LinearSrgb, Observer, SpectralWeights, Srgb, Xyz, bradford_matrix,
+};
+
+use crate::optics::{BINS, LAMP, Spectrum, bins};
 use crate::scene::{Layout, Role};
 use crate::shading::{intersect, trace};
 
@@ -262,10 +266,17 @@ pub fn print_stats(stats: &[ObjectStats], out: &mut impl Write) -> std::io::Resu
     Ok(())
 }
 
-/// Spectrum → XYZ → sRGB.
+/// Spectrum → CIE XYZ (1931 observer, lamp spectrum CIE F8) → Bradford to D65 → sRGB.
+///
+/// The tracer's spectra are radiances relative to the lamp, one mean per wavelength bin, so a
+/// bin's XYZ weight is k ∫ S_F8 (x̄, ȳ, z̄) dλ over the bin, k = 1/∫ S_F8 ȳ dλ
+/// ([`SpectralWeights::for_bins`]): a white Lambertian surface with irradiance π has Y = 1.
+/// Bradford adaptation from F8's white to D65's makes that surface neutral in sRGB (a camera
+/// white-balanced for the lamp); out-of-gamut colours are desaturated toward the grey of their
+/// luminance rather than clipped per channel, which keeps their hue.
 pub struct Colour {
-    /// XYZ weight of each bin (a perfect reflector under the lamp gives Y = 1).
-    weights: [[f64; 3]; BINS],
+    weights: SpectralWeights,
+    adaptation: [[f64; 3]; 3],
 }
 
 impl Default for Colour {
@@ -274,125 +285,44 @@ impl Default for Colour {
     }
 }
 
-impl Colour {
-    /// TEMPORARY: an analytic fit of the CIE 1931 observer and an equal-energy lamp until the
-    /// colour module lands on main.
-    pub fn new() -> Self {
-        let mut weights = [[0.0; 3]; BINS];
-        let mut y_sum = 0.0;
-        for (b, w) in weights.iter_mut().enumerate() {
-            let (lo, hi) = (
-                crate::optics::FIRST_NM + b as f64 * 25.0,
-                crate::optics::FIRST_NM + (b + 1) as f64 * 25.0,
-            );
-            let mut l = lo + 0.5;
-            while l < hi {
-                let c = temporary::cmf(l);
-                for k in 0..3 {
-                    w[k] += c[k];
-                }
-                y_sum += c[1];
-                l += 1.0;
-            }
-        }
-        for w in &mut weights {
-            for v in w.iter_mut() {
-                *v /= y_sum;
-            }
-        }
-        Self { weights }
-    }
-
-    /// CIE XYZ of a spectrum relative to the lamp.
-    pub fn xyz(&self, s: &Spectrum) -> [f64; 3] {
-        let mut xyz = [0.0; 3];
-        for (v, w) in s.0.iter().zip(&self.weights) {
-            for k in 0..3 {
-                xyz[k] += *v as f64 * w[k];
-            }
-        }
-        xyz
-    }
-
-    /// 8-bit sRGB of a spectrum (clipped to the gamut).
-    pub fn srgb8(&self, s: &Spectrum) -> [u8; 3] {
-        let xyz = self.xyz(s);
-        let lin = temporary::xyz_to_linear_srgb(xyz);
-        lin.map(|c| (temporary::encode(c.clamp(0.0, 1.0)) * 255.0).round() as u8)
-    }
-
-    /// CIELAB (D65) of an 8-bit sRGB colour.
-    pub fn lab_of_srgb8(rgb: [u8; 3]) -> [f64; 3] {
-        let lin = rgb.map(|c| temporary::decode(c as f64 / 255.0));
-        temporary::lab(temporary::linear_srgb_to_xyz(lin))
-    }
+/// The CIELAB reference white: D65, 1931 observer (the white of the adapted image).
+fn d65_white() -> Xyz {
+    Illuminant::d65().white(Observer::Cie1931)
 }
 
-mod temporary {
-    fn lobe(l: f64, mu: f64, s1: f64, s2: f64) -> f64 {
-        let s = if l < mu { s1 } else { s2 };
-        (-0.5 * ((l - mu) / s).powi(2)).exp()
-    }
-
-    /// Wyman–Sloan–Shirley (2013) multi-lobe fit of the CIE 1931 observer.
-    pub fn cmf(l: f64) -> [f64; 3] {
-        [
-            1.056 * lobe(l, 599.8, 37.9, 31.0) + 0.362 * lobe(l, 442.0, 16.0, 26.7)
-                - 0.065 * lobe(l, 501.1, 20.4, 26.2),
-            0.821 * lobe(l, 568.8, 46.9, 40.5) + 0.286 * lobe(l, 530.9, 16.3, 31.1),
-            1.217 * lobe(l, 437.0, 11.8, 36.0) + 0.681 * lobe(l, 459.0, 26.0, 13.8),
-        ]
-    }
-
-    const M: [[f64; 3]; 3] = [
-        [3.2406, -1.5372, -0.4986],
-        [-0.9689, 1.8758, 0.0415],
-        [0.0557, -0.2040, 1.0570],
-    ];
-    const MI: [[f64; 3]; 3] = [
-        [0.4124, 0.3576, 0.1805],
-        [0.2126, 0.7152, 0.0722],
-        [0.0193, 0.1192, 0.9505],
-    ];
-
-    fn mul(m: &[[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-        [0, 1, 2].map(|r| m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2])
-    }
-
-    pub fn xyz_to_linear_srgb(xyz: [f64; 3]) -> [f64; 3] {
-        mul(&M, xyz)
-    }
-
-    pub fn linear_srgb_to_xyz(rgb: [f64; 3]) -> [f64; 3] {
-        mul(&MI, rgb)
-    }
-
-    pub fn encode(c: f64) -> f64 {
-        if c <= 0.0031308 {
-            12.92 * c
-        } else {
-            1.055 * c.powf(1.0 / 2.4) - 0.055
+impl Colour {
+    /// The conversion for the tracer's bins.
+    pub fn new() -> Self {
+        let lamp = Illuminant::by_name(LAMP).expect("the CIE F8 illuminant is built in");
+        let weights = SpectralWeights::for_bins(&bins(), lamp, Observer::Cie1931);
+        let adaptation = bradford_matrix(lamp.white(Observer::Cie1931), d65_white());
+        Self {
+            weights,
+            adaptation,
         }
     }
 
-    pub fn decode(c: f64) -> f64 {
-        if c <= 0.04045 {
-            c / 12.92
-        } else {
-            ((c + 0.055) / 1.055).powf(2.4)
-        }
+    /// CIE XYZ of a spectrum relative to the lamp (before adaptation).
+    pub fn xyz(&self, s: &Spectrum) -> Xyz {
+        let values: [f64; BINS] = s.0.map(f64::from);
+        self.weights.xyz(&values)
     }
 
-    pub fn lab(xyz: [f64; 3]) -> [f64; 3] {
-        let white = [0.95047, 1.0, 1.08883];
-        let f = |t: f64| {
-            if t > 216.0 / 24389.0 {
-                t.cbrt()
-            } else {
-                (24389.0 / 27.0 * t + 16.0) / 116.0
-            }
-        };
-        let [fx, fy, fz] = [0, 1, 2].map(|k| f(xyz[k] / white[k]));
-        [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+    /// 8-bit sRGB of a spectrum.
+    pub fn srgb8(&self, s: &Spectrum) -> [u8; 3] {
+        let xyz = self.xyz(s);
+        let m = &self.adaptation;
+        let row = |r: &[f64; 3]| r[0] * xyz.x + r[1] * xyz.y + r[2] * xyz.z;
+        let adapted = Xyz::new(row(&m[0]), row(&m[1]), row(&m[2]));
+        LinearSrgb::from_xyz(adapted)
+            .encode(Clamping::Desaturate)
+            .to_u8()
+    }
+
+    /// CIELAB (D65 white) of an 8-bit sRGB colour.
+    pub fn lab_of_srgb8(rgb: [u8; 3]) -> [f64; 3] {
+        let [r, g, b] = rgb.map(|c| c as f64 / 255.0);
+        let lab = Srgb { r, g, b }.to_linear().to_xyz().to_lab(d65_white());
+        [lab.l, lab.a, lab.b]
     }
 }
