@@ -235,6 +235,7 @@ impl SampledStack {
                     (enter_fields(g, q_lo, n2_lo), t, n_lo)
                 });
                 apply_layer_matrix(&mut f, q, m.n2, m.k0d, beta);
+                let t_entry = rescale(&mut f, t_entry);
                 fields = Some((f, t_entry, n_entry));
             } else {
                 let (gamma, tau) = match fields.take() {
@@ -357,6 +358,30 @@ fn apply_layer_matrix(f: &mut Polarized<Fields>, q: Complex64, n2: Complex64, k0
     };
     step(&mut f.s, sin_over_q, q_sin);
     step(&mut f.p, n2 * sin_over_q, q_sin / n2);
+}
+
+/// Keeps the tangential fields of a run of singular layers of order one.
+///
+/// Each evanescent layer of the run can grow E and H by up to e^{|Im β|} (< e^20), so a long run
+/// overflows, and |aE + H|² inside the final complex division overflows already past ~1e154.
+/// Dividing E and H by a power of two m (exact) and the carried τ by the same m leaves
+/// Γ = (aE − H)/(aE + H) and τ = 2a/(aE + H)·t_entry unchanged.
+fn rescale(f: &mut Polarized<Fields>, t: Polarized<Complex64>) -> Polarized<Complex64> {
+    let step = |f: &mut Fields, t: Complex64| {
+        let parts = [f.e.re, f.e.im, f.h.re, f.h.im];
+        let m = parts.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
+        if !(m > 0.0 && m.is_finite()) {
+            return t;
+        }
+        let scale = (-m.log2().floor()).exp2();
+        f.e *= scale;
+        f.h *= scale;
+        t * scale
+    };
+    Polarized {
+        s: step(&mut f.s, t.s),
+        p: step(&mut f.p, t.p),
+    }
 }
 
 /// Converts tangential fields at a boundary into γ, τ seen from the medium above it ("hi").
