@@ -88,10 +88,13 @@ pub fn coefficients(n1: Complex64, q1: Complex64, n2: Complex64, q2: Complex64) 
 
 /// Fresnel coefficients from medium 1 into medium 2 at incidence cos θ₁ in medium 1 (real n₁).
 ///
-/// A convenience for single interfaces; `cos_theta` is clamped to [0, 1].
+/// A convenience for single interfaces; `cos_theta` is clamped to [0, 1]. q₂ is computed as
+/// √((ñ₂ − n₁)(ñ₂ + n₁) + q₁²) from q₁ = n₁ cos θ₁ (equal to √(ñ₂² − s²), but exact for ñ₂ = n₁
+/// and free of the rounding of s near grazing incidence).
 pub fn interface(n1: f64, n2: Complex64, cos_theta: f64) -> Coefficients {
     let c = cos_theta.clamp(0.0, 1.0);
-    let s = n1 * (1.0 - c * c).sqrt();
+    let q1 = n1 * c;
     let n1c = Complex64::new(n1, 0.0);
-    coefficients(n1c, Complex64::new(n1 * c, 0.0), n2, normal_wavenumber(n2, s))
+    let q2 = sqrt_branch((n2 - n1) * (n2 + n1) + q1 * q1);
+    coefficients(n1c, Complex64::new(q1, 0.0), n2, q2)
 }

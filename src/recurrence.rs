@@ -9,7 +9,7 @@
 
 use num_complex::Complex64;
 
-use crate::fresnel::{coefficients, normal_wavenumber};
+use crate::fresnel::{coefficients, sqrt_branch};
 
 /// A pair of values for the s (TE, ⊥) and p (TM, ∥) polarizations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -208,8 +208,24 @@ impl SampledStack {
         self.amplitudes_at(s, q0)
     }
 
+    /// q_j = √(ñ_j² − s²) on the crate's branch, computed from q₀ = n₀ cos θ₀ as
+    /// √((ñ_j − n₀)(ñ_j + n₀) + q₀²).
+    ///
+    /// Equal to `fresnel::normal_wavenumber(ñ_j, s)` in exact arithmetic, but s = n₀ sin θ₀ is
+    /// itself rounded (δs ≈ ε·s), and near grazing incidence (ñ_j − s)(ñ_j + s) turns that into a
+    /// large relative error for any medium with ñ_j ≈ n₀: for n₀ = 1, ñ_B = 1 + 7e-11i at
+    /// cos θ₀ = 2.2e-7 it put R off by 3e-8. This form is exact for ñ_j = n₀ and its absolute
+    /// error, ~ε·(|ñ_j² − n₀²| + q₀²), is never much above that of the s form (~3ε·s²).
+    #[inline]
+    fn wavenumber(&self, n: Complex64, q0: f64) -> Complex64 {
+        sqrt_branch((n - self.n0) * (n + self.n0) + q0 * q0)
+    }
+
     /// γ and τ given the Snell invariant s and q₀ = n₀ cos θ₀ (s² + q₀² = n₀²).
-    pub(crate) fn amplitudes_at(&self, s: f64, q0: f64) -> Amplitudes {
+    ///
+    /// The normal wave numbers are computed from q₀ (see `wavenumber`); `s` is
+    /// kept in the signature for callers that hold both.
+    pub(crate) fn amplitudes_at(&self, _s: f64, q0: f64) -> Amplitudes {
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
         let last = self.media.len() - 1;
@@ -217,7 +233,7 @@ impl SampledStack {
         // State in medium "lo" (initially the substrate) at its top boundary.
         let mut n_lo = sub.n;
         let mut n2_lo = sub.n2;
-        let mut q_lo = normal_wavenumber(sub.n, s);
+        let mut q_lo = self.wavenumber(sub.n, q0);
         // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
         let mut g = Polarized::both(zero);
         let mut t = Polarized::both(one);
@@ -226,7 +242,7 @@ impl SampledStack {
 
         for j in (0..last).rev() {
             let m = self.media[j];
-            let q = normal_wavenumber(m.n, s);
+            let q = self.wavenumber(m.n, q0);
             let beta = q * m.k0d;
             if q.norm_sqr() < SINGULAR_Q * SINGULAR_Q * m.n.norm_sqr()
                 && beta.im.abs() < SINGULAR_MAX_IM_BETA
@@ -269,9 +285,9 @@ impl SampledStack {
     }
 
     /// Energies from amplitudes: R = |γ|², T_s = Re q_B /q₀ |τ_s|², T_p = Re(q_B ñ_B*/ñ_B)/q₀ |τ_p|².
-    pub(crate) fn response_from(&self, a: &Amplitudes, s: f64, q0: f64) -> Response {
+    pub(crate) fn response_from(&self, a: &Amplitudes, _s: f64, q0: f64) -> Response {
         let sub = self.media[self.media.len() - 1];
-        let q_sub = normal_wavenumber(sub.n, s);
+        let q_sub = self.wavenumber(sub.n, q0);
         let (fs, fp) = if q0 > 0.0 {
             let fs = q_sub.re / q0;
             let fp = (q_sub * sub.n.conj() / sub.n).re / q0;

@@ -101,3 +101,61 @@ fn long_run_of_singular_evanescent_layers_does_not_overflow() {
         }
     }
 }
+
+/// Regression test: near grazing incidence the normal wave number of a medium with ñ ≈ n₀ used to
+/// be computed from s = n₀ sin θ₀ as √((ñ − s)(ñ + s)); the rounding of s (δs ≈ ε) then made
+/// ñ − s, and so q, inaccurate: for air onto ñ = 1 + 7e-11i at cos θ₀ = 2.18e-7, R was 3e-8 off.
+/// Now q is computed from q₀ = n₀ cos θ₀. The closed form is the bare-interface Fresnel formula
+/// with q_B = √(ñ² − n₀² sin²θ₀) = √((ñ − n₀)(ñ + n₀) + q₀²) (no cancellation for ñ ≈ n₀);
+/// an independent 60-digit evaluation (mpmath, characteristic matrix) gives R_s =
+/// 0.949195627179241 and R_p = 0.949195627172310, which this formula reproduces.
+/// A 25 µm layer of the ambient's index on top must change neither R nor T.
+/// Tolerance 1e-12.
+#[test]
+fn near_grazing_on_a_nearly_index_matched_substrate() {
+    let n0 = 1.0;
+    let substrate = multifilm::Complex64::new(1.0, 7.000993868806184e-11);
+    let cos_theta = 2.1812191343265064e-7;
+    let q0 = n0 * cos_theta;
+    let q_b = ((substrate - n0) * (substrate + n0) + q0 * q0).sqrt();
+    let q_b = if q_b.im < 0.0 { -q_b } else { q_b };
+    let rs = (q0 - q_b) / (q0 + q_b);
+    let n2 = substrate * substrate;
+    let rp = (n2 * q0 - n0 * n0 * q_b) / (n2 * q0 + n0 * n0 * q_b);
+    assert!(
+        (rs.norm_sqr() - 0.949195627179241).abs() < 1e-14,
+        "closed form R_s {}",
+        rs.norm_sqr()
+    );
+    assert!(
+        (rp.norm_sqr() - 0.949195627172310).abs() < 1e-14,
+        "closed form R_p {}",
+        rp.norm_sqr()
+    );
+    for layers in [vec![], vec![(1.0, 0.0, 25131.842981372964)]] {
+        let r = sampled(n0, &layers, (substrate.re, substrate.im), 200.0).evaluate(cos_theta);
+        let what = format!("{} layers", layers.len());
+        assert!(
+            (r.reflectance.s - rs.norm_sqr()).abs() <= 1e-12,
+            "{what}: Rs {} vs {}",
+            r.reflectance.s,
+            rs.norm_sqr()
+        );
+        assert!(
+            (r.reflectance.p - rp.norm_sqr()).abs() <= 1e-12,
+            "{what}: Rp {} vs {}",
+            r.reflectance.p,
+            rp.norm_sqr()
+        );
+        assert!(
+            (r.reflectance.s + r.transmittance.s - 1.0).abs() <= 1e-12,
+            "{what}: Rs + Ts = {}",
+            r.reflectance.s + r.transmittance.s
+        );
+        assert!(
+            (r.reflectance.p + r.transmittance.p - 1.0).abs() <= 1e-12,
+            "{what}: Rp + Tp = {}",
+            r.reflectance.p + r.transmittance.p
+        );
+    }
+}
