@@ -40,7 +40,8 @@ impl NkTable {
     ///
     /// # Errors
     /// [`Error::EmptyTable`], [`Error::UnsortedTable`], [`Error::NonFinite`],
-    /// [`Error::NonPositiveIndex`] or [`Error::NegativeExtinction`], naming `what` and the row.
+    /// [`Error::NonPositiveIndex`], [`Error::NegativeExtinction`] or (a wavelength ≤ 0)
+    /// [`Error::InvalidParameter`], naming `what` and the row.
     pub fn from_rows(what: &str, rows: &[[f64; 3]]) -> Result<Self> {
         let wavelength_nm: Vec<f64> = rows.iter().map(|r| r[0]).collect();
         let n: Vec<f64> = rows.iter().map(|r| r[1]).collect();
@@ -81,7 +82,10 @@ impl NkTable {
             finite(|| at("n"), nv)?;
             finite(|| at("k"), kv)?;
             if w <= 0.0 {
-                return Err(Error::InvalidWavelength { wavelength_nm: w });
+                return Err(Error::InvalidParameter {
+                    what: at("wavelength_nm"),
+                    reason: format!("{w} nm must be > 0"),
+                });
             }
             if nv <= 0.0 {
                 return Err(Error::NonPositiveIndex { what: at("n"), n: nv });
