@@ -105,7 +105,7 @@ fn long_run_of_singular_evanescent_layers_does_not_overflow() {
 /// Regression test: near grazing incidence the normal wave number of a medium with ñ ≈ n₀ used to
 /// be computed from s = n₀ sin θ₀ as √((ñ − s)(ñ + s)); the rounding of s (δs ≈ ε) then made
 /// ñ − s, and so q, inaccurate: for air onto ñ = 1 + 7e-11i at cos θ₀ = 2.18e-7, R was 3e-8 off.
-/// Now q is computed from q₀ = n₀ cos θ₀. The closed form is the bare-interface Fresnel formula
+/// Now (beyond 45°) q² is computed as (ñ − n₀)(ñ + n₀) + q₀² from q₀ = n₀ cos θ₀. The closed form is the bare-interface Fresnel formula
 /// with q_B = √(ñ² − n₀² sin²θ₀) = √((ñ − n₀)(ñ + n₀) + q₀²) (no cancellation for ñ ≈ n₀);
 /// an independent 60-digit evaluation (mpmath, characteristic matrix) gives R_s =
 /// 0.949195627179241 and R_p = 0.949195627172310, which this formula reproduces.
@@ -803,30 +803,41 @@ fn wavelength_extremes() {
     }
 }
 
-/// A measured limitation, pinned so that it cannot get worse unnoticed: an epsilon-near-zero
-/// layer (ñ = 0.05 + 0.001i, p admittance q/ñ² ≈ 400i) of zero thickness between media of
-/// nearly the ambient's index, near grazing incidence. Both Fresnel reflections are then ≈ ∓1 and
+/// A measured limitation, pinned so that it cannot get worse unnoticed: a vanishingly thin
+/// epsilon-near-zero layer (ñ = 0.05 + 0.001i, p admittance q/ñ² ≈ 400i) between media of nearly
+/// the ambient's index, near grazing incidence. Both of its Fresnel reflections are then ≈ ∓1 and
 /// the γ form of Eqs. 3–4 cancels them, (r + g) ≈ 5e-8 from terms of size 1, so γ_p carries an
-/// absolute error ~ε·|a_ENZ|/q₀ (measured 9.3e-10 at cos θ₀ = 1e-5). A zero-thickness layer is
-/// absent, so the reference is the bare interface (characteristic matrix = identity). Finite
-/// ENZ films (50 nm of 0.05 + 0.001i or 0.3 + 0.3i) are accurate to ≤ 2e-15 at all angles.
-/// Tolerances: |Δγ| and R + T − 1 ≤ 2e-9 for cos θ₀ ≤ 1e-3, ≤ 1e-12 for cos θ₀ ≥ 0.1.
+/// absolute error ~ε·|a_ENZ|/q₀: measured 1.3e-9 for d = 1e-6 nm at cos θ₀ = 1e-5, 9e-13 for
+/// d = 0.01 nm, 1.3e-14 for d = 1 nm (d = 0 is exact: such layers are skipped). The reference is
+/// the regular characteristic matrix (close to the identity for these layers, no cancellation).
+/// Finite ENZ films (50 nm of 0.05 + 0.001i or 0.3 + 0.3i) are accurate to ≤ 2e-15 at all angles.
+/// Tolerances on |Δγ| and on the energy excess R + T − 1: 1e-12 for cos θ₀ ≥ 0.1; below that
+/// 3e-9 for d = 1e-6 nm, 2e-12 for d = 0.01 nm, 1e-13 for d ≥ 1 nm; 1e-14 for the 50 nm films.
 #[test]
-fn epsilon_near_zero_zero_thickness_layer_near_grazing() {
+fn epsilon_near_zero_thin_layer_near_grazing() {
     let enz = C::new(0.05, 0.001);
     let substrate = C::new(1.0, 7e-11);
-    let stack = sampled_c(1.0, &[(enz, 0.0)], substrate, 550.0);
-    for c in [1.0, 0.5, 0.1, 1e-3, 1e-4, 1e-5, 1e-6, 2.18e-7] {
-        let ((rs, rp), _) = matrix_reference(1.0, &[], substrate, 550.0, c);
-        let a = stack.amplitudes(c);
-        let err = (a.gamma.s - rs).norm().max((a.gamma.p - rp).norm());
-        let tol = if c >= 0.1 { 1e-12 } else { 2e-9 };
-        assert!(err <= tol, "cos θ₀ = {c:e}: |Δγ| = {err:e} > {tol:e}");
-        // The same error shows in the energies: R + T exceeds 1 by up to 7.7e-10 (measured).
-        let r = stack.evaluate(c);
-        let excess =
-            (r.reflectance.s + r.transmittance.s).max(r.reflectance.p + r.transmittance.p) - 1.0;
-        assert!(excess <= tol, "cos θ₀ = {c:e}: R + T − 1 = {excess:e}");
+    for (d, tol_grazing) in [(0.0, 1e-13), (1e-6, 3e-9), (0.01, 2e-12), (1.0, 1e-13)] {
+        let layers = [(enz, d)];
+        let stack = sampled_c(1.0, &layers, substrate, 550.0);
+        for c in [1.0, 0.5, 0.1, 1e-3, 1e-4, 1e-5, 1e-6, 2.18e-7] {
+            let ((rs, rp), _) = matrix_reference(1.0, &layers, substrate, 550.0, c);
+            let a = stack.amplitudes(c);
+            let err = (a.gamma.s - rs).norm().max((a.gamma.p - rp).norm());
+            let tol = if c >= 0.1 { 1e-12 } else { tol_grazing };
+            assert!(
+                err <= tol,
+                "d = {d} nm, cos θ₀ = {c:e}: |Δγ| = {err:e} > {tol:e}"
+            );
+            let r = stack.evaluate(c);
+            let excess = (r.reflectance.s + r.transmittance.s)
+                .max(r.reflectance.p + r.transmittance.p)
+                - 1.0;
+            assert!(
+                excess <= tol,
+                "d = {d} nm, cos θ₀ = {c:e}: R + T − 1 = {excess:e}"
+            );
+        }
     }
     for film in [enz, C::new(0.3, 0.3)] {
         let layers = [(film, 50.0)];
