@@ -232,7 +232,7 @@ fn nasty_stacks() -> Vec<NamedStack> {
 /// No NaN or infinity anywhere: every nasty stack at λ = 200, 380, 550, 780, 2000 nm and
 /// θ₀ = 0..=90° in 1° steps, plus cos θ₀ = 0 exactly, 1e-300, 1e-17, and out-of-range inputs
 /// (−0.5, 1.5, which the crate clamps): R, T, A finite and in [0, 1], R + T ≤ 1 + 1e-12, γ and τ
-/// finite; and the batch path gives the same numbers bit for bit.
+/// finite; and the batch path and the R-only path give the same numbers bit for bit.
 #[test]
 fn no_nan_or_infinity_anywhere() {
     let mut cosines: Vec<f64> = (0..=90).map(|a| cos_from_degrees(a as f64)).collect();
@@ -273,6 +273,11 @@ fn no_nan_or_infinity_anywhere() {
                     batch[iw * cosines.len() + ia],
                     r,
                     "{what}: batch path differs"
+                );
+                assert_eq!(
+                    sample.reflectance(c),
+                    r.reflectance,
+                    "{what}: R-only path differs"
                 );
             }
         }
