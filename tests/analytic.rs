@@ -495,3 +495,34 @@ fn frustrated_total_internal_reflection_closed_form() {
         }
     }
 }
+
+/// Flux continuity at a bare interface onto an absorbing substrate, at oblique incidence: the
+/// tangential E and H are continuous, so the normal Poynting flux is too, and with no layers to
+/// absorb anything R + T = 1 for each polarization [BW §1.5.2, §14.2]. This checks the p
+/// transmittance factor Re(q_B ñ_B*/ñ_B)/q₀, which differs from the s factor Re(q_B)/q₀ only for
+/// complex ñ_B away from normal incidence (at 60° onto 0.05 + 3.3i the p factor is 1.138 times the
+/// s factor; with the s factor for p this test fails). Tolerance 1e-14.
+#[test]
+fn bare_interface_conserves_flux_onto_metals_at_oblique_incidence() {
+    for substrate in [cx(0.05, 3.3), cx(1.0, 6.9), cx(2.0, 0.5), cx(0.2, 3.4)] {
+        for n0 in [1.0, 1.5] {
+            let stack = sampled(n0, &[], substrate, 550.0);
+            for angle in [10.0, 30.0, 45.0, 60.0, 75.0, 85.0] {
+                let r = stack.evaluate(cos_from_degrees(angle));
+                let what = format!("{n0} | {substrate} at {angle}°");
+                close_f(
+                    r.reflectance.s + r.transmittance.s,
+                    1.0,
+                    1e-14,
+                    &format!("{what}: Rs + Ts"),
+                );
+                close_f(
+                    r.reflectance.p + r.transmittance.p,
+                    1.0,
+                    1e-14,
+                    &format!("{what}: Rp + Tp"),
+                );
+            }
+        }
+    }
+}
