@@ -94,15 +94,21 @@ pub fn coefficients(n1: Complex64, q1: Complex64, n2: Complex64, q2: Complex64) 
 
 /// Fresnel coefficients from medium 1 into medium 2 at incidence cos θ₁ in medium 1 (real n₁).
 ///
-/// A convenience for single interfaces; `cos_theta` is clamped to [0, 1].
+/// A convenience for single interfaces; `cos_theta` is clamped to [0, 1] (NaN counts as 0).
+/// Beyond 45° q₂² is evaluated as (ñ₂ − n₁)(ñ₂ + n₁) + q₁², which does not round s (as the
+/// recurrence does), so an index-matched medium stays matched up to grazing incidence.
 pub fn interface(n1: f64, n2: Complex64, cos_theta: f64) -> Coefficients {
-    let c = cos_theta.clamp(0.0, 1.0);
-    let s = n1 * (1.0 - c * c).sqrt();
-    let n1c = Complex64::new(n1, 0.0);
-    coefficients(
-        n1c,
-        Complex64::new(n1 * c, 0.0),
-        n2,
-        normal_wavenumber(n2, s),
-    )
+    let c = if cos_theta >= 0.0 {
+        cos_theta.min(1.0)
+    } else {
+        0.0
+    };
+    let s = n1 * ((1.0 - c) * (1.0 + c)).sqrt();
+    let q1 = n1 * c;
+    let q2 = if q1 < s {
+        sqrt_branch((n2 - n1) * (n2 + n1) + q1 * q1)
+    } else {
+        normal_wavenumber(n2, s)
+    };
+    coefficients(Complex64::new(n1, 0.0), Complex64::new(q1, 0.0), n2, q2)
 }

@@ -544,5 +544,18 @@ pub(crate) fn check_index(what: &str, index: Complex64) -> Result<()> {
             k: index.im,
         });
     }
+    if index.re > MAX_INDEX || index.im > MAX_INDEX {
+        return Err(Error::InvalidParameter {
+            what: what.to_string(),
+            reason: format!(
+                "refractive index {} + {}i is beyond the supported magnitude {MAX_INDEX:e} (no real medium comes near it)",
+                index.re, index.im
+            ),
+        });
+    }
     Ok(())
 }
+
+/// The largest n or k accepted: far above any real medium (metals in the far infrared reach k ~ 10²),
+/// and far below where ñ² would overflow.
+pub const MAX_INDEX: f64 = 1e6;

@@ -163,7 +163,7 @@ const SINGULAR_MAX_IM_BETA: f64 = 20.0;
 /// allocate.
 ///
 /// # Edge cases
-/// `cos_theta` is clamped to [0, 1]. At exactly grazing incidence (cos θ₀ = 0) R = 1 and T = 0 for
+/// `cos_theta` is clamped to [0, 1] (NaN is taken as 0, grazing). At exactly grazing incidence (cos θ₀ = 0) R = 1 and T = 0 for
 /// every stack that differs from the ambient medium. A layer with q_j ≈ 0 is evaluated by its
 /// characteristic matrix [[cos β, −i sin β / a], [−i a sin β, cos β]] with sin β / q written as
 /// k₀d·sinc β (a = q for s, q/ñ² for p), which has no 0/0 at q = 0.
@@ -235,7 +235,12 @@ impl SampledStack {
     /// The Snell invariant s = n₀ sin θ₀ and q₀ = n₀ cos θ₀ for a clamped cos θ₀.
     #[inline]
     fn invariants(&self, cos_theta: f64) -> (f64, f64) {
-        let c = cos_theta.clamp(0.0, 1.0);
+        // Clamp to [0, 1]; NaN counts as grazing (0) so that no input can produce a NaN.
+        let c = if cos_theta >= 0.0 {
+            cos_theta.min(1.0)
+        } else {
+            0.0
+        };
         let sin = ((1.0 - c) * (1.0 + c)).sqrt();
         (self.n0 * sin, self.n0 * c)
     }

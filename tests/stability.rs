@@ -858,3 +858,27 @@ fn epsilon_near_zero_thin_layer_near_grazing() {
         }
     }
 }
+
+/// Regression: NaN incidence used to propagate to NaN results; it now counts as grazing.
+#[test]
+fn nan_cos_theta_is_grazing_not_nan() {
+    let stack = Stack::with_ambient_index(
+        1.0,
+        vec![Layer::new(Material::constant(1.4, 0.0).unwrap(), 100.0)],
+        Material::constant(1.5, 0.0).unwrap(),
+    )
+    .unwrap();
+    let sample = stack.sample(550.0).unwrap();
+    let r = sample.evaluate(f64::NAN);
+    assert_eq!(r, sample.evaluate(0.0));
+    assert_eq!(sample.reflectance(f64::NAN), sample.reflectance(0.0));
+}
+
+/// Regression: indices large enough to overflow ñ² used to pass validation and give NaN.
+#[test]
+fn absurd_indices_are_rejected() {
+    let err = Material::constant(1e200, 0.0).unwrap_err().to_string();
+    assert!(err.contains("beyond the supported magnitude"), "{err}");
+    assert!(Material::constant(1.0, 1e7).is_err());
+    assert!(Material::constant(1.0, 1e5).is_ok());
+}
