@@ -163,7 +163,7 @@ const SINGULAR_MAX_IM_BETA: f64 = 20.0;
 /// allocate.
 ///
 /// # Edge cases
-/// `cos_theta` is clamped to [0, 1]. At exactly grazing incidence (cos θ₀ = 0) R = 1 and T = 0 for
+/// `cos_theta` is clamped to [0, 1] (NaN is taken as 0, grazing). At exactly grazing incidence (cos θ₀ = 0) R = 1 and T = 0 for
 /// every stack that differs from the ambient medium. A layer with q_j ≈ 0 is evaluated by its
 /// characteristic matrix [[cos β, −i sin β / a], [−i a sin β, cos β]] with sin β / q written as
 /// k₀d·sinc β (a = q for s, q/ñ² for p), which has no 0/0 at q = 0.
@@ -235,7 +235,12 @@ impl SampledStack {
     /// The Snell invariant s = n₀ sin θ₀ and q₀ = n₀ cos θ₀ for a clamped cos θ₀.
     #[inline]
     fn invariants(&self, cos_theta: f64) -> (f64, f64) {
-        let c = cos_theta.clamp(0.0, 1.0);
+        // Clamp to [0, 1]; NaN counts as grazing (0) so that no input can produce a NaN.
+        let c = if cos_theta >= 0.0 {
+            cos_theta.min(1.0)
+        } else {
+            0.0
+        };
         let sin = ((1.0 - c) * (1.0 + c)).sqrt();
         (self.n0 * sin, self.n0 * c)
     }
@@ -294,6 +299,7 @@ impl SampledStack {
                     .take()
                     .unwrap_or_else(|| (enter_fields(g, q_lo, n2_lo), t, n_lo));
                 apply_layer_matrix(&mut f, q, m.n2, m.k0d, beta);
+                let t_entry = rescale(&mut f, t_entry);
                 fields = Some((f, t_entry, n_entry));
             } else {
                 let (gamma, tau) = match fields.take() {
@@ -436,6 +442,30 @@ fn apply_layer_matrix(
     };
     step(&mut f.s, sin_over_q, q_sin);
     step(&mut f.p, n2 * sin_over_q, q_sin / n2);
+}
+
+/// Keeps the tangential fields of a run of singular layers of order one.
+///
+/// Each evanescent layer of the run can grow E and H by up to e^{|Im β|} (< e^20), so a long run
+/// overflows, and |aE + H|² inside the final complex division overflows already past ~1e154.
+/// Dividing E and H by a power of two m (exact) and the carried τ by the same m leaves
+/// Γ = (aE − H)/(aE + H) and τ = 2a/(aE + H)·t_entry unchanged.
+fn rescale(f: &mut Polarized<Fields>, t: Polarized<Complex64>) -> Polarized<Complex64> {
+    let step = |f: &mut Fields, t: Complex64| {
+        let parts = [f.e.re, f.e.im, f.h.re, f.h.im];
+        let m = parts.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
+        if !(m > 0.0 && m.is_finite()) {
+            return t;
+        }
+        let scale = (-m.log2().floor()).exp2();
+        f.e *= scale;
+        f.h *= scale;
+        t * scale
+    };
+    Polarized {
+        s: step(&mut f.s, t.s),
+        p: step(&mut f.p, t.p),
+    }
 }
 
 /// Converts tangential fields at a boundary into γ, τ seen from the medium above it ("hi").
