@@ -43,6 +43,7 @@ pub mod fresnel;
 pub mod library;
 pub mod material;
 pub mod recurrence;
+pub mod rough;
 pub mod stack;
 
 pub use error::{Error, Result};

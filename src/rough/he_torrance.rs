@@ -1,0 +1,467 @@
+//! The He–Torrance pieces (X. D. He, K. E. Torrance, F. X. Sillion, D. P. Greenberg, *A
+//! Comprehensive Physical Model for Light Reflection*, SIGGRAPH 1991) that the paper's Sec. 4.2
+//! uses at the rough substrate interface, with the definitions pinned down in issue 5.
+//!
+//! Everything here lives in medium N, the transparent medium directly above the rough interface:
+//! n = n_N (real), λ_N = λ/n, k = 2π/λ_N, and directions are given by their cosines there.
+//! Heights are Gaussian with rms σ₀ and a Gaussian autocorrelation of length τ.
+
+use std::f64::consts::PI;
+
+use num_complex::Complex64;
+
+use super::special::{erfc, erfcx, ln_poisson_weight};
+use crate::fresnel;
+
+/// √(π/2).
+const SQRT_FRAC_PI_2: f64 = 1.253_314_137_315_500_3;
+/// 1/√π.
+const FRAC_1_SQRT_PI: f64 = 0.5 * std::f64::consts::FRAC_2_SQRT_PI;
+
+/// Smith's shadowing function of a Gaussian surface for one direction (He et al. 1991):
+/// S1(θ) = [1 − ½ erfc(a)] / [Λ(a) + 1], a = τ cot θ / (2σ₀),
+/// Λ(a) = ½ [e^{−a²}/(√π a) − erfc(a)].
+///
+/// `cos_theta` and `sin_theta` describe the direction in medium N (sin given separately so that
+/// callers with a Snell invariant keep full accuracy near grazing).
+///
+/// # Edge cases
+/// S1 = 1 at normal incidence and for σ₀ = 0; S1 = 0 at grazing (cos θ = 0). Λ is computed as
+/// ½ e^{−a²}[1/(√π a) − erfcx(a)] and clamped at 0 against rounding for large a.
+#[inline]
+pub fn shadowing(
+    cos_theta: f64,
+    sin_theta: f64,
+    rms_height_nm: f64,
+    correlation_length_nm: f64,
+) -> f64 {
+    DirectionTerms::new(cos_theta, sin_theta, rms_height_nm, correlation_length_nm).s1
+}
+
+/// Λ(a) = ½ [e^{−a²}/(√π a) − erfc(a)] for a ≥ 0 (+∞ at a = 0).
+#[inline]
+pub fn smith_lambda(a: f64) -> f64 {
+    if a <= 0.0 {
+        return f64::INFINITY;
+    }
+    if a.is_infinite() {
+        return 0.0;
+    }
+    let bracket = FRAC_1_SQRT_PI / a - erfcx(a);
+    (0.5 * (-a * a).exp() * bracket).max(0.0)
+}
+
+/// The per-direction pieces of the He–Torrance terms: S1 and K = tan θ · erfc(τ cot θ / 2σ₀).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DirectionTerms {
+    /// S1(θ).
+    pub s1: f64,
+    /// K = tan θ · erfc(a) (0 at θ = 0 or σ₀ = 0, +∞ at grazing).
+    pub k: f64,
+}
+
+impl DirectionTerms {
+    #[inline]
+    pub(crate) fn new(cos_theta: f64, sin_theta: f64, sigma0: f64, tau: f64) -> Self {
+        let c = cos_theta.clamp(0.0, 1.0);
+        let s = sin_theta.clamp(0.0, 1.0);
+        if sigma0 == 0.0 || s == 0.0 {
+            return Self { s1: 1.0, k: 0.0 };
+        }
+        if c == 0.0 {
+            return Self {
+                s1: 0.0,
+                k: f64::INFINITY,
+            };
+        }
+        let a = tau * c / (2.0 * sigma0 * s);
+        if a.is_infinite() {
+            return Self { s1: 1.0, k: 0.0 };
+        }
+        let e = erfc(a);
+        let s1 = (1.0 - 0.5 * e) / (smith_lambda(a) + 1.0);
+        Self { s1, k: s / c * e }
+    }
+}
+
+/// z₀/σ₀ from the root u ≥ 0 of u·e^{u²/2} = b, b = (K_l + K_i)/(4√(π/2)) — the He–Torrance
+/// equation √(π/2)·z₀ = (σ₀/4)(K_l + K_i)·e^{−z₀²/(2σ₀²)} divided by σ₀.
+///
+/// Safeguarded Newton on ln u + u²/2 − ln b (strictly increasing) inside a bracket that always
+/// holds the root ([0, b] for b ≤ 1, [0, max(1, √(2 ln b))] above), falling back to bisection
+/// whenever a step leaves the bracket; stops at a relative step of 1e-16 (below half an ulp).
+///
+/// # Edge cases
+/// b ≤ 0 gives 0, b = +∞ gives +∞.
+pub fn z0_ratio(b: f64) -> f64 {
+    if b <= 0.0 || b.is_nan() {
+        return 0.0;
+    }
+    if b.is_infinite() {
+        return f64::INFINITY;
+    }
+    let ln_b = b.ln();
+    let mut lo = 0.0;
+    let mut hi = if b <= 1.0 {
+        b
+    } else {
+        (2.0 * ln_b).sqrt().max(1.0)
+    };
+    // Initial guess: u ≈ b e^{−b²/2} for small b; u² ≈ 2 ln b − ln(2 ln b) for large b.
+    let mut u = if b < 1.5 {
+        b * (-0.5 * b * b).exp()
+    } else {
+        let l = 2.0 * ln_b;
+        (l - l.ln()).max(0.25).sqrt()
+    };
+    if !(u > lo && u < hi) {
+        u = 0.5 * (lo + hi);
+    }
+    for _ in 0..200 {
+        let phi = u.ln() + 0.5 * u * u - ln_b;
+        if phi == 0.0 {
+            return u;
+        }
+        if phi < 0.0 {
+            lo = u;
+        } else {
+            hi = u;
+        }
+        let step = phi / (1.0 / u + u);
+        let mut next = u - step;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - u).abs() <= 1e-16 * u || hi - lo <= 1e-16 * hi {
+            return next;
+        }
+        u = next;
+    }
+    u
+}
+
+/// A rough interface (σ₀, τ) under a transparent medium of real index n at one vacuum wavelength.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeTorrance {
+    sigma0: f64,
+    tau: f64,
+    /// Real index of medium N.
+    n_above: f64,
+    /// Complex index of the substrate.
+    n_substrate: Complex64,
+    /// k = 2π/λ_N in 1/nm.
+    k: f64,
+    /// π²τ²/(4λ_N²), the prefactor of D.
+    d_prefactor: f64,
+}
+
+impl HeTorrance {
+    /// The interface with rms height σ₀ and correlation length τ (nm) between a transparent medium
+    /// of index `n_above` and a substrate of index `n_substrate`, at vacuum wavelength λ (nm).
+    ///
+    /// Arguments are expected validated (σ₀ ≥ 0, τ > 0, n_above > 0, λ > 0), as
+    /// [`crate::Roughness`] and [`crate::Stack::sample`] guarantee.
+    pub fn new(
+        rms_height_nm: f64,
+        correlation_length_nm: f64,
+        n_above: f64,
+        n_substrate: Complex64,
+        wavelength_nm: f64,
+    ) -> Self {
+        let lambda_n = wavelength_nm / n_above;
+        let k = 2.0 * PI / lambda_n;
+        let tau = correlation_length_nm;
+        Self {
+            sigma0: rms_height_nm,
+            tau,
+            n_above,
+            n_substrate,
+            k,
+            d_prefactor: PI * PI * tau * tau / (4.0 * lambda_n * lambda_n),
+        }
+    }
+
+    /// rms height σ₀ in nm.
+    pub fn rms_height_nm(&self) -> f64 {
+        self.sigma0
+    }
+
+    /// The wave number k = 2π/λ_N in medium N, in 1/nm.
+    pub fn wavenumber_per_nm(&self) -> f64 {
+        self.k
+    }
+
+    #[inline]
+    pub(crate) fn terms(&self, cos_theta: f64, sin_theta: f64) -> DirectionTerms {
+        DirectionTerms::new(cos_theta, sin_theta, self.sigma0, self.tau)
+    }
+
+    /// S1(θ) in medium N (see [`shadowing`]).
+    pub fn shadowing(&self, cos_theta: f64) -> f64 {
+        let c = cos_theta.clamp(0.0, 1.0);
+        self.terms(c, sin_of(c)).s1
+    }
+
+    /// The effective roughness σ = σ₀ / √(1 + (z₀/σ₀)²) for the pair of directions (nm).
+    pub fn effective_roughness_nm(&self, cos_light: f64, cos_view: f64) -> f64 {
+        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        let tl = self.terms(cl, sin_of(cl));
+        let ti = self.terms(ci, sin_of(ci));
+        self.sigma_from(tl.k + ti.k)
+    }
+
+    /// z₀ in nm for the pair of directions: the root of
+    /// √(π/2)·z₀ = (σ₀/4)(K_l + K_i)·e^{−z₀²/(2σ₀²)}, K = tan θ · erfc(τ cot θ/(2σ₀)).
+    pub fn z0_nm(&self, cos_light: f64, cos_view: f64) -> f64 {
+        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        let tl = self.terms(cl, sin_of(cl));
+        let ti = self.terms(ci, sin_of(ci));
+        self.sigma0 * z0_ratio((tl.k + ti.k) / (4.0 * SQRT_FRAC_PI_2))
+    }
+
+    /// The sum K_l + K_i of the z₀ equation for the pair of directions (for checks).
+    pub fn k_sum(&self, cos_light: f64, cos_view: f64) -> f64 {
+        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        self.terms(cl, sin_of(cl)).k + self.terms(ci, sin_of(ci)).k
+    }
+
+    #[inline]
+    pub(crate) fn sigma_from(&self, k_sum: f64) -> f64 {
+        if self.sigma0 == 0.0 {
+            return 0.0;
+        }
+        let u = z0_ratio(k_sum / (4.0 * SQRT_FRAC_PI_2));
+        if u.is_infinite() {
+            0.0
+        } else {
+            self.sigma0 / (1.0 + u * u).sqrt()
+        }
+    }
+
+    /// The roughness attenuation of the specular amplitude in Eq. 9: √(S1(θ)² e^{−g}) = S1(θ)·e^{−g/2}
+    /// in the mirror configuration θ_l = θ_i = θ, g = [4πσ cos θ/λ_N]², σ from the z₀ equation at
+    /// θ_l = θ_i = θ.
+    pub fn specular_attenuation(&self, cos_theta: f64) -> f64 {
+        let c = cos_theta.clamp(0.0, 1.0);
+        self.specular_attenuation_cs(c, sin_of(c))
+    }
+
+    #[inline]
+    pub(crate) fn specular_attenuation_cs(&self, c: f64, s: f64) -> f64 {
+        if self.sigma0 == 0.0 {
+            return 1.0;
+        }
+        let t = self.terms(c, s);
+        let sigma = self.sigma_from(2.0 * t.k);
+        let x = 2.0 * self.k * sigma * c;
+        t.s1 * (-0.5 * x * x).exp()
+    }
+
+    /// Unpolarized Fresnel reflectance (|r_s|² + |r_p|²)/2 from medium N into the substrate at
+    /// incidence cos θ in medium N.
+    #[inline]
+    pub fn fresnel_reflectance(&self, cos_theta: f64) -> f64 {
+        let f = fresnel::interface(self.n_above, self.n_substrate, cos_theta);
+        0.5 * (f.r.s.norm_sqr() + f.r.p.norm_sqr())
+    }
+
+    /// The directional-diffuse BRDF ρ_dd = |F(θ_b)|²·G·S·D/(π c_l c_i) in medium N (1/sr), for the
+    /// light and view cosines in medium N and the cosine of their relative azimuth (the mirror
+    /// direction is at cos φ = −1).
+    ///
+    /// # Edge cases
+    /// 0 when either direction is grazing (c = 0; the limit, since σ → 0 there and D → 0) or σ₀ = 0.
+    pub fn directional_diffuse(&self, cos_light: f64, cos_view: f64, cos_azimuth: f64) -> f64 {
+        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        let (sl, si) = (sin_of(cl), sin_of(ci));
+        let tl = self.terms(cl, sl);
+        let ti = self.terms(ci, si);
+        let (unit, cos_b) = self.directional_diffuse_unit(cl, sl, ci, si, cos_azimuth, tl, ti);
+        if unit == 0.0 {
+            0.0
+        } else {
+            unit * self.fresnel_reflectance(cos_b)
+        }
+    }
+
+    /// ρ_dd without its Fresnel factor, and cos θ_b = |h|/2 where that factor is to be evaluated.
+    #[inline]
+    pub(crate) fn directional_diffuse_unit(
+        &self,
+        cl: f64,
+        sl: f64,
+        ci: f64,
+        si: f64,
+        cos_azimuth: f64,
+        tl: DirectionTerms,
+        ti: DirectionTerms,
+    ) -> (f64, f64) {
+        let cos_phi = cos_azimuth.clamp(-1.0, 1.0);
+        let hz = cl + ci;
+        // |h_xy|² = (s_l + s_i cos φ)² + (s_i sin φ)² = (s_l − s_i)² + 2 s_l s_i (1 + cos φ).
+        let dxy = sl - si;
+        let hxy2 = (dxy * dxy + 2.0 * sl * si * (1.0 + cos_phi)).max(0.0);
+        let h2 = hxy2 + hz * hz;
+        let cos_b = (0.5 * h2.sqrt()).min(1.0);
+        if self.sigma0 == 0.0 || cl == 0.0 || ci == 0.0 {
+            return (0.0, cos_b);
+        }
+        let sigma = self.sigma_from(tl.k + ti.k);
+        let x = self.k * sigma * hz;
+        let g = x * x;
+        let v_xy2 = self.k * self.k * hxy2;
+        let series = directional_diffuse_series(g, 0.25 * v_xy2 * self.tau * self.tau);
+        if series == 0.0 {
+            return (0.0, cos_b);
+        }
+        let geometry = h2 / hz;
+        let geometry = geometry * geometry;
+        let shadowing = tl.s1 * ti.s1;
+        (
+            geometry * shadowing * self.d_prefactor * series / (PI * cl * ci),
+            cos_b,
+        )
+    }
+
+    /// The index of medium N.
+    pub fn index_above(&self) -> f64 {
+        self.n_above
+    }
+}
+
+/// sin θ = √((1 − c)(1 + c)).
+#[inline]
+pub(crate) fn sin_of(c: f64) -> f64 {
+    ((1.0 - c) * (1.0 + c)).max(0.0).sqrt()
+}
+
+/// Above this relative tail the series summation continues (the issue asks for 1e-12; this is
+/// stricter at the cost of a few terms).
+const SERIES_TAIL: f64 = 1e-15;
+/// Peak widths (in terms) from which the summation samples every h-th term (h = ⌊w/6⌋).
+const STRIDE_FROM_WIDTH: f64 = 48.0;
+
+/// The He–Torrance series Σ_{m≥1} gᵐe^{−g}/(m!·m)·e^{−A/m} with A = v_xy²τ²/4 (so that
+/// D = (π²τ²/(4λ_N²))·this).
+///
+/// Summed around its peak: the terms are log-concave in m (the ratio of successive terms,
+/// g·m/(m+1)²·e^{A/(m(m+1))}, falls with m), so the peak is found by bisection on the ratio and
+/// the sum runs outward in both directions until a geometric bound on everything left is below
+/// 1e-15 of the sum. Terms are formed relative to the peak in log space (ln of the Poisson weight
+/// without cancellation, [`ln_poisson_weight`]), so nothing overflows or underflows before the
+/// final scaling. When the peak is wider than 48 terms (g ≳ 2000), every h-th term is taken with
+/// weight h, h = ⌊w/6⌋ (w the peak's width from the log-curvature): the terms are samples of a
+/// smooth, analytic bell, for which this trapezoidal sum equals the full sum to far below rounding
+/// (checked against the full sum in the tests up to g = 10⁴).
+///
+/// # Edge cases
+/// 0 for g ≤ 0 or non-finite g or A; 0 when the peak term is below 1e-340 (it underflows).
+pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
+    let valid = g > 0.0 && g.is_finite() && a >= 0.0 && a.is_finite();
+    if !valid {
+        return 0.0;
+    }
+    let ln_g = g.ln();
+    // ln(t_{m+1}/t_m), decreasing in m.
+    let log_ratio = |m: f64| ln_g + m.ln() - 2.0 * (m + 1.0).ln() + a / (m * (m + 1.0));
+    let peak: u64 = if log_ratio(1.0) <= 0.0 {
+        1
+    } else {
+        let mut hi: u64 = 2;
+        while log_ratio(hi as f64) > 0.0 && hi < (1u64 << 62) {
+            hi *= 2;
+        }
+        let mut lo = hi / 2; // log_ratio(lo) > 0
+        while hi - lo > 1 {
+            let mid = lo + (hi - lo) / 2;
+            if log_ratio(mid as f64) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
+    };
+    let ln_term = |m: u64| {
+        let mf = m as f64;
+        ln_poisson_weight(m, g) - mf.ln() - a / mf
+    };
+    let ln_peak = ln_term(peak);
+    if ln_peak < -800.0 {
+        return 0.0;
+    }
+    let p = peak as f64;
+    // −(ln t)'' ≈ 1/(p + ½) − 1/p² + 2A/p³ (the first two from ln m! and ln m).
+    // (Positive for p ≥ 2; the stride is only considered for p ≥ 64.)
+    let curvature = 1.0 / (p + 0.5) - 1.0 / (p * p) + 2.0 * a / (p * p * p);
+    let width = if peak >= 64 {
+        1.0 / curvature.sqrt()
+    } else {
+        0.0
+    };
+    if width >= STRIDE_FROM_WIDTH {
+        let h = (width / 6.0).floor() as u64;
+        let mut sum = 1.0;
+        // Upward.
+        let mut prev = 1.0;
+        let mut m = peak;
+        loop {
+            m += h;
+            let t = (ln_term(m) - ln_peak).exp();
+            let r = t / prev;
+            if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
+                sum += t;
+                break;
+            }
+            sum += t;
+            prev = t;
+        }
+        // Downward.
+        let mut prev = 1.0;
+        let mut m = peak;
+        while m > h {
+            m -= h;
+            let t = (ln_term(m) - ln_peak).exp();
+            let r = t / prev;
+            sum += t;
+            if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
+                break;
+            }
+            prev = t;
+        }
+        return (ln_peak.exp() * sum) * h as f64;
+    }
+    // Every term, by the exact ratio of successive terms.
+    let mut sum = 1.0;
+    let mut t = 1.0;
+    let mut m = p;
+    loop {
+        let r = g * m / ((m + 1.0) * (m + 1.0)) * (a / (m * (m + 1.0))).exp();
+        t *= r;
+        m += 1.0;
+        sum += t;
+        // Later ratios are smaller than r: the rest is below t·r/(1 − r).
+        if r < 1.0 && t * r / (1.0 - r) <= SERIES_TAIL * sum {
+            break;
+        }
+        if t == 0.0 {
+            break;
+        }
+    }
+    let mut t = 1.0;
+    let mut m = p;
+    while m > 1.0 {
+        // t_{m−1}/t_m = m²/(g(m − 1))·e^{−A/((m−1)m)}.
+        let r = m * m / (g * (m - 1.0)) * (-a / ((m - 1.0) * m)).exp();
+        t *= r;
+        m -= 1.0;
+        sum += t;
+        if r < 1.0 && t * r / (1.0 - r) <= SERIES_TAIL * sum {
+            break;
+        }
+        if t == 0.0 {
+            break;
+        }
+    }
+    ln_peak.exp() * sum
+}

@@ -1,0 +1,526 @@
+//! Tests of the rough-substrate model (issue 5): special functions, the He–Torrance pieces, the
+//! reductions, reciprocity, the white furnace and robustness.
+
+use multifilm::rough::he_torrance::{self, HeTorrance, directional_diffuse_series, z0_ratio};
+use multifilm::rough::special::{
+    ERFCX_AT_ZERO_FROM_NODES, erfc, erfcx, ln_factorial, ln_poisson_weight,
+};
+
+#[path = "data/erfc_reference.rs"]
+mod erfc_reference;
+use erfc_reference::{ERFC_REF, ERFCX_REF};
+
+/// erfc against 40-digit mpmath values on [0, 26.5]: relative error ≤ 1e-15.
+#[test]
+fn erfc_matches_reference_to_1e15_relative() {
+    let mut worst: f64 = 0.0;
+    for &(x, want) in ERFC_REF {
+        let got = erfc(x);
+        let rel = ((got - want) / want).abs();
+        worst = worst.max(rel);
+        assert!(
+            rel <= 1e-15,
+            "erfc({x}) = {got:e}, want {want:e}, rel {rel:e}"
+        );
+    }
+    eprintln!("erfc worst relative error {worst:e}");
+    // Negative arguments: erfc(−x) = 2 − erfc(x).
+    for &(x, want) in ERFC_REF {
+        let got = erfc(-x);
+        assert!(
+            ((got - (2.0 - want)) / (2.0 - want)).abs() <= 1e-15,
+            "erfc(-{x})"
+        );
+    }
+    assert_eq!(erfc(f64::INFINITY), 0.0);
+    assert_eq!(erfc(f64::NEG_INFINITY), 2.0);
+    assert_eq!(erfc(40.0), 0.0);
+}
+
+/// erfcx against 40-digit values up to 1e100: relative error ≤ 1e-15.
+#[test]
+fn erfcx_matches_reference_to_1e15_relative() {
+    for &(x, want) in ERFCX_REF {
+        let got = erfcx(x);
+        let rel = ((got - want) / want).abs();
+        assert!(
+            rel <= 1e-15,
+            "erfcx({x}) = {got:e}, want {want:e}, rel {rel:e}"
+        );
+    }
+    // The compile-time node construction walks down from 4.25 to 0, where erfcx(0) = 1 exactly:
+    // it must land within 2 ulp.
+    assert!(
+        (ERFCX_AT_ZERO_FROM_NODES - 1.0).abs() <= 4.5e-16,
+        "{ERFCX_AT_ZERO_FROM_NODES}"
+    );
+}
+
+/// ln m! against a running sum of ln k (independent), relative 1e-14.
+#[test]
+fn ln_factorial_matches_running_sum() {
+    let mut sum = 0.0f64;
+    for m in 0..5000u64 {
+        if m > 0 {
+            sum += (m as f64).ln();
+        }
+        let got = ln_factorial(m);
+        let tol = 1e-14 * sum.max(1.0);
+        assert!((got - sum).abs() <= tol, "ln {m}! = {got}, sum {sum}");
+    }
+}
+
+/// ln of the Poisson weight against the direct formula where that is accurate (small values).
+#[test]
+fn ln_poisson_weight_matches_direct_formula() {
+    for &g in &[1e-6, 0.3, 1.0, 7.5, 40.0, 300.0] {
+        for m in 0..200u64 {
+            let direct = m as f64 * f64::ln(g) - g - ln_factorial(m);
+            let got = ln_poisson_weight(m, g);
+            let scale = (m as f64 * f64::ln(g)).abs() + g + ln_factorial(m) + 1.0;
+            assert!(
+                (got - direct).abs() <= 4e-16 * scale * 8.0,
+                "m={m} g={g}: {got} vs {direct}"
+            );
+        }
+    }
+}
+
+use multifilm::rough::albedo::hemisphere_cosine_integral;
+use multifilm::rough::{DiffuseForm, RoughPlan, RoughSample};
+use multifilm::{Complex64, Layer, Material, Roughness, Stack};
+
+const SQRT_FRAC_PI_2: f64 = 1.253_314_137_315_500_3;
+
+fn mat(n: f64, k: f64) -> Material {
+    Material::constant(n, k).unwrap()
+}
+
+/// The paper's Teapot stack with constant indices: air | 1.4 1000 nm | 0.05+3.3i 5 nm | 1.4 1000 nm | 1.0+6.9i.
+fn teapot() -> Stack {
+    Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(mat(1.4, 0.0), 1000.0),
+            Layer::new(mat(0.05, 3.3), 5.0),
+            Layer::new(mat(1.4, 0.0), 1000.0),
+        ],
+        mat(1.0, 6.9),
+    )
+    .unwrap()
+}
+
+fn bare(n: f64, k: f64) -> Stack {
+    Stack::with_ambient_index(1.0, vec![], mat(n, k)).unwrap()
+}
+
+fn rough(stack: Stack, sigma0: f64, tau: f64) -> Stack {
+    stack
+        .with_roughness(Roughness::new(sigma0, tau).unwrap())
+        .unwrap()
+}
+
+fn sample(stack: &Stack, wavelength_nm: f64) -> RoughSample {
+    RoughSample::from_stack(stack, wavelength_nm).unwrap()
+}
+
+const FORMS: [DiffuseForm; 3] = [
+    DiffuseForm::Reciprocal,
+    DiffuseForm::EnergyConsistent,
+    DiffuseForm::PaperEq17,
+];
+
+/// Cosines from 0 to 1 leaning toward grazing.
+fn cosines() -> Vec<f64> {
+    let mut v: Vec<f64> = (0..=18)
+        .map(|i| (i as f64 * 5.0f64).to_radians().cos())
+        .collect();
+    v.extend([0.0, 1e-300, 1e-12, 1e-6, 1e-3, 0.02, 0.999_999]);
+    v
+}
+
+#[test]
+fn shadowing_is_one_at_normal_and_vanishes_at_grazing() {
+    for &(sigma0, tau) in &[(25.0, 300.0), (50.0, 300.0), (1e-3, 300.0), (1000.0, 10.0)] {
+        let ht = HeTorrance::new(sigma0, tau, 1.0, Complex64::new(1.0, 6.9), 550.0);
+        assert_eq!(ht.shadowing(1.0), 1.0);
+        assert_eq!(ht.shadowing(0.0), 0.0);
+        // Monotone: S1 falls toward grazing, and is below 1e-3 of its value at 45° very near grazing.
+        let mut prev = 1.0;
+        for &c in &[0.99, 0.9, 0.7, 0.5, 0.3, 0.1, 0.01, 1e-4, 1e-6, 1e-9] {
+            let s1 = ht.shadowing(c);
+            assert!(s1 <= prev && s1 >= 0.0, "S1({c}) = {s1} > {prev}");
+            prev = s1;
+        }
+        assert!(
+            ht.shadowing(1e-9) < 1e-3 * ht.shadowing(0.7071).max(1e-300)
+                || ht.shadowing(1e-9) < 1e-6
+        );
+    }
+    // Against the formula with independently written pieces at one point: a = τ cot θ/(2σ₀) = 1.5
+    // (erfc(1.5) = 0.033894853524689273 from mpmath).
+    let erfc15 = 0.033_894_853_524_689_273;
+    let a: f64 = 1.5;
+    let lambda = 0.5 * ((-a * a).exp() / (std::f64::consts::PI.sqrt() * a) - erfc15);
+    let want = (1.0 - 0.5 * erfc15) / (lambda + 1.0);
+    // cot θ = 2σ₀a/τ = 0.25 → cos θ = 0.25/√(1.0625).
+    let c = 0.25 / 1.0625f64.sqrt();
+    let got = he_torrance::shadowing(c, (1.0 - c * c).sqrt(), 50.0, 600.0);
+    assert!((got - want).abs() <= 1e-14, "{got} vs {want}");
+}
+
+#[test]
+fn z0_root_satisfies_its_equation_to_1e12() {
+    for &(sigma0, tau) in &[
+        (25.0, 300.0),
+        (50.0, 300.0),
+        (1e-3, 300.0),
+        (1000.0, 10.0),
+        (5.0, 1e4),
+        (300.0, 300.0),
+    ] {
+        let ht = HeTorrance::new(sigma0, tau, 1.4, Complex64::new(1.0, 6.9), 550.0);
+        for &cl in &cosines() {
+            for &ci in &cosines() {
+                let z0 = ht.z0_nm(cl, ci);
+                let k = ht.k_sum(cl, ci);
+                assert!(z0.is_finite() || k.is_infinite(), "z0 = {z0} for K = {k}");
+                if !k.is_finite() || k == 0.0 {
+                    continue;
+                }
+                let lhs = SQRT_FRAC_PI_2 * z0;
+                let rhs = 0.25 * sigma0 * k * (-(z0 * z0) / (2.0 * sigma0 * sigma0)).exp();
+                assert!(
+                    (lhs - rhs).abs() <= 1e-12 * lhs,
+                    "σ0={sigma0} τ={tau} cl={cl} ci={ci}: {lhs} vs {rhs}"
+                );
+                // σ = σ₀/√(1 + (z₀/σ₀)²).
+                let sigma = ht.effective_roughness_nm(cl, ci);
+                let want = sigma0 / (1.0 + (z0 / sigma0).powi(2)).sqrt();
+                assert!((sigma - want).abs() <= 1e-13 * sigma0);
+            }
+        }
+    }
+    // The scaled root u·e^{u²/2} = b over the whole range of b.
+    for e in -300..=300 {
+        let b = 10f64.powi(e);
+        let u = z0_ratio(b);
+        let resid = (u.ln() + 0.5 * u * u - b.ln()).abs();
+        assert!(resid <= 1e-12, "b = {b:e}: u = {u}, residual {resid:e}");
+    }
+    assert_eq!(z0_ratio(0.0), 0.0);
+    assert_eq!(z0_ratio(f64::INFINITY), f64::INFINITY);
+}
+
+/// The full sum Σ_{m=1}^{M} t_m, t_m = gᵐe^{−g}/(m!·m)·e^{−A/m}, with ln t_m built up from
+/// ln t₁ = ln g − g − A by the exact log-ratio ln g + ln m − 2 ln(m+1) + A/(m(m+1)) in a
+/// compensated (Kahan) sum, so ln t_m carries an absolute error of a few 1e-16·|ln t_m|.
+fn series_brute_force(g: f64, a: f64) -> f64 {
+    let m_max = (3.0 * g + 60.0 * g.sqrt() + 3.0 * a.sqrt() + 400.0) as u64;
+    let (mut ln_t, mut comp) = (g.ln() - g - a, 0.0);
+    let mut sum = 0.0;
+    for m in 1..=m_max {
+        sum += ln_t.exp();
+        let mf = m as f64;
+        let inc = g.ln() + mf.ln() - 2.0 * (mf + 1.0).ln() + a / (mf * (mf + 1.0));
+        let y = inc - comp;
+        let t = ln_t + y;
+        comp = (t - ln_t) - y;
+        ln_t = t;
+    }
+    sum
+}
+
+#[test]
+fn d_series_matches_brute_force_from_1e_minus6_to_1e4() {
+    let gs = [
+        1e-6, 1e-4, 1e-2, 0.1, 0.5, 1.0, 2.0, 5.0, 10.0, 30.0, 100.0, 300.0, 1000.0, 2000.0,
+        3000.0, 5000.0, 1e4,
+    ];
+    let a_values = [0.0, 1e-3, 0.5, 3.0, 30.0, 500.0, 2e4, 1e6];
+    for &g in &gs {
+        for &a in &a_values {
+            let want = series_brute_force(g, a);
+            let got = directional_diffuse_series(g, a);
+            if want < 1e-290 {
+                assert!(
+                    got <= 1e-280,
+                    "g={g} A={a}: {got:e} for a negligible sum {want:e}"
+                );
+                continue;
+            }
+            let rel = ((got - want) / want).abs();
+            assert!(
+                rel <= 1e-10,
+                "g={g} A={a}: {got:e} vs {want:e} (rel {rel:e})"
+            );
+        }
+    }
+    assert_eq!(directional_diffuse_series(0.0, 1.0), 0.0);
+    for &g in &[1e5, 1e8, 1e12, 1e15] {
+        let v = directional_diffuse_series(g, 10.0);
+        // For large g the sum tends to E[1/m] ≈ 1/g.
+        assert!(
+            v.is_finite() && (v * g - 1.0).abs() < 1e-3,
+            "g = {g:e}: {v:e}"
+        );
+    }
+    // Beyond the u64 range of the peak search the value is still finite and ≥ 0.
+    for &g in &[1e19, 1e300, f64::MAX] {
+        let v = directional_diffuse_series(g, 10.0);
+        assert!(v.is_finite() && v >= 0.0);
+    }
+}
+
+#[test]
+fn bare_directional_diffuse_is_reciprocal() {
+    for &(n, k) in &[(1.0, 6.9), (1.5, 0.0)] {
+        let ht = HeTorrance::new(50.0, 300.0, 1.0, Complex64::new(n, k), 550.0);
+        for &cl in &cosines() {
+            for &ci in &cosines() {
+                for &cp in &[-1.0, -0.7, 0.0, 0.5, 1.0] {
+                    let a = ht.directional_diffuse(cl, ci, cp);
+                    let b = ht.directional_diffuse(ci, cl, cp);
+                    assert!(a.is_finite() && a >= 0.0);
+                    assert!(
+                        (a - b).abs() <= 1e-12 * a.max(b),
+                        "cl={cl} ci={ci} cp={cp}: {a} vs {b}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn reciprocal_form_is_reciprocal_to_1e12() {
+    let st = rough(teapot(), 50.0, 300.0);
+    for &w in &[400.0, 550.0, 700.0] {
+        let s = sample(&st, w);
+        for &cl in &cosines() {
+            for &ci in &cosines() {
+                for &cp in &[-1.0, -0.5, 0.0, 0.8] {
+                    let a = s.kd(cl, ci, cp, DiffuseForm::Reciprocal);
+                    let b = s.kd(ci, cl, cp, DiffuseForm::Reciprocal);
+                    assert!(
+                        (a - b).abs() <= 1e-12 * a.max(b),
+                        "λ={w} cl={cl} ci={ci}: {a} vs {b}"
+                    );
+                    let sa = s.diffuse(cl, ci, cp, DiffuseForm::Reciprocal);
+                    let sb = s.diffuse(ci, cl, cp, DiffuseForm::Reciprocal);
+                    assert!((sa.s - sb.s).abs() <= 1e-12 * sa.s.max(sb.s));
+                    assert!((sa.p - sb.p).abs() <= 1e-12 * sa.p.max(sb.p));
+                }
+            }
+        }
+    }
+}
+
+/// The light-side-only forms are not reciprocal on the Teapot (the issue's "up to 1.3×").
+#[test]
+fn light_side_forms_are_not_reciprocal_on_the_teapot() {
+    let s = sample(&rough(teapot(), 50.0, 300.0), 550.0);
+    let mut worst: f64 = 1.0;
+    for &cl in &cosines()[..18] {
+        for &ci in &cosines()[..18] {
+            let a = s.kd(cl, ci, -1.0, DiffuseForm::EnergyConsistent);
+            let b = s.kd(ci, cl, -1.0, DiffuseForm::EnergyConsistent);
+            if a > 0.0 && b > 0.0 {
+                worst = worst.max(a / b);
+            }
+        }
+    }
+    assert!(worst > 1.05, "worst ratio {worst}");
+}
+
+#[test]
+fn zero_roughness_gives_exactly_the_smooth_reflectance() {
+    let stacks = [
+        teapot(),
+        bare(1.0, 6.9),
+        bare(1.5, 0.0),
+        Stack::with_ambient_index(1.0, vec![Layer::new(mat(1.38, 0.0), 99.6)], mat(1.52, 0.0))
+            .unwrap(),
+        Stack::with_ambient_index(
+            1.33,
+            vec![
+                Layer::new(mat(2.1, 0.0), 250.0),
+                Layer::new(mat(1.46, 0.0), 80.0),
+            ],
+            mat(0.2, 3.0),
+        )
+        .unwrap(),
+    ];
+    for st in stacks {
+        let rough_st = rough(st.clone(), 0.0, 300.0);
+        for &w in &[380.0, 550.0, 780.0] {
+            let s = sample(&rough_st, w);
+            let smooth = st.sample(w).unwrap();
+            for &c in &cosines() {
+                let want = smooth.evaluate(c);
+                let got = s.specular(c);
+                assert_eq!(got.s, want.reflectance.s, "λ={w} c={c}");
+                assert_eq!(got.p, want.reflectance.p, "λ={w} c={c}");
+                assert_eq!(s.kr(c), want.r());
+                // With no uniform term, k_d = 0.
+                for form in FORMS {
+                    assert_eq!(s.kd(c, 0.7, -1.0, form), 0.0);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn zero_roughness_diffuse_is_the_uniform_term_only() {
+    let r = Roughness::new(0.0, 300.0)
+        .unwrap()
+        .with_uniform_diffuse_albedo(0.6)
+        .unwrap();
+    // Bare: k_d = a/π exactly, in every form.
+    let s = sample(&bare(1.0, 6.9).with_roughness(r).unwrap(), 550.0);
+    for &cl in &cosines()[..18] {
+        for &ci in &cosines()[..18] {
+            for form in FORMS {
+                let kd = s.kd(cl, ci, 0.3, form);
+                assert!((kd - 0.6 / std::f64::consts::PI).abs() <= 1e-16, "{kd}");
+            }
+        }
+    }
+    // Films: independent of azimuth (no directional term) and proportional to the albedo.
+    let st1 = teapot().with_roughness(r).unwrap();
+    let st2 = teapot()
+        .with_roughness(r.with_uniform_diffuse_albedo(0.3).unwrap())
+        .unwrap();
+    let (s1, s2) = (sample(&st1, 550.0), sample(&st2, 550.0));
+    for &cl in &[1.0, 0.8, 0.3] {
+        for &ci in &[1.0, 0.6, 0.1] {
+            for form in FORMS {
+                let a = s1.kd(cl, ci, -1.0, form);
+                let b = s1.kd(cl, ci, 0.5, form);
+                let c = s2.kd(cl, ci, 0.5, form);
+                assert!(a > 0.0);
+                assert!((a - b).abs() <= 1e-15 * a);
+                assert!((b - 2.0 * c).abs() <= 1e-14 * b);
+            }
+        }
+    }
+}
+
+#[test]
+fn bare_rough_surface_reduces_to_he_torrance() {
+    for &(n, k) in &[(1.0, 6.9), (1.5, 0.0)] {
+        for &sigma0 in &[25.0, 50.0] {
+            let r = Roughness::new(sigma0, 300.0)
+                .unwrap()
+                .with_uniform_diffuse_albedo(0.2)
+                .unwrap();
+            let st = bare(n, k).with_roughness(r).unwrap();
+            let w = 550.0;
+            let s = sample(&st, w);
+            let ht = HeTorrance::new(sigma0, 300.0, 1.0, Complex64::new(n, k), w);
+            for &c in &cosines() {
+                // k_r = |F(θ)|² e^{−g} S1(θ)², g = (4πσ cos θ/λ)², σ at θ_l = θ_i = θ.
+                let sigma = ht.effective_roughness_nm(c, c);
+                let g = (4.0 * std::f64::consts::PI * sigma * c / w).powi(2);
+                let want = ht.fresnel_reflectance(c) * (-g).exp() * ht.shadowing(c).powi(2);
+                let got = s.kr(c);
+                assert!(
+                    (got - want).abs() <= 1e-14 * want.max(1e-300),
+                    "c={c}: {got} vs {want}"
+                );
+                for &ci in &[1.0, 0.7, 0.2, 0.01] {
+                    for &cp in &[-1.0, 0.0, 0.6] {
+                        let want = ht.directional_diffuse(c, ci, cp) + 0.2 / std::f64::consts::PI;
+                        for form in FORMS {
+                            let got = s.kd(c, ci, cp, form);
+                            assert!((got - want).abs() <= 1e-14 * want, "{got} vs {want}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn assert_same_model(a: &RoughSample, b: &RoughSample, tol: f64) {
+    for &cl in &cosines() {
+        let (x, y) = (a.kr(cl), b.kr(cl));
+        assert!(
+            (x - y).abs() <= tol * x.max(y).max(1e-300),
+            "kr at {cl}: {x} vs {y}"
+        );
+        for &ci in &cosines()[..19] {
+            for &cp in &[-1.0, 0.2] {
+                let (x, y) = (a.diffuse_terms(cl, ci, cp), b.diffuse_terms(cl, ci, cp));
+                for form in FORMS {
+                    let (x, y) = (x.get(form).unpolarized(), y.get(form).unpolarized());
+                    assert!(
+                        (x - y).abs() <= tol * x.max(y).max(1e-300),
+                        "{form:?} kd at {cl},{ci},{cp}: {x} vs {y}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn index_matched_layer_changes_nothing() {
+    let with_top = |d: f64| {
+        let mut layers = vec![Layer::new(mat(1.0, 0.0), d)];
+        layers.extend(teapot().layers().iter().cloned());
+        rough(
+            Stack::with_ambient_index(1.0, layers, mat(1.0, 6.9)).unwrap(),
+            50.0,
+            300.0,
+        )
+    };
+    let base = sample(&rough(teapot(), 50.0, 300.0), 550.0);
+    for d in [0.0, 37.0, 1000.0, 1e5] {
+        assert_same_model(&base, &sample(&with_top(d), 550.0), 1e-12);
+    }
+    // A matched layer inside the stack (between the 1.4 film and silver), and one directly above
+    // the rough interface (it becomes medium N).
+    let inner = Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(mat(1.4, 0.0), 600.0),
+            Layer::new(mat(1.4, 0.0), 400.0),
+            Layer::new(mat(0.05, 3.3), 5.0),
+            Layer::new(mat(1.4, 0.0), 1000.0),
+            Layer::new(mat(1.4, 0.0), 0.0),
+        ],
+        mat(1.0, 6.9),
+    )
+    .unwrap();
+    assert_same_model(&base, &sample(&rough(inner, 50.0, 300.0), 550.0), 1e-12);
+}
+
+#[test]
+fn all_forms_agree_when_every_layer_is_index_matched() {
+    let st = Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(mat(1.0, 0.0), 200.0),
+            Layer::new(mat(1.0, 0.0), 3000.0),
+        ],
+        mat(1.0, 6.9),
+    )
+    .unwrap();
+    let s = sample(&rough(st, 25.0, 300.0), 600.0);
+    let b = sample(&rough(bare(1.0, 6.9), 25.0, 300.0), 600.0);
+    assert_same_model(&s, &b, 1e-12);
+    for &cl in &cosines() {
+        for &ci in &cosines() {
+            let t = s.diffuse_terms(cl, ci, -0.9);
+            let r = t.reciprocal.unpolarized();
+            for x in [
+                t.energy_consistent.unpolarized(),
+                t.paper_eq17.unpolarized(),
+            ] {
+                assert!((x - r).abs() <= 1e-13 * r.max(1e-300), "{x} vs {r}");
+            }
+        }
+    }
+}
