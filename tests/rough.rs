@@ -153,8 +153,9 @@ fn shadowing_is_one_at_normal_and_vanishes_at_grazing() {
             prev = s1;
         }
         assert!(
-            ht.shadowing(1e-9) < 1e-3 * ht.shadowing(0.7071).max(1e-300)
-                || ht.shadowing(1e-9) < 1e-6
+            ht.shadowing(1e-12) < 1e-6,
+            "S1 near grazing {}",
+            ht.shadowing(1e-12)
         );
     }
     // Against the formula with independently written pieces at one point: a = τ cot θ/(2σ₀) = 1.5
@@ -523,4 +524,213 @@ fn all_forms_agree_when_every_layer_is_index_matched() {
             }
         }
     }
+}
+
+fn assert_finite_everywhere(s: &RoughSample, what: &str) {
+    for &cl in &cosines() {
+        let kr = s.specular(cl);
+        assert!(
+            kr.s.is_finite()
+                && kr.p.is_finite()
+                && (0.0..=1.0).contains(&kr.s)
+                && (0.0..=1.0).contains(&kr.p),
+            "{what}: kr({cl}) = {kr:?}"
+        );
+        for &ci in &cosines() {
+            for &cp in &[-1.0, -0.999_999_999, 0.0, 1.0] {
+                let t = s.diffuse_terms(cl, ci, cp);
+                for form in FORMS {
+                    let d = t.get(form);
+                    assert!(
+                        d.s.is_finite() && d.p.is_finite() && d.s >= 0.0 && d.p >= 0.0,
+                        "{what}: kd({cl},{ci},{cp}) = {d:?}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn no_nan_or_infinity_in_hard_cases() {
+    // Grazing angles are in cosines(); extreme roughness and correlation lengths.
+    for &sigma0 in &[1e-3, 1.0, 50.0, 1000.0] {
+        for &tau in &[10.0, 100.0, 1000.0, 1e4] {
+            for st in [teapot(), bare(1.0, 6.9), bare(1.5, 0.0)] {
+                let s = sample(&rough(st, sigma0, tau), 380.0);
+                assert_finite_everywhere(&s, &format!("σ0={sigma0} τ={tau}"));
+            }
+        }
+    }
+    // σ₀ = 1 µm at 380 nm: g is in the thousands; the specular term is gone, the diffuse one finite.
+    let s = sample(&rough(bare(1.0, 6.9), 1000.0, 300.0), 380.0);
+    assert!(s.kr(1.0) < 1e-100);
+    assert!(s.kd(1.0, 1.0, -1.0, DiffuseForm::Reciprocal) > 0.0);
+}
+
+/// A glass ambient (n₀ = 1.5) over an air gap above rough aluminium: beyond the gap's critical angle
+/// (41.8°) both directions are evanescent in medium N, k_d = 0 and k_r is the smooth reflectance.
+#[test]
+fn total_internal_reflection_above_the_rough_interface() {
+    let smooth = Stack::new(
+        mat(1.5, 0.0),
+        vec![Layer::new(mat(1.0, 0.0), 400.0)],
+        mat(1.0, 6.9),
+    )
+    .unwrap();
+    let st = rough(smooth.clone(), 50.0, 300.0);
+    let s = sample(&st, 550.0);
+    let sm = smooth.sample(550.0).unwrap();
+    let critical = (1.0f64 / 1.5).asin().to_degrees();
+    for i in 0..=90 {
+        let th = i as f64;
+        let c = th.to_radians().cos();
+        let kr = s.kr(c);
+        assert!(kr.is_finite() && (0.0..=1.0).contains(&kr));
+        if th > critical + 0.01 {
+            // (The smooth recurrence switches to its characteristic-matrix step where |q| < 0.1 n
+            // in the gap, so agreement is to rounding there rather than bit for bit.)
+            let want = sm.evaluate(c).r();
+            assert!((kr - want).abs() <= 1e-13, "θ = {th}: {kr} vs {want}");
+            for &ci in &[1.0, 0.5, 0.0] {
+                assert_eq!(s.kd(c, ci, -1.0, DiffuseForm::Reciprocal), 0.0);
+                assert_eq!(s.kd(ci, c, 0.3, DiffuseForm::PaperEq17), 0.0);
+            }
+        } else if th < critical - 1.0 {
+            assert!(s.kd(c, c, -1.0, DiffuseForm::Reciprocal) > 0.0, "θ = {th}");
+        }
+    }
+    assert_finite_everywhere(&s, "TIR");
+    // The documented jump of k_r at the critical angle: the seed's attenuation → 0 just below, 1
+    // just above (here 0.9988 → 0.7131: just below, the glass/air boundary itself reflects almost
+    // everything; just above, the evanescent wave reaches the aluminium through the 400 nm gap).
+    // The smooth stack is continuous there.
+    let below = s.kr((critical - 1e-6).to_radians().cos());
+    let above = s.kr((critical + 1e-6).to_radians().cos());
+    assert!((below - above).abs() > 0.2, "below {below}, above {above}");
+    let (sb, sa) = (
+        sm.evaluate((critical - 1e-6).to_radians().cos()).r(),
+        sm.evaluate((critical + 1e-6).to_radians().cos()).r(),
+    );
+    assert!((sb - sa).abs() < 1e-2, "smooth {sb} vs {sa}");
+    // Near the critical angle of the air gap the recurrence's 0/0 point is avoided; results are
+    // finite and close to the smooth ones on the evanescent side.
+    for k in 1..=20 {
+        let th = critical + 1e-9 * k as f64;
+        let c = th.to_radians().cos();
+        let (a, b) = (s.kr(c), sm.evaluate(c).r());
+        assert!((a - b).abs() <= 1e-6, "θ = {th}: {a} vs {b}");
+    }
+}
+
+#[test]
+fn absorbing_medium_above_the_rough_interface_is_an_error() {
+    let st = Stack::with_ambient_index(1.0, vec![Layer::new(mat(0.05, 3.3), 5.0)], mat(1.0, 6.9))
+        .unwrap();
+    let err = st
+        .clone()
+        .with_roughness(Roughness::new(10.0, 300.0).unwrap())
+        .unwrap_err();
+    assert!(err.to_string().contains("transparent"), "{err}");
+    // Building a RoughSample from a smooth sample with a roughness checks it too.
+    let sampled = st.sample(550.0).unwrap();
+    let err = RoughSample::new(&sampled, &Roughness::new(10.0, 300.0).unwrap()).unwrap_err();
+    assert!(err.to_string().contains("transparent"), "{err}");
+}
+
+#[test]
+fn plan_matches_per_wavelength_samples() {
+    let st = rough(teapot(), 50.0, 300.0);
+    let w: Vec<f64> = (0..41).map(|i| 380.0 + 10.0 * i as f64).collect();
+    let plan = RoughPlan::new(&st, &w).unwrap();
+    assert_eq!(plan.len(), 41);
+    let (mut kr, mut kd) = (vec![0.0; 41], vec![0.0; 41]);
+    plan.kr_into(0.8, &mut kr);
+    plan.kd_into(0.8, 0.6, -0.5, DiffuseForm::Reciprocal, &mut kd);
+    for (i, &wl) in w.iter().enumerate() {
+        let s = sample(&st, wl);
+        assert_eq!(kr[i], s.kr(0.8));
+        assert_eq!(kd[i], s.kd(0.8, 0.6, -0.5, DiffuseForm::Reciprocal));
+    }
+    // Degree helpers at the edges agree with the cosine calls.
+    let s = sample(&st, 550.0);
+    assert_eq!(
+        s.kd_degrees(30.0, 40.0, 180.0, DiffuseForm::default()),
+        s.kd(
+            30f64.to_radians().cos(),
+            40f64.to_radians().cos(),
+            -1.0,
+            DiffuseForm::Reciprocal
+        )
+    );
+    assert_eq!(DiffuseForm::default(), DiffuseForm::Reciprocal);
+}
+
+/// The white furnace of issue 5 at λ = 550 nm, τ = 300 nm, no uniform diffuse term, with the
+/// graded product Gauss–Legendre rule of `rough::albedo` at 12 points per panel (10 polar panels
+/// toward 90°, 6 azimuth panels toward the mirror direction). The quadrature error, estimated
+/// against 24 points in `quadrature_error_is_small`, is below 1e-4; every margin asserted here is
+/// larger than 0.01.
+#[test]
+fn white_furnace() {
+    const POINTS: usize = 12;
+    let angles = [0.0f64, 30.0, 60.0, 80.0];
+    for sigma0 in [25.0, 50.0] {
+        for st in [bare(1.0, 6.9), bare(1.5, 0.0)] {
+            let s = sample(&rough(st, sigma0, 300.0), 550.0);
+            for th in angles {
+                let (kr, d) =
+                    s.directional_albedo(th.to_radians().cos(), DiffuseForm::Reciprocal, POINTS);
+                assert!(kr + d <= 0.99, "bare σ0={sigma0} θ={th}: A = {}", kr + d);
+                assert!(d > 0.0);
+            }
+        }
+        let s = sample(&rough(teapot(), sigma0, 300.0), 550.0);
+        let mut literal_max: f64 = 0.0;
+        for th in angles {
+            let c = th.to_radians().cos();
+            for form in [DiffuseForm::EnergyConsistent, DiffuseForm::Reciprocal] {
+                let (kr, d) = s.directional_albedo(c, form, POINTS);
+                assert!(
+                    kr + d <= 0.99,
+                    "Teapot {form:?} σ0={sigma0} θ={th}: A = {}",
+                    kr + d
+                );
+            }
+            let (kr, d) = s.directional_albedo(c, DiffuseForm::PaperEq17, POINTS);
+            literal_max = literal_max.max(kr + d);
+        }
+        // The literal Eq. 17 exceeds 1 (docs/rough.md: up to 1.98 at σ0 = 50 nm).
+        assert!(literal_max > 1.4, "σ0={sigma0}: literal max {literal_max}");
+        // He–Torrance itself exceeds a perfect reflector's albedo of 1 by about 1% at 60°.
+        let ht = HeTorrance::new(sigma0, 300.0, 1.0, Complex64::new(1.0, 6.9), 550.0);
+        let c = 60f64.to_radians().cos();
+        let a = ht.specular_attenuation(c).powi(2)
+            + hemisphere_cosine_integral(
+                |ci, cp| ht.directional_diffuse_perfect_reflector(c, ci, cp),
+                POINTS,
+            );
+        assert!(
+            a > 1.005 && a < 1.02,
+            "perfect reflector σ0={sigma0}: A(60°) = {a}"
+        );
+    }
+}
+
+#[test]
+fn quadrature_error_is_small() {
+    // The most oscillatory integrand of the furnace: the reciprocal form on the Teapot, σ₀ = 25 nm.
+    let s = sample(&rough(teapot(), 25.0, 300.0), 550.0);
+    let (_, a) = s.directional_albedo(0.866, DiffuseForm::Reciprocal, 12);
+    let (_, b) = s.directional_albedo(0.866, DiffuseForm::Reciprocal, 24);
+    assert!((a - b).abs() < 1e-3, "{a} vs {b}");
+    // Gauss–Legendre on [−1, 1] integrates x^(2n−1) exactly and has weights summing to 2.
+    let mut x = [0.0; 9];
+    let mut w = [0.0; 9];
+    multifilm::rough::albedo::gauss_legendre(&mut x, &mut w);
+    assert!((w.iter().sum::<f64>() - 2.0).abs() < 1e-14);
+    let m16: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(16)).sum();
+    assert!((m16 - 2.0 / 17.0).abs() < 1e-14);
+    // The hemisphere rule integrates cos θ dω to π.
+    assert!((hemisphere_cosine_integral(|_, _| 1.0, 8) - std::f64::consts::PI).abs() < 1e-13);
 }

@@ -284,6 +284,22 @@ impl HeTorrance {
         }
     }
 
+    /// ρ_dd/|F(θ_b)|²: the directional-diffuse BRDF of a perfect reflector (|F|² = 1) with this
+    /// roughness (for white-furnace checks of He–Torrance itself).
+    pub fn directional_diffuse_perfect_reflector(
+        &self,
+        cos_light: f64,
+        cos_view: f64,
+        cos_azimuth: f64,
+    ) -> f64 {
+        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        let (sl, si) = (sin_of(cl), sin_of(ci));
+        let tl = self.terms(cl, sl);
+        let ti = self.terms(ci, si);
+        self.directional_diffuse_unit(cl, sl, ci, si, cos_azimuth, tl, ti)
+            .0
+    }
+
     /// ρ_dd without its Fresnel factor, and cos θ_b = |h|/2 where that factor is to be evaluated.
     #[inline]
     pub(crate) fn directional_diffuse_unit(
