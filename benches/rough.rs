@@ -1,6 +1,7 @@
 //! Benchmarks of the rough-substrate calls (issue 5): k_r and k_d per (direction pair, wavelength)
 //! for the Teapot stack (air | 1.4, 1000 nm | 0.05+3.3i, 5 nm | 1.4, 1000 nm | 1.0+6.9i) with
-//! σ₀ = 50 nm, τ = 300 nm, and one degenerate case (grazing, evanescent).
+//! σ₀ = 50 nm, τ = 300 nm, and one degenerate case (a grazing view).
+#![allow(missing_docs)] // criterion's macros generate undocumented functions
 
 use criterion::{BenchmarkId, Criterion, black_box, criterion_group, criterion_main};
 use multifilm::rough::{DiffuseForm, RoughPlan, RoughSample};
@@ -112,10 +113,5 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group! {
-    #[allow(missing_docs)]
-    name = benches;
-    config = Criterion::default();
-    targets = bench
-}
+criterion_group!(benches, bench);
 criterion_main!(benches);
