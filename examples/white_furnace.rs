@@ -3,6 +3,10 @@
 //! Teapot stack, σ₀ = 25 and 50 nm, τ = 300 nm, λ = 550 nm, no uniform diffuse term; and the
 //! measured reciprocity error of each diffuse form. Prints Markdown (pasted into docs/rough.md).
 //!
+//! It also draws k_d against the view angle in the plane of incidence (Teapot and bare Al,
+//! σ₀ = 50 nm, θ_l = 30°) into `docs/images/rough-kd-view-angle.png`. Text needs a TrueType font:
+//! DejaVu Sans from /usr/share/fonts, or the file named by `MULTIFILM_FONT`.
+//!
 //! Run with `cargo run --release --example white_furnace`.
 
 use multifilm::rough::albedo::hemisphere_cosine_integral;
@@ -49,7 +53,84 @@ fn albedo(kr: f64, f: impl Fn(f64, f64) -> f64) -> (f64, f64) {
     (kr + fine, (fine - coarse).abs())
 }
 
+/// k_d against signed view angle in the plane of incidence: negative angles are on the light's
+/// side (φ = 0), positive ones on the mirror side (φ = 180°).
+fn plot(path: &str) -> Result<(), Box<dyn std::error::Error>> {
+    use plotters::prelude::*;
+    let font_path = std::env::var("MULTIFILM_FONT")
+        .unwrap_or_else(|_| "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf".to_string());
+    let bytes: &'static [u8] = Box::leak(std::fs::read(&font_path)?.into_boxed_slice());
+    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
+        .map_err(|_| format!("{font_path} is not a usable font"))?;
+
+    let sigma0 = 50.0;
+    let light_deg = 30.0f64;
+    let teapot = rough_sample(teapot(), sigma0);
+    let al = rough_sample(bare(1.0, 6.9), sigma0);
+    let cl = light_deg.to_radians().cos();
+    let views: Vec<f64> = (-890..=890).map(|i| i as f64 * 0.1).collect();
+    let curve = |s: &RoughSample, form: DiffuseForm| -> Vec<(f64, f64)> {
+        views
+            .iter()
+            .map(|&v| {
+                let cp = if v < 0.0 { 1.0 } else { -1.0 };
+                (v, s.kd(cl, v.abs().to_radians().cos(), cp, form))
+            })
+            .collect()
+    };
+    let series = [
+        ("Teapot, Reciprocal (default)", curve(&teapot, DiffuseForm::Reciprocal), RGBColor(200, 30, 30)),
+        ("Teapot, EnergyConsistent", curve(&teapot, DiffuseForm::EnergyConsistent), RGBColor(30, 90, 200)),
+        ("Teapot, PaperEq17 (literal)", curve(&teapot, DiffuseForm::PaperEq17), RGBColor(120, 120, 120)),
+        ("bare Al (He–Torrance)", curve(&al, DiffuseForm::Reciprocal), RGBColor(20, 150, 60)),
+    ];
+    let y_max = series
+        .iter()
+        .flat_map(|(_, c, _)| c.iter().map(|p| p.1))
+        .fold(0.0f64, f64::max)
+        * 1.08;
+
+    let root = BitMapBackend::new(path, (1100, 700)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("k_d in the plane of incidence, θ_l = {light_deg}°, σ₀ = {sigma0} nm, τ = {TAU_NM} nm, λ = {WAVELENGTH_NM} nm"),
+            ("sans-serif", 24),
+        )
+        .margin(20)
+        .x_label_area_size(55)
+        .y_label_area_size(80)
+        .build_cartesian_2d(-90.0..90.0, 0.0..y_max)?;
+    chart
+        .configure_mesh()
+        .x_desc("view angle θ_i (°): < 0 on the light's side (φ = 0°), > 0 on the mirror side (φ = 180°)")
+        .y_desc("k_d (1/sr)")
+        .label_style(("sans-serif", 18))
+        .axis_desc_style(("sans-serif", 20))
+        .draw()?;
+    for (name, points, color) in series {
+        chart
+            .draw_series(LineSeries::new(points, color.stroke_width(3)))?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font(("sans-serif", 18))
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
 fn main() {
+    let png = "docs/images/rough-kd-view-angle.png";
+    match plot(png) {
+        Ok(()) => eprintln!("wrote {png}"),
+        Err(e) => eprintln!("plot not written: {e}"),
+    }
     let angles = [0.0f64, 30.0, 60.0, 80.0];
     println!(
         "λ = {WAVELENGTH_NM} nm, τ = {TAU_NM} nm, no uniform diffuse term; quadrature: 10 polar panels"
