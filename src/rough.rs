@@ -18,6 +18,38 @@
 //! between the view and the light (the mirror direction of the light is at φ = 180°, cos φ = −1);
 //! Snell's law carries them into every medium (s = n₀ sin θ, same azimuth).
 //!
+//! # Example
+//! ```
+//! use multifilm::rough::{DiffuseForm, RoughPlan, RoughSample};
+//! use multifilm::{Layer, Material, Roughness, Stack};
+//! // The paper's Teapot stack (Table 1, constant indices) on a rough aluminium substrate.
+//! let d = |n: f64| Material::constant(n, 0.0).unwrap();
+//! let stack = Stack::with_ambient_index(
+//!     1.0,
+//!     vec![
+//!         Layer::new(d(1.4), 1000.0),
+//!         Layer::new(Material::constant(0.05, 3.3)?, 5.0),
+//!         Layer::new(d(1.4), 1000.0),
+//!     ],
+//!     Material::constant(1.0, 6.9)?,
+//! )?
+//! .with_roughness(Roughness::new(50.0, 300.0)?)?;
+//! let s = RoughSample::from_stack(&stack, 550.0)?;
+//! let (cos_light, cos_view) = (30f64.to_radians().cos(), 40f64.to_radians().cos());
+//! let kr = s.kr(cos_view);
+//! let kd = s.kd(cos_light, cos_view, -1.0, DiffuseForm::default()); // near the mirror direction
+//! assert!(kr > 0.0 && kr < 1.0 && kd > 0.0);
+//! // The default form is reciprocal.
+//! let swapped = s.kd(cos_view, cos_light, -1.0, DiffuseForm::Reciprocal);
+//! assert!((kd - swapped).abs() <= 1e-12 * kd);
+//! // Batched over wavelengths, without allocation in the call.
+//! let plan = RoughPlan::new(&stack, &[450.0, 550.0, 650.0])?;
+//! let mut out = [0.0; 3];
+//! plan.kd_into(cos_light, cos_view, -1.0, DiffuseForm::Reciprocal, &mut out);
+//! assert_eq!(out[1], kd);
+//! # Ok::<(), multifilm::Error>(())
+//! ```
+//!
 //! # Edge cases
 //! - A direction evanescent in medium N (total internal reflection above the rough interface)
 //!   carries no light to it: its roughness attenuation in the specular seed is 1, and k_d = 0.

@@ -14,8 +14,8 @@
 //! - erfc(x) = e^{−x²} erfcx(x), with x² split exactly into a 26-bit square and a small remainder so
 //!   that e^{−x²} keeps full relative accuracy for large x (x² up to ~730 before underflow).
 //!
-//! The measured accuracy (tests/rough.rs, against 40-digit references) is better than 1e-15
-//! relative for erfc on [0, 26] and for erfcx on [0, 1e6].
+//! Measured accuracy (tests/rough.rs, against 40-digit mpmath references): erfc within 8.5e-16
+//! relative on [0, 26.5] (112 points), erfcx within 1e-15 relative from 0 to 1e100.
 
 use std::f64::consts::{FRAC_2_SQRT_PI, PI};
 
