@@ -414,15 +414,17 @@ impl RoughSample {
         )
     }
 
-    /// The diffuse seed η_d² = ρ_dd + ρ_ud (Eq. 15) at the directions in medium N, or 0 when either
-    /// is evanescent there.
-    fn seed_diffuse(&self, light: Direction, view: Direction, cos_azimuth: f64) -> f64 {
-        let (Some((cl, sl)), Some((ci, si))) = (self.in_medium_n(light), self.in_medium_n(view))
-        else {
-            return 0.0;
-        };
-        let tl = self.interface.terms(cl, sl);
-        let ti = self.interface.terms(ci, si);
+    /// The diffuse seed η_d² = ρ_dd + ρ_ud (Eq. 15) at the directions in medium N ((cos, sin) and
+    /// the He–Torrance terms of each).
+    #[inline]
+    fn seed_diffuse(
+        &self,
+        (cl, sl): (f64, f64),
+        (ci, si): (f64, f64),
+        tl: he_torrance::DirectionTerms,
+        ti: he_torrance::DirectionTerms,
+        cos_azimuth: f64,
+    ) -> f64 {
         let (unit, cos_b) =
             self.interface
                 .directional_diffuse_unit(cl, sl, ci, si, cos_azimuth, tl, ti);
@@ -445,13 +447,19 @@ impl RoughSample {
     pub fn diffuse_terms(&self, cos_light: f64, cos_view: f64, cos_azimuth: f64) -> DiffuseTerms {
         let light = self.direction(cos_light);
         let view = self.direction(cos_view);
-        let seed = self.seed_diffuse(light, view, cos_azimuth);
+        // Either direction evanescent in medium N: no light reaches the rough interface, k_d = 0.
+        let (Some(ml), Some(mi)) = (self.in_medium_n(light), self.in_medium_n(view)) else {
+            return DiffuseTerms::default();
+        };
+        let tl = self.interface.terms(ml.0, ml.1);
+        let ti = self.interface.terms(mi.0, mi.1);
+        let seed = self.seed_diffuse(ml, mi, tl, ti, cos_azimuth);
         if seed == 0.0 {
             return DiffuseTerms::default();
         }
         let zero = Complex64::new(0.0, 0.0);
-        let atten_l = self.seed_attenuation(light);
-        let atten_i = self.seed_attenuation(view);
+        let atten_l = self.interface.specular_attenuation_terms(ml.0, tl);
+        let atten_i = self.interface.specular_attenuation_terms(mi.0, ti);
         let last = self.media.len() - 1;
         let sub = self.media[last];
         let mut n_lo = sub.n;

@@ -89,7 +89,8 @@ impl DirectionTerms {
 ///
 /// Safeguarded Newton on ln u + u²/2 − ln b (strictly increasing) inside a bracket that always
 /// holds the root ([0, b] for b ≤ 1, [0, max(1, √(2 ln b))] above), falling back to bisection
-/// whenever a step leaves the bracket; stops at a relative step of 1e-16 (below half an ulp).
+/// whenever a step leaves the bracket; stops after the first Newton step below 1e-14 relative
+/// (quadratic convergence leaves only the rounding of the log form, ~1e-16·u²).
 ///
 /// # Edge cases
 /// b ≤ 0 gives 0, b = +∞ gives +∞.
@@ -117,7 +118,7 @@ pub fn z0_ratio(b: f64) -> f64 {
     if !(u > lo && u < hi) {
         u = 0.5 * (lo + hi);
     }
-    for _ in 0..200 {
+    for _ in 0..100 {
         let phi = u.ln() + 0.5 * u * u - ln_b;
         if phi == 0.0 {
             return u;
@@ -128,14 +129,16 @@ pub fn z0_ratio(b: f64) -> f64 {
             hi = u;
         }
         let step = phi / (1.0 / u + u);
-        let mut next = u - step;
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        if (next - u).abs() <= 1e-16 * u || hi - lo <= 1e-16 * hi {
+        let next = u - step;
+        if step.abs() <= 1e-14 * u && next > 0.0 {
+            // Quadratic convergence: this last step leaves only the rounding of φ.
             return next;
         }
-        u = next;
+        u = if next > lo && next < hi {
+            next
+        } else {
+            0.5 * (lo + hi)
+        };
     }
     u
 }
@@ -251,7 +254,15 @@ impl HeTorrance {
         if self.sigma0 == 0.0 {
             return 1.0;
         }
-        let t = self.terms(c, s);
+        self.specular_attenuation_terms(c, self.terms(c, s))
+    }
+
+    /// As [`HeTorrance::specular_attenuation`], from the direction's precomputed terms.
+    #[inline]
+    pub(crate) fn specular_attenuation_terms(&self, c: f64, t: DirectionTerms) -> f64 {
+        if self.sigma0 == 0.0 {
+            return 1.0;
+        }
         let sigma = self.sigma_from(2.0 * t.k);
         let x = 2.0 * self.k * sigma * c;
         t.s1 * (-0.5 * x * x).exp()
