@@ -79,10 +79,26 @@ fn plot(path: &str) -> Result<(), Box<dyn std::error::Error>> {
             .collect()
     };
     let series = [
-        ("Teapot, Reciprocal (default)", curve(&teapot, DiffuseForm::Reciprocal), RGBColor(200, 30, 30)),
-        ("Teapot, EnergyConsistent", curve(&teapot, DiffuseForm::EnergyConsistent), RGBColor(30, 90, 200)),
-        ("Teapot, PaperEq17 (literal)", curve(&teapot, DiffuseForm::PaperEq17), RGBColor(120, 120, 120)),
-        ("bare Al (He–Torrance)", curve(&al, DiffuseForm::Reciprocal), RGBColor(20, 150, 60)),
+        (
+            "Teapot, Reciprocal (default)",
+            curve(&teapot, DiffuseForm::Reciprocal),
+            RGBColor(200, 30, 30),
+        ),
+        (
+            "Teapot, EnergyConsistent",
+            curve(&teapot, DiffuseForm::EnergyConsistent),
+            RGBColor(30, 90, 200),
+        ),
+        (
+            "Teapot, PaperEq17 (literal)",
+            curve(&teapot, DiffuseForm::PaperEq17),
+            RGBColor(120, 120, 120),
+        ),
+        (
+            "bare Al (He–Torrance)",
+            curve(&al, DiffuseForm::Reciprocal),
+            RGBColor(20, 150, 60),
+        ),
     ];
     let y_max = series
         .iter()
@@ -112,7 +128,9 @@ fn plot(path: &str) -> Result<(), Box<dyn std::error::Error>> {
         chart
             .draw_series(LineSeries::new(points, color.stroke_width(3)))?
             .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
+            });
     }
     chart
         .configure_series_labels()
