@@ -103,11 +103,7 @@ impl Response {
     /// for an absorbing one (a renderer never sees light inside a metal).
     #[inline]
     pub fn kt(&self) -> f64 {
-        if self.substrate_absorbs {
-            0.0
-        } else {
-            self.t()
-        }
+        if self.substrate_absorbs { 0.0 } else { self.t() }
     }
 }
 
@@ -240,9 +236,9 @@ impl SampledStack {
             if q.norm_sqr() < SINGULAR_Q * SINGULAR_Q * m.n.norm_sqr()
                 && beta.im.abs() < SINGULAR_MAX_IM_BETA
             {
-                let (mut f, t_entry, n_entry) = fields
-                    .take()
-                    .unwrap_or_else(|| (enter_fields(g, q_lo, n2_lo), t, n_lo));
+                let (mut f, t_entry, n_entry) = fields.take().unwrap_or_else(|| {
+                    (enter_fields(g, q_lo, n2_lo), t, n_lo)
+                });
                 apply_layer_matrix(&mut f, q, m.n2, m.k0d, beta);
                 fields = Some((f, t_entry, n_entry));
             } else {
@@ -353,13 +349,7 @@ fn enter_fields(g: Polarized<Complex64>, q_lo: Complex64, n2_lo: Complex64) -> P
 }
 
 /// Carries tangential fields from the bottom to the top of a layer with its characteristic matrix.
-fn apply_layer_matrix(
-    f: &mut Polarized<Fields>,
-    q: Complex64,
-    n2: Complex64,
-    k0d: f64,
-    beta: Complex64,
-) {
+fn apply_layer_matrix(f: &mut Polarized<Fields>, q: Complex64, n2: Complex64, k0d: f64, beta: Complex64) {
     let i = Complex64::new(0.0, 1.0);
     let (sin, cos) = (beta.sin(), beta.cos());
     // sin β / q = k₀d · sinc β, regular at q = 0.
@@ -416,9 +406,7 @@ fn sinc(z: Complex64) -> Complex64 {
     if z.norm_sqr() < 1e-4 {
         let z2 = z * z;
         // 1 − z²/6 + z⁴/120 − z⁶/5040 (next term < 3e-21 for |z| < 1e-2).
-        Complex64::new(1.0, 0.0)
-            - z2 / 6.0
-                * (Complex64::new(1.0, 0.0) - z2 / 20.0 * (Complex64::new(1.0, 0.0) - z2 / 42.0))
+        Complex64::new(1.0, 0.0) - z2 / 6.0 * (Complex64::new(1.0, 0.0) - z2 / 20.0 * (Complex64::new(1.0, 0.0) - z2 / 42.0))
     } else {
         z.sin() / z
     }
@@ -469,11 +457,7 @@ impl SpectralPlan {
         if cos_theta.is_empty() {
             return;
         }
-        for (sample, row) in self
-            .samples
-            .iter()
-            .zip(out.chunks_exact_mut(cos_theta.len()))
-        {
+        for (sample, row) in self.samples.iter().zip(out.chunks_exact_mut(cos_theta.len())) {
             for (&c, o) in cos_theta.iter().zip(row.iter_mut()) {
                 *o = sample.evaluate(c);
             }
