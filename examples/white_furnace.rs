@@ -4,8 +4,8 @@
 //! measured reciprocity error of each diffuse form. Prints Markdown (pasted into docs/rough.md).
 //!
 //! It also draws k_d against the view angle in the plane of incidence (Teapot and bare Al,
-//! σ₀ = 50 nm, θ_l = 30°) into `docs/images/rough-kd-view-angle.png`. Text needs a TrueType font:
-//! DejaVu Sans from /usr/share/fonts, or the file named by `MULTIFILM_FONT`.
+//! σ₀ = 50 nm, θ_l = 30°) into `docs/images/rough-kd-view-angle.png` (font: DejaVu Sans, embedded
+//! by the `dejavu` dev-dependency).
 //!
 //! Run with `cargo run --release --example white_furnace`.
 
@@ -57,11 +57,8 @@ fn albedo(kr: f64, f: impl Fn(f64, f64) -> f64) -> (f64, f64) {
 /// side (φ = 0), positive ones on the mirror side (φ = 180°).
 fn plot(path: &str) -> Result<(), Box<dyn std::error::Error>> {
     use plotters::prelude::*;
-    let font_path = std::env::var("MULTIFILM_FONT")
-        .unwrap_or_else(|_| "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf".to_string());
-    let bytes: &'static [u8] = Box::leak(std::fs::read(&font_path)?.into_boxed_slice());
-    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
-        .map_err(|_| format!("{font_path} is not a usable font"))?;
+    plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
+        .map_err(|_| "the embedded font could not be loaded".to_string())?;
 
     let sigma0 = 50.0;
     let light_deg = 30.0f64;

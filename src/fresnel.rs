@@ -21,9 +21,13 @@ use crate::Polarized;
 #[inline]
 pub fn sqrt_branch(z: Complex64) -> Complex64 {
     let (x, y) = (z.re, z.im);
-    let m = x.hypot(y);
-    if m == 0.0 {
-        return Complex64::new(0.0, 0.0);
+    // |z| without hypot's cost; hypot only where x² + y² would underflow or overflow.
+    let mut m = (x * x + y * y).sqrt();
+    if !(m > 1e-300 && m < 1e300) {
+        m = x.hypot(y);
+        if m == 0.0 {
+            return Complex64::new(0.0, 0.0);
+        }
     }
     let w = if x >= 0.0 {
         let a = (0.5 * (m + x)).sqrt();
@@ -70,7 +74,8 @@ pub fn coefficients(n1: Complex64, q1: Complex64, n2: Complex64, q2: Complex64) 
     let (rs, ts) = if ds == zero {
         (zero, one)
     } else {
-        ((q1 - q2) / ds, 2.0 * q1 / ds)
+        let inv = ds.inv();
+        ((q1 - q2) * inv, 2.0 * q1 * inv)
     };
     let a = n2 * n2 * q1;
     let b = n1 * n1 * q2;
@@ -78,7 +83,8 @@ pub fn coefficients(n1: Complex64, q1: Complex64, n2: Complex64, q2: Complex64) 
     let (rp, tp) = if dp == zero {
         (zero, one)
     } else {
-        ((a - b) / dp, 2.0 * n1 * n2 * q1 / dp)
+        let inv = dp.inv();
+        ((a - b) * inv, 2.0 * n1 * n2 * q1 * inv)
     };
     Coefficients {
         r: Polarized { s: rs, p: rp },
@@ -88,10 +94,21 @@ pub fn coefficients(n1: Complex64, q1: Complex64, n2: Complex64, q2: Complex64) 
 
 /// Fresnel coefficients from medium 1 into medium 2 at incidence cos θ₁ in medium 1 (real n₁).
 ///
-/// A convenience for single interfaces; `cos_theta` is clamped to [0, 1].
+/// A convenience for single interfaces; `cos_theta` is clamped to [0, 1] (NaN counts as 0).
+/// Beyond 45° q₂² is evaluated as (ñ₂ − n₁)(ñ₂ + n₁) + q₁², which does not round s (as the
+/// recurrence does), so an index-matched medium stays matched up to grazing incidence.
 pub fn interface(n1: f64, n2: Complex64, cos_theta: f64) -> Coefficients {
-    let c = cos_theta.clamp(0.0, 1.0);
-    let s = n1 * (1.0 - c * c).sqrt();
-    let n1c = Complex64::new(n1, 0.0);
-    coefficients(n1c, Complex64::new(n1 * c, 0.0), n2, normal_wavenumber(n2, s))
+    let c = if cos_theta >= 0.0 {
+        cos_theta.min(1.0)
+    } else {
+        0.0
+    };
+    let s = n1 * ((1.0 - c) * (1.0 + c)).sqrt();
+    let q1 = n1 * c;
+    let q2 = if q1 < s {
+        sqrt_branch((n2 - n1) * (n2 + n1) + q1 * q1)
+    } else {
+        normal_wavenumber(n2, s)
+    };
+    coefficients(Complex64::new(n1, 0.0), Complex64::new(q1, 0.0), n2, q2)
 }

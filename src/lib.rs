@@ -38,8 +38,11 @@
 //! # Ok::<(), multifilm::Error>(())
 //! ```
 
+pub mod colour;
 mod error;
 pub mod fresnel;
+#[cfg(feature = "serde")]
+pub mod json;
 pub mod library;
 pub mod material;
 pub mod recurrence;
@@ -56,3 +59,7 @@ pub use stack::{Layer, Roughness, Stack};
 pub fn cos_from_degrees(angle_deg: f64) -> f64 {
     angle_deg.to_radians().cos()
 }
+
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;

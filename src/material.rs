@@ -40,7 +40,8 @@ impl NkTable {
     ///
     /// # Errors
     /// [`Error::EmptyTable`], [`Error::UnsortedTable`], [`Error::NonFinite`],
-    /// [`Error::NonPositiveIndex`] or [`Error::NegativeExtinction`], naming `what` and the row.
+    /// [`Error::NonPositiveIndex`], [`Error::NegativeExtinction`] or (a wavelength ≤ 0)
+    /// [`Error::InvalidParameter`], naming `what` and the row.
     pub fn from_rows(what: &str, rows: &[[f64; 3]]) -> Result<Self> {
         let wavelength_nm: Vec<f64> = rows.iter().map(|r| r[0]).collect();
         let n: Vec<f64> = rows.iter().map(|r| r[1]).collect();
@@ -75,19 +76,29 @@ impl NkTable {
                 points: wavelength_nm.len(),
             });
         }
-        for (row, ((&w, &nv), &kv)) in wavelength_nm.iter().zip(n.iter()).zip(k.iter()).enumerate() {
+        for (row, ((&w, &nv), &kv)) in wavelength_nm.iter().zip(n.iter()).zip(k.iter()).enumerate()
+        {
             let at = |col: &str| format!("{what}, row {row} {col}");
             finite(|| at("wavelength_nm"), w)?;
             finite(|| at("n"), nv)?;
             finite(|| at("k"), kv)?;
             if w <= 0.0 {
-                return Err(Error::InvalidWavelength { wavelength_nm: w });
+                return Err(Error::InvalidParameter {
+                    what: at("wavelength_nm"),
+                    reason: format!("{w} nm must be > 0"),
+                });
             }
             if nv <= 0.0 {
-                return Err(Error::NonPositiveIndex { what: at("n"), n: nv });
+                return Err(Error::NonPositiveIndex {
+                    what: at("n"),
+                    n: nv,
+                });
             }
             if kv < 0.0 {
-                return Err(Error::NegativeExtinction { what: at("k"), k: kv });
+                return Err(Error::NegativeExtinction {
+                    what: at("k"),
+                    k: kv,
+                });
             }
             if row > 0 && w <= wavelength_nm[row - 1] {
                 return Err(Error::UnsortedTable {
@@ -98,7 +109,11 @@ impl NkTable {
                 });
             }
         }
-        Ok(Self { wavelength_nm, n, k })
+        Ok(Self {
+            wavelength_nm,
+            n,
+            k,
+        })
     }
 
     /// The tabulated wavelengths in nm.
@@ -118,7 +133,10 @@ impl NkTable {
 
     /// The covered range `(min_nm, max_nm)`.
     pub fn range_nm(&self) -> (f64, f64) {
-        (self.wavelength_nm[0], self.wavelength_nm[self.wavelength_nm.len() - 1])
+        (
+            self.wavelength_nm[0],
+            self.wavelength_nm[self.wavelength_nm.len() - 1],
+        )
     }
 
     /// Linear interpolation of n and k at `wavelength_nm`, clamped to the end rows outside the range.
@@ -136,7 +154,10 @@ impl NkTable {
         let (w0, w1) = (w[i - 1], w[i]);
         let t = (wavelength_nm - w0) / (w1 - w0);
         let lerp = |a: f64, b: f64| a + (b - a) * t;
-        Complex64::new(lerp(self.n[i - 1], self.n[i]), lerp(self.k[i - 1], self.k[i]))
+        Complex64::new(
+            lerp(self.n[i - 1], self.n[i]),
+            lerp(self.k[i - 1], self.k[i]),
+        )
     }
 }
 
@@ -265,6 +286,16 @@ impl Material {
         })
     }
 
+    /// A material of the built-in library by name, case-insensitive: a short name (`Ag`, `SiO2`,
+    /// `BK7`, `air`, …), a table's file stem (`Ag_JohnsonChristy1972`) or a formula's name
+    /// (`SiO2_fused_Malitson1965`). The same as [`crate::library::material`].
+    ///
+    /// # Errors
+    /// [`Error::UnknownMaterial`] with the closest names.
+    pub fn named(name: &str) -> Result<Self> {
+        crate::library::material(name)
+    }
+
     /// A tabulated material from rows `[wavelength_nm, n, k]`.
     ///
     /// # Errors
@@ -299,7 +330,9 @@ impl Material {
             if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
                 return Err(Error::InvalidParameter {
                     what: name.to_string(),
-                    reason: format!("formula range {lo}-{hi} nm must be finite, positive and increasing"),
+                    reason: format!(
+                        "formula range {lo}-{hi} nm must be finite, positive and increasing"
+                    ),
                 });
             }
         }
@@ -347,7 +380,11 @@ impl Material {
     ///
     /// # Errors
     /// As [`Material::from_formula`].
-    pub fn sellmeier(name: &str, terms: &[(f64, f64)], range_nm: Option<(f64, f64)>) -> Result<Self> {
+    pub fn sellmeier(
+        name: &str,
+        terms: &[(f64, f64)],
+        range_nm: Option<(f64, f64)>,
+    ) -> Result<Self> {
         Self::from_formula(
             name.to_string(),
             Formula::Sellmeier {
@@ -452,11 +489,15 @@ impl Material {
             Dispersion::Formula {
                 formula, k_table, ..
             } => {
-                let n = formula.n_at_um(w * 1e-3).ok_or_else(|| Error::FormulaInvalid {
-                    what: what(),
-                    wavelength_nm: w,
-                })?;
-                let k = k_table.as_ref().map_or(0.0, |t| t.interpolate_clamped(w).im);
+                let n = formula
+                    .n_at_um(w * 1e-3)
+                    .ok_or_else(|| Error::FormulaInvalid {
+                        what: what(),
+                        wavelength_nm: w,
+                    })?;
+                let k = k_table
+                    .as_ref()
+                    .map_or(0.0, |t| t.interpolate_clamped(w).im);
                 Complex64::new(n, k)
             }
         };
@@ -503,5 +544,18 @@ pub(crate) fn check_index(what: &str, index: Complex64) -> Result<()> {
             k: index.im,
         });
     }
+    if index.re > MAX_INDEX || index.im > MAX_INDEX {
+        return Err(Error::InvalidParameter {
+            what: what.to_string(),
+            reason: format!(
+                "refractive index {} + {}i is beyond the supported magnitude {MAX_INDEX:e} (no real medium comes near it)",
+                index.re, index.im
+            ),
+        });
+    }
     Ok(())
 }
+
+/// The largest n or k accepted: far above any real medium (metals in the far infrared reach k ~ 10²),
+/// and far below where ñ² would overflow.
+pub const MAX_INDEX: f64 = 1e6;

@@ -65,8 +65,8 @@
 //!   √(n₀² − s²) from the rounded s), so an index-matched layer changes nothing even at grazing.
 //! - Toward a grazing view (or light) ρ_dd falls only slowly (σ shrinks like 1/√(ln(1/cos θ))), and
 //!   is 0 at exactly cos θ = 0.
-//! - Cosines are clamped to [0, 1] (cos φ to [−1, 1]); results are finite and ≥ 0 for every valid
-//!   stack.
+//! - Cosines are clamped to [0, 1] (cos φ to [−1, 1]); a NaN cosine counts as grazing (cos φ: as
+//!   φ = 0). Results are finite and ≥ 0 for every valid stack and every input.
 
 pub mod albedo;
 pub mod he_torrance;
@@ -75,7 +75,7 @@ pub mod special;
 use num_complex::Complex64;
 
 use crate::error::{Error, Result};
-use crate::fresnel::{Coefficients, coefficients, normal_wavenumber};
+use crate::fresnel::{Coefficients, coefficients, sqrt_branch};
 use crate::{Polarized, Roughness, SampledStack, Stack};
 pub use he_torrance::HeTorrance;
 
@@ -121,6 +121,8 @@ impl DiffuseTerms {
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Medium {
     n: Complex64,
+    /// ñ².
+    n2: Complex64,
     /// k₀·d = 2πd/λ (0 for the substrate).
     k0d: f64,
 }
@@ -151,6 +153,23 @@ struct Direction {
     q0: f64,
 }
 
+impl Direction {
+    /// q = √((ñ − a)(ñ + a) + b) as the smooth recurrence forms it: a = s, b = 0 up to 45°, and
+    /// a = n₀, b = q₀² beyond, which does not round s (a medium matched to the ambient one gets
+    /// q = q₀ exactly near grazing).
+    #[inline]
+    fn q(&self, n0: f64, index: Complex64) -> Complex64 {
+        if index.im == 0.0 && index.re == n0 {
+            // Matched to the ambient medium: q₀ itself (q₀² may underflow near grazing).
+            Complex64::new(self.q0, 0.0)
+        } else if self.q0 < self.s {
+            sqrt_branch((index - n0) * (index + n0) + self.q0 * self.q0)
+        } else {
+            sqrt_branch((index - self.s) * (index + self.s))
+        }
+    }
+}
+
 impl RoughSample {
     /// The stack at `wavelength_nm`, with its roughness (a stack without roughness is evaluated as
     /// σ₀ = 0: k_r is then the smooth reflectance and k_d = 0).
@@ -179,13 +198,17 @@ impl RoughSample {
         let wavelength_nm = sampled.wavelength_nm();
         let mut media = Vec::with_capacity(n_layers + 1);
         for j in 1..=n_layers {
+            let n = sampled.index(j);
             media.push(Medium {
-                n: sampled.index(j),
+                n,
+                n2: n * n,
                 k0d: sampled.phase_thickness(j),
             });
         }
+        let n = sampled.index(n_layers + 1);
         media.push(Medium {
-            n: sampled.index(n_layers + 1),
+            n,
+            n2: n * n,
             k0d: 0.0,
         });
         let above = if n_layers == 0 {
@@ -241,7 +264,7 @@ impl RoughSample {
     /// The Snell invariant and q₀ for cos θ₀, moved off a real layer's critical angle if needed.
     #[inline]
     fn direction(&self, cos_theta: f64) -> Direction {
-        let c = cos_theta.clamp(0.0, 1.0);
+        let c = he_torrance::unit_cos(cos_theta);
         let sin = ((1.0 - c) * (1.0 + c)).sqrt();
         let n0 = self.n0;
         let mut dir = Direction {
@@ -280,14 +303,10 @@ impl RoughSample {
         dir
     }
 
-    /// q = ñ cos θ of a direction in a medium: q₀ itself in a medium matched to the ambient one.
+    /// q = ñ cos θ of a direction in a medium (see [`Direction::q`]).
     #[inline]
     fn q(&self, n: Complex64, dir: Direction) -> Complex64 {
-        if n.im == 0.0 && n.re == self.n0 {
-            Complex64::new(dir.q0, 0.0)
-        } else {
-            normal_wavenumber(n, dir.s)
-        }
+        dir.q(self.n0, n)
     }
 
     /// (cos, sin) of a direction in medium N, or `None` if it is evanescent there.
@@ -326,14 +345,17 @@ impl RoughSample {
         let zero = Complex64::new(0.0, 0.0);
         let last = self.media.len() - 1;
         let sub = self.media[last];
-        let mut n_lo = sub.n;
-        let mut q_lo = self.q(sub.n, dir);
+        let mut lo = (sub.n, sub.n2, self.q(sub.n, dir));
         let mut g = Polarized::both(zero);
         let mut seeded = false;
         for j in (0..last).rev() {
             let m = self.media[j];
+            if m.k0d == 0.0 && j + 1 != last {
+                // A zero-thickness layer (other than medium N) is absent, as in the smooth recurrence.
+                continue;
+            }
             let q = self.q(m.n, dir);
-            let mut gamma = cross(m.n, q, n_lo, q_lo, g);
+            let mut gamma = cross((m.n, m.n2, q), lo, g);
             if !seeded {
                 // Eq. 9: η_s = r_{N+1}·S1·e^{−g/2}.
                 gamma = gamma.map(|x| x * atten);
@@ -342,11 +364,10 @@ impl RoughSample {
             let e1 = exp_i(q * m.k0d);
             let e2 = e1 * e1;
             g = gamma.map(|x| x * e2);
-            n_lo = m.n;
-            q_lo = q;
+            lo = (m.n, m.n2, q);
         }
         let n0 = Complex64::new(self.n0, 0.0);
-        let mut gamma = cross(n0, Complex64::new(dir.q0, 0.0), n_lo, q_lo, g);
+        let mut gamma = cross((n0, n0 * n0, Complex64::new(dir.q0, 0.0)), lo, g);
         if !seeded {
             gamma = gamma.map(|x| x * atten);
         }
@@ -463,6 +484,7 @@ impl RoughSample {
         let last = self.media.len() - 1;
         let sub = self.media[last];
         let mut n_lo = sub.n;
+        let mut k0d_lo = 0.0;
         let mut ql_lo = self.q(sub.n, light);
         let mut qi_lo = self.q(sub.n, view);
         // γ_s below the current boundary, at the bottom of the current medium (after the seed).
@@ -472,25 +494,29 @@ impl RoughSample {
         let mut energy = Polarized::both(seed);
         let mut paper = Polarized::both(seed);
         let n0 = Complex64::new(self.n0, 0.0);
-        for j in (0..=last).rev() {
-            // Medium above the boundary being crossed ("hi"): media[j − 1], or the ambient.
-            let (n_hi, k0d_lo) = (
-                if j == 0 { n0 } else { self.media[j - 1].n },
-                self.media[j].k0d,
-            );
-            let (ql_hi, qi_hi) = if j == 0 {
+        // "hi" runs over medium N (index last − 1) … layer 1 (index 0), then the ambient (None).
+        for hi in (0..=last).rev() {
+            let hi_layer = hi.checked_sub(1);
+            if let Some(h) = hi_layer {
+                if self.media[h].k0d == 0.0 && h + 1 != last {
+                    // A zero-thickness layer (other than medium N) is absent.
+                    continue;
+                }
+            }
+            let n_hi = hi_layer.map_or(n0, |h| self.media[h].n);
+            let (ql_hi, qi_hi) = if hi_layer.is_none() {
                 (Complex64::new(light.q0, 0.0), Complex64::new(view.q0, 0.0))
             } else {
                 (self.q(n_hi, light), self.q(n_hi, view))
             };
-            if j == last {
+            if hi == last {
                 // Boundary N+1, the rough one: the specular seeds (Eq. 9).
                 let cl = boundary(n_hi, ql_hi, n_lo, ql_lo);
                 let ci = boundary(n_hi, qi_hi, n_lo, qi_lo);
                 gl = cl.r.map(|r| r * atten_l);
                 gi = ci.r.map(|r| r * atten_i);
             } else {
-                // Boundary j+1 (paper numbering) between media j and j+1 ("lo" = media[j]).
+                // A smooth boundary j (paper numbering) between media j − 1 ("hi") and j ("lo").
                 let bl = exp_i(ql_lo * k0d_lo);
                 let bi = exp_i(qi_lo * k0d_lo);
                 let el2 = bl * bl;
@@ -559,10 +585,11 @@ impl RoughSample {
                 gl = Polarized { s: gls, p: glp };
                 gi = Polarized { s: gis, p: gip };
             }
-            if j == 0 {
+            if hi_layer.is_none() {
                 break;
             }
             n_lo = n_hi;
+            k0d_lo = hi_layer.map_or(0.0, |h| self.media[h].k0d);
             ql_lo = ql_hi;
             qi_lo = qi_hi;
         }
@@ -576,23 +603,35 @@ impl RoughSample {
 }
 
 /// (r + g)/(1 + r g) across the boundary from medium "lo" up into "hi" (Eqs. 3 and 10 without the
-/// phase), with the same arithmetic as the smooth recurrence.
+/// phase), with the same arithmetic as the smooth recurrence (the Fresnel coefficients folded in:
+/// Γ = (num_r + G·den)/(den + num_r·G)).
 #[inline]
 fn cross(
-    n_hi: Complex64,
-    q_hi: Complex64,
-    n_lo: Complex64,
-    q_lo: Complex64,
+    hi: (Complex64, Complex64, Complex64),
+    lo: (Complex64, Complex64, Complex64),
     g: Polarized<Complex64>,
 ) -> Polarized<Complex64> {
-    let c = boundary(n_hi, q_hi, n_lo, q_lo);
-    let step = |r: Complex64, g: Complex64| {
-        let inv = 1.0 / (1.0 + r * g);
-        (r + g) * inv
+    let (n_hi, n2_hi, q_hi) = hi;
+    let (n_lo, n2_lo, q_lo) = lo;
+    if n_hi == n_lo {
+        // The same medium on both sides: no boundary (also where q underflows near grazing).
+        return g;
+    }
+    let zero = Complex64::new(0.0, 0.0);
+    let step = |num_r: Complex64, den: Complex64, g: Complex64| {
+        if den == zero {
+            // Identical media at their grazing limit: the boundary is absent.
+            return g;
+        }
+        let d = den + num_r * g;
+        let inv = d.inv();
+        (num_r + g * den) * inv
     };
+    let a = n2_lo * q_hi;
+    let b = n2_hi * q_lo;
     Polarized {
-        s: step(c.r.s, g.s),
-        p: step(c.r.p, g.p),
+        s: step(q_hi - q_lo, q_hi + q_lo, g.s),
+        p: step(a - b, a + b, g.p),
     }
 }
 

@@ -562,6 +562,20 @@ fn no_nan_or_infinity_in_hard_cases() {
             }
         }
     }
+    // NaN and out-of-range cosines.
+    let s = sample(&rough(teapot(), 50.0, 300.0), 550.0);
+    for &x in &[f64::NAN, -1.0, 2.0, f64::INFINITY, f64::NEG_INFINITY] {
+        assert!(s.kr(x).is_finite());
+        for form in FORMS {
+            for v in [
+                s.kd(x, 0.5, 0.0, form),
+                s.kd(0.5, x, 0.0, form),
+                s.kd(0.5, 0.5, x, form),
+            ] {
+                assert!(v.is_finite() && v >= 0.0, "{x}: {v}");
+            }
+        }
+    }
     // σ₀ = 1 µm at 380 nm: g is in the thousands; the specular term is gone, the diffuse one finite.
     let s = sample(&rough(bare(1.0, 6.9), 1000.0, 300.0), 380.0);
     assert!(s.kr(1.0) < 1e-100);

@@ -63,8 +63,8 @@ pub(crate) struct DirectionTerms {
 impl DirectionTerms {
     #[inline]
     pub(crate) fn new(cos_theta: f64, sin_theta: f64, sigma0: f64, tau: f64) -> Self {
-        let c = cos_theta.clamp(0.0, 1.0);
-        let s = sin_theta.clamp(0.0, 1.0);
+        let c = unit_cos(cos_theta);
+        let s = unit_cos(sin_theta);
         if sigma0 == 0.0 || s == 0.0 {
             return Self { s1: 1.0, k: 0.0 };
         }
@@ -201,13 +201,13 @@ impl HeTorrance {
 
     /// S1(θ) in medium N (see [`shadowing`]).
     pub fn shadowing(&self, cos_theta: f64) -> f64 {
-        let c = cos_theta.clamp(0.0, 1.0);
+        let c = unit_cos(cos_theta);
         self.terms(c, sin_of(c)).s1
     }
 
     /// The effective roughness σ = σ₀ / √(1 + (z₀/σ₀)²) for the pair of directions (nm).
     pub fn effective_roughness_nm(&self, cos_light: f64, cos_view: f64) -> f64 {
-        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        let (cl, ci) = (unit_cos(cos_light), unit_cos(cos_view));
         let tl = self.terms(cl, sin_of(cl));
         let ti = self.terms(ci, sin_of(ci));
         self.sigma_from(tl.k + ti.k)
@@ -216,7 +216,7 @@ impl HeTorrance {
     /// z₀ in nm for the pair of directions: the root of
     /// √(π/2)·z₀ = (σ₀/4)(K_l + K_i)·e^{−z₀²/(2σ₀²)}, K = tan θ · erfc(τ cot θ/(2σ₀)).
     pub fn z0_nm(&self, cos_light: f64, cos_view: f64) -> f64 {
-        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        let (cl, ci) = (unit_cos(cos_light), unit_cos(cos_view));
         let tl = self.terms(cl, sin_of(cl));
         let ti = self.terms(ci, sin_of(ci));
         self.sigma0 * z0_ratio((tl.k + ti.k) / (4.0 * SQRT_FRAC_PI_2))
@@ -224,7 +224,7 @@ impl HeTorrance {
 
     /// The sum K_l + K_i of the z₀ equation for the pair of directions (for checks).
     pub fn k_sum(&self, cos_light: f64, cos_view: f64) -> f64 {
-        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        let (cl, ci) = (unit_cos(cos_light), unit_cos(cos_view));
         self.terms(cl, sin_of(cl)).k + self.terms(ci, sin_of(ci)).k
     }
 
@@ -245,7 +245,7 @@ impl HeTorrance {
     /// in the mirror configuration θ_l = θ_i = θ, g = [4πσ cos θ/λ_N]², σ from the z₀ equation at
     /// θ_l = θ_i = θ.
     pub fn specular_attenuation(&self, cos_theta: f64) -> f64 {
-        let c = cos_theta.clamp(0.0, 1.0);
+        let c = unit_cos(cos_theta);
         self.specular_attenuation_cs(c, sin_of(c))
     }
 
@@ -283,7 +283,7 @@ impl HeTorrance {
     /// # Edge cases
     /// 0 when either direction is grazing (c = 0; the limit, since σ → 0 there and D → 0) or σ₀ = 0.
     pub fn directional_diffuse(&self, cos_light: f64, cos_view: f64, cos_azimuth: f64) -> f64 {
-        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        let (cl, ci) = (unit_cos(cos_light), unit_cos(cos_view));
         let (sl, si) = (sin_of(cl), sin_of(ci));
         let tl = self.terms(cl, sl);
         let ti = self.terms(ci, si);
@@ -303,7 +303,7 @@ impl HeTorrance {
         cos_view: f64,
         cos_azimuth: f64,
     ) -> f64 {
-        let (cl, ci) = (cos_light.clamp(0.0, 1.0), cos_view.clamp(0.0, 1.0));
+        let (cl, ci) = (unit_cos(cos_light), unit_cos(cos_view));
         let (sl, si) = (sin_of(cl), sin_of(ci));
         let tl = self.terms(cl, sl);
         let ti = self.terms(ci, si);
@@ -323,7 +323,7 @@ impl HeTorrance {
         tl: DirectionTerms,
         ti: DirectionTerms,
     ) -> (f64, f64) {
-        let cos_phi = cos_azimuth.clamp(-1.0, 1.0);
+        let cos_phi = azimuth_cos(cos_azimuth);
         let hz = cl + ci;
         // |h_xy|² = (s_l + s_i cos φ)² + (s_i sin φ)² = (s_l − s_i)² + 2 s_l s_i (1 + cos φ).
         let dxy = sl - si;
@@ -353,6 +353,24 @@ impl HeTorrance {
     /// The index of medium N.
     pub fn index_above(&self) -> f64 {
         self.n_above
+    }
+}
+
+/// A cosine clamped to [0, 1], NaN counting as 0 (grazing), as the smooth recurrence does.
+#[inline]
+pub(crate) fn unit_cos(c: f64) -> f64 {
+    if c >= 0.0 { c.min(1.0) } else { 0.0 }
+}
+
+/// A cosine of the azimuth clamped to [−1, 1], NaN counting as 1 (φ = 0).
+#[inline]
+pub(crate) fn azimuth_cos(c: f64) -> f64 {
+    if c >= -1.0 {
+        c.min(1.0)
+    } else if c.is_nan() {
+        1.0
+    } else {
+        -1.0
     }
 }
 
