@@ -54,6 +54,12 @@ CASES MODE (--cases FILE, or - for standard input):
   gamma_p_im, tau_s_re, tau_s_im, tau_p_re, tau_p_im. A line that fails to parse or validate
   prints {\"error\": \"line N: ...\"} instead and the others go on; the exit status is 1 if
   any line failed. Blank lines are skipped (but counted).
+  Rough substrates (docs/rough.md): a line with light_angle_deg, view_angle_deg (0..=90),
+  azimuth_deg (the view's azimuth relative to the light; the mirror direction is 180) and
+  wavelength_nm instead of angle_deg prints {\"kr\":..,\"kd\":..,\"kd_energy\":..,\"kd_paper\":..}:
+  k_r at the view angle and the diffuse BRDF k_d (1/sr) in the default reciprocal form, in the
+  light-side-only energy-consistent form and in the literal Eq. 17 form. A stack without
+  \"roughness\" is evaluated as a smooth one there (k_d = 0).
 
 QUANTITIES:
   R = |gamma|^2 (Eq. 5 of Hirayama et al. 2000, per polarization; R is the mean of s and p),
@@ -383,6 +389,12 @@ fn case(line: &str, base: Option<&Path>, amplitudes: bool) -> Result<String, Str
     let map = value
         .as_object()
         .ok_or_else(|| "expected a JSON object".to_string())?;
+    if ["light_angle_deg", "view_angle_deg", "azimuth_deg"]
+        .iter()
+        .any(|k| map.contains_key(*k))
+    {
+        return rough_case(map, base, amplitudes);
+    }
     for key in map.keys() {
         if !["stack", "angle_deg", "wavelength_nm"].contains(&key.as_str()) {
             return Err(format!(
@@ -424,6 +436,54 @@ fn case(line: &str, base: Option<&Path>, amplitudes: bool) -> Result<String, Str
         ]);
     }
     Ok(json_object(&fields))
+}
+
+/// A rough-substrate line: k_r at the view angle and k_d in the three diffuse forms (issue 5).
+fn rough_case(
+    map: &Map<String, Value>,
+    base: Option<&Path>,
+    amplitudes: bool,
+) -> Result<String, String> {
+    const KEYS: [&str; 5] = [
+        "stack",
+        "light_angle_deg",
+        "view_angle_deg",
+        "azimuth_deg",
+        "wavelength_nm",
+    ];
+    for key in map.keys() {
+        if !KEYS.contains(&key.as_str()) {
+            return Err(format!(
+                "unknown field '{key}' in a rough line (expected stack, light_angle_deg, \
+                 view_angle_deg, azimuth_deg, wavelength_nm)"
+            ));
+        }
+    }
+    if amplitudes {
+        return Err("--amplitudes applies to angle_deg lines only".into());
+    }
+    let stack_value = map.get("stack").ok_or("missing field 'stack'")?;
+    let stack =
+        multifilm::json::stack_from_value(stack_value, base).map_err(|e| format!("stack: {e}"))?;
+    let light = field_f64(map, "light_angle_deg")?;
+    let view = field_f64(map, "view_angle_deg")?;
+    for (name, v) in [("light_angle_deg", light), ("view_angle_deg", view)] {
+        if !(0.0..=90.0).contains(&v) {
+            return Err(format!("{name}: {v} is outside 0..=90"));
+        }
+    }
+    let azimuth = field_f64(map, "azimuth_deg")?;
+    let wavelength = field_f64(map, "wavelength_nm")?;
+    let sample =
+        multifilm::rough::RoughSample::from_stack(&stack, wavelength).map_err(|e| e.to_string())?;
+    let cos_view = cos_from_degrees(view);
+    let d = sample.diffuse_terms(cos_from_degrees(light), cos_view, cos_from_degrees(azimuth));
+    Ok(json_object(&[
+        ("kr", sample.kr(cos_view)),
+        ("kd", d.reciprocal.unpolarized()),
+        ("kd_energy", d.energy_consistent.unpolarized()),
+        ("kd_paper", d.paper_eq17.unpolarized()),
+    ]))
 }
 
 /// A JSON object with the fields in the given order; numbers in shortest round-trip form.

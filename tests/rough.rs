@@ -748,3 +748,90 @@ fn quadrature_error_is_small() {
     // The hemisphere rule integrates cos θ dω to π.
     assert!((hemisphere_cosine_integral(|_, _| 1.0, 8) - std::f64::consts::PI).abs() < 1e-13);
 }
+
+/// `eval --cases` rough lines (examples/eval.rs): k_r and k_d in the three forms, matching the
+/// library, and clear errors.
+#[cfg(feature = "serde")]
+#[path = "../examples/eval.rs"]
+#[allow(dead_code)]
+mod eval;
+
+#[cfg(feature = "serde")]
+mod eval_cases {
+    use super::*;
+
+    fn run_cases(stdin: &str) -> (u8, Vec<serde_json::Value>, String) {
+        let args = vec!["--cases".to_string(), "-".to_string()];
+        let mut input = std::io::Cursor::new(stdin.as_bytes().to_vec());
+        let mut out = Vec::new();
+        let status = eval::run(&args, &mut input, &mut out).expect("valid command line");
+        let text = String::from_utf8(out).unwrap();
+        let lines = text
+            .lines()
+            .map(|l| serde_json::from_str(l).expect("each output line is JSON"))
+            .collect();
+        (status, lines, text)
+    }
+
+    const TEAPOT_ROUGH: &str = r#"{"ambient": 1.0, "layers": [{"material": {"n": 1.4, "k": 0.0}, "thickness_nm": 1000}, {"material": {"n": 0.05, "k": 3.3}, "thickness_nm": 5}, {"material": {"n": 1.4, "k": 0.0}, "thickness_nm": 1000}], "substrate": {"n": 1.0, "k": 6.9}, "roughness": {"rms_height_nm": 50, "correlation_length_nm": 300}}"#;
+
+    #[test]
+    fn rough_lines_print_kr_and_the_three_kd_forms() {
+        let input = format!(
+            "{{\"stack\": {TEAPOT_ROUGH}, \"light_angle_deg\": 30, \"view_angle_deg\": 40, \"azimuth_deg\": 180, \"wavelength_nm\": 550}}\n\
+             {{\"stack\": {TEAPOT_ROUGH}, \"angle_deg\": 40, \"wavelength_nm\": 550}}\n"
+        );
+        let (status, lines, text) = run_cases(&input);
+        assert_eq!(status, 0, "{lines:?}");
+        let s = sample(&rough(teapot(), 50.0, 300.0), 550.0);
+        let (cl, ci) = (30f64.to_radians().cos(), 40f64.to_radians().cos());
+        let obj = lines[0].as_object().unwrap();
+        assert_eq!(obj.len(), 4);
+        // The fields in the issue's order.
+        let first = text.lines().next().unwrap();
+        let at = |k: &str| first.find(&format!("\"{k}\":")).expect("field present");
+        assert!(
+            at("kr") < at("kd") && at("kd") < at("kd_energy") && at("kd_energy") < at("kd_paper")
+        );
+        let get = |k: &str| obj[k].as_f64().unwrap();
+        assert_eq!(get("kr"), s.kr(ci));
+        assert_eq!(
+            get("kd"),
+            s.kd(cl, ci, 180f64.to_radians().cos(), DiffuseForm::Reciprocal)
+        );
+        assert_eq!(
+            get("kd_energy"),
+            s.kd(cl, ci, -1.0, DiffuseForm::EnergyConsistent)
+        );
+        assert_eq!(get("kd_paper"), s.kd(cl, ci, -1.0, DiffuseForm::PaperEq17));
+        assert!(get("kd") > 0.0 && get("kd_paper") > get("kd"));
+        // The smooth line still prints R, T, A.
+        assert!(lines[1].get("R").is_some() && lines[1].get("kr").is_none());
+    }
+
+    #[test]
+    fn rough_lines_report_clear_errors() {
+        let absorbing = r#"{"ambient": 1.0, "layers": [{"material": {"n": 0.05, "k": 3.3}, "thickness_nm": 5}], "substrate": {"n": 1.0, "k": 6.9}, "roughness": {"rms_height_nm": 50, "correlation_length_nm": 300}}"#;
+        let input = format!(
+            "{{\"stack\": {TEAPOT_ROUGH}, \"light_angle_deg\": 30, \"view_angle_deg\": 40, \"wavelength_nm\": 550}}\n\
+             {{\"stack\": {TEAPOT_ROUGH}, \"light_angle_deg\": 30, \"view_angle_deg\": 95, \"azimuth_deg\": 0, \"wavelength_nm\": 550}}\n\
+             {{\"stack\": {TEAPOT_ROUGH}, \"angle_deg\": 10, \"light_angle_deg\": 30, \"view_angle_deg\": 40, \"azimuth_deg\": 0, \"wavelength_nm\": 550}}\n\
+             {{\"stack\": {absorbing}, \"light_angle_deg\": 30, \"view_angle_deg\": 40, \"azimuth_deg\": 0, \"wavelength_nm\": 550}}\n"
+        );
+        let (status, lines, _) = run_cases(&input);
+        assert_eq!(status, 1);
+        let err = |i: usize| lines[i]["error"].as_str().unwrap_or_default().to_string();
+        assert!(
+            err(0).contains("line 1") && err(0).contains("azimuth_deg"),
+            "{}",
+            err(0)
+        );
+        assert!(
+            err(1).contains("view_angle_deg") && err(1).contains("0..=90"),
+            "{}",
+            err(1)
+        );
+        assert!(err(2).contains("unknown field 'angle_deg'"), "{}", err(2));
+        assert!(err(3).contains("transparent"), "{}", err(3));
+    }
+}
