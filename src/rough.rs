@@ -57,12 +57,16 @@
 //!   Just below it the direction in medium N is near grazing, S1 → 0 and the specular seed goes
 //!   to 0; just beyond it the direction is evanescent and the seed is the full Fresnel r_{N+1}.
 //!   This is the model as specified, not smoothed over.
-//! - A layer j < N+1 with a real index whose q_j is within 1e-5·n_j of 0 (its critical angle), under
-//!   a medium of a different index, makes the recurrence a 0/0 form; there the Snell invariant is moved to |q_j| = 1e-5·n_j on the same
-//!   side (a change of s by 5e-11 relative). Results there agree with the exact limit to about
-//!   1e-10 relative; elsewhere, at σ₀ = 0, k_r equals [`SampledStack::evaluate`] bit for bit.
-//! - A medium whose index equals the ambient one exactly takes q = q₀ = n₀ cos θ₀ (rather than
-//!   √(n₀² − s²) from the rounded s), so an index-matched layer changes nothing even at grazing.
+//! - A layer j < N+1 with a real index whose q_j is within 1e-5·n_j of 0 (its critical angle),
+//!   under a medium of a different index, makes the recurrence a 0/0 form; there the Snell
+//!   invariant is moved to |q_j| = 1e-5·n_j on the same side (a change of s by 5e-11 relative).
+//!   Results there agree with the exact limit to about 1e-10 relative; elsewhere, at σ₀ = 0, k_r
+//!   equals [`SampledStack::evaluate`] bit for bit (the same arithmetic: q as the smooth recurrence
+//!   forms it, the same fused crossing).
+//! - A medium whose index equals the ambient one exactly takes q = q₀ = n₀ cos θ₀, and a boundary
+//!   between equal indices is absent (r = 0, t = 1), so an index-matched layer changes nothing,
+//!   even at cos θ = 1e-300. Zero-thickness layers are absent too, except layer N (the medium the
+//!   roughness model lives in).
 //! - Toward a grazing view (or light) ρ_dd falls only slowly (σ shrinks like 1/√(ln(1/cos θ))), and
 //!   is 0 at exactly cos θ = 0.
 //! - Cosines are clamped to [0, 1] (cos φ to [−1, 1]); a NaN cosine counts as grazing (cos φ: as

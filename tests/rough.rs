@@ -835,3 +835,41 @@ mod eval_cases {
         assert!(err(3).contains("transparent"), "{}", err(3));
     }
 }
+
+/// Cosines leaning toward the hard cases: exact grazing, near grazing, normal, and anything between.
+fn cosine_strategy() -> impl proptest::strategy::Strategy<Value = f64> {
+    use proptest::prelude::*;
+    prop_oneof![
+        Just(0.0),
+        Just(1.0),
+        (-12.0f64..0.0).prop_map(|e| 10f64.powf(e)),
+        0.0f64..=1.0,
+    ]
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+    /// Random directions, roughness and wavelengths on the Teapot: finite, non-negative, k_r ≤ 1,
+    /// and the default form reciprocal to 1e-12.
+    #[test]
+    fn random_directions_are_finite_and_reciprocal(
+        cl in cosine_strategy(),
+        ci in cosine_strategy(),
+        cp in -1.0f64..=1.0,
+        sigma0 in proptest::prop_oneof![proptest::prelude::Just(0.0), 1e-3f64..1000.0],
+        tau in 10.0f64..1e4,
+        w in 380.0f64..780.0,
+    ) {
+        let s = sample(&rough(teapot(), sigma0, tau), w);
+        let kr = s.kr(cl);
+        proptest::prop_assert!(kr.is_finite() && (0.0..=1.0).contains(&kr));
+        let t = s.diffuse_terms(cl, ci, cp);
+        for form in FORMS {
+            let d = t.get(form);
+            proptest::prop_assert!(d.s.is_finite() && d.p.is_finite() && d.s >= 0.0 && d.p >= 0.0);
+        }
+        let a = t.reciprocal.unpolarized();
+        let b = s.kd(ci, cl, cp, DiffuseForm::Reciprocal);
+        proptest::prop_assert!((a - b).abs() <= 1e-12 * a.max(b), "{} vs {}", a, b);
+    }
+}
