@@ -682,9 +682,10 @@ fn plan_matches_per_wavelength_samples() {
 
 /// The white furnace of issue 5 at λ = 550 nm, τ = 300 nm, no uniform diffuse term, with the
 /// graded product Gauss–Legendre rule of `rough::albedo` at 12 points per panel (10 polar panels
-/// toward 90°, 6 azimuth panels toward the mirror direction). The quadrature error, estimated
-/// against 24 points in `quadrature_error_is_small`, is below 1e-4; every margin asserted here is
-/// larger than 0.01.
+/// toward 90°, 6 azimuth panels toward the mirror direction). Its error on the most oscillatory
+/// integrand is below 1e-3 (`quadrature_error_is_small`; the example measures ≤ 5e-5 between 16 and
+/// 32 points); the tightest margin asserted here is 0.99 − 0.9844 = 0.0056 (Teapot,
+/// energy-consistent, σ₀ = 25 nm, 0°, docs/rough.md).
 #[test]
 fn white_furnace() {
     const POINTS: usize = 12;
