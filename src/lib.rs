@@ -46,6 +46,7 @@ pub mod json;
 pub mod library;
 pub mod material;
 pub mod recurrence;
+pub mod rough;
 pub mod stack;
 
 pub use error::{Error, Result};
