@@ -23,6 +23,7 @@ OPTIONS:
     --direct            evaluate the crate at every hit instead of interpolating tables
     --threads N         worker threads                                 [default: all cores]
     --out FILE.png      output PNG                         [default: target/<scene>.png]
+    --compare FILE.png  print the CIEDE2000 difference between this render and FILE.png
     --stats             print the CIELAB chroma of every coated and bare object (Markdown)
     --help              print this text
 ";
@@ -40,6 +41,7 @@ pub struct Options {
     pub threads: Option<usize>,
     pub out: String,
     pub stats: bool,
+    pub compare: Option<String>,
     pub help: bool,
 }
 
@@ -70,6 +72,7 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
         threads: None,
         out: String::new(),
         stats: false,
+        compare: None,
         help: false,
     };
     let mut it = args.iter();
@@ -102,6 +105,13 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
             "--threads" => o.threads = Some(number("--threads", it.next(), 1024)?),
             "--direct" => o.evaluation = Evaluation::Direct,
             "--stats" => o.stats = true,
+            "--compare" => {
+                let f = it
+                    .next()
+                    .filter(|f| !f.is_empty())
+                    .ok_or_else(|| "--compare needs a file name".to_string())?;
+                o.compare = Some(f.clone());
+            }
             "--out" => {
                 o.out = it
                     .next()

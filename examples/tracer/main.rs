@@ -78,10 +78,30 @@ fn run(o: &cli::Options) -> Result<(), String> {
         render_s,
         started.elapsed().as_secs_f64()
     );
+    if let Some(other) = &o.compare {
+        let (w, h, pixels) = render::read_png(std::path::Path::new(other))?;
+        if (w, h) != (image.width, image.height) {
+            return Err(format!(
+                "{other} is {w}x{h}, this render is {}x{}",
+                image.width, image.height
+            ));
+        }
+        let (mean, p99, max) = render::delta_e_2000(&image.rgb, &pixels);
+        println!(
+            "CIEDE2000 against {other}: mean {mean:.3}, 99th percentile {p99:.3}, max {max:.3}"
+        );
+    }
     if o.stats {
         for panel in &layout.panels {
             let films: Vec<&str> = panel.scene.films.iter().map(|f| f.name.as_str()).collect();
             println!("{}: {}", panel.caption, films.join("; "));
+        }
+        if let Ok(e) = optics::TABLE_MAX_ERROR.lock().map(|e| *e) {
+            if e > 0.0 {
+                println!(
+                    "spectral tables: largest |table - direct| checked between nodes = {e:.2e}"
+                );
+            }
         }
         let stats = render::object_stats(&layout, &image);
         render::print_stats(&stats, &mut std::io::stdout()).map_err(|e| e.to_string())?;

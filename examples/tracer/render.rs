@@ -158,6 +158,48 @@ pub fn write_png(image: &Image, path: &std::path::Path) -> Result<(), String> {
     Ok(())
 }
 
+/// Reads an 8-bit RGB or RGBA PNG.
+///
+/// # Errors
+/// I/O and decoding errors, or another pixel format, as text.
+pub fn read_png(path: &std::path::Path) -> Result<(usize, usize, Vec<[u8; 3]>), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let file = std::fs::File::open(path).map_err(|e| fail(&e))?;
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .map_err(|e| fail(&e))?;
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).map_err(|e| fail(&e))?;
+    let channels = match (info.color_type, info.bit_depth) {
+        (png::ColorType::Rgb, png::BitDepth::Eight) => 3,
+        (png::ColorType::Rgba, png::BitDepth::Eight) => 4,
+        other => return Err(fail(&format!("unsupported PNG format {other:?}"))),
+    };
+    let pixels = buf[..info.buffer_size()]
+        .chunks_exact(channels)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    Ok((info.width as usize, info.height as usize, pixels))
+}
+
+/// CIEDE2000 between two images of the same size, pixel by pixel: (mean, 99th percentile, max).
+pub fn delta_e_2000(a: &[[u8; 3]], b: &[[u8; 3]]) -> (f64, f64, f64) {
+    let lab = |p: [u8; 3]| {
+        let [l, a, b] = lab_of_srgb8(p);
+        multifilm::colour::Lab { l, a, b }
+    };
+    let mut d: Vec<f64> = a
+        .iter()
+        .zip(b)
+        .map(|(&x, &y)| lab(x).delta_e_2000(&lab(y)))
+        .collect();
+    d.sort_by(f64::total_cmp);
+    let n = d.len().max(1);
+    let mean = d.iter().sum::<f64>() / n as f64;
+    let p99 = d.get((n * 99 / 100).min(n - 1)).copied().unwrap_or(0.0);
+    (mean, p99, d.last().copied().unwrap_or(0.0))
+}
+
 /// Colour statistics of the pixels of one labelled object.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObjectStats {
@@ -171,7 +213,8 @@ pub struct ObjectStats {
     pub p90_chroma: f64,
     /// √(var a* + var b*) over those pixels: how widely their colours spread in the a*b* plane.
     pub ab_spread: f64,
-    /// How many of the twelve 30° hue sectors hold at least 2% of the pixels with C*ab ≥ 10.
+    /// How many of the twelve 30° hue sectors hold at least 2% of the object's pixels with
+    /// C*ab ≥ 10.
     pub hue_sectors: usize,
 }
 
@@ -232,17 +275,15 @@ pub fn object_stats(layout: &Layout, image: &Image) -> Vec<ObjectStats> {
                 / count;
             s.ab_spread = var.sqrt();
             let mut sectors = [0usize; 12];
-            let mut chromatic = 0;
             for l in &labs {
                 if l[1].hypot(l[2]) >= 10.0 {
                     let h = l[2].atan2(l[1]).to_degrees().rem_euclid(360.0);
                     sectors[((h / 30.0) as usize).min(11)] += 1;
-                    chromatic += 1;
                 }
             }
             s.hue_sectors = sectors
                 .iter()
-                .filter(|&&c| chromatic > 0 && c as f64 >= 0.02 * chromatic as f64)
+                .filter(|&&c| c > 0 && c as f64 >= 0.02 * labs.len() as f64)
                 .count();
             s
         })
