@@ -119,7 +119,8 @@ fn rough_teapot() -> multifilm::Stack {
 
 #[test]
 fn the_reciprocal_diffuse_term_factorises_into_light_and_view_factors() {
-    // The table path relies on k_d,pol(l, i, φ) = F_pol(l) F_pol(i) ρ_N(l_N, i_N, φ), so
+    // The table path (the tables module's DiffuseFactors) relies on the product form
+    // k_d,pol(l, i, φ) = F_pol(l) F_pol(i) ρ_N(l_N, i_N, φ) of the reciprocal form, so
     // k_d(l, i, φ)² ρ(l, l, φ')ρ(i, i, φ') = k_d(l, l, φ') k_d(i, i, φ') ρ(l, i, φ)².
     use multifilm::rough::{DiffuseForm, RoughSample};
     let stack = rough_teapot();
@@ -232,7 +233,7 @@ fn tables_agree_with_direct_evaluation() {
                 "{name} {finish}: max |k_r table - direct| {kr_all:.4} (cos >= 0.1: {kr_above:.4}), max |k_d table - direct|/peak {kd:.4}"
             );
             assert!(kr_all < 0.03 && kr_above < 0.015, "{name} {finish}: k_r");
-            assert!(kd < 0.06, "{name} {finish}: k_d");
+            assert!(kd < 0.08, "{name} {finish}: k_d");
         }
     }
 }

@@ -9,7 +9,10 @@ use std::ops::{Add, AddAssign, Mul};
 
 use multifilm::colour::{BandOptions, BandPlan, Bins};
 use multifilm::rough::{DiffuseForm, RoughPlan, RoughSample};
-use multifilm::table::{Channel, ErrorCheck, SpectralTable, TableSpec};
+use multifilm::table::{
+    Channel, DiffuseFactors, ErrorCheck, Polarization, Quantity, RoughSpecular, SpectralTable,
+    TableSpec,
+};
 use multifilm::{Error, Response, Stack};
 
 /// The number of wavelength bins the tracer carries (equal bins over 380–780 nm).
@@ -144,6 +147,8 @@ pub fn bin_centre_nm(i: usize) -> f64 {
 pub const TABLE_ANGLE_NODES: usize = 91;
 /// Wavelength nodes of the spectral tables over [`FIRST_NM`, `LAST_NM`] (1 nm apart).
 pub const TABLE_WAVELENGTH_NODES: usize = 401;
+/// Wavelength nodes of the rough tables (2 nm apart: a rough node costs the He–Torrance terms).
+pub const ROUGH_WAVELENGTH_NODES: usize = 201;
 /// The range of the tracer's bins in nm (the CIE F8 data cover 380–780 nm).
 pub const FIRST_NM: f64 = 380.0;
 /// The end of the bins' range in nm.
@@ -210,15 +215,6 @@ impl AngleTable {
             cos_nodes.reverse();
             values.reverse();
         }
-        Self { cos_nodes, values }
-    }
-
-    /// Uniform nodes in cos θ over [0, 1] with the values `f(cos θ)`.
-    fn from_fn(f: impl Fn(f64) -> Spectrum) -> Self {
-        let cos_nodes: Vec<f64> = (0..TABLE_ANGLE_NODES)
-            .map(|i| i as f64 / (TABLE_ANGLE_NODES - 1) as f64)
-            .collect();
-        let values = cos_nodes.iter().map(|&c| f(c)).collect();
         Self { cos_nodes, values }
     }
 
@@ -349,25 +345,25 @@ impl SideOptics for DirectRough {
 /// hit in table mode (see [`TableRough`]).
 pub const RHO_NODES_NM: [f64; 5] = [380.0, 480.0, 580.0, 680.0, 780.0];
 
-/// Rough film from tables, with k_d factorised.
+/// Rough film from tables: the tables module's rough tables, binned like a smooth film's.
 ///
-/// In the rough module's default (reciprocal) form k_d is, per polarization, a product over the
-/// boundaries of factors that each depend on the light or on the view direction alone, times the
-/// seed η_d² = ρ_dd + ρ_ud of the bare He–Torrance interface in medium N (Eq. 15):
-/// k_d,pol(l, i, φ) = F_pol(l) F_pol(i) ρ_N(l_N, i_N, φ) (tested in `tests/tracer.rs`). So
-/// F_pol(θ)² = k_d,pol(θ, θ, 180°)/ρ_N(θ_N, θ_N, 180°) is tabulated over cos θ, per bin as the
-/// root mean square over the bin's band sub-samples, and at a hit
-/// k_d = ρ_N(l_N, i_N, φ) · ½ [F_s(l) F_s(i) + F_p(l) F_p(i)].
-/// ρ_dd = |F(θ_b)|²·U with U the He–Torrance BRDF of a perfect reflector: U has no spectral
-/// structure but its λ dependence, so it is evaluated at the five [`RHO_NODES_NM`] and
-/// interpolated quadratically in 1/λ (of ln U) to the bin centres, while the substrate's Fresnel
-/// factor |F(θ_b)|² is evaluated at every bin centre (measured: ≤ 1.8% of the peak over Al, Si
-/// and Cu at σ0 = 25 and 50 nm; linear interpolation of ρ_dd itself was off by up to 15%).
-/// k_r is tabulated like a smooth film's R: bin means of the rough module's k_r (Eqs. 9–10).
+/// - k_r (Eqs. 9–10): a [`SpectralTable`] of the rough specular reflectance ([`RoughSpecular`]).
+/// - k_d (Eqs. 15–17, reciprocal form): [`DiffuseFactors`], the exact factorisation
+///   k_d,pol(l, v, φ) = η_d²(l, v, φ) · F_pol(l) · G_pol(v) into a light-side and a view-side table
+///   times the bare He–Torrance seed η_d² = ρ_dd + ρ_ud (Eq. 15). F and G are binned at the angle
+///   nodes (bin means over the band sub-samples), so a hit costs four binned lookups and the seed.
+/// - The seed has no interference, only its smooth λ dependence, and a direct evaluation costs about
+///   1 µs: ρ_dd = |F(θ_b)|²·U with U the He–Torrance BRDF of a perfect reflector, evaluated at the
+///   five [`RHO_NODES_NM`] and interpolated quadratically in 1/λ (of ln U) to the bin centres, and the
+///   substrate's Fresnel factor |F(θ_b)|² evaluated at every bin centre. (Measured once on six
+///   direction pairs at the 32 bin centres, Al, Si and Cu at σ0 = 25 and 50 nm under n = 1 and 1.4:
+///   ≤ 1.8% of the peak; linear interpolation of ρ_dd itself was off by up to 15%.)
 struct TableRough {
     kr: AngleTable,
-    factor_s: AngleTable,
-    factor_p: AngleTable,
+    light_s: AngleTable,
+    light_p: AngleTable,
+    view_s: AngleTable,
+    view_p: AngleTable,
     /// The bare interface at each ρ node, with n₀/n_N there.
     rho_nodes: Vec<(RoughSample, f64)>,
     /// The bare interface at each bin centre (for its Fresnel factor), with n₀/n_N there.
@@ -378,10 +374,35 @@ struct TableRough {
     rho_weights: [(usize, [f64; 3]); BINS],
 }
 
-/// cos θ in medium N of a direction at cos θ₀ in the ambient medium, for n₀/n_N = `ratio` < 1.
-fn cos_in_medium_n(cos0: f64, ratio: f64) -> f64 {
+/// Bin means of every plane of `channels` of `table` over the band sub-samples, at its angle nodes.
+fn binned_planes(
+    table: &SpectralTable,
+    channels: &[Channel],
+    band: &BandPlan,
+) -> Result<Vec<AngleTable>, Error> {
+    let cos_nodes = table.angle_nodes_cos_theta();
+    let sub = subsamples(band);
+    channels
+        .iter()
+        .map(|&channel| {
+            let plane = table.plane(channel)?;
+            let values = cos_nodes
+                .iter()
+                .map(|&c| {
+                    let v: Vec<f64> = sub.iter().map(|&w| plane.lookup(c, w) as f64).collect();
+                    bin_means(band, &v)
+                })
+                .collect();
+            Ok(AngleTable::new(cos_nodes.clone(), values))
+        })
+        .collect()
+}
+
+/// cos θ in medium N of a direction at cos θ₀ in the ambient medium, for n₀/n_N = `ratio`, or
+/// `None` if it is evanescent there.
+fn cos_in_medium_n(cos0: f64, ratio: f64) -> Option<f64> {
     let sin2 = ratio * ratio * (1.0 - cos0 * cos0).max(0.0);
-    (1.0 - sin2).max(0.0).sqrt()
+    (sin2 < 1.0).then(|| (1.0 - sin2).sqrt())
 }
 
 fn ambient_over_medium_n(stack: &Stack, sample: &RoughSample) -> Result<f64, Error> {
@@ -390,47 +411,23 @@ fn ambient_over_medium_n(stack: &Stack, sample: &RoughSample) -> Result<f64, Err
 
 impl TableRough {
     fn new(stack: &Stack, band: &BandPlan) -> Result<Self, Error> {
-        let direct = DirectRough::new(stack, band)?;
+        let spec = TableSpec::reflectance()
+            .with_wavelength_range_nm(FIRST_NM, LAST_NM)
+            .with_nodes(TABLE_ANGLE_NODES, ROUGH_WAVELENGTH_NODES);
+        let kr_table: SpectralTable = SpectralTable::build_from(&RoughSpecular(stack), &spec)?;
+        let kr = binned_planes(&kr_table, &[Channel::R], band)?.remove(0);
+        let factors: DiffuseFactors = DiffuseFactors::build(stack, DiffuseForm::Reciprocal, &spec)?;
+        let s_and_p = [
+            Channel::new(Quantity::Reflectance, Polarization::S),
+            Channel::new(Quantity::Reflectance, Polarization::P),
+        ];
+        let mut light = binned_planes(factors.light(), &s_and_p, band)?;
+        let mut view = binned_planes(factors.view(), &s_and_p, band)?;
+        let (light_p, light_s) = (light.remove(1), light.remove(0));
+        let (view_p, view_s) = (view.remove(1), view.remove(0));
         let uniform_diffuse = stack
             .roughness()
             .map_or(0.0, |r| r.uniform_diffuse_albedo / std::f64::consts::PI);
-        let ratios = direct
-            .plan
-            .samples()
-            .iter()
-            .map(|s| ambient_over_medium_n(stack, s))
-            .collect::<Result<Vec<_>, _>>()?;
-        // F_pol(θ)² at every sub-sample, then the root mean square per bin.
-        let factors = |cos: f64| -> (Spectrum, Spectrum) {
-            let c = cos.max(0.02);
-            let mut fs = Vec::with_capacity(direct.plan.len());
-            let mut fp = Vec::with_capacity(direct.plan.len());
-            for (sample, &ratio) in direct.plan.samples().iter().zip(&ratios) {
-                let kd = sample.diffuse(c, c, -1.0, DiffuseForm::Reciprocal);
-                let cn = cos_in_medium_n(c, ratio);
-                let rho = sample.interface().directional_diffuse(cn, cn, -1.0) + uniform_diffuse;
-                let f2 = |x: f64| if rho > 0.0 { x / rho } else { 0.0 };
-                fs.push(f2(kd.s));
-                fp.push(f2(kd.p));
-            }
-            let rms = |v: &[f64]| {
-                let mut m = bin_means(&direct.band, v);
-                for x in &mut m.0 {
-                    *x = x.max(0.0).sqrt();
-                }
-                m
-            };
-            (rms(&fs), rms(&fp))
-        };
-        let nodes: Vec<(Spectrum, Spectrum)> = (0..TABLE_ANGLE_NODES)
-            .map(|i| factors(i as f64 / (TABLE_ANGLE_NODES - 1) as f64))
-            .collect();
-        let cos_nodes: Vec<f64> = (0..TABLE_ANGLE_NODES)
-            .map(|i| i as f64 / (TABLE_ANGLE_NODES - 1) as f64)
-            .collect();
-        let factor_s = AngleTable::new(cos_nodes.clone(), nodes.iter().map(|n| n.0).collect());
-        let factor_p = AngleTable::new(cos_nodes, nodes.iter().map(|n| n.1).collect());
-        let kr = AngleTable::from_fn(|c| direct.specular(c).0);
         let with_ratio = |w: f64| -> Result<(RoughSample, f64), Error> {
             let sample = RoughSample::from_stack(stack, w)?;
             let ratio = ambient_over_medium_n(stack, &sample)?;
@@ -467,8 +464,10 @@ impl TableRough {
         }
         Ok(Self {
             kr,
-            factor_s,
-            factor_p,
+            light_s,
+            light_p,
+            view_s,
+            view_p,
             rho_nodes,
             bin_interfaces,
             uniform_diffuse,
@@ -483,36 +482,42 @@ impl SideOptics for TableRough {
     }
 
     fn diffuse(&self, cos_l: f64, cos_i: f64, cos_azimuth: f64) -> Spectrum {
-        // ln U at the nodes (U = ρ_dd of a perfect reflector, in medium N).
-        let mut ln_unit = [0.0; RHO_NODES_NM.len()];
-        for (u, (sample, ratio)) in ln_unit.iter_mut().zip(&self.rho_nodes) {
-            let (cl, ci) = (
+        // U (ρ_dd of a perfect reflector, in medium N) at the nodes; a direction evanescent in
+        // medium N carries no light to the rough interface (k_d = 0).
+        let mut unit = [0.0; RHO_NODES_NM.len()];
+        for (u, (sample, ratio)) in unit.iter_mut().zip(&self.rho_nodes) {
+            let (Some(cl), Some(ci)) = (
                 cos_in_medium_n(cos_l, *ratio),
                 cos_in_medium_n(cos_i, *ratio),
-            );
-            let unit =
-                sample
-                    .interface()
-                    .directional_diffuse_perfect_reflector(cl, ci, cos_azimuth);
-            *u = if unit > 0.0 {
-                unit.ln()
-            } else {
-                f64::NEG_INFINITY
+            ) else {
+                return Spectrum::ZERO;
             };
+            *u = sample
+                .interface()
+                .directional_diffuse_perfect_reflector(cl, ci, cos_azimuth);
         }
-        let (sl, si) = (self.factor_s.lookup(cos_l), self.factor_s.lookup(cos_i));
-        let (pl, pi) = (self.factor_p.lookup(cos_l), self.factor_p.lookup(cos_i));
+        let ln_unit = unit.map(|u| if u > 0.0 { u.ln() } else { 0.0 });
+        let (sl, si) = (self.light_s.lookup(cos_l), self.view_s.lookup(cos_i));
+        let (pl, pi) = (self.light_p.lookup(cos_l), self.view_p.lookup(cos_i));
         let mut out = Spectrum::ZERO;
         for b in 0..BINS {
             let (k, w) = self.rho_weights[b];
-            let ln_u = w[0] * ln_unit[k] + w[1] * ln_unit[k + 1] + w[2] * ln_unit[k + 2];
-            let unit = if ln_u.is_finite() { ln_u.exp() } else { 0.0 };
+            let u = &unit[k..k + 3];
+            let unit_b = if u.iter().all(|&x| x > 0.0) {
+                let l = &ln_unit[k..k + 3];
+                (w[0] * l[0] + w[1] * l[1] + w[2] * l[2]).exp()
+            } else {
+                // U vanishes somewhere (grazing): the mean of its neighbours, never NaN.
+                0.5 * (u[0].max(0.0) + u[2].max(0.0)) * f64::from(u[1] > 0.0)
+            };
             // The Fresnel factor at θ_b, cos θ_b = |ω_l + ω_i|/2 in medium N.
             let (sample, ratio) = &self.bin_interfaces[b];
-            let (cl, ci) = (
+            let (Some(cl), Some(ci)) = (
                 cos_in_medium_n(cos_l, *ratio),
                 cos_in_medium_n(cos_i, *ratio),
-            );
+            ) else {
+                continue;
+            };
             let (s_l, s_i) = (
                 (1.0 - cl * cl).max(0.0).sqrt(),
                 (1.0 - ci * ci).max(0.0).sqrt(),
@@ -520,7 +525,7 @@ impl SideOptics for TableRough {
             let h2 =
                 (s_l - s_i).powi(2) + 2.0 * s_l * s_i * (1.0 + cos_azimuth) + (cl + ci).powi(2);
             let cos_b = (0.5 * h2.sqrt()).min(1.0);
-            let rho = unit * sample.interface().fresnel_reflectance(cos_b) + self.uniform_diffuse;
+            let rho = unit_b * sample.interface().fresnel_reflectance(cos_b) + self.uniform_diffuse;
             out.0[b] = rho as f32 * 0.5 * (sl.0[b] * si.0[b] + pl.0[b] * pi.0[b]);
         }
         out
