@@ -40,6 +40,7 @@
 
 mod error;
 pub mod fresnel;
+pub mod kernel;
 pub mod library;
 pub mod material;
 pub mod recurrence;

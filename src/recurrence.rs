@@ -103,7 +103,11 @@ impl Response {
     /// for an absorbing one (a renderer never sees light inside a metal).
     #[inline]
     pub fn kt(&self) -> f64 {
-        if self.substrate_absorbs { 0.0 } else { self.t() }
+        if self.substrate_absorbs {
+            0.0
+        } else {
+            self.t()
+        }
     }
 }
 
@@ -194,6 +198,11 @@ impl SampledStack {
         self.media[j - 1].k0d * self.wavelength_nm / (2.0 * std::f64::consts::PI)
     }
 
+    /// Layers 1..N then the substrate, as (ñ, k₀d) with k₀d = 2π d/λ (0 for the substrate).
+    pub(crate) fn raw_media(&self) -> impl Iterator<Item = (Complex64, f64)> + '_ {
+        self.media.iter().map(|m| (m.n, m.k0d))
+    }
+
     /// The Snell invariant s = n₀ sin θ₀ and q₀ = n₀ cos θ₀ for a clamped cos θ₀.
     #[inline]
     fn invariants(&self, cos_theta: f64) -> (f64, f64) {
@@ -231,9 +240,9 @@ impl SampledStack {
             if q.norm_sqr() < SINGULAR_Q * SINGULAR_Q * m.n.norm_sqr()
                 && beta.im.abs() < SINGULAR_MAX_IM_BETA
             {
-                let (mut f, t_entry, n_entry) = fields.take().unwrap_or_else(|| {
-                    (enter_fields(g, q_lo, n2_lo), t, n_lo)
-                });
+                let (mut f, t_entry, n_entry) = fields
+                    .take()
+                    .unwrap_or_else(|| (enter_fields(g, q_lo, n2_lo), t, n_lo));
                 apply_layer_matrix(&mut f, q, m.n2, m.k0d, beta);
                 fields = Some((f, t_entry, n_entry));
             } else {
@@ -344,7 +353,13 @@ fn enter_fields(g: Polarized<Complex64>, q_lo: Complex64, n2_lo: Complex64) -> P
 }
 
 /// Carries tangential fields from the bottom to the top of a layer with its characteristic matrix.
-fn apply_layer_matrix(f: &mut Polarized<Fields>, q: Complex64, n2: Complex64, k0d: f64, beta: Complex64) {
+fn apply_layer_matrix(
+    f: &mut Polarized<Fields>,
+    q: Complex64,
+    n2: Complex64,
+    k0d: f64,
+    beta: Complex64,
+) {
     let i = Complex64::new(0.0, 1.0);
     let (sin, cos) = (beta.sin(), beta.cos());
     // sin β / q = k₀d · sinc β, regular at q = 0.
@@ -401,7 +416,9 @@ fn sinc(z: Complex64) -> Complex64 {
     if z.norm_sqr() < 1e-4 {
         let z2 = z * z;
         // 1 − z²/6 + z⁴/120 − z⁶/5040 (next term < 3e-21 for |z| < 1e-2).
-        Complex64::new(1.0, 0.0) - z2 / 6.0 * (Complex64::new(1.0, 0.0) - z2 / 20.0 * (Complex64::new(1.0, 0.0) - z2 / 42.0))
+        Complex64::new(1.0, 0.0)
+            - z2 / 6.0
+                * (Complex64::new(1.0, 0.0) - z2 / 20.0 * (Complex64::new(1.0, 0.0) - z2 / 42.0))
     } else {
         z.sin() / z
     }
@@ -411,11 +428,14 @@ fn sinc(z: Complex64) -> Complex64 {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpectralPlan {
     samples: Vec<SampledStack>,
+    /// The batch kernel's per-wavelength plans (see [`crate::kernel`]).
+    pub(crate) kernel: crate::kernel::GridPlan,
 }
 
 impl SpectralPlan {
     pub(crate) fn new(samples: Vec<SampledStack>) -> Self {
-        Self { samples }
+        let kernel = crate::kernel::GridPlan::new(&samples);
+        Self { samples, kernel }
     }
 
     /// The sampled wavelengths in nm.
@@ -441,22 +461,14 @@ impl SpectralPlan {
     /// Evaluates every (wavelength, angle) pair into `out`, wavelength-major:
     /// `out[iw * cos_theta.len() + ia]` is wavelength `iw` at `cos_theta[ia]`. Does not allocate.
     ///
+    /// Runs the batch kernel ([`crate::kernel`]) on the best instruction set of this CPU; lanes
+    /// where the kernel is not exact to rounding (near-singular layers, huge phases) are computed
+    /// by [`SampledStack::evaluate`], and the rest agree with it to ≤ 1e-13.
+    ///
     /// # Panics
     /// If `out.len() != self.len() * cos_theta.len()`.
     pub fn evaluate_into(&self, cos_theta: &[f64], out: &mut [Response]) {
-        assert_eq!(
-            out.len(),
-            self.samples.len() * cos_theta.len(),
-            "output length must be wavelengths × angles"
-        );
-        if cos_theta.is_empty() {
-            return;
-        }
-        for (sample, row) in self.samples.iter().zip(out.chunks_exact_mut(cos_theta.len())) {
-            for (&c, o) in cos_theta.iter().zip(row.iter_mut()) {
-                *o = sample.evaluate(c);
-            }
-        }
+        crate::kernel::evaluate_into(self, cos_theta, out)
     }
 
     /// Evaluates the whole grid into a new vector (wavelength-major, as [`SpectralPlan::evaluate_into`]).

@@ -1,0 +1,301 @@
+//! Throughput of the batch kernel: one JSON line per workload.
+//!
+//! ```text
+//! cargo run --release --features rayon --example throughput            # the workloads
+//! cargo run --release --features rayon --example throughput -- --paths # + every path, 1 thread
+//! ```
+//!
+//! Workloads: `teapot-90x81` (the paper's Table 1 Teapot with constant indices: air | 1.4, 1000 nm
+//! | 0.05+3.3i, 5 nm | 1.4, 1000 nm | 1.0+6.9i; angles 0..89° step 1 × 380..780 nm step 5; R and T,
+//! both polarizations), `teapot-900x401` (900 angles × 401 wavelengths) and `random30-90x81` (a
+//! fixed seeded 30-layer stack). Each is timed single-threaded and (with `--features rayon`) on
+//! all cores, in f64 and f32. Every figure is the median of repeated timed runs; the spread
+//! (min..max of the runs) is printed as `spread` so that the noise of a shared machine shows.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use multifilm::kernel::{Isa, KernelOptions, Model, Response32};
+use multifilm::{Layer, Material, Response, Stack};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn teapot() -> Stack {
+    let c = |n: f64, k: f64| Material::constant(n, k).unwrap();
+    Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(c(1.4, 0.0), 1000.0),
+            Layer::new(c(0.05, 3.3), 5.0),
+            Layer::new(c(1.4, 0.0), 1000.0),
+        ],
+        c(1.0, 6.9),
+    )
+    .unwrap()
+}
+
+/// A fixed seeded 30-layer stack: dielectrics n ∈ [1.3, 2.5] (every fifth weakly absorbing,
+/// k ∈ [0, 0.05]), 20..300 nm each, on glass (1.52).
+fn random30() -> Stack {
+    let mut rng = ChaCha8Rng::seed_from_u64(30);
+    let layers = (0..30)
+        .map(|i| {
+            let n = rng.gen_range(1.3..2.5);
+            let k = if i % 5 == 4 {
+                rng.gen_range(0.0..0.05)
+            } else {
+                0.0
+            };
+            Layer::new(
+                Material::constant(n, k).unwrap(),
+                rng.gen_range(20.0..300.0),
+            )
+        })
+        .collect();
+    Stack::with_ambient_index(1.0, layers, Material::constant(1.52, 0.0).unwrap()).unwrap()
+}
+
+fn grid(angles: usize, step_deg: f64, waves: usize, step_nm: f64) -> (Vec<f64>, Vec<f64>) {
+    let cos = (0..angles)
+        .map(|i| multifilm::cos_from_degrees(i as f64 * step_deg))
+        .collect();
+    let wl = (0..waves).map(|i| 380.0 + i as f64 * step_nm).collect();
+    (cos, wl)
+}
+
+/// Seconds this thread has spent on a CPU (Linux `/proc/thread-self/schedstat`), if available.
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// Timings of one workload: medians over runs of wall-clock seconds per call (with min and max)
+/// and of this thread's CPU seconds per call (which excludes time other processes of a shared
+/// machine took from it; meaningful for single-threaded runs).
+struct Timing {
+    wall: (f64, f64, f64),
+    cpu: Option<f64>,
+}
+
+fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    (v[v.len() / 2], v[0], v[v.len() - 1])
+}
+
+/// Runs `f` in `runs` timed batches of calls, each lasting at least `min_s` seconds.
+fn time(mut f: impl FnMut(), runs: usize, min_s: f64) -> Timing {
+    f();
+    let mut wall = Vec::with_capacity(runs);
+    let mut cpu = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let start = Instant::now();
+        let cpu0 = thread_cpu_s();
+        let mut calls = 0u64;
+        while start.elapsed().as_secs_f64() < min_s {
+            f();
+            calls += 1;
+        }
+        wall.push(start.elapsed().as_secs_f64() / calls as f64);
+        if let (Some(a), Some(b)) = (cpu0, thread_cpu_s()) {
+            cpu.push((b - a) / calls as f64);
+        }
+    }
+    Timing {
+        wall: median(wall),
+        cpu: (cpu.len() == runs).then(|| median(cpu).0),
+    }
+}
+
+struct Workload {
+    name: &'static str,
+    stack: Stack,
+    cos: Vec<f64>,
+    wl: Vec<f64>,
+}
+
+fn line(w: &Workload, precision: &str, threads: usize, path: Option<&str>, t: Timing) {
+    let samples = (w.cos.len() * w.wl.len()) as f64;
+    let layers = w.stack.layers().len() as f64;
+    let sps = samples / t.wall.0;
+    let path = path.map_or(String::new(), |p| format!(",\"path\":\"{p}\""));
+    let cpu = match t.cpu {
+        Some(c) if threads == 1 => format!(
+            ",\"cpu_samples_per_s\":{:.0},\"cpu_ns_per_sample_layer\":{:.3}",
+            samples / c,
+            1e9 * c / samples / layers
+        ),
+        _ => String::new(),
+    };
+    println!(
+        "{{\"workload\":\"{}\",\"precision\":\"{precision}\",\"threads\":{threads}{path},\"samples_per_s\":{:.0},\"ns_per_sample_layer\":{:.3},\"spread_samples_per_s\":[{:.0},{:.0}]{cpu}}}",
+        w.name,
+        sps,
+        1e9 / sps / layers,
+        samples / t.wall.2,
+        samples / t.wall.1,
+    );
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let paths = args.iter().any(|a| a == "--paths");
+    let only = args
+        .iter()
+        .position(|a| a == "--only")
+        .and_then(|i| args.get(i + 1).cloned());
+    let runs = 9;
+    let min_s = 0.15;
+    let workloads = [
+        {
+            let (cos, wl) = grid(90, 1.0, 81, 5.0);
+            Workload {
+                name: "teapot-90x81",
+                stack: teapot(),
+                cos,
+                wl,
+            }
+        },
+        {
+            let (cos, wl) = grid(900, 0.1, 401, 1.0);
+            Workload {
+                name: "teapot-900x401",
+                stack: teapot(),
+                cos,
+                wl,
+            }
+        },
+        {
+            let (cos, wl) = grid(90, 1.0, 81, 5.0);
+            Workload {
+                name: "random30-90x81",
+                stack: random30(),
+                cos,
+                wl,
+            }
+        },
+    ];
+    #[cfg(feature = "rayon")]
+    let cores = rayon::current_num_threads();
+    for w in &workloads {
+        if only
+            .as_ref()
+            .is_some_and(|o| !w.name.starts_with(o.as_str()))
+        {
+            continue;
+        }
+        let plan = w.stack.plan(&w.wl).unwrap();
+        let n = w.cos.len() * w.wl.len();
+        let cos32: Vec<f32> = w.cos.iter().map(|&c| c as f32).collect();
+        let mut out = vec![Response::default(); n];
+        let mut out32 = vec![Response32::default(); n];
+        line(
+            w,
+            "f64",
+            1,
+            None,
+            time(
+                || plan.evaluate_into(black_box(&w.cos), &mut out),
+                runs,
+                min_s,
+            ),
+        );
+        black_box(&out);
+        #[cfg(feature = "rayon")]
+        line(
+            w,
+            "f64",
+            cores,
+            None,
+            time(
+                || plan.par_evaluate_into(black_box(&w.cos), &mut out),
+                runs,
+                min_s,
+            ),
+        );
+        line(
+            w,
+            "f32",
+            1,
+            None,
+            time(
+                || plan.evaluate_f32_into(black_box(&cos32), &mut out32),
+                runs,
+                min_s,
+            ),
+        );
+        #[cfg(feature = "rayon")]
+        line(
+            w,
+            "f32",
+            cores,
+            None,
+            time(
+                || plan.par_evaluate_f32_into(black_box(&cos32), &mut out32),
+                runs,
+                min_s,
+            ),
+        );
+        black_box(&out32);
+        if paths {
+            let samples = plan.samples();
+            line(
+                w,
+                "f64",
+                1,
+                Some("scalar"),
+                time(
+                    || {
+                        for (s, row) in samples.iter().zip(out.chunks_exact_mut(w.cos.len())) {
+                            for (&c, o) in w.cos.iter().zip(row.iter_mut()) {
+                                *o = s.evaluate(black_box(c));
+                            }
+                        }
+                    },
+                    runs.min(5),
+                    min_s,
+                ),
+            );
+            for isa in Isa::available() {
+                let opt = KernelOptions {
+                    isa,
+                    model: Model::Minimal,
+                };
+                line(
+                    w,
+                    "f64",
+                    1,
+                    Some(isa.name()),
+                    time(
+                        || plan.evaluate_with(&w.cos, &mut out, &opt).unwrap(),
+                        runs,
+                        min_s,
+                    ),
+                );
+                line(
+                    w,
+                    "f32",
+                    1,
+                    Some(isa.name()),
+                    time(
+                        || plan.evaluate_f32_with(&cos32, &mut out32, &opt).unwrap(),
+                        runs,
+                        min_s,
+                    ),
+                );
+                let mut r = vec![multifilm::Polarized::<f64>::default(); n];
+                line(
+                    w,
+                    "f64-R-only",
+                    1,
+                    Some(isa.name()),
+                    time(
+                        || plan.reflectance_with(&w.cos, &mut r, &opt).unwrap(),
+                        runs,
+                        min_s,
+                    ),
+                );
+            }
+        }
+    }
+}
