@@ -127,17 +127,26 @@ impl fmt::Display for Error {
             Error::NegativeThickness {
                 layer,
                 thickness_nm,
-            } => write!(f, "layer {layer}: thickness_nm = {thickness_nm} must be >= 0"),
+            } => write!(
+                f,
+                "layer {layer}: thickness_nm = {thickness_nm} must be >= 0"
+            ),
             Error::AbsorbingAmbient {
                 what,
                 k,
                 wavelength_nm,
             } => {
-                write!(f, "{what}: the incidence medium must not absorb, but k = {k}")?;
+                write!(
+                    f,
+                    "{what}: the incidence medium must not absorb, but k = {k}"
+                )?;
                 if let Some(w) = wavelength_nm {
                     write!(f, " at {w} nm")?;
                 }
-                write!(f, " (the model needs a real index there: Hirayama et al., precondition 3)")
+                write!(
+                    f,
+                    " (the model needs a real index there: Hirayama et al., precondition 3)"
+                )
             }
             Error::EmptyTable { what, points } => write!(
                 f,
@@ -161,10 +170,9 @@ impl fmt::Display for Error {
                 f,
                 "{what}: wavelength {wavelength_nm} nm is outside the data range {min_nm}-{max_nm} nm (no extrapolation; ask for clamping explicitly if you want it)"
             ),
-            Error::InvalidWavelength { wavelength_nm } => write!(
-                f,
-                "wavelength {wavelength_nm} nm must be finite and > 0"
-            ),
+            Error::InvalidWavelength { wavelength_nm } => {
+                write!(f, "wavelength {wavelength_nm} nm must be finite and > 0")
+            }
             Error::FormulaInvalid {
                 what,
                 wavelength_nm,

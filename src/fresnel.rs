@@ -93,5 +93,10 @@ pub fn interface(n1: f64, n2: Complex64, cos_theta: f64) -> Coefficients {
     let c = cos_theta.clamp(0.0, 1.0);
     let s = n1 * (1.0 - c * c).sqrt();
     let n1c = Complex64::new(n1, 0.0);
-    coefficients(n1c, Complex64::new(n1 * c, 0.0), n2, normal_wavenumber(n2, s))
+    coefficients(
+        n1c,
+        Complex64::new(n1 * c, 0.0),
+        n2,
+        normal_wavenumber(n2, s),
+    )
 }

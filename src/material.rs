@@ -75,7 +75,8 @@ impl NkTable {
                 points: wavelength_nm.len(),
             });
         }
-        for (row, ((&w, &nv), &kv)) in wavelength_nm.iter().zip(n.iter()).zip(k.iter()).enumerate() {
+        for (row, ((&w, &nv), &kv)) in wavelength_nm.iter().zip(n.iter()).zip(k.iter()).enumerate()
+        {
             let at = |col: &str| format!("{what}, row {row} {col}");
             finite(|| at("wavelength_nm"), w)?;
             finite(|| at("n"), nv)?;
@@ -84,10 +85,16 @@ impl NkTable {
                 return Err(Error::InvalidWavelength { wavelength_nm: w });
             }
             if nv <= 0.0 {
-                return Err(Error::NonPositiveIndex { what: at("n"), n: nv });
+                return Err(Error::NonPositiveIndex {
+                    what: at("n"),
+                    n: nv,
+                });
             }
             if kv < 0.0 {
-                return Err(Error::NegativeExtinction { what: at("k"), k: kv });
+                return Err(Error::NegativeExtinction {
+                    what: at("k"),
+                    k: kv,
+                });
             }
             if row > 0 && w <= wavelength_nm[row - 1] {
                 return Err(Error::UnsortedTable {
@@ -98,7 +105,11 @@ impl NkTable {
                 });
             }
         }
-        Ok(Self { wavelength_nm, n, k })
+        Ok(Self {
+            wavelength_nm,
+            n,
+            k,
+        })
     }
 
     /// The tabulated wavelengths in nm.
@@ -118,7 +129,10 @@ impl NkTable {
 
     /// The covered range `(min_nm, max_nm)`.
     pub fn range_nm(&self) -> (f64, f64) {
-        (self.wavelength_nm[0], self.wavelength_nm[self.wavelength_nm.len() - 1])
+        (
+            self.wavelength_nm[0],
+            self.wavelength_nm[self.wavelength_nm.len() - 1],
+        )
     }
 
     /// Linear interpolation of n and k at `wavelength_nm`, clamped to the end rows outside the range.
@@ -136,7 +150,10 @@ impl NkTable {
         let (w0, w1) = (w[i - 1], w[i]);
         let t = (wavelength_nm - w0) / (w1 - w0);
         let lerp = |a: f64, b: f64| a + (b - a) * t;
-        Complex64::new(lerp(self.n[i - 1], self.n[i]), lerp(self.k[i - 1], self.k[i]))
+        Complex64::new(
+            lerp(self.n[i - 1], self.n[i]),
+            lerp(self.k[i - 1], self.k[i]),
+        )
     }
 }
 
@@ -299,7 +316,9 @@ impl Material {
             if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
                 return Err(Error::InvalidParameter {
                     what: name.to_string(),
-                    reason: format!("formula range {lo}-{hi} nm must be finite, positive and increasing"),
+                    reason: format!(
+                        "formula range {lo}-{hi} nm must be finite, positive and increasing"
+                    ),
                 });
             }
         }
@@ -347,7 +366,11 @@ impl Material {
     ///
     /// # Errors
     /// As [`Material::from_formula`].
-    pub fn sellmeier(name: &str, terms: &[(f64, f64)], range_nm: Option<(f64, f64)>) -> Result<Self> {
+    pub fn sellmeier(
+        name: &str,
+        terms: &[(f64, f64)],
+        range_nm: Option<(f64, f64)>,
+    ) -> Result<Self> {
         Self::from_formula(
             name.to_string(),
             Formula::Sellmeier {
@@ -452,11 +475,15 @@ impl Material {
             Dispersion::Formula {
                 formula, k_table, ..
             } => {
-                let n = formula.n_at_um(w * 1e-3).ok_or_else(|| Error::FormulaInvalid {
-                    what: what(),
-                    wavelength_nm: w,
-                })?;
-                let k = k_table.as_ref().map_or(0.0, |t| t.interpolate_clamped(w).im);
+                let n = formula
+                    .n_at_um(w * 1e-3)
+                    .ok_or_else(|| Error::FormulaInvalid {
+                        what: what(),
+                        wavelength_nm: w,
+                    })?;
+                let k = k_table
+                    .as_ref()
+                    .map_or(0.0, |t| t.interpolate_clamped(w).im);
                 Complex64::new(n, k)
             }
         };

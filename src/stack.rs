@@ -67,8 +67,14 @@ impl Roughness {
 
     fn validated(self) -> Result<Self> {
         finite(|| "roughness rms_height_nm".into(), self.rms_height_nm)?;
-        finite(|| "roughness correlation_length_nm".into(), self.correlation_length_nm)?;
-        finite(|| "roughness uniform_diffuse_albedo".into(), self.uniform_diffuse_albedo)?;
+        finite(
+            || "roughness correlation_length_nm".into(),
+            self.correlation_length_nm,
+        )?;
+        finite(
+            || "roughness uniform_diffuse_albedo".into(),
+            self.uniform_diffuse_albedo,
+        )?;
         if self.rms_height_nm < 0.0 {
             return Err(Error::InvalidParameter {
                 what: "roughness rms_height_nm".into(),
@@ -154,7 +160,11 @@ impl Stack {
     ///
     /// # Errors
     /// As [`Stack::new`], plus the checks of [`Material::constant`] on `ambient_n`.
-    pub fn with_ambient_index(ambient_n: f64, layers: Vec<Layer>, substrate: Material) -> Result<Self> {
+    pub fn with_ambient_index(
+        ambient_n: f64,
+        layers: Vec<Layer>,
+        substrate: Material,
+    ) -> Result<Self> {
         let ambient = Material::constant(ambient_n, 0.0).map_err(|e| rename(e, "ambient"))?;
         Self::new(ambient, layers, substrate)
     }
@@ -168,7 +178,10 @@ impl Stack {
     pub fn with_roughness(mut self, roughness: Roughness) -> Result<Self> {
         let roughness = roughness.validated()?;
         let (what, above) = match self.layers.last() {
-            Some(l) => (format!("layer {} ({})", self.layers.len(), l.material.name()), &l.material),
+            Some(l) => (
+                format!("layer {} ({})", self.layers.len(), l.material.name()),
+                &l.material,
+            ),
             None => (format!("ambient ({})", self.ambient.name()), &self.ambient),
         };
         if let Dispersion::Constant(c) = above.dispersion() {
@@ -222,14 +235,14 @@ impl Stack {
     pub fn reversed(&self) -> Result<Self> {
         let mut layers = self.layers.clone();
         layers.reverse();
-        Self::new(
-            self.substrate.clone(),
-            layers,
-            self.ambient.clone(),
-        )
-        .map_err(|e| match e {
-            Error::AbsorbingAmbient { k, wavelength_nm, .. } => Error::AbsorbingAmbient {
-                what: format!("substrate ({}) as the incidence medium of the reversed stack", self.substrate.name()),
+        Self::new(self.substrate.clone(), layers, self.ambient.clone()).map_err(|e| match e {
+            Error::AbsorbingAmbient {
+                k, wavelength_nm, ..
+            } => Error::AbsorbingAmbient {
+                what: format!(
+                    "substrate ({}) as the incidence medium of the reversed stack",
+                    self.substrate.name()
+                ),
                 k,
                 wavelength_nm,
             },
@@ -246,9 +259,9 @@ impl Stack {
     /// [`Error::AbsorbingAmbient`] where the ambient medium absorbs at this wavelength, and
     /// [`Error::InvalidParameter`] where the medium above a rough substrate absorbs.
     pub fn sample(&self, wavelength_nm: f64) -> Result<SampledStack> {
-        let ambient = self
-            .ambient
-            .index_at_named(wavelength_nm, || format!("ambient ({})", self.ambient.name()))?;
+        let ambient = self.ambient.index_at_named(wavelength_nm, || {
+            format!("ambient ({})", self.ambient.name())
+        })?;
         if ambient.im != 0.0 {
             return Err(Error::AbsorbingAmbient {
                 what: format!("ambient ({})", self.ambient.name()),
@@ -263,9 +276,9 @@ impl Stack {
             })?;
             media.push((index, layer.thickness_nm));
         }
-        let substrate = self
-            .substrate
-            .index_at_named(wavelength_nm, || format!("substrate ({})", self.substrate.name()))?;
+        let substrate = self.substrate.index_at_named(wavelength_nm, || {
+            format!("substrate ({})", self.substrate.name())
+        })?;
         media.push((substrate, 0.0));
         if self.roughness.is_some() {
             let above = if self.layers.is_empty() {

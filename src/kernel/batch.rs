@@ -94,7 +94,19 @@ fn boundary<F: Real, const FMA: bool>(
 /// where ñ ≈ s and ñ² − s² would cancel; in f32 as √(ε − s²) with ε = ñ² rounded once from f64
 /// (fewer f32 roundings: measured to halve the f32 error on thick stacks).
 #[inline(always)]
-fn normal_wavenumber<F: Real, const FMA: bool>(m: &MediumK<F>, s: F) -> (Cx<F>, F) {
+fn normal_wavenumber<F: Real, const FMA: bool>(real: bool, m: &MediumK<F>, s: F) -> (Cx<F>, F) {
+    if real {
+        // ñ real: q² = (n − s)(n + s) is real, q = √q² or i√−q².
+        let x = if F::PRODUCT_FORM_Q {
+            (m.n.re - s) * (m.n.re + s)
+        } else {
+            mad::<F, FMA>(-s, s, m.eps.re)
+        };
+        let mag = x.abs();
+        let t = mag.sqrt();
+        let pos = x >= F::ZERO;
+        return (Cx::new(select(pos, t, F::ZERO), select(pos, F::ZERO, t)), mag);
+    }
     let z = if F::PRODUCT_FORM_Q {
         let a = Cx::new(m.n.re - s, m.n.im);
         let b = Cx::new(m.n.re + s, m.n.im);
@@ -123,8 +135,6 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool>(
     cos_theta: &[F; L],
     out: &mut Lanes<F, L>,
 ) {
-    let hundredth = F::of(0.01);
-    let singular_beta = F::of(20.0);
     let last = media.len() - 1;
     let sub = media[last];
     // Structure of arrays: every real component in its own lane array.
@@ -145,35 +155,27 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool>(
         s[l] = n0 * sin;
         q0[l] = n0 * c;
         out.bad[l] |= q0[l] == F::ZERO;
-        q_lo.set(l, normal_wavenumber::<F, FMA>(&sub, s[l]).0);
+        q_lo.set(l, normal_wavenumber::<F, FMA>(false, &sub, s[l]).0);
     }
     let q_sub = q_lo;
     for m in (0..last).rev() {
         let me = media[m];
         let below = media[m + 1];
-        for l in 0..L {
-            let (q, mag) = normal_wavenumber::<F, FMA>(&me, s[l]);
-            let beta = q.scale(me.k0d);
-            let singular = (mag < hundredth * me.eps_abs) & (beta.im < singular_beta);
-            out.bad[l] |= singular | (beta.re.abs() > F::PHASE_LIMIT);
-            let (gamma, tau) = boundary::<F, FMA>(
-                want_t,
-                q,
-                q_lo.get(l),
-                below.pa,
-                below.pb,
-                (gs.get(l), gp.get(l)),
-                (ts.get(l), tp.get(l)),
-            );
-            let e1 = exp_i::<F, FMA>(beta);
-            let e2 = e1.mul::<FMA>(e1);
-            gs.set(l, gamma.0.mul::<FMA>(e2));
-            gp.set(l, gamma.1.mul::<FMA>(e2));
-            if want_t {
-                ts.set(l, tau.0.mul::<FMA>(e1));
-                tp.set(l, tau.1.mul::<FMA>(e1));
-            }
-            q_lo.set(l, q);
+        let mut state = State {
+            s: &s,
+            q_lo: &mut q_lo,
+            gs: &mut gs,
+            gp: &mut gp,
+            ts: &mut ts,
+            tp: &mut tp,
+            bad: &mut out.bad,
+        };
+        // A transparent layer (ε real, the common case) needs one square root and no division
+        // for q; the branch is per layer, uniform over the lanes.
+        if me.eps.im == F::ZERO && me.n.im == F::ZERO {
+            layer::<F, L, FMA>(true, want_t, &me, &below, &mut state);
+        } else {
+            layer::<F, L, FMA>(false, want_t, &me, &below, &mut state);
         }
     }
     let top = media[0];
@@ -214,6 +216,54 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool>(
         out.rp[l] = clamp01(rp);
         out.ts[l] = clamp01(t_s);
         out.tp[l] = clamp01(t_p);
+    }
+}
+
+/// The recurrence state of a chunk, borrowed for one layer step.
+struct State<'a, F, const L: usize> {
+    s: &'a [F; L],
+    q_lo: &'a mut Soa<F, L>,
+    gs: &'a mut Soa<F, L>,
+    gp: &'a mut Soa<F, L>,
+    ts: &'a mut Soa<F, L>,
+    tp: &'a mut Soa<F, L>,
+    bad: &'a mut [bool; L],
+}
+
+/// One layer for every lane: q, the masks, the boundary below it (Eqs. 3–4) and the phase.
+#[inline(always)]
+fn layer<F: Real, const L: usize, const FMA: bool>(
+    real: bool,
+    want_t: bool,
+    me: &MediumK<F>,
+    below: &MediumK<F>,
+    st: &mut State<'_, F, L>,
+) {
+    let hundredth = F::of(0.01);
+    let singular_beta = F::of(20.0);
+    for l in 0..L {
+        let (q, mag) = normal_wavenumber::<F, FMA>(real, me, st.s[l]);
+        let beta = q.scale(me.k0d);
+        let singular = (mag < hundredth * me.eps_abs) & (beta.im < singular_beta);
+        st.bad[l] |= singular | (beta.re.abs() > F::PHASE_LIMIT);
+        let (gamma, tau) = boundary::<F, FMA>(
+            want_t,
+            q,
+            st.q_lo.get(l),
+            below.pa,
+            below.pb,
+            (st.gs.get(l), st.gp.get(l)),
+            (st.ts.get(l), st.tp.get(l)),
+        );
+        let e1 = exp_i::<F, FMA>(beta);
+        let e2 = e1.mul::<FMA>(e1);
+        st.gs.set(l, gamma.0.mul::<FMA>(e2));
+        st.gp.set(l, gamma.1.mul::<FMA>(e2));
+        if want_t {
+            st.ts.set(l, tau.0.mul::<FMA>(e1));
+            st.tp.set(l, tau.1.mul::<FMA>(e1));
+        }
+        st.q_lo.set(l, q);
     }
 }
 
