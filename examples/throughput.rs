@@ -70,12 +70,23 @@ fn thread_cpu_s() -> Option<f64> {
     Some(ns * 1e-9)
 }
 
+/// CPU seconds of the whole process (all threads), from `/proc/self/stat` (clock ticks of 10 ms).
+fn process_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let after = &text[text.rfind(')')? + 2..];
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 /// Timings of one workload: medians over runs of wall-clock seconds per call (with min and max)
 /// and of this thread's CPU seconds per call (which excludes time other processes of a shared
 /// machine took from it; meaningful for single-threaded runs).
 struct Timing {
     wall: (f64, f64, f64),
     cpu: Option<f64>,
+    /// Process CPU time / wall time over all runs (≈ threads when they all ran all the time).
+    busy: Option<f64>,
 }
 
 fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
@@ -88,6 +99,7 @@ fn time(mut f: impl FnMut(), runs: usize, min_s: f64) -> Timing {
     f();
     let mut wall = Vec::with_capacity(runs);
     let mut cpu = Vec::with_capacity(runs);
+    let (all0, p0) = (Instant::now(), process_cpu_s());
     for _ in 0..runs {
         let start = Instant::now();
         let cpu0 = thread_cpu_s();
@@ -101,9 +113,14 @@ fn time(mut f: impl FnMut(), runs: usize, min_s: f64) -> Timing {
             cpu.push((b - a) / calls as f64);
         }
     }
+    let busy = match (p0, process_cpu_s()) {
+        (Some(a), Some(b)) => Some((b - a) / all0.elapsed().as_secs_f64()),
+        _ => None,
+    };
     Timing {
         wall: median(wall),
         cpu: (cpu.len() == runs).then(|| median(cpu).0),
+        busy,
     }
 }
 
@@ -125,7 +142,10 @@ fn line(w: &Workload, precision: &str, threads: usize, path: Option<&str>, t: Ti
             samples / c,
             1e9 * c / samples / layers
         ),
-        _ => String::new(),
+        _ => match t.busy {
+            Some(b) => format!(",\"cpu_busy\":{b:.2}"),
+            None => String::new(),
+        },
     };
     println!(
         "{{\"workload\":\"{}\",\"precision\":\"{precision}\",\"threads\":{threads}{path},\"samples_per_s\":{:.0},\"ns_per_sample_layer\":{:.3},\"spread_samples_per_s\":[{:.0},{:.0}]{cpu}}}",

@@ -548,3 +548,28 @@ fn a_wrong_output_length_panics() {
     let mut out = vec![Response32::default(); 3];
     plan.evaluate_f32_into(&[1.0, 0.5], &mut out);
 }
+
+#[test]
+fn teapot_grid_f64_agrees_with_the_scalar_path() {
+    let stack = Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(mat(1.4, 0.0), 1000.0),
+            Layer::new(mat(0.05, 3.3), 5.0),
+            Layer::new(mat(1.4, 0.0), 1000.0),
+        ],
+        mat(1.0, 6.9),
+    )
+    .unwrap();
+    let wl: Vec<f64> = (0..81).map(|i| 380.0 + 5.0 * i as f64).collect();
+    let plan = stack.plan(&wl).unwrap();
+    let cos: Vec<f64> = (0..90)
+        .map(|i| multifilm::cos_from_degrees(i as f64))
+        .collect();
+    let want = scalar(&plan, &cos);
+    for isa in Isa::available() {
+        let d = max_diff(&kernel(&plan, &cos, isa, Model::Minimal), &want);
+        println!("teapot f64 vs scalar max |Δ| ({}): {d:e}", isa.name());
+        assert!(d <= 1e-13, "{isa:?}: {d:e}");
+    }
+}

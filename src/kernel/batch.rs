@@ -105,7 +105,10 @@ fn normal_wavenumber<F: Real, const FMA: bool>(real: bool, m: &MediumK<F>, s: F)
         let mag = x.abs();
         let t = mag.sqrt();
         let pos = x >= F::ZERO;
-        return (Cx::new(select(pos, t, F::ZERO), select(pos, F::ZERO, t)), mag);
+        return (
+            Cx::new(select(pos, t, F::ZERO), select(pos, F::ZERO, t)),
+            mag,
+        );
     }
     let z = if F::PRODUCT_FORM_Q {
         let a = Cx::new(m.n.re - s, m.n.im);
@@ -231,6 +234,10 @@ struct State<'a, F, const L: usize> {
 }
 
 /// One layer for every lane: q, the masks, the boundary below it (Eqs. 3–4) and the phase.
+///
+/// q is computed for all lanes first; when the layer is transparent and no lane is evanescent
+/// there (Im q = 0 everywhere, the common case of a dielectric below its critical angle), the
+/// phase factor is a pure rotation and the exp is skipped (a branch per chunk, not per lane).
 #[inline(always)]
 fn layer<F: Real, const L: usize, const FMA: bool>(
     real: bool,
@@ -241,21 +248,51 @@ fn layer<F: Real, const L: usize, const FMA: bool>(
 ) {
     let hundredth = F::of(0.01);
     let singular_beta = F::of(20.0);
+    let mut q = Soa::<F, L>::filled(F::ZERO);
+    let mut lossy = false;
     for l in 0..L {
-        let (q, mag) = normal_wavenumber::<F, FMA>(real, me, st.s[l]);
-        let beta = q.scale(me.k0d);
-        let singular = (mag < hundredth * me.eps_abs) & (beta.im < singular_beta);
-        st.bad[l] |= singular | (beta.re.abs() > F::PHASE_LIMIT);
+        let (ql, mag) = normal_wavenumber::<F, FMA>(real, me, st.s[l]);
+        let beta_im = ql.im * me.k0d;
+        let singular = (mag < hundredth * me.eps_abs) & (beta_im < singular_beta);
+        st.bad[l] |= singular | ((ql.re * me.k0d).abs() > F::PHASE_LIMIT);
+        lossy |= ql.im != F::ZERO;
+        q.set(l, ql);
+    }
+    if real && !lossy {
+        layer_tail::<F, L, FMA>(false, want_t, &q, me, below, st);
+    } else {
+        layer_tail::<F, L, FMA>(true, want_t, &q, me, below, st);
+    }
+}
+
+/// The boundary below the layer and the phase through it, given q of every lane.
+#[inline(always)]
+fn layer_tail<F: Real, const L: usize, const FMA: bool>(
+    lossy: bool,
+    want_t: bool,
+    q: &Soa<F, L>,
+    me: &MediumK<F>,
+    below: &MediumK<F>,
+    st: &mut State<'_, F, L>,
+) {
+    for l in 0..L {
+        let ql = q.get(l);
+        let beta = ql.scale(me.k0d);
         let (gamma, tau) = boundary::<F, FMA>(
             want_t,
-            q,
+            ql,
             st.q_lo.get(l),
             below.pa,
             below.pb,
             (st.gs.get(l), st.gp.get(l)),
             (st.ts.get(l), st.tp.get(l)),
         );
-        let e1 = exp_i::<F, FMA>(beta);
+        let e1 = if lossy {
+            exp_i::<F, FMA>(beta)
+        } else {
+            let (s, c) = sin_cos::<F, FMA>(beta.re);
+            Cx::new(c, s)
+        };
         let e2 = e1.mul::<FMA>(e1);
         st.gs.set(l, gamma.0.mul::<FMA>(e2));
         st.gp.set(l, gamma.1.mul::<FMA>(e2));
@@ -263,7 +300,7 @@ fn layer<F: Real, const L: usize, const FMA: bool>(
             st.ts.set(l, tau.0.mul::<FMA>(e1));
             st.tp.set(l, tau.1.mul::<FMA>(e1));
         }
-        st.q_lo.set(l, q);
+        st.q_lo.set(l, ql);
     }
 }
 
