@@ -6,7 +6,7 @@
 //! # What the kernel does
 //! For one sampled wavelength, angles are processed in fixed-size chunks of lanes
 //! (structure-of-arrays: real and imaginary parts in separate `[f64; L]` / `[f32; L]` arrays,
-//! L = 16 f64 or 32 f32 lanes with AVX-512, 8 / 16 with AVX2, 4 / 8 portable). Per layer it computes
+//! L = 8 f64 or 16 f32 lanes with AVX-512 and AVX2, 4 / 8 portable; see `batch::width`). Per layer it computes
 //! q = √((ñ − s)(ñ + s)) with a branch-free complex square root on the crate's branch (Im q ≥ 0), folds
 //! the Fresnel coefficients into the recurrence so that one real reciprocal per boundary serves
 //! s, p, γ and τ, and gets e^{2iβ} as (e^{iβ})² from one branch-free polynomial exp and sincos

@@ -399,13 +399,13 @@ pub(crate) mod width {
     /// f64, AVX2 (4 per register).
     pub const F64_AVX2: usize = 8;
     /// f64, AVX-512 (8 per register).
-    pub const F64_AVX512: usize = 16;
+    pub const F64_AVX512: usize = 8;
     /// f32, portable.
     pub const F32_PORTABLE: usize = 8;
     /// f32, AVX2.
     pub const F32_AVX2: usize = 16;
     /// f32, AVX-512.
-    pub const F32_AVX512: usize = 32;
+    pub const F32_AVX512: usize = 16;
 }
 
 /// Runs every row through the portable copy (no FMA: the baseline x86-64 has none, and a
