@@ -9,8 +9,13 @@
 //! | 0.05+3.3i, 5 nm | 1.4, 1000 nm | 1.0+6.9i; angles 0..89° step 1 × 380..780 nm step 5; R and T,
 //! both polarizations), `teapot-900x401` (900 angles × 401 wavelengths) and `random30-90x81` (a
 //! fixed seeded 30-layer stack). Each is timed single-threaded and (with `--features rayon`) on
-//! all cores, in f64 and f32. Every figure is the median of repeated timed runs; the spread
-//! (min..max of the runs) is printed as `spread` so that the noise of a shared machine shows.
+//! all cores, in f64 and f32. Every figure is the median of 9 timed runs of ≥ 0.15 s; the spread
+//! (min..max of the runs) is printed as `spread_samples_per_s` so that the noise of a shared
+//! machine shows. Single-threaded lines add the rate in this thread's CPU time
+//! (`cpu_samples_per_s`, `cpu_ns_per_sample_layer`: time other processes took is left out);
+//! multi-threaded lines add `cpu_busy` (process CPU time / wall time: 2 means both cores were
+//! ours) and `samples_per_cpu_s` (samples per CPU-second summed over threads: equal to the
+//! single-threaded CPU rate when threading costs nothing).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -87,6 +92,8 @@ struct Timing {
     cpu: Option<f64>,
     /// Process CPU time / wall time over all runs (≈ threads when they all ran all the time).
     busy: Option<f64>,
+    /// Process CPU seconds (all threads) per call, over all runs.
+    process_cpu: Option<f64>,
 }
 
 fn median(mut v: Vec<f64>) -> (f64, f64, f64) {
@@ -100,6 +107,7 @@ fn time(mut f: impl FnMut(), runs: usize, min_s: f64) -> Timing {
     let mut wall = Vec::with_capacity(runs);
     let mut cpu = Vec::with_capacity(runs);
     let (all0, p0) = (Instant::now(), process_cpu_s());
+    let mut total_calls = 0u64;
     for _ in 0..runs {
         let start = Instant::now();
         let cpu0 = thread_cpu_s();
@@ -109,18 +117,25 @@ fn time(mut f: impl FnMut(), runs: usize, min_s: f64) -> Timing {
             calls += 1;
         }
         wall.push(start.elapsed().as_secs_f64() / calls as f64);
+        total_calls += calls;
         if let (Some(a), Some(b)) = (cpu0, thread_cpu_s()) {
             cpu.push((b - a) / calls as f64);
         }
     }
-    let busy = match (p0, process_cpu_s()) {
+    let p1 = process_cpu_s();
+    let busy = match (p0, p1) {
         (Some(a), Some(b)) => Some((b - a) / all0.elapsed().as_secs_f64()),
+        _ => None,
+    };
+    let process_cpu = match (p0, p1) {
+        (Some(a), Some(b)) => Some((b - a) / total_calls as f64),
         _ => None,
     };
     Timing {
         wall: median(wall),
         cpu: (cpu.len() == runs).then(|| median(cpu).0),
         busy,
+        process_cpu,
     }
 }
 
@@ -142,9 +157,12 @@ fn line(w: &Workload, precision: &str, threads: usize, path: Option<&str>, t: Ti
             samples / c,
             1e9 * c / samples / layers
         ),
-        _ => match t.busy {
-            Some(b) => format!(",\"cpu_busy\":{b:.2}"),
-            None => String::new(),
+        _ => match (t.busy, t.process_cpu) {
+            (Some(b), Some(c)) => format!(
+                ",\"cpu_busy\":{b:.2},\"samples_per_cpu_s\":{:.0}",
+                samples / c
+            ),
+            _ => String::new(),
         },
     };
     println!(

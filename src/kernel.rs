@@ -211,7 +211,8 @@ struct Piece {
 ///
 /// Over all angles: Im q grows with s² (d Im q/ds² = Im q/(2|q|²) ≥ 0), so E ≤ e^{−2k₀d·k} (its
 /// value at normal incidence); arg q grows with s², so φ ≤ arg(ε − n₀²)/2 (grazing); and the p
-/// admittance has cos φ_p ≥ cos φ_s. Returns the natural log of the bound (−∞ when it is 0).
+/// admittance has cos φ_p ≥ cos φ_s. Returns the natural log of the bound, or +∞ (no bound)
+/// for a transparent or zero-thickness layer.
 pub fn opaque_cut_bound(n: Complex64, k0d: f64, n0: f64) -> f64 {
     if n.im <= 0.0 || k0d <= 0.0 {
         return f64::INFINITY;
