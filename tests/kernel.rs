@@ -573,3 +573,20 @@ fn teapot_grid_f64_agrees_with_the_scalar_path() {
         assert!(d <= 1e-13, "{isa:?}: {d:e}");
     }
 }
+
+#[test]
+fn a_default_build_uses_the_widest_instruction_set_of_this_cpu() {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let want = if is_x86_feature_detected!("avx512f") {
+            Isa::Avx512
+        } else if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+            Isa::Avx2Fma
+        } else {
+            Isa::Portable
+        };
+        assert_eq!(Isa::detect(), want);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    assert_eq!(Isa::detect(), Isa::Portable);
+}
