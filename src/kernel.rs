@@ -7,7 +7,7 @@
 //! For one sampled wavelength, angles are processed in fixed-size chunks of lanes
 //! (structure-of-arrays: real and imaginary parts in separate `[f64; L]` / `[f32; L]` arrays,
 //! L = 8 f64 or 16 f32 lanes with AVX-512 and AVX2, 4 / 8 portable; see `batch::width`). Per layer it computes
-//! q = √((ñ − s)(ñ + s)) with a branch-free complex square root on the crate's branch (Im q ≥ 0), folds
+//! q = √(ñ² − s²) (in the scalar path's cancellation-free forms) with a branch-free complex square root on the crate's branch (Im q ≥ 0), folds
 //! the Fresnel coefficients into the recurrence so that one real reciprocal per boundary serves
 //! s, p, γ and τ, and gets e^{2iβ} as (e^{iβ})² from one branch-free polynomial exp and sincos
 //! (Cody–Waite argument reduction, exact to ~1 ulp for |Re β| ≤ 10⁶ in f64). See `kernel/batch.rs`.
@@ -235,9 +235,11 @@ const OPAQUE_CUT_LN: f64 = -39.143_946_580_898_43; // ln(1e-17)
 /// The kernel plan of one wavelength.
 fn wave_plan(sample: &SampledStack, model: Model) -> WavePlan<f64> {
     let n0 = sample.ambient_index();
-    let raw: Vec<Piece> = sample
-        .raw_media()
-        .map(|(n, k0d)| Piece { n, k0d })
+    let raw: Vec<Piece> = (1..=sample.layer_count() + 1)
+        .map(|j| Piece {
+            n: sample.index(j),
+            k0d: sample.phase_thickness(j),
+        })
         .collect();
     let (layers, substrate) = raw.split_at(raw.len() - 1);
     let substrate = substrate[0];
@@ -346,7 +348,7 @@ impl Sink<f64> for Polarized<f64> {
         Polarized { s: rs, p: rp }
     }
     fn from_scalar(sample: &SampledStack, cos_theta: f64) -> Self {
-        sample.evaluate(cos_theta).reflectance
+        sample.reflectance(cos_theta)
     }
 }
 
@@ -377,7 +379,7 @@ impl Sink<f32> for Polarized<f32> {
         Polarized { s: rs, p: rp }
     }
     fn from_scalar(sample: &SampledStack, cos_theta: f64) -> Self {
-        sample.evaluate(cos_theta).reflectance.map(|x| x as f32)
+        sample.reflectance(cos_theta).map(|x| x as f32)
     }
 }
 

@@ -9,7 +9,7 @@
 
 use num_complex::Complex64;
 
-use crate::fresnel::{coefficients, normal_wavenumber};
+use crate::fresnel::sqrt_branch;
 
 /// A pair of values for the s (TE, ⊥) and p (TM, ∥) polarizations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -120,6 +120,40 @@ struct Medium {
     k0d: f64,
 }
 
+/// How q_j = √(ñ_j² − s²) is evaluated at one angle: √((ñ_j − a)(ñ_j + a) + b).
+///
+/// Near normal incidence (q₀ ≥ s) a = s, b = 0: the factored form of DESIGN.md. Beyond 45°
+/// (q₀ < s) a = n₀, b = q₀², using ñ_j² − s² = (ñ_j² − n₀²) + q₀². The second form does not round
+/// s at all, so a medium index-matched to the ambient one gets q_j = q₀ exactly; with the first,
+/// s = n₀√((1 − c)(1 + c)) rounded to f64 puts such a medium at a false critical angle near
+/// grazing (glass | glass at cos θ₀ = 1e-9 gave R = 1 instead of 0, and R, T errors ~1e-6 at
+/// cos θ₀ = 1e-5). Its rounding error, ~ε·(|ñ_j² − n₀²| + q₀²), is the smaller of the two when
+/// q₀ < s. The result depends on a layer's q_j only through q_j², so this matters for the
+/// substrate (a branch point at ñ_B = s); every medium uses the same form so that index-matched
+/// neighbours get identical q.
+#[derive(Clone, Copy)]
+struct WaveNumbers {
+    a: f64,
+    b: f64,
+}
+
+impl WaveNumbers {
+    #[inline]
+    fn new(n0: f64, s: f64, q0: f64) -> Self {
+        if q0 < s {
+            Self { a: n0, b: q0 * q0 }
+        } else {
+            Self { a: s, b: 0.0 }
+        }
+    }
+
+    /// q on the branch Im q ≥ 0 (Re q ≥ 0 when Im q = 0).
+    #[inline]
+    fn q(&self, index: Complex64) -> Complex64 {
+        sqrt_branch((index - self.a) * (index + self.a) + self.b)
+    }
+}
+
 /// A layer counts as singular when |q_j| < this × |ñ_j| and its phase is not too absorbing.
 const SINGULAR_Q: f64 = 0.1;
 /// Above this |Im β| a layer is opaque enough for Eqs. 3–4 to be exact to rounding.
@@ -129,7 +163,7 @@ const SINGULAR_MAX_IM_BETA: f64 = 20.0;
 /// allocate.
 ///
 /// # Edge cases
-/// `cos_theta` is clamped to [0, 1]. At exactly grazing incidence (cos θ₀ = 0) R = 1 and T = 0 for
+/// `cos_theta` is clamped to [0, 1] (NaN is taken as 0, grazing). At exactly grazing incidence (cos θ₀ = 0) R = 1 and T = 0 for
 /// every stack that differs from the ambient medium. A layer with q_j ≈ 0 is evaluated by its
 /// characteristic matrix [[cos β, −i sin β / a], [−i a sin β, cos β]] with sin β / q written as
 /// k₀d·sinc β (a = q for s, q/ñ² for p), which has no 0/0 at q = 0.
@@ -198,15 +232,20 @@ impl SampledStack {
         self.media[j - 1].k0d * self.wavelength_nm / (2.0 * std::f64::consts::PI)
     }
 
-    /// Layers 1..N then the substrate, as (ñ, k₀d) with k₀d = 2π d/λ (0 for the substrate).
-    pub(crate) fn raw_media(&self) -> impl Iterator<Item = (Complex64, f64)> + '_ {
-        self.media.iter().map(|m| (m.n, m.k0d))
+    /// k₀·d_j = 2π d_j/λ of layer `j` (1..=N) exactly as the recurrence uses it (0 for j = N + 1).
+    pub(crate) fn phase_thickness(&self, j: usize) -> f64 {
+        self.media[j - 1].k0d
     }
 
     /// The Snell invariant s = n₀ sin θ₀ and q₀ = n₀ cos θ₀ for a clamped cos θ₀.
     #[inline]
     fn invariants(&self, cos_theta: f64) -> (f64, f64) {
-        let c = cos_theta.clamp(0.0, 1.0);
+        // Clamp to [0, 1]; NaN counts as grazing (0) so that no input can produce a NaN.
+        let c = if cos_theta >= 0.0 {
+            cos_theta.min(1.0)
+        } else {
+            0.0
+        };
         let sin = ((1.0 - c) * (1.0 + c)).sqrt();
         (self.n0 * sin, self.n0 * c)
     }
@@ -219,14 +258,29 @@ impl SampledStack {
 
     /// γ and τ given the Snell invariant s and q₀ = n₀ cos θ₀ (s² + q₀² = n₀²).
     pub(crate) fn amplitudes_at(&self, s: f64, q0: f64) -> Amplitudes {
+        self.run::<true>(s, q0)
+    }
+
+    /// Unpolarized-ready reflectances R_s, R_p only (τ is not computed: cheaper than
+    /// [`SampledStack::evaluate`]).
+    pub fn reflectance(&self, cos_theta: f64) -> Polarized<f64> {
+        let (s, q0) = self.invariants(cos_theta);
+        let a = self.run::<false>(s, q0);
+        a.gamma.map(|g| g.norm_sqr().clamp(0.0, 1.0))
+    }
+
+    /// The recurrence; with `WITH_TAU = false` τ is left at zero.
+    #[inline]
+    fn run<const WITH_TAU: bool>(&self, s: f64, q0: f64) -> Amplitudes {
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
         let last = self.media.len() - 1;
         let sub = self.media[last];
+        let wave = WaveNumbers::new(self.n0, s, q0);
         // State in medium "lo" (initially the substrate) at its top boundary.
         let mut n_lo = sub.n;
         let mut n2_lo = sub.n2;
-        let mut q_lo = normal_wavenumber(sub.n, s);
+        let mut q_lo = wave.q(sub.n);
         // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
         let mut g = Polarized::both(zero);
         let mut t = Polarized::both(one);
@@ -235,7 +289,13 @@ impl SampledStack {
 
         for j in (0..last).rev() {
             let m = self.media[j];
-            let q = normal_wavenumber(m.n, s);
+            if m.k0d == 0.0 {
+                // A zero-thickness layer is absent: skipping it makes that exact (crossing into
+                // and out of it by Eqs. 3–4 costs digits, e.g. ~1e-8 in T for a 0 nm metal layer
+                // between index-matched media at cos θ₀ = 1e-9).
+                continue;
+            }
+            let q = wave.q(m.n);
             let beta = q * m.k0d;
             if q.norm_sqr() < SINGULAR_Q * SINGULAR_Q * m.n.norm_sqr()
                 && beta.im.abs() < SINGULAR_MAX_IM_BETA
@@ -244,17 +304,20 @@ impl SampledStack {
                     .take()
                     .unwrap_or_else(|| (enter_fields(g, q_lo, n2_lo), t, n_lo));
                 apply_layer_matrix(&mut f, q, m.n2, m.k0d, beta);
+                let t_entry = rescale(&mut f, t_entry);
                 fields = Some((f, t_entry, n_entry));
             } else {
                 let (gamma, tau) = match fields.take() {
                     Some((f, t_entry, n_entry)) => exit_fields(f, t_entry, n_entry, m.n, m.n2, q),
-                    None => cross(m.n, q, n_lo, q_lo, g, t),
+                    None => cross((m.n, m.n2, q), (n_lo, n2_lo, q_lo), g, t),
                 };
                 // Propagate through layer j to its top: e^{iβ}, and e^{2iβ} = (e^{iβ})².
                 let e1 = exp_i(beta);
                 let e2 = e1 * e1;
                 g = gamma.map(|x| x * e2);
-                t = tau.map(|x| x * e1);
+                if WITH_TAU {
+                    t = tau.map(|x| x * e1);
+                }
             }
             n_lo = m.n;
             n2_lo = m.n2;
@@ -264,7 +327,7 @@ impl SampledStack {
         let q0c = Complex64::new(q0, 0.0);
         let (gamma, tau) = match fields {
             Some((f, t_entry, n_entry)) => exit_fields(f, t_entry, n_entry, n0, n0 * n0, q0c),
-            None => cross(n0, q0c, n_lo, q_lo, g, t),
+            None => cross((n0, n0 * n0, q0c), (n_lo, n2_lo, q_lo), g, t),
         };
         Amplitudes { gamma, tau }
     }
@@ -279,7 +342,7 @@ impl SampledStack {
     /// Energies from amplitudes: R = |γ|², T_s = Re q_B /q₀ |τ_s|², T_p = Re(q_B ñ_B*/ñ_B)/q₀ |τ_p|².
     pub(crate) fn response_from(&self, a: &Amplitudes, s: f64, q0: f64) -> Response {
         let sub = self.media[self.media.len() - 1];
-        let q_sub = normal_wavenumber(sub.n, s);
+        let q_sub = WaveNumbers::new(self.n0, s, q0).q(sub.n);
         let (fs, fp) = if q0 > 0.0 {
             let fs = q_sub.re / q0;
             let fp = (q_sub * sub.n.conj() / sub.n).re / q0;
@@ -311,22 +374,34 @@ fn exp_i(beta: Complex64) -> Complex64 {
 }
 
 /// Crosses the boundary from medium "lo" (below) up into medium "hi" (Eqs. 3–4 without the phase).
+///
+/// The Fresnel coefficients of [`crate::fresnel::coefficients`] folded in, sharing one reciprocal
+/// per polarization between r and t, with the squared indices precomputed.
 #[inline]
 fn cross(
-    n_hi: Complex64,
-    q_hi: Complex64,
-    n_lo: Complex64,
-    q_lo: Complex64,
+    hi: (Complex64, Complex64, Complex64),
+    lo: (Complex64, Complex64, Complex64),
     g: Polarized<Complex64>,
     t: Polarized<Complex64>,
 ) -> (Polarized<Complex64>, Polarized<Complex64>) {
-    let c = coefficients(n_hi, q_hi, n_lo, q_lo);
-    let step = |r: Complex64, tt: Complex64, g: Complex64, t: Complex64| {
-        let inv = 1.0 / (1.0 + r * g);
-        ((r + g) * inv, tt * t * inv)
+    let (n_hi, n2_hi, q_hi) = hi;
+    let (n_lo, n2_lo, q_lo) = lo;
+    let zero = Complex64::new(0.0, 0.0);
+    // s: r = (q_hi − q_lo)/(q_hi + q_lo), t = 2 q_hi/(q_hi + q_lo); composite with G:
+    // Γ = (r + G)/(1 + rG) = (num_r + G den)/(den + num_r G), τ = 2q_hi T/(den + num_r G).
+    let step = |num_r: Complex64, den: Complex64, num_t: Complex64, g: Complex64, t: Complex64| {
+        if den == zero {
+            // Identical media at their grazing limit: the boundary is absent.
+            return (g, t);
+        }
+        let d = den + num_r * g;
+        let inv = d.inv();
+        ((num_r + g * den) * inv, num_t * t * inv)
     };
-    let (gs, ts) = step(c.r.s, c.t.s, g.s, t.s);
-    let (gp, tp) = step(c.r.p, c.t.p, g.p, t.p);
+    let (gs, ts) = step(q_hi - q_lo, q_hi + q_lo, 2.0 * q_hi, g.s, t.s);
+    let a = n2_lo * q_hi;
+    let b = n2_hi * q_lo;
+    let (gp, tp) = step(a - b, a + b, 2.0 * n_hi * n_lo * q_hi, g.p, t.p);
     (Polarized { s: gs, p: gp }, Polarized { s: ts, p: tp })
 }
 
@@ -372,6 +447,30 @@ fn apply_layer_matrix(
     };
     step(&mut f.s, sin_over_q, q_sin);
     step(&mut f.p, n2 * sin_over_q, q_sin / n2);
+}
+
+/// Keeps the tangential fields of a run of singular layers of order one.
+///
+/// Each evanescent layer of the run can grow E and H by up to e^{|Im β|} (< e^20), so a long run
+/// overflows, and |aE + H|² inside the final complex division overflows already past ~1e154.
+/// Dividing E and H by a power of two m (exact) and the carried τ by the same m leaves
+/// Γ = (aE − H)/(aE + H) and τ = 2a/(aE + H)·t_entry unchanged.
+fn rescale(f: &mut Polarized<Fields>, t: Polarized<Complex64>) -> Polarized<Complex64> {
+    let step = |f: &mut Fields, t: Complex64| {
+        let parts = [f.e.re, f.e.im, f.h.re, f.h.im];
+        let m = parts.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
+        if !(m > 0.0 && m.is_finite()) {
+            return t;
+        }
+        let scale = (-m.log2().floor()).exp2();
+        f.e *= scale;
+        f.h *= scale;
+        t * scale
+    };
+    Polarized {
+        s: step(&mut f.s, t.s),
+        p: step(&mut f.p, t.p),
+    }
 }
 
 /// Converts tangential fields at a boundary into γ, τ seen from the medium above it ("hi").
@@ -462,8 +561,9 @@ impl SpectralPlan {
     /// `out[iw * cos_theta.len() + ia]` is wavelength `iw` at `cos_theta[ia]`. Does not allocate.
     ///
     /// Runs the batch kernel ([`crate::kernel`]) on the best instruction set of this CPU; lanes
-    /// where the kernel is not exact to rounding (near-singular layers, huge phases) are computed
-    /// by [`SampledStack::evaluate`], and the rest agree with it to ≤ 1e-13.
+    /// where the kernel is not exact to rounding (near-singular layers, huge phases, grazing
+    /// incidence, non-finite input) are computed by [`SampledStack::evaluate`], and the rest agree
+    /// with it to ≤ 1e-13.
     ///
     /// # Panics
     /// If `out.len() != self.len() * cos_theta.len()`.

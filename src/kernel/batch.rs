@@ -90,17 +90,25 @@ fn boundary<F: Real, const FMA: bool>(
     (gamma, tau)
 }
 
-/// q = √(ñ² − s²) on the crate's branch, and |q|². In f64 as √((ñ − s)(ñ + s)), which is exact
-/// where ñ ≈ s and ñ² − s² would cancel; in f32 as √(ε − s²) with ε = ñ² rounded once from f64
-/// (fewer f32 roundings: measured to halve the f32 error on thick stacks).
+/// q = √(ñ² − s²) on the crate's branch, and |q|², written as √((ñ − a)(ñ + a) + b) with the
+/// scalar path's choice per lane (`SampledStack`): a = s, b = 0 up to 45°, a = n₀, b = q₀²
+/// beyond, where ñ² − s² = (ñ² − n₀²) + q₀² does not round s (an index-matched medium stays
+/// matched up to grazing). In f64 the product form is exact where ñ ≈ a; in f32 it is
+/// ε − a² + b with ε = ñ² rounded once from f64 (fewer f32 roundings: measured to quarter the f32
+/// error on thick stacks).
 #[inline(always)]
-fn normal_wavenumber<F: Real, const FMA: bool>(real: bool, m: &MediumK<F>, s: F) -> (Cx<F>, F) {
+fn normal_wavenumber<F: Real, const FMA: bool>(
+    real: bool,
+    m: &MediumK<F>,
+    a: F,
+    b: F,
+) -> (Cx<F>, F) {
     if real {
-        // ñ real: q² = (n − s)(n + s) is real, q = √q² or i√−q².
+        // ñ real: q² is real, q = √q² or i√−q².
         let x = if F::PRODUCT_FORM_Q {
-            (m.n.re - s) * (m.n.re + s)
+            (m.n.re - a) * (m.n.re + a) + b
         } else {
-            mad::<F, FMA>(-s, s, m.eps.re)
+            mad::<F, FMA>(-a, a, m.eps.re) + b
         };
         let mag = x.abs();
         let t = mag.sqrt();
@@ -111,11 +119,12 @@ fn normal_wavenumber<F: Real, const FMA: bool>(real: bool, m: &MediumK<F>, s: F)
         );
     }
     let z = if F::PRODUCT_FORM_Q {
-        let a = Cx::new(m.n.re - s, m.n.im);
-        let b = Cx::new(m.n.re + s, m.n.im);
-        a.mul::<FMA>(b)
+        let lo = Cx::new(m.n.re - a, m.n.im);
+        let hi = Cx::new(m.n.re + a, m.n.im);
+        let z = lo.mul::<FMA>(hi);
+        Cx::new(z.re + b, z.im)
     } else {
-        Cx::new(mad::<F, FMA>(-s, s, m.eps.re), m.eps.im)
+        Cx::new(mad::<F, FMA>(-a, a, m.eps.re) + b, m.eps.im)
     };
     sqrt_branch::<F, FMA>(z.re, z.im)
 }
@@ -141,7 +150,8 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool>(
     let last = media.len() - 1;
     let sub = media[last];
     // Structure of arrays: every real component in its own lane array.
-    let mut s = [F::ZERO; L];
+    let mut wa = [F::ZERO; L];
+    let mut wb = [F::ZERO; L];
     let mut q0 = [F::ZERO; L];
     let mut q_lo = Soa::<F, L>::filled(F::ZERO);
     let mut gs = Soa::<F, L>::filled(F::ZERO);
@@ -155,17 +165,21 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool>(
         out.bad[l] = !c_raw.finite();
         let c = max(F::ZERO, select(c_raw > F::ONE, F::ONE, c_raw));
         let sin = ((F::ONE - c) * (F::ONE + c)).sqrt();
-        s[l] = n0 * sin;
+        let s = n0 * sin;
         q0[l] = n0 * c;
         out.bad[l] |= q0[l] == F::ZERO;
-        q_lo.set(l, normal_wavenumber::<F, FMA>(false, &sub, s[l]).0);
+        let beyond_45 = q0[l] < s;
+        wa[l] = select(beyond_45, n0, s);
+        wb[l] = select(beyond_45, q0[l] * q0[l], F::ZERO);
+        q_lo.set(l, normal_wavenumber::<F, FMA>(false, &sub, wa[l], wb[l]).0);
     }
     let q_sub = q_lo;
     for m in (0..last).rev() {
         let me = media[m];
         let below = media[m + 1];
         let mut state = State {
-            s: &s,
+            wa: &wa,
+            wb: &wb,
             q_lo: &mut q_lo,
             gs: &mut gs,
             gp: &mut gp,
@@ -224,7 +238,8 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool>(
 
 /// The recurrence state of a chunk, borrowed for one layer step.
 struct State<'a, F, const L: usize> {
-    s: &'a [F; L],
+    wa: &'a [F; L],
+    wb: &'a [F; L],
     q_lo: &'a mut Soa<F, L>,
     gs: &'a mut Soa<F, L>,
     gp: &'a mut Soa<F, L>,
@@ -251,7 +266,7 @@ fn layer<F: Real, const L: usize, const FMA: bool>(
     let mut q = Soa::<F, L>::filled(F::ZERO);
     let mut lossy = false;
     for l in 0..L {
-        let (ql, mag) = normal_wavenumber::<F, FMA>(real, me, st.s[l]);
+        let (ql, mag) = normal_wavenumber::<F, FMA>(real, me, st.wa[l], st.wb[l]);
         let beta_im = ql.im * me.k0d;
         let singular = (mag < hundredth * me.eps_abs) & (beta_im < singular_beta);
         st.bad[l] |= singular | ((ql.re * me.k0d).abs() > F::PHASE_LIMIT);

@@ -244,13 +244,17 @@ impl<F: Real> Cx<F> {
             mad::<F, FMA>(self.im, o.re, -(self.re * o.im)),
         )
     }
-    /// a + self · b.
+    /// a + self · b (without FMA as (self · b) + a, the rounding order of num-complex).
     #[inline(always)]
     pub fn mul_add<const FMA: bool>(self, b: Self, a: Self) -> Self {
-        Self::new(
-            mad::<F, FMA>(self.re, b.re, mad::<F, FMA>(-self.im, b.im, a.re)),
-            mad::<F, FMA>(self.re, b.im, mad::<F, FMA>(self.im, b.re, a.im)),
-        )
+        if FMA {
+            Self::new(
+                mad::<F, FMA>(self.re, b.re, mad::<F, FMA>(-self.im, b.im, a.re)),
+                mad::<F, FMA>(self.re, b.im, mad::<F, FMA>(self.im, b.re, a.im)),
+            )
+        } else {
+            self.mul::<FMA>(b).add(a)
+        }
     }
     /// self · k for a real k.
     #[inline(always)]
