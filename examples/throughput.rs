@@ -322,11 +322,12 @@ fn main() {
                     ),
                 );
                 let mut r = vec![multifilm::Polarized::<f64>::default(); n];
+                let r_only = format!("{}/R-only", isa.name());
                 line(
                     w,
-                    "f64-R-only",
+                    "f64",
                     1,
-                    Some(isa.name()),
+                    Some(&r_only),
                     time(
                         || plan.reflectance_with(&w.cos, &mut r, &opt).unwrap(),
                         runs,
