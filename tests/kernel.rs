@@ -590,3 +590,20 @@ fn a_default_build_uses_the_widest_instruction_set_of_this_cpu() {
     #[cfg(not(target_arch = "x86_64"))]
     assert_eq!(Isa::detect(), Isa::Portable);
 }
+
+#[test]
+fn f32_reflectance_only_matches_f32_r_and_t() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3232);
+    for _ in 0..50 {
+        let plan = random_stack(&mut rng).plan(&wavelengths(&mut rng)).unwrap();
+        let cos: Vec<f32> = angles(&mut rng, 20).iter().map(|&c| c as f32).collect();
+        let mut rt = vec![Response32::default(); plan.len() * cos.len()];
+        let mut r = vec![Polarized::<f32>::default(); rt.len()];
+        plan.evaluate_f32_into(&cos, &mut rt);
+        plan.reflectance_f32_into(&cos, &mut r);
+        for (a, b) in r.iter().zip(&rt) {
+            // Same f32 recurrence; the opaque cut may move R by f32 rounding only.
+            assert!((a.s - b.reflectance.s).abs() <= 1e-6 && (a.p - b.reflectance.p).abs() <= 1e-6);
+        }
+    }
+}
