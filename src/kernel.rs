@@ -18,7 +18,7 @@
 //! switches to the characteristic matrix there), when a phase exceeds the range of the argument
 //! reduction (|Re β| > 10⁶ in f64, > 6000 in f32), or when any result is not finite. The f64 kernel
 //! agrees with the scalar path to ≤ 1e-13 in R and T (tests/kernel.rs); the f32 kernel's error is
-//! measured in `docs/performance-kernel.md`.
+//! measured in `docs/performance.md`.
 //!
 //! # Modelling only what the scene needs ([`Model::Minimal`], the default)
 //! Per wavelength the plan drops zero-thickness layers, merges adjacent layers of the same complex
@@ -632,7 +632,7 @@ impl SpectralPlan {
 
     /// R and T in f32 arithmetic (for renderers): about twice the f64 throughput, with an error
     /// against f64 of order 1e-5 in R and T for stacks of a few µm (it grows with the total
-    /// phase thickness; measured in `docs/performance-kernel.md`). Masked lanes fall back to the
+    /// phase thickness; measured in `docs/performance.md`). Masked lanes fall back to the
     /// f64 scalar path. Wavelength-major as [`SpectralPlan::evaluate_into`]. Does not allocate.
     ///
     /// # Panics

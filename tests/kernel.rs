@@ -3,7 +3,7 @@
 //!
 //! Tolerances: f64 kernel vs scalar ≤ 1e-13 absolute in R and T per polarization; each plan
 //! simplification ≤ 1e-15; f32 kernel vs f64 scalar ≤ 1e-4 (stated and measured in
-//! docs/performance-kernel.md).
+//! docs/performance.md).
 
 use multifilm::kernel::{Isa, KernelOptions, Model, Response32};
 use multifilm::{Layer, Material, Polarized, Response, SpectralPlan, Stack};

@@ -407,7 +407,7 @@ pub(crate) fn row<F: Real, O: Sink<F>, const L: usize, const FMA: bool>(
     }
 }
 
-/// Lane counts per precision and instruction set (measured: see docs/performance-kernel.md).
+/// Lane counts per precision and instruction set (measured: see docs/performance.md).
 pub(crate) mod width {
     /// f64, portable (SSE2: 2 per register).
     pub const F64_PORTABLE: usize = 4;
