@@ -269,10 +269,18 @@ fn no_nan_or_infinity_anywhere() {
                         "{what}: amplitude {z}"
                     );
                 }
-                assert_eq!(
-                    batch[iw * cosines.len() + ia],
-                    r,
-                    "{what}: batch path differs"
+                // The batch path is the SIMD kernel (src/kernel.rs): equal to rounding, ≤ 1e-13.
+                let b = batch[iw * cosines.len() + ia];
+                let d = [
+                    b.reflectance.s - r.reflectance.s,
+                    b.reflectance.p - r.reflectance.p,
+                    b.transmittance.s - r.transmittance.s,
+                    b.transmittance.p - r.transmittance.p,
+                ];
+                assert!(
+                    d.iter().all(|x| x.abs() <= 1e-13)
+                        && b.substrate_absorbs == r.substrate_absorbs,
+                    "{what}: batch path differs: {b:?} vs {r:?}"
                 );
                 assert_eq!(
                     sample.reflectance(c),
