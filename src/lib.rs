@@ -46,6 +46,7 @@ pub mod library;
 pub mod material;
 pub mod recurrence;
 pub mod stack;
+pub mod table;
 
 pub use error::{Error, Result};
 pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};

@@ -1,0 +1,241 @@
+//! One axis of a table: its nodes, and the constant-time search that maps a coordinate to a cell.
+//!
+//! Two shapes share one lookup contract:
+//! - **uniform**: nodes `start + i·step`; the cell is `⌊(u − start)·(1/step)⌋` with the reciprocal
+//!   precomputed, so a lookup costs one multiply and no search;
+//! - **dyadic non-uniform** (what error-controlled builds produce by bisecting cells): every cell
+//!   width is the initial width over a power of two, so a uniform *index map* at the finest width
+//!   (`map[c]` = the cell containing map cell `c`) finds the cell with one multiply and one load,
+//!   then a per-cell reciprocal width gives the fraction.
+//!
+//! # Edge cases
+//! Coordinates outside the axis clamp to its ends; NaN goes to the first node (`max(NaN, 0) = 0`);
+//! ±∞ clamp to the ends. A lookup never panics and never returns a NaN fraction.
+
+/// One axis: nodes in increasing order with a constant-time cell search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axis {
+    /// How the axis was made (what a saved table stores: rebuilding is bit-exact).
+    recipe: Recipe,
+    nodes: Vec<f64>,
+    /// 1/width per cell (`nodes.len() − 1` entries).
+    inv_width: Vec<f64>,
+    /// Index map for non-uniform axes (empty for uniform ones).
+    map: Vec<u32>,
+    /// Reciprocal of the map-cell width (or of the node spacing for a uniform axis).
+    inv_step: f64,
+    /// Number of map cells (or node cells) as f64, the clamp limit of the scaled coordinate.
+    cells_f: f64,
+    /// The first node (kept next to the step for the hot path).
+    start: f64,
+    /// The last cell index (`len − 2`) or the last map entry (`map.len() − 1`).
+    last: usize,
+}
+
+/// The construction of an axis, enough to rebuild it bit for bit.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Recipe {
+    Uniform {
+        start: f64,
+        end: f64,
+        count: usize,
+    },
+    Dyadic {
+        start: f64,
+        base_step: f64,
+        levels: u32,
+        positions: Vec<u64>,
+    },
+}
+
+/// The largest index map an axis may hold (entries); bounds the depth of refinement.
+pub(crate) const MAX_MAP: usize = 1 << 20;
+
+impl Axis {
+    /// A uniform axis of `count ≥ 2` nodes from `start` to `end > start` (checked by the caller).
+    pub(crate) fn uniform(start: f64, end: f64, count: usize) -> Self {
+        let cells = count - 1;
+        let step = (end - start) / cells as f64;
+        let mut nodes: Vec<f64> = (0..count).map(|i| start + step * i as f64).collect();
+        nodes[cells] = end;
+        let inv_width = nodes.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        Self {
+            recipe: Recipe::Uniform { start, end, count },
+            nodes,
+            inv_width,
+            map: Vec::new(),
+            inv_step: 1.0 / step,
+            cells_f: cells as f64,
+            start,
+            last: cells - 1,
+        }
+    }
+
+    /// A dyadic axis: `start` + (integer positions / `2^levels`) × `base_step`, where the
+    /// positions are strictly increasing integers from 0 to `base_cells·2^levels`.
+    ///
+    /// Falls back to a uniform axis when all cells have the same width.
+    pub(crate) fn dyadic(start: f64, base_step: f64, levels: u32, positions: &[u64]) -> Self {
+        let scale = (1u64 << levels) as f64;
+        let fine_step = base_step / scale;
+        let total = *positions.last().expect("an axis has nodes");
+        let nodes: Vec<f64> = positions
+            .iter()
+            .map(|&p| start + fine_step * p as f64)
+            .collect();
+        let uniform = positions
+            .windows(2)
+            .all(|w| w[1] - w[0] == positions[1] - positions[0]);
+        if uniform {
+            let end = nodes[nodes.len() - 1];
+            return Self::uniform(start, end, nodes.len());
+        }
+        let inv_width = nodes.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        let mut map = Vec::with_capacity(total as usize);
+        for (cell, w) in positions.windows(2).enumerate() {
+            for _ in w[0]..w[1] {
+                map.push(cell as u32);
+            }
+        }
+        Self {
+            recipe: Recipe::Dyadic {
+                start,
+                base_step,
+                levels,
+                positions: positions.to_vec(),
+            },
+            nodes,
+            inv_width,
+            map,
+            inv_step: 1.0 / fine_step,
+            cells_f: total as f64,
+            start,
+            last: total as usize - 1,
+        }
+    }
+
+    /// How the axis was made.
+    pub(crate) fn recipe(&self) -> &Recipe {
+        &self.recipe
+    }
+
+    /// Rebuilds an axis from a recipe read from a file, checking it first.
+    pub(crate) fn from_recipe(recipe: Recipe) -> std::result::Result<Self, String> {
+        match recipe {
+            Recipe::Uniform { start, end, count } => {
+                if !(start.is_finite() && end.is_finite() && start < end) || count < 2 {
+                    return Err(format!(
+                        "uniform axis needs finite start < end and >= 2 nodes, found {start}, {end}, {count}"
+                    ));
+                }
+                if count > super::MAX_NODES {
+                    return Err(format!("uniform axis has {count} nodes, more than {}", super::MAX_NODES));
+                }
+                Ok(Self::uniform(start, end, count))
+            }
+            Recipe::Dyadic {
+                start,
+                base_step,
+                levels,
+                positions,
+            } => {
+                let ok = start.is_finite()
+                    && base_step.is_finite()
+                    && base_step > 0.0
+                    && levels < 32
+                    && positions.len() >= 2
+                    && positions.len() <= super::MAX_NODES
+                    && positions[0] == 0
+                    && positions.windows(2).all(|w| w[1] > w[0])
+                    && (*positions.last().unwrap_or(&0) as usize) <= MAX_MAP;
+                if !ok {
+                    return Err("dyadic axis has invalid start, step, levels or positions".into());
+                }
+                Ok(Self::dyadic(start, base_step, levels, &positions))
+            }
+        }
+    }
+
+    /// The nodes, increasing.
+    pub fn nodes(&self) -> &[f64] {
+        &self.nodes
+    }
+
+    /// The number of nodes.
+    pub fn len(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Always false: an axis has at least two nodes.
+    pub fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+
+    /// Whether the nodes are evenly spaced.
+    pub fn is_uniform(&self) -> bool {
+        self.map.is_empty()
+    }
+
+    /// The first and last node.
+    pub fn range(&self) -> (f64, f64) {
+        (self.nodes[0], self.nodes[self.nodes.len() - 1])
+    }
+
+    /// Entries in the index map (0 for a uniform axis).
+    pub fn map_len(&self) -> usize {
+        self.map.len()
+    }
+
+    /// Bytes the axis occupies (nodes, reciprocal widths, index map).
+    pub fn bytes(&self) -> usize {
+        self.nodes.len() * 8 + self.inv_width.len() * 8 + self.map.len() * 4
+    }
+
+    /// The cell `i` (0 ≤ i ≤ len − 2) containing `u` and the fraction t ∈ [0, 1] within it,
+    /// clamped to the axis (see the module's edge cases).
+    #[inline(always)]
+    pub fn locate(&self, u: f64) -> (usize, f64) {
+        let x = ((u - self.start) * self.inv_step).max(0.0).min(self.cells_f);
+        if self.map.is_empty() {
+            let i = (x as usize).min(self.last);
+            (i, (x - i as f64).min(1.0))
+        } else {
+            let c = (x as usize).min(self.last);
+            let i = self.map[c] as usize;
+            let t = ((u - self.nodes[i]) * self.inv_width[i]).max(0.0).min(1.0);
+            (i, t)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_locate_clamps_and_finds_cells() {
+        let a = Axis::uniform(0.0, 1.0, 11);
+        assert_eq!(a.locate(-5.0), (0, 0.0));
+        assert_eq!(a.locate(f64::NAN), (0, 0.0));
+        assert_eq!(a.locate(f64::INFINITY), (9, 1.0));
+        let (i, t) = a.locate(0.35);
+        assert_eq!(i, 3);
+        assert!((t - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn dyadic_locate_uses_the_map() {
+        // Cells [0,2], [2,3], [3,4] in units of 0.25 over [0, 1] (base step 0.5, 1 level).
+        let a = Axis::dyadic(0.0, 0.5, 1, &[0, 2, 3, 4]);
+        assert!(!a.is_uniform());
+        assert_eq!(a.nodes(), &[0.0, 0.5, 0.75, 1.0]);
+        let (i, t) = a.locate(0.25);
+        assert_eq!(i, 0);
+        assert!((t - 0.5).abs() < 1e-12);
+        let (i, t) = a.locate(0.8);
+        assert_eq!(i, 2);
+        assert!((t - 0.2).abs() < 1e-12);
+        assert_eq!(a.locate(f64::NAN), (0, 0.0));
+        assert_eq!(a.locate(7.0), (2, 1.0));
+    }
+}

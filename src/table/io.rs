@@ -1,0 +1,360 @@
+//! Saving and loading tables as JSON (feature `serde`).
+//!
+//! A file is one JSON object whose first fields are `format` ([`FORMAT_NAME`]), `version`
+//! ([`FORMAT_VERSION`]) and `kind` (`spectral` or `colour`). Floating-point numbers that must
+//! round-trip exactly (axis ends, steps) are written as strings in Rust's shortest round-trip
+//! notation, and the table values as the lowercase hex of their little-endian bytes, with an
+//! FNV-1a 64-bit checksum of those bytes; so save → load is bit-exact, and a corrupted value is
+//! reported rather than silently loaded. Everything is checked on load: format, version, kind,
+//! precision, channel names, axis recipes, sizes, checksum.
+
+use serde::{Deserialize, Serialize};
+
+use super::axis::{Axis, Recipe};
+use super::{AngleParam, BuildReport, Channel, SpectralTable, TableValue};
+use crate::error::{Error, Result};
+
+/// The `format` field of every table file.
+pub const FORMAT_NAME: &str = "multifilm-table";
+/// The file-format version this build writes and reads.
+pub const FORMAT_VERSION: u64 = 1;
+
+fn parse_err(message: impl Into<String>) -> Error {
+    Error::Parse {
+        message: message.into(),
+    }
+}
+
+/// An f64 written as a string in Rust's shortest round-trip form (exact both ways).
+#[derive(Serialize, Deserialize, Clone, Copy)]
+#[serde(transparent)]
+pub(crate) struct Exact(#[serde(with = "exact")] pub f64);
+
+mod exact {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.serialize_str(&format!("{x:?}"))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse::<f64>()
+            .map_err(|_| serde::de::Error::custom(format!("'{text}' is not a number")))
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
+pub(crate) enum AxisFile {
+    Uniform {
+        start: Exact,
+        end: Exact,
+        count: usize,
+    },
+    Dyadic {
+        start: Exact,
+        base_step: Exact,
+        levels: u32,
+        positions: Vec<u64>,
+    },
+}
+
+impl AxisFile {
+    pub(crate) fn of(axis: &Axis) -> Self {
+        match axis.recipe().clone() {
+            Recipe::Uniform { start, end, count } => AxisFile::Uniform {
+                start: Exact(start),
+                end: Exact(end),
+                count,
+            },
+            Recipe::Dyadic {
+                start,
+                base_step,
+                levels,
+                positions,
+            } => AxisFile::Dyadic {
+                start: Exact(start),
+                base_step: Exact(base_step),
+                levels,
+                positions,
+            },
+        }
+    }
+
+    pub(crate) fn axis(self, what: &str) -> Result<Axis> {
+        let recipe = match self {
+            AxisFile::Uniform { start, end, count } => Recipe::Uniform {
+                start: start.0,
+                end: end.0,
+                count,
+            },
+            AxisFile::Dyadic {
+                start,
+                base_step,
+                levels,
+                positions,
+            } => Recipe::Dyadic {
+                start: start.0,
+                base_step: base_step.0,
+                levels,
+                positions,
+            },
+        };
+        Axis::from_recipe(recipe).map_err(|e| parse_err(format!("table file {what}: {e}")))
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ReportFile {
+    angle_nodes: usize,
+    wavelength_nodes: usize,
+    uniform_axes: (bool, bool),
+    tolerance: Option<Exact>,
+    max_error_checked: Option<Exact>,
+    check_points: usize,
+    evaluations: usize,
+    passes: usize,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpectralFile {
+    format: String,
+    version: u64,
+    kind: String,
+    precision: String,
+    angle_param: String,
+    channels: Vec<String>,
+    angle_axis: AxisFile,
+    wavelength_axis: AxisFile,
+    values_hex: String,
+    checksum_fnv1a64: String,
+    report: ReportFile,
+}
+
+/// FNV-1a, 64 bits.
+pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+pub(crate) fn to_hex(bytes: &[u8]) -> String {
+    const DIGITS: &[u8; 16] = b"0123456789abcdef";
+    let mut s = String::with_capacity(bytes.len() * 2);
+    for &b in bytes {
+        s.push(DIGITS[(b >> 4) as usize] as char);
+        s.push(DIGITS[(b & 15) as usize] as char);
+    }
+    s
+}
+
+pub(crate) fn from_hex(text: &str, what: &str) -> Result<Vec<u8>> {
+    let digit = |c: u8| match c {
+        b'0'..=b'9' => Some(c - b'0'),
+        b'a'..=b'f' => Some(c - b'a' + 10),
+        b'A'..=b'F' => Some(c - b'A' + 10),
+        _ => None,
+    };
+    let raw = text.as_bytes();
+    if raw.len() % 2 != 0 {
+        return Err(parse_err(format!(
+            "table file {what}: odd number of hex digits"
+        )));
+    }
+    raw.chunks_exact(2)
+        .enumerate()
+        .map(|(i, p)| match (digit(p[0]), digit(p[1])) {
+            (Some(h), Some(l)) => Ok(h << 4 | l),
+            _ => Err(parse_err(format!(
+                "table file {what}: invalid hex digit at character {}",
+                2 * i
+            ))),
+        })
+        .collect()
+}
+
+pub(crate) fn values_to_hex<T: TableValue>(values: &[T]) -> (String, String) {
+    let mut bytes = Vec::with_capacity(values.len() * T::BYTES);
+    for &v in values {
+        v.put_le(&mut bytes);
+    }
+    (to_hex(&bytes), format!("{:016x}", fnv1a64(&bytes)))
+}
+
+pub(crate) fn values_from_hex<T: TableValue>(
+    hex: &str,
+    checksum: &str,
+    expected: usize,
+) -> Result<Vec<T>> {
+    let bytes = from_hex(hex, "values_hex")?;
+    let sum = format!("{:016x}", fnv1a64(&bytes));
+    if sum != checksum.to_ascii_lowercase() {
+        return Err(parse_err(format!(
+            "table file is corrupt: checksum of values_hex is {sum}, the file says {checksum}"
+        )));
+    }
+    if bytes.len() != expected * T::BYTES {
+        return Err(parse_err(format!(
+            "table file values_hex holds {} bytes, the axes and channels need {}",
+            bytes.len(),
+            expected * T::BYTES
+        )));
+    }
+    let values: Vec<T> = bytes.chunks_exact(T::BYTES).map(T::get_le).collect();
+    if values.iter().any(|v| !v.to_f64().is_finite()) {
+        return Err(parse_err("table file values_hex holds a non-finite value"));
+    }
+    Ok(values)
+}
+
+/// Parses the JSON and checks `format`, `version` and `kind` before anything else, so a file of
+/// another version is reported as such, whatever its other fields.
+pub(crate) fn envelope(text: &str, kind: &str) -> Result<serde_json::Value> {
+    let value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| parse_err(format!("table file is not valid JSON: {e}")))?;
+    let field = |name: &str| value.get(name);
+    match field("format").and_then(|f| f.as_str()) {
+        Some(FORMAT_NAME) => {}
+        Some(other) => {
+            return Err(parse_err(format!(
+                "not a multifilm table file: format is '{other}', expected '{FORMAT_NAME}'"
+            )));
+        }
+        None => {
+            return Err(parse_err(format!(
+                "not a multifilm table file: no \"format\": \"{FORMAT_NAME}\" field"
+            )));
+        }
+    }
+    match field("version").and_then(|v| v.as_u64()) {
+        Some(FORMAT_VERSION) => {}
+        Some(v) => {
+            return Err(parse_err(format!(
+                "table file format version {v} is not supported (this build reads version {FORMAT_VERSION})"
+            )));
+        }
+        None => return Err(parse_err("table file has no integer \"version\" field")),
+    }
+    match field("kind").and_then(|k| k.as_str()) {
+        Some(k) if k == kind => {}
+        Some(k) => {
+            return Err(parse_err(format!(
+                "table file holds a '{k}' table, expected a '{kind}' table"
+            )));
+        }
+        None => return Err(parse_err("table file has no \"kind\" field")),
+    }
+    Ok(value)
+}
+
+pub(crate) fn check_precision<T: TableValue>(precision: &str) -> Result<()> {
+    if precision != T::NAME {
+        return Err(parse_err(format!(
+            "table file stores {precision} values, but an {} table was asked for",
+            T::NAME
+        )));
+    }
+    Ok(())
+}
+
+impl<T: TableValue> SpectralTable<T> {
+    /// The table as JSON (see the module docs for the format).
+    pub fn to_json(&self) -> String {
+        let (values_hex, checksum) = values_to_hex(self.values());
+        let r = self.report();
+        let file = SpectralFile {
+            format: FORMAT_NAME.into(),
+            version: FORMAT_VERSION,
+            kind: "spectral".into(),
+            precision: T::NAME.into(),
+            angle_param: self.angle_param().name().into(),
+            channels: self.channels().iter().map(|c| c.name().into()).collect(),
+            angle_axis: AxisFile::of(self.angle_axis()),
+            wavelength_axis: AxisFile::of(self.wavelength_axis()),
+            values_hex,
+            checksum_fnv1a64: checksum,
+            report: ReportFile {
+                angle_nodes: r.angle_nodes,
+                wavelength_nodes: r.wavelength_nodes,
+                uniform_axes: r.uniform_axes,
+                tolerance: r.tolerance.map(Exact),
+                max_error_checked: r.max_error_checked.map(Exact),
+                check_points: r.check_points,
+                evaluations: r.evaluations,
+                passes: r.passes,
+            },
+        };
+        serde_json::to_string(&file).expect("a table always serializes")
+    }
+
+    /// A table from [`SpectralTable::to_json`] output, bit-exact.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] naming the problem: not JSON, not a table file, another format version,
+    /// another kind or precision, an unknown channel or angle parameter, an invalid axis, a size
+    /// mismatch, a checksum mismatch (corruption) or a non-finite value.
+    pub fn from_json(text: &str) -> Result<Self> {
+        let value = envelope(text, "spectral")?;
+        let file: SpectralFile = serde_json::from_value(value)
+            .map_err(|e| parse_err(format!("table file: {e}")))?;
+        check_precision::<T>(&file.precision)?;
+        let angle_param = AngleParam::from_name(&file.angle_param)?;
+        let channels = file
+            .channels
+            .iter()
+            .map(|n| Channel::from_name(n))
+            .collect::<Result<Vec<_>>>()?;
+        if channels.is_empty() {
+            return Err(parse_err("table file has no channels"));
+        }
+        let angle = file.angle_axis.axis("angle_axis")?;
+        let wavelength = file.wavelength_axis.axis("wavelength_axis")?;
+        let expected = channels.len() * angle.len() * wavelength.len();
+        let values = values_from_hex::<T>(&file.values_hex, &file.checksum_fnv1a64, expected)?;
+        let r = file.report;
+        let report = BuildReport {
+            angle_nodes: r.angle_nodes,
+            wavelength_nodes: r.wavelength_nodes,
+            uniform_axes: r.uniform_axes,
+            tolerance: r.tolerance.map(|x| x.0),
+            max_error_checked: r.max_error_checked.map(|x| x.0),
+            check_points: r.check_points,
+            evaluations: r.evaluations,
+            passes: r.passes,
+        };
+        Ok(Self::from_parts(
+            channels,
+            angle_param,
+            angle,
+            wavelength,
+            values,
+            report,
+        ))
+    }
+
+    /// Writes [`SpectralTable::to_json`] to `path`.
+    ///
+    /// # Errors
+    /// [`Error::Io`] with the path and the system's message.
+    pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
+        let path = path.as_ref();
+        std::fs::write(path, self.to_json()).map_err(|e| Error::Io {
+            message: format!("{}: {e}", path.display()),
+        })
+    }
+
+    /// Reads a table written by [`SpectralTable::save`].
+    ///
+    /// # Errors
+    /// [`Error::Io`] if the file cannot be read, else as [`SpectralTable::from_json`].
+    pub fn load(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            message: format!("{}: {e}", path.display()),
+        })?;
+        Self::from_json(&text)
+    }
+}

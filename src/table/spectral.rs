@@ -1,0 +1,295 @@
+//! The spectral table: channels of R and T on a (angle, wavelength) grid, bilinear lookups.
+
+use super::axis::Axis;
+use super::{AngleParam, BuildReport, Channel, ErrorCheck, Quantity, TableSpec, TableValue};
+use crate::error::{Error, Result};
+use crate::recurrence::SampledStack;
+use crate::stack::Stack;
+
+/// R and T of one stack on a grid over incidence and wavelength, interpolated bilinearly (the
+/// paper's Sec. 5).
+///
+/// Built by [`SpectralTable::build`] from a [`TableSpec`]; holds only the spec's channels. The
+/// storage precision `T` is `f32` (default: half the memory, and interpolation errors dwarf its
+/// 6·10⁻⁸ rounding) or `f64`.
+///
+/// # Edge cases
+/// Lookups never fail: cos θ₀ is clamped to [0, 1] and then to the table's angle range, the
+/// wavelength to the table's wavelength range. NaN cos θ₀ is treated as 0 (grazing, the largest
+/// angle of the table), NaN wavelength as the shortest wavelength of the table; ±∞ clamp to the
+/// nearer end. At a node the lookup returns the stored value exactly.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectralTable<T: TableValue = f32> {
+    channels: Vec<Channel>,
+    angle_param: AngleParam,
+    angle: Axis,
+    wavelength: Axis,
+    /// Channel-major, then angle node, then wavelength node.
+    values: Vec<T>,
+    report: BuildReport,
+}
+
+/// One channel of a [`SpectralTable`], ready for lookups (see [`SpectralTable::plane`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Plane<'a, T: TableValue = f32> {
+    angle: &'a Axis,
+    wavelength: &'a Axis,
+    param: AngleParam,
+    stride: usize,
+    values: &'a [T],
+}
+
+impl<T: TableValue> Plane<'_, T> {
+    /// The channel's value at incidence `cos_theta` and vacuum wavelength `wavelength_nm`,
+    /// interpolated bilinearly in (angle coordinate, wavelength). Never fails (see the table's edge
+    /// cases).
+    #[inline]
+    pub fn lookup(&self, cos_theta: f64, wavelength_nm: f64) -> T {
+        let u = self.param.from_cos(cos_theta.max(0.0).min(1.0));
+        let (ia, ta) = self.angle.locate(u);
+        let (iw, tw) = self.wavelength.locate(wavelength_nm);
+        let k = ia * self.stride + iw;
+        let lo = &self.values[k..k + 2];
+        let hi = &self.values[k + self.stride..k + self.stride + 2];
+        T::bilerp([lo[0], lo[1], hi[0], hi[1]], ta, tw)
+    }
+
+    /// [`Plane::lookup`] for many queries: `out[i]` at (`cos_theta[i]`, `wavelength_nm[i]`).
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn lookup_into(&self, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
+        assert!(
+            cos_theta.len() == out.len() && wavelength_nm.len() == out.len(),
+            "query and output slices must have the same length"
+        );
+        for ((o, &c), &w) in out.iter_mut().zip(cos_theta).zip(wavelength_nm) {
+            *o = self.lookup(c, w);
+        }
+    }
+}
+
+impl<T: TableValue> SpectralTable<T> {
+    /// Builds the table `spec` asks for: a fixed uniform grid, or, with a tolerance, the
+    /// error-controlled refinement (see the module docs and [`BuildReport`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an invalid spec (see [`TableSpec::validate`]) or a
+    /// tolerance that cannot be met within [`super::MAX_NODES`] nodes per axis; any error of
+    /// [`Stack::sample`] at a wavelength of the range (e.g. a material without data there).
+    pub fn build(stack: &Stack, spec: &TableSpec) -> Result<Self> {
+        spec.validate()?;
+        if spec.tolerance.is_some() {
+            return super::adaptive::build(stack, spec);
+        }
+        let (u0, u1) = spec.angle_coordinate_range();
+        let angle = Axis::uniform(u0, u1, spec.angle_nodes);
+        let (w0, w1) = spec.wavelength_range_nm;
+        let wavelength = Axis::uniform(w0, w1, spec.wavelength_nodes);
+        let (mut table, evaluations) =
+            Self::evaluate(stack, &spec.channels, spec.angle_param, angle, wavelength)?;
+        table.report.evaluations = evaluations;
+        if spec.error_check == ErrorCheck::BetweenNodes {
+            let check = super::adaptive::check(stack, &table, 0x5eed)?;
+            table.report.max_error_checked = Some(check.max_error);
+            table.report.check_points = check.points;
+            table.report.evaluations += check.points;
+        }
+        Ok(table)
+    }
+
+    /// Evaluates the stack at every node of the given axes.
+    pub(crate) fn evaluate(
+        stack: &Stack,
+        channels: &[Channel],
+        angle_param: AngleParam,
+        angle: Axis,
+        wavelength: Axis,
+    ) -> Result<(Self, usize)> {
+        let na = angle.len();
+        let nw = wavelength.len();
+        let plane = na * nw;
+        let mut values = vec![T::default(); channels.len() * plane];
+        let cos: Vec<f64> = angle
+            .nodes()
+            .iter()
+            .map(|&u| angle_param.to_cos(u))
+            .collect();
+        let mut scratch = vec![0.0; channels.len()];
+        for (iw, &w) in wavelength.nodes().iter().enumerate() {
+            let sample = stack.sample(w)?;
+            for (ia, &c) in cos.iter().enumerate() {
+                channel_values(&sample, c, channels, &mut scratch);
+                for (ic, &v) in scratch.iter().enumerate() {
+                    values[ic * plane + ia * nw + iw] = T::from_f64(v);
+                }
+            }
+        }
+        let report = BuildReport {
+            angle_nodes: na,
+            wavelength_nodes: nw,
+            uniform_axes: (angle.is_uniform(), wavelength.is_uniform()),
+            passes: 1,
+            ..BuildReport::default()
+        };
+        Ok((
+            Self {
+                channels: channels.to_vec(),
+                angle_param,
+                angle,
+                wavelength,
+                values,
+                report,
+            },
+            plane,
+        ))
+    }
+
+    /// Assembles a table from its parts (used by loading; the caller has checked the sizes).
+    pub(crate) fn from_parts(
+        channels: Vec<Channel>,
+        angle_param: AngleParam,
+        angle: Axis,
+        wavelength: Axis,
+        values: Vec<T>,
+        report: BuildReport,
+    ) -> Self {
+        Self {
+            channels,
+            angle_param,
+            angle,
+            wavelength,
+            values,
+            report,
+        }
+    }
+
+    pub(crate) fn report_mut(&mut self) -> &mut BuildReport {
+        &mut self.report
+    }
+
+    /// The tabulated channels, in storage order.
+    pub fn channels(&self) -> &[Channel] {
+        &self.channels
+    }
+
+    /// The angular coordinate of the angle axis.
+    pub fn angle_param(&self) -> AngleParam {
+        self.angle_param
+    }
+
+    /// The angle axis, in the coordinate [`SpectralTable::angle_param`] (increasing).
+    pub fn angle_axis(&self) -> &Axis {
+        &self.angle
+    }
+
+    /// cos θ₀ at each angle node (in the order of the angle axis).
+    pub fn angle_nodes_cos_theta(&self) -> Vec<f64> {
+        self.angle
+            .nodes()
+            .iter()
+            .map(|&u| self.angle_param.to_cos(u))
+            .collect()
+    }
+
+    /// The wavelength axis in nm.
+    pub fn wavelength_axis(&self) -> &Axis {
+        &self.wavelength
+    }
+
+    /// What the build did.
+    pub fn report(&self) -> &BuildReport {
+        &self.report
+    }
+
+    /// All values: channel-major, then angle node, then wavelength node.
+    pub fn values(&self) -> &[T] {
+        &self.values
+    }
+
+    /// Bytes the table occupies (values and axes; the struct itself is not counted).
+    pub fn bytes(&self) -> usize {
+        self.values.len() * T::BYTES + self.angle.bytes() + self.wavelength.bytes()
+    }
+
+    /// The lookup view of one channel.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if the table does not hold `channel`.
+    pub fn plane(&self, channel: Channel) -> Result<Plane<'_, T>> {
+        let ic = self
+            .channels
+            .iter()
+            .position(|c| *c == channel)
+            .ok_or_else(|| Error::InvalidParameter {
+                what: "table channel".into(),
+                reason: format!(
+                    "{} is not in this table (it holds {})",
+                    channel.name(),
+                    self.channels
+                        .iter()
+                        .map(|c| c.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            })?;
+        Ok(self.plane_at(ic))
+    }
+
+    pub(crate) fn plane_at(&self, ic: usize) -> Plane<'_, T> {
+        let plane = self.angle.len() * self.wavelength.len();
+        Plane {
+            angle: &self.angle,
+            wavelength: &self.wavelength,
+            param: self.angle_param,
+            stride: self.wavelength.len(),
+            values: &self.values[ic * plane..(ic + 1) * plane],
+        }
+    }
+
+    /// Every channel at one query, in [`SpectralTable::channels`] order (one cell search for all).
+    ///
+    /// # Panics
+    /// If `out.len() != self.channels().len()`.
+    #[inline]
+    pub fn lookup_all(&self, cos_theta: f64, wavelength_nm: f64, out: &mut [T]) {
+        assert_eq!(out.len(), self.channels.len(), "one output per channel");
+        let u = self.angle_param.from_cos(cos_theta.max(0.0).min(1.0));
+        let (ia, ta) = self.angle.locate(u);
+        let (iw, tw) = self.wavelength.locate(wavelength_nm);
+        let stride = self.wavelength.len();
+        let plane = self.angle.len() * stride;
+        let k = ia * stride + iw;
+        for (ic, o) in out.iter_mut().enumerate() {
+            let v = &self.values[ic * plane..(ic + 1) * plane];
+            *o = T::bilerp([v[k], v[k + 1], v[k + stride], v[k + stride + 1]], ta, tw);
+        }
+    }
+}
+
+/// The values of `channels` at one sample and cos θ₀ into `out` (R only skips τ).
+pub(crate) fn channel_values(
+    sample: &SampledStack,
+    cos_theta: f64,
+    channels: &[Channel],
+    out: &mut [f64],
+) {
+    let needs_t = channels
+        .iter()
+        .any(|c| c.quantity == Quantity::Transmittance);
+    if needs_t {
+        let r = sample.evaluate(cos_theta);
+        for (o, c) in out.iter_mut().zip(channels) {
+            *o = c.of(&r);
+        }
+    } else {
+        let reflectance = sample.reflectance(cos_theta);
+        let r = crate::recurrence::Response {
+            reflectance,
+            ..Default::default()
+        };
+        for (o, c) in out.iter_mut().zip(channels) {
+            *o = c.of(&r);
+        }
+    }
+}
