@@ -115,11 +115,13 @@ impl Axis {
     }
 
     /// How the axis was made.
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     pub(crate) fn recipe(&self) -> &Recipe {
         &self.recipe
     }
 
     /// Rebuilds an axis from a recipe read from a file, checking it first.
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     pub(crate) fn from_recipe(recipe: Recipe) -> std::result::Result<Self, String> {
         match recipe {
             Recipe::Uniform { start, end, count } => {
@@ -129,7 +131,10 @@ impl Axis {
                     ));
                 }
                 if count > super::MAX_NODES {
-                    return Err(format!("uniform axis has {count} nodes, more than {}", super::MAX_NODES));
+                    return Err(format!(
+                        "uniform axis has {count} nodes, more than {}",
+                        super::MAX_NODES
+                    ));
                 }
                 Ok(Self::uniform(start, end, count))
             }
@@ -195,14 +200,65 @@ impl Axis {
     /// clamped to the axis (see the module's edge cases).
     #[inline(always)]
     pub fn locate(&self, u: f64) -> (usize, f64) {
-        let x = ((u - self.start) * self.inv_step).max(0.0).min(self.cells_f);
+        self.locator().locate(u)
+    }
+
+    /// The axis's hot-path view (scalars copied out, slices borrowed).
+    #[inline(always)]
+    pub(crate) fn locator(&self) -> Locator<'_> {
+        Locator {
+            start: self.start,
+            inv_step: self.inv_step,
+            cells_f: self.cells_f,
+            last: self.last,
+            map: &self.map,
+            nodes: &self.nodes,
+            inv_width: &self.inv_width,
+        }
+    }
+}
+
+/// `x` clamped to [0, `hi`], NaN to 0, in two compare-and-selects (`f64::clamp` keeps NaN, and
+/// `f64::max`/`min` pay for NaN symmetry we do not need).
+#[inline(always)]
+pub(crate) fn clamp_fast(x: f64, hi: f64) -> f64 {
+    let x = if x > 0.0 { x } else { 0.0 };
+    if x < hi { x } else { hi }
+}
+
+/// The scalars of an axis's cell search held by value, so a lookup reads them without a pointer
+/// chase.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Locator<'a> {
+    start: f64,
+    inv_step: f64,
+    cells_f: f64,
+    last: usize,
+    map: &'a [u32],
+    nodes: &'a [f64],
+    inv_width: &'a [f64],
+}
+
+impl Locator<'_> {
+    /// [`Axis::locate`] for a uniform axis (a wrong answer, never a panic, on a non-uniform one).
+    #[inline(always)]
+    pub(crate) fn locate_uniform(&self, u: f64) -> (usize, f64) {
+        let x = clamp_fast((u - self.start) * self.inv_step, self.cells_f);
+        let c = (x as u32 as usize).min(self.last);
+        (c, x - c as f64)
+    }
+
+    /// See [`Axis::locate`].
+    #[inline(always)]
+    pub(crate) fn locate(&self, u: f64) -> (usize, f64) {
+        let x = clamp_fast((u - self.start) * self.inv_step, self.cells_f);
+        // x is in [0, cells]: the cast cannot saturate, and t = x − c is in [0, 1].
+        let c = (x as u32 as usize).min(self.last);
         if self.map.is_empty() {
-            let i = (x as usize).min(self.last);
-            (i, (x - i as f64).min(1.0))
+            (c, x - c as f64)
         } else {
-            let c = (x as usize).min(self.last);
             let i = self.map[c] as usize;
-            let t = ((u - self.nodes[i]) * self.inv_width[i]).max(0.0).min(1.0);
+            let t = clamp_fast((u - self.nodes[i]) * self.inv_width[i], 1.0);
             (i, t)
         }
     }

@@ -298,8 +298,8 @@ impl<T: TableValue> SpectralTable<T> {
     /// mismatch, a checksum mismatch (corruption) or a non-finite value.
     pub fn from_json(text: &str) -> Result<Self> {
         let value = envelope(text, "spectral")?;
-        let file: SpectralFile = serde_json::from_value(value)
-            .map_err(|e| parse_err(format!("table file: {e}")))?;
+        let file: SpectralFile =
+            serde_json::from_value(value).map_err(|e| parse_err(format!("table file: {e}")))?;
         check_precision::<T>(&file.precision)?;
         let angle_param = AngleParam::from_name(&file.angle_param)?;
         let channels = file

@@ -1,6 +1,6 @@
 //! The spectral table: channels of R and T on a (angle, wavelength) grid, bilinear lookups.
 
-use super::axis::Axis;
+use super::axis::{Axis, Locator, clamp_fast};
 use super::{AngleParam, BuildReport, Channel, ErrorCheck, Quantity, TableSpec, TableValue};
 use crate::error::{Error, Result};
 use crate::recurrence::SampledStack;
@@ -32,11 +32,13 @@ pub struct SpectralTable<T: TableValue = f32> {
 /// One channel of a [`SpectralTable`], ready for lookups (see [`SpectralTable::plane`]).
 #[derive(Debug, Clone, Copy)]
 pub struct Plane<'a, T: TableValue = f32> {
-    angle: &'a Axis,
-    wavelength: &'a Axis,
+    angle: Locator<'a>,
+    wavelength: Locator<'a>,
     param: AngleParam,
     stride: usize,
     values: &'a [T],
+    /// Both axes uniform and u = cos θ₀: the lean path.
+    fast: bool,
 }
 
 impl<T: TableValue> Plane<'_, T> {
@@ -45,7 +47,37 @@ impl<T: TableValue> Plane<'_, T> {
     /// cases).
     #[inline]
     pub fn lookup(&self, cos_theta: f64, wavelength_nm: f64) -> T {
-        let u = self.param.from_cos(cos_theta.max(0.0).min(1.0));
+        if self.fast {
+            return self.lookup_fast(cos_theta, wavelength_nm);
+        }
+        self.lookup_general(cos_theta, wavelength_nm)
+    }
+
+    /// Uniform axes and u = cos θ₀: two multiplies, two clamps, four loads.
+    #[inline(always)]
+    fn lookup_fast(&self, cos_theta: f64, wavelength_nm: f64) -> T {
+        let (ia, ta) = self.angle.locate_uniform(clamp_fast(cos_theta, 1.0));
+        let (iw, tw) = self.wavelength.locate_uniform(wavelength_nm);
+        let k = ia * self.stride + iw;
+        let lo = &self.values[k..k + 2];
+        let hi = &self.values[k + self.stride..k + self.stride + 2];
+        T::bilerp([lo[0], lo[1], hi[0], hi[1]], ta, tw)
+    }
+
+    #[inline(never)]
+    fn lookup_general(&self, cos_theta: f64, wavelength_nm: f64) -> T {
+        let c = clamp_fast(cos_theta, 1.0);
+        let u = if self.param == AngleParam::CosTheta {
+            c
+        } else {
+            coordinate_slow(self.param, c)
+        };
+        self.lookup_coordinate(u, wavelength_nm)
+    }
+
+    /// The lookup at angle coordinate `u` (in [`SpectralTable::angle_param`]; clamped).
+    #[inline(always)]
+    pub fn lookup_coordinate(&self, u: f64, wavelength_nm: f64) -> T {
         let (ia, ta) = self.angle.locate(u);
         let (iw, tw) = self.wavelength.locate(wavelength_nm);
         let k = ia * self.stride + iw;
@@ -63,10 +95,24 @@ impl<T: TableValue> Plane<'_, T> {
             cos_theta.len() == out.len() && wavelength_nm.len() == out.len(),
             "query and output slices must have the same length"
         );
-        for ((o, &c), &w) in out.iter_mut().zip(cos_theta).zip(wavelength_nm) {
-            *o = self.lookup(c, w);
+        let queries = out.iter_mut().zip(cos_theta).zip(wavelength_nm);
+        if self.fast {
+            for ((o, &c), &w) in queries {
+                *o = self.lookup_fast(c, w);
+            }
+        } else {
+            for ((o, &c), &w) in queries {
+                *o = self.lookup(c, w);
+            }
         }
     }
+}
+
+/// The angle coordinate for the parameters that need a function call (kept out of line so the
+/// cos θ₀ path does not pay for its register pressure).
+#[inline(never)]
+fn coordinate_slow(param: AngleParam, cos_theta: f64) -> f64 {
+    param.from_cos(cos_theta)
 }
 
 impl<T: TableValue> SpectralTable<T> {
@@ -146,6 +192,7 @@ impl<T: TableValue> SpectralTable<T> {
     }
 
     /// Assembles a table from its parts (used by loading; the caller has checked the sizes).
+    #[cfg_attr(not(feature = "serde"), allow(dead_code))]
     pub(crate) fn from_parts(
         channels: Vec<Channel>,
         angle_param: AngleParam,
@@ -239,11 +286,14 @@ impl<T: TableValue> SpectralTable<T> {
     pub(crate) fn plane_at(&self, ic: usize) -> Plane<'_, T> {
         let plane = self.angle.len() * self.wavelength.len();
         Plane {
-            angle: &self.angle,
-            wavelength: &self.wavelength,
+            angle: self.angle.locator(),
+            wavelength: self.wavelength.locator(),
             param: self.angle_param,
             stride: self.wavelength.len(),
             values: &self.values[ic * plane..(ic + 1) * plane],
+            fast: self.angle_param == AngleParam::CosTheta
+                && self.angle.is_uniform()
+                && self.wavelength.is_uniform(),
         }
     }
 
@@ -254,7 +304,7 @@ impl<T: TableValue> SpectralTable<T> {
     #[inline]
     pub fn lookup_all(&self, cos_theta: f64, wavelength_nm: f64, out: &mut [T]) {
         assert_eq!(out.len(), self.channels.len(), "one output per channel");
-        let u = self.angle_param.from_cos(cos_theta.max(0.0).min(1.0));
+        let u = self.angle_param.from_cos(clamp_fast(cos_theta, 1.0));
         let (ia, ta) = self.angle.locate(u);
         let (iw, tw) = self.wavelength.locate(wavelength_nm);
         let stride = self.wavelength.len();

@@ -1,0 +1,154 @@
+//! Criterion benches of the tables: build time of each kind, and lookup time on random queries.
+//!
+//! `cargo bench --bench table`. Lookups run over precomputed arrays of 4096 random (cos θ₀, λ)
+//! queries (seeded), so the figure is the time per lookup with the table in cache, as in a
+//! renderer's inner loop; `Throughput::Elements(4096)` makes criterion print lookups per second.
+
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use multifilm::table::{AngleParam, Channel, Polarization, Quantity, SpectralTable, TableSpec};
+use multifilm::{Layer, Material, Stack};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const QUERIES: usize = 4096;
+
+fn constant(n: f64, k: f64) -> Material {
+    Material::constant(n, k).unwrap()
+}
+
+/// The paper's Teapot stack (Table 1) with constant indices for Ag and Al near 550 nm.
+fn teapot() -> Stack {
+    Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(constant(1.4, 0.0), 1000.0),
+            Layer::new(constant(0.055, 3.32), 5.0),
+            Layer::new(constant(1.4, 0.0), 1000.0),
+        ],
+        constant(0.96, 6.69),
+    )
+    .unwrap()
+}
+
+fn queries() -> (Vec<f64>, Vec<f64>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    (0..QUERIES)
+        .map(|_| (rng.gen_range(0.0..1.0), rng.gen_range(380.0..780.0)))
+        .unzip()
+}
+
+fn all_channels() -> Vec<Channel> {
+    let mut v = Vec::new();
+    for q in [Quantity::Reflectance, Quantity::Transmittance] {
+        for p in [Polarization::S, Polarization::P, Polarization::Unpolarized] {
+            v.push(Channel::new(q, p));
+        }
+    }
+    v
+}
+
+fn build(c: &mut Criterion) {
+    let stack = teapot();
+    let mut group = c.benchmark_group("table_build");
+    group.sample_size(10);
+    let r_90x81 = TableSpec::reflectance().with_nodes(90, 81);
+    group.bench_function("spectral R 90x81", |b| {
+        b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&r_90x81)).unwrap())
+    });
+    let all = TableSpec::reflectance()
+        .with_nodes(90, 81)
+        .with_channels(&all_channels());
+    group.bench_function("spectral R,T s,p,unpol 90x81", |b| {
+        b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&all)).unwrap())
+    });
+    for tol in [1e-2, 3e-3] {
+        let spec = TableSpec::reflectance()
+            .with_nodes(17, 17)
+            .with_tolerance(tol);
+        group.bench_function(format!("error-controlled R tol {tol:e}"), |b| {
+            b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&spec)).unwrap())
+        });
+    }
+    group.finish();
+}
+
+fn lookup(c: &mut Criterion) {
+    let stack = teapot();
+    let (cos, wl) = queries();
+    let mut out32 = vec![0f32; QUERIES];
+    let mut out64 = vec![0f64; QUERIES];
+    let mut group = c.benchmark_group("table_lookup");
+    group.throughput(Throughput::Elements(QUERIES as u64));
+
+    let spec = TableSpec::reflectance().with_nodes(90, 81);
+    let t32 = SpectralTable::<f32>::build(&stack, &spec).unwrap();
+    let p32 = t32.plane(Channel::R).unwrap();
+    group.bench_function("bilinear f32 cos_theta 90x81", |b| {
+        b.iter(|| p32.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
+    });
+    let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
+    let p64 = t64.plane(Channel::R).unwrap();
+    group.bench_function("bilinear f64 cos_theta 90x81", |b| {
+        b.iter(|| p64.lookup_into(black_box(&cos), black_box(&wl), &mut out64))
+    });
+    let big = SpectralTable::<f32>::build(&stack, &TableSpec::reflectance().with_nodes(512, 801))
+        .unwrap();
+    let pbig = big.plane(Channel::R).unwrap();
+    group.bench_function("bilinear f32 cos_theta 512x801", |b| {
+        b.iter(|| pbig.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
+    });
+    let theta =
+        SpectralTable::<f32>::build(&stack, &spec.clone().with_angle_param(AngleParam::Theta))
+            .unwrap();
+    let ptheta = theta.plane(Channel::R).unwrap();
+    group.bench_function("bilinear f32 theta 90x81", |b| {
+        b.iter(|| ptheta.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
+    });
+    let adaptive = SpectralTable::<f32>::build(
+        &stack,
+        &TableSpec::reflectance()
+            .with_nodes(17, 17)
+            .with_tolerance(3e-3),
+    )
+    .unwrap();
+    let pad = adaptive.plane(Channel::R).unwrap();
+    let name = format!(
+        "bilinear f32 error-controlled {}x{} (dyadic)",
+        adaptive.angle_axis().len(),
+        adaptive.wavelength_axis().len()
+    );
+    group.bench_function(name, |b| {
+        b.iter(|| pad.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
+    });
+    let six =
+        SpectralTable::<f32>::build(&stack, &spec.clone().with_channels(&all_channels())).unwrap();
+    let mut all_out = [0f32; 6];
+    group.bench_function("lookup_all 6 channels f32 90x81", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for (&c, &w) in cos.iter().zip(&wl) {
+                six.lookup_all(c, w, &mut all_out);
+                acc += all_out[0];
+            }
+            acc
+        })
+    });
+    group.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_secs(2))
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = lookup, build
+}
+criterion_main!(benches);
