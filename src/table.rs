@@ -43,7 +43,7 @@ mod io;
 mod raw;
 mod spectral;
 
-pub use axis::Axis;
+pub use axis::{Axis, SNAP};
 #[cfg(feature = "serde")]
 pub use io::{FORMAT_NAME, FORMAT_VERSION};
 pub use raw::RAW_MAGIC;

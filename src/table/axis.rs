@@ -9,8 +9,10 @@
 //!   then a per-cell reciprocal width gives the fraction.
 //!
 //! # Edge cases
-//! Coordinates outside the axis clamp to its ends; NaN goes to the first node (`max(NaN, 0) = 0`);
-//! ±∞ clamp to the ends. A lookup never panics and never returns a NaN fraction.
+//! Coordinates outside the axis clamp to its ends; NaN goes to the first node; ±∞ clamp to the
+//! ends. A fraction within [`SNAP`] (2⁻³⁰) of 0 or 1 is snapped to it, so a query at a node returns
+//! that node's value exactly even when the coordinate transform rounds. A lookup never panics and
+//! never returns a NaN fraction.
 
 /// One axis: nodes in increasing order with a constant-time cell search.
 #[derive(Debug, Clone, PartialEq)]
@@ -218,6 +220,17 @@ impl Axis {
     }
 }
 
+/// Fractions within this of 0 or 1 are snapped there, so a query at a node (up to the rounding
+/// of the coordinate transform) returns the node's stored value exactly.
+pub const SNAP: f64 = 1.0 / (1u64 << 30) as f64;
+
+/// A fraction in [0, 1] snapped to 0 or 1 when within [`SNAP`] of it.
+#[inline(always)]
+fn snap(t: f64) -> f64 {
+    let t = if t < SNAP { 0.0 } else { t };
+    if t > 1.0 - SNAP { 1.0 } else { t }
+}
+
 /// `x` clamped to [0, `hi`], NaN to 0, in two compare-and-selects (`f64::clamp` keeps NaN, and
 /// `f64::max`/`min` pay for NaN symmetry we do not need).
 #[inline(always)]
@@ -245,7 +258,7 @@ impl Locator<'_> {
     pub(crate) fn locate_uniform(&self, u: f64) -> (usize, f64) {
         let x = clamp_fast((u - self.start) * self.inv_step, self.cells_f);
         let c = (x as u32 as usize).min(self.last);
-        (c, x - c as f64)
+        (c, snap(x - c as f64))
     }
 
     /// See [`Axis::locate`].
@@ -255,11 +268,11 @@ impl Locator<'_> {
         // x is in [0, cells]: the cast cannot saturate, and t = x − c is in [0, 1].
         let c = (x as u32 as usize).min(self.last);
         if self.map.is_empty() {
-            (c, x - c as f64)
+            (c, snap(x - c as f64))
         } else {
             let i = self.map[c] as usize;
             let t = clamp_fast((u - self.nodes[i]) * self.inv_width[i], 1.0);
-            (i, t)
+            (i, snap(t))
         }
     }
 }

@@ -1,0 +1,541 @@
+//! Tests of the precomputed tables (`multifilm::table`): exactness at the nodes, the reported and
+//! the guaranteed error between them, clamping and NaN-freedom, save/load and the raw export.
+
+use multifilm::table::{
+    AngleParam, BuildReport, Channel, ErrorCheck, Polarization, Quantity, SpectralTable, TableSpec,
+};
+use multifilm::{Error, Layer, Material, Stack};
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn constant(n: f64, k: f64) -> Material {
+    Material::constant(n, k).unwrap()
+}
+
+/// The paper's Teapot stack (Table 1) with constant indices for Ag and Al near 550 nm.
+fn teapot() -> Stack {
+    Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(constant(1.4, 0.0), 1000.0),
+            Layer::new(constant(0.055, 3.32), 5.0),
+            Layer::new(constant(1.4, 0.0), 1000.0),
+        ],
+        constant(0.96, 6.69),
+    )
+    .unwrap()
+}
+
+/// A 300 nm film on glass: smooth in both variables, transparent substrate (T ≠ 0).
+fn coated_glass() -> Stack {
+    Stack::with_ambient_index(
+        1.0,
+        vec![Layer::new(constant(2.0, 0.0), 300.0)],
+        constant(1.5, 0.0),
+    )
+    .unwrap()
+}
+
+fn all_channels() -> Vec<Channel> {
+    let mut v = Vec::new();
+    for q in [Quantity::Reflectance, Quantity::Transmittance] {
+        for p in [Polarization::S, Polarization::P, Polarization::Unpolarized] {
+            v.push(Channel::new(q, p));
+        }
+    }
+    v
+}
+
+/// The largest |table − direct| over `channels` at `points` random (cos θ₀, λ) inside the
+/// table's ranges, from an independent generator.
+fn random_error(stack: &Stack, table: &SpectralTable, points: usize, seed: u64) -> f64 {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let cos = table.angle_nodes_cos_theta();
+    let (c_lo, c_hi) = (
+        cos.iter().copied().fold(f64::INFINITY, f64::min),
+        cos.iter().copied().fold(0.0, f64::max),
+    );
+    let (w_lo, w_hi) = table.wavelength_axis().range();
+    let mut out = vec![0f32; table.channels().len()];
+    let mut worst = 0.0f64;
+    // Group by wavelength so each sample serves several angles.
+    for _ in 0..points / 8 {
+        let w = rng.gen_range(w_lo..w_hi);
+        let sample = stack.sample(w).unwrap();
+        for _ in 0..8 {
+            let c = rng.gen_range(c_lo..c_hi);
+            let r = sample.evaluate(c);
+            table.lookup_all(c, w, &mut out);
+            for (ch, &v) in table.channels().iter().zip(&out) {
+                worst = worst.max((ch.of(&r) - v as f64).abs());
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn lookups_at_nodes_reproduce_direct_evaluation_exactly() {
+    let stack = teapot();
+    let spec = TableSpec::reflectance()
+        .with_channels(&all_channels())
+        .with_nodes(33, 41);
+    // f64 storage, cos θ₀ axis: bit-exact against the f64 evaluation.
+    let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
+    let cos = t64.angle_nodes_cos_theta();
+    for &w in t64.wavelength_axis().nodes() {
+        let sample = stack.sample(w).unwrap();
+        for &c in &cos {
+            let r = sample.evaluate(c);
+            for &ch in &all_channels() {
+                let v = t64.plane(ch).unwrap().lookup(c, w);
+                assert_eq!(
+                    v.to_bits(),
+                    ch.of(&r).to_bits(),
+                    "{} at cos {c}, {w} nm",
+                    ch.name()
+                );
+            }
+        }
+    }
+    // f32 storage on a θ axis and on a refined (dyadic) axis: exact against the f32 rounding.
+    let theta = spec.clone().with_angle_param(AngleParam::Theta);
+    let dyadic = TableSpec::reflectance()
+        .with_channels(&all_channels())
+        .with_nodes(5, 9)
+        .with_wavelength_range_nm(450.0, 650.0)
+        .with_tolerance(2e-2);
+    for spec in [theta, dyadic] {
+        let t32 = SpectralTable::<f32>::build(&stack, &spec).unwrap();
+        let cos = t32.angle_nodes_cos_theta();
+        for &w in t32.wavelength_axis().nodes() {
+            let sample = stack.sample(w).unwrap();
+            for &c in &cos {
+                let r = sample.evaluate(c);
+                for &ch in &all_channels() {
+                    let v = t32.plane(ch).unwrap().lookup(c, w);
+                    assert_eq!(v, ch.of(&r) as f32, "{} at cos {c}, {w} nm", ch.name());
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn refined_axes_are_non_uniform_and_smaller_than_the_uniform_equivalent() {
+    let table: SpectralTable = SpectralTable::build(
+        &teapot(),
+        &TableSpec::reflectance()
+            .with_nodes(9, 9)
+            .with_wavelength_range_nm(450.0, 650.0)
+            .with_tolerance(1e-2),
+    )
+    .unwrap();
+    let r = table.report();
+    assert_eq!(r.angle_nodes, table.angle_axis().len());
+    assert_eq!(r.wavelength_nodes, table.wavelength_axis().len());
+    assert!(
+        r.passes > 1,
+        "the start grid cannot meet 1e-2 on a thick film"
+    );
+    // The angle axis must be refined unevenly: grazing incidence needs more nodes.
+    assert!(!table.angle_axis().is_uniform());
+    // A uniform axis at the finest spacing would need map_len + 1 nodes.
+    assert!(table.angle_axis().len() < table.angle_axis().map_len() + 1);
+}
+
+#[test]
+fn error_controlled_builds_meet_their_tolerance_on_independent_points() {
+    let cases = [
+        (coated_glass(), all_channels(), 1e-3, (380.0, 780.0)),
+        (teapot(), vec![Channel::R], 1e-2, (380.0, 780.0)),
+        (teapot(), vec![Channel::R, Channel::T], 3e-3, (500.0, 600.0)),
+    ];
+    for (i, (stack, channels, tol, (w0, w1))) in cases.into_iter().enumerate() {
+        let spec = TableSpec::reflectance()
+            .with_channels(&channels)
+            .with_nodes(9, 9)
+            .with_wavelength_range_nm(w0, w1)
+            .with_tolerance(tol);
+        let table: SpectralTable = SpectralTable::build(&stack, &spec).unwrap();
+        let report = table.report();
+        assert_eq!(report.tolerance, Some(tol));
+        let checked = report.max_error_checked.unwrap();
+        assert!(
+            checked <= tol,
+            "case {i}: build's own check {checked} > {tol}"
+        );
+        let err = random_error(&stack, &table, 20_000, 1000 + i as u64);
+        assert!(
+            err <= tol,
+            "case {i}: independent error {err:.3e} exceeds the tolerance {tol:e} ({}x{} nodes)",
+            table.angle_axis().len(),
+            table.wavelength_axis().len()
+        );
+    }
+}
+
+#[test]
+fn fixed_build_reports_the_error_between_nodes() {
+    // A smooth function on a fine grid: the reported check (edge midpoints, centres, one
+    // random point per cell) must bound independent random points to within 25 %.
+    let stack = coated_glass();
+    let spec = TableSpec::reflectance()
+        .with_channels(&[Channel::R, Channel::T])
+        .with_nodes(64, 101)
+        .with_error_check(ErrorCheck::BetweenNodes);
+    let table: SpectralTable = SpectralTable::build(&stack, &spec).unwrap();
+    let reported = table.report().max_error_checked.unwrap();
+    assert!(reported > 0.0 && reported < 1e-2, "reported {reported}");
+    let (na, nw) = (64, 101);
+    assert_eq!(
+        table.report().check_points,
+        (na - 1) * nw + na * (nw - 1) + 2 * (na - 1) * (nw - 1)
+    );
+    let err = random_error(&stack, &table, 20_000, 42);
+    assert!(
+        err <= 1.25 * reported,
+        "random {err:.3e} vs reported {reported:.3e}"
+    );
+    // Without a check nothing is claimed.
+    let quiet: SpectralTable =
+        SpectralTable::build(&stack, &spec.clone().with_error_check(ErrorCheck::Skip)).unwrap();
+    assert_eq!(quiet.report().max_error_checked, None);
+    assert_eq!(quiet.values(), table.values());
+}
+
+#[test]
+fn cos_theta_axis_beats_theta_at_equal_nodes() {
+    // The measurement behind the default (docs/tables.md), at one node count: the max error
+    // over angles at the wavelength nodes (so only the angular interpolation contributes).
+    let stack = teapot();
+    let mut worst = [0.0f64; 2];
+    for (k, param) in [AngleParam::CosTheta, AngleParam::Theta]
+        .into_iter()
+        .enumerate()
+    {
+        let spec = TableSpec::reflectance()
+            .with_nodes(128, 21)
+            .with_angle_param(param);
+        let table: SpectralTable<f64> = SpectralTable::build(&stack, &spec).unwrap();
+        let plane = table.plane(Channel::R).unwrap();
+        for &w in table.wavelength_axis().nodes() {
+            let sample = stack.sample(w).unwrap();
+            for i in 0..900 {
+                let c = ((i as f64 + 0.5) * 0.1).to_radians().cos();
+                let e = (plane.lookup(c, w) - sample.evaluate(c).r()).abs();
+                worst[k] = worst[k].max(e);
+            }
+        }
+    }
+    assert!(
+        worst[0] < worst[1],
+        "cos θ {:.3e} vs θ {:.3e}",
+        worst[0],
+        worst[1]
+    );
+}
+
+#[test]
+fn the_table_holds_only_the_channels_asked_for() {
+    let stack = coated_glass();
+    let table: SpectralTable = SpectralTable::build(
+        &stack,
+        &TableSpec::reflectance()
+            .with_nodes(10, 20)
+            .with_angle_range_deg(0.0, 60.0)
+            .with_wavelength_range_nm(400.0, 700.0),
+    )
+    .unwrap();
+    assert_eq!(table.channels(), &[Channel::R]);
+    assert_eq!(table.values().len(), 10 * 20);
+    assert_eq!(table.bytes(), 10 * 20 * 4 + (10 + 9) * 8 + (20 + 19) * 8);
+    let err = table.plane(Channel::T).unwrap_err();
+    assert!(err.to_string().contains("T is not in this table"), "{err}");
+    let (w0, w1) = table.wavelength_axis().range();
+    assert_eq!((w0, w1), (400.0, 700.0));
+    let cos = table.angle_nodes_cos_theta();
+    let lo = cos.iter().copied().fold(1.0, f64::min);
+    assert!((lo - 60f64.to_radians().cos()).abs() < 1e-12);
+}
+
+#[test]
+fn invalid_specs_and_stacks_are_errors() {
+    let stack = coated_glass();
+    let base = TableSpec::reflectance();
+    let bad = [
+        base.clone().with_channels(&[]),
+        base.clone().with_channels(&[Channel::R, Channel::R]),
+        base.clone().with_nodes(1, 10),
+        base.clone().with_nodes(10, 0),
+        base.clone().with_wavelength_range_nm(700.0, 400.0),
+        base.clone().with_wavelength_range_nm(f64::NAN, 400.0),
+        base.clone().with_angle_range_deg(0.0, 95.0),
+        base.clone().with_angle_range_deg(30.0, 30.0),
+        base.clone().with_tolerance(0.0),
+        base.clone().with_tolerance(f64::NAN),
+        base.clone().with_tolerance(1e-9),
+    ];
+    for spec in bad {
+        match SpectralTable::<f32>::build(&stack, &spec) {
+            Err(Error::InvalidParameter { what, .. }) => assert!(what.starts_with("table spec")),
+            other => panic!("{spec:?} gave {other:?}"),
+        }
+    }
+    // A material without data over the range is reported, not extrapolated.
+    let limited = Material::table("limited", &[[400.0, 1.5, 0.0], [700.0, 1.5, 0.0]]).unwrap();
+    let stack = Stack::with_ambient_index(1.0, vec![], limited).unwrap();
+    let err = SpectralTable::<f32>::build(&stack, &base).unwrap_err();
+    assert!(matches!(err, Error::WavelengthOutOfRange { .. }), "{err:?}");
+}
+
+#[test]
+fn lookups_clamp_to_the_documented_ends() {
+    let table: SpectralTable = SpectralTable::build(
+        &teapot(),
+        &TableSpec::reflectance()
+            .with_nodes(16, 16)
+            .with_angle_range_deg(10.0, 70.0)
+            .with_wavelength_range_nm(450.0, 650.0),
+    )
+    .unwrap();
+    let p = table.plane(Channel::R).unwrap();
+    let grazing = 70f64.to_radians().cos();
+    let normal = 10f64.to_radians().cos();
+    // NaN cos θ₀ → cos θ₀ = 0 → the largest angle of the table; NaN λ → the shortest.
+    assert_eq!(p.lookup(f64::NAN, 500.0), p.lookup(grazing, 500.0));
+    assert_eq!(p.lookup(0.7, f64::NAN), p.lookup(0.7, 450.0));
+    assert_eq!(p.lookup(f64::NAN, f64::NAN), p.lookup(grazing, 450.0));
+    assert_eq!(p.lookup(5.0, 900.0), p.lookup(normal, 650.0));
+    assert_eq!(p.lookup(-1.0, -900.0), p.lookup(grazing, 450.0));
+    assert_eq!(
+        p.lookup(f64::INFINITY, f64::INFINITY),
+        p.lookup(normal, 650.0)
+    );
+    assert_eq!(p.lookup(f64::NEG_INFINITY, 1e300), p.lookup(grazing, 650.0));
+}
+
+fn any_f64() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(0.0),
+        Just(-0.0),
+        Just(1.0),
+        Just(f64::MIN_POSITIVE / 4.0),
+        Just(f64::MAX),
+        -2.0..2.0f64,
+        300.0..900.0f64,
+        any::<f64>(),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #[test]
+    fn lookups_never_fail_or_return_nan(c in any_f64(), w in any_f64()) {
+        thread_local! {
+            static TABLES: Vec<SpectralTable> = {
+                let stack = teapot();
+                let base = TableSpec::reflectance()
+                    .with_channels(&[Channel::R, Channel::T])
+                    .with_wavelength_range_nm(480.0, 620.0);
+                vec![
+                    SpectralTable::build(&stack, &base.clone().with_nodes(8, 8)).unwrap(),
+                    SpectralTable::build(&stack, &base.clone().with_nodes(8, 8).with_angle_param(AngleParam::Theta)).unwrap(),
+                    SpectralTable::build(&stack, &base.clone().with_nodes(8, 8).with_angle_param(AngleParam::SinSquared)).unwrap(),
+                    SpectralTable::build(&stack, &base.clone().with_nodes(5, 5).with_tolerance(5e-2)).unwrap(),
+                ]
+            };
+        }
+        TABLES.with(|tables| {
+            for t in tables {
+                let (lo, hi) = t.values().iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+                let v = t.plane(Channel::R).unwrap().lookup(c, w);
+                prop_assert!(v.is_finite() && v >= lo && v <= hi, "{v} at ({c}, {w})");
+                let mut out = [0f32; 2];
+                t.lookup_all(c, w, &mut out);
+                prop_assert_eq!(out[0], v);
+                prop_assert!(out[1].is_finite());
+            }
+            Ok(())
+        })?;
+    }
+}
+
+#[test]
+fn raw_export_has_the_documented_layout() {
+    let table: SpectralTable = SpectralTable::build(
+        &coated_glass(),
+        &TableSpec::reflectance()
+            .with_channels(&[
+                Channel::R,
+                Channel::new(Quantity::Transmittance, Polarization::P),
+            ])
+            .with_nodes(4, 6),
+    )
+    .unwrap();
+    let raw = table.to_raw_f32();
+    let u32_at = |o: usize| u32::from_le_bytes(raw[o..o + 4].try_into().unwrap());
+    let f32_at = |o: usize| f32::from_le_bytes(raw[o..o + 4].try_into().unwrap());
+    assert_eq!(&raw[0..8], b"MFTABLE\0");
+    assert_eq!(u32_at(8), 1);
+    assert_eq!((u32_at(12), u32_at(16), u32_at(20)), (2, 4, 6));
+    assert_eq!(u32_at(24), 0, "cos θ₀ coordinate");
+    assert_eq!(u32_at(28), 3, "both axes uniform");
+    assert_eq!((u32_at(32), u32_at(36)), (2, 3 + 1), "R unpolarized, T p");
+    let mut o = 40;
+    for &u in table
+        .angle_axis()
+        .nodes()
+        .iter()
+        .chain(table.wavelength_axis().nodes())
+    {
+        assert_eq!(f32_at(o), u as f32);
+        o += 4;
+    }
+    for &v in table.values() {
+        assert_eq!(f32_at(o), v);
+        o += 4;
+    }
+    assert_eq!(o, raw.len());
+}
+
+#[cfg(feature = "serde")]
+mod files {
+    use super::*;
+
+    fn sample_tables() -> (SpectralTable<f32>, SpectralTable<f64>, SpectralTable<f32>) {
+        let stack = teapot();
+        let spec = TableSpec::reflectance()
+            .with_channels(&all_channels())
+            .with_nodes(12, 17)
+            .with_error_check(ErrorCheck::BetweenNodes);
+        let refined = TableSpec::reflectance()
+            .with_nodes(5, 5)
+            .with_wavelength_range_nm(500.0, 600.0)
+            .with_angle_param(AngleParam::Theta)
+            .with_tolerance(2e-2);
+        (
+            SpectralTable::build(&stack, &spec).unwrap(),
+            SpectralTable::build(&stack, &spec).unwrap(),
+            SpectralTable::build(&stack, &refined).unwrap(),
+        )
+    }
+
+    fn bits32(t: &SpectralTable<f32>) -> Vec<u32> {
+        t.values().iter().map(|v| v.to_bits()).collect()
+    }
+
+    #[test]
+    fn save_then_load_round_trips_bit_exactly() {
+        let (a, b, c) = sample_tables();
+        for t in [&a, &c] {
+            let back = SpectralTable::<f32>::from_json(&t.to_json()).unwrap();
+            assert_eq!(&back, t);
+            assert_eq!(bits32(&back), bits32(t));
+            let nodes = |t: &SpectralTable<f32>| {
+                t.angle_axis()
+                    .nodes()
+                    .iter()
+                    .chain(t.wavelength_axis().nodes())
+                    .map(|x| x.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(nodes(&back), nodes(t));
+            assert_eq!(back.report(), t.report());
+        }
+        let back = SpectralTable::<f64>::from_json(&b.to_json()).unwrap();
+        assert_eq!(back, b);
+        let dir = std::env::temp_dir().join(format!("multifilm-table-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("teapot.json");
+        c.save(&path).unwrap();
+        assert_eq!(SpectralTable::<f32>::load(&path).unwrap(), c);
+        std::fs::remove_dir_all(&dir).unwrap();
+        let missing = SpectralTable::<f32>::load(dir.join("nothing.json")).unwrap_err();
+        assert!(matches!(missing, Error::Io { .. }), "{missing:?}");
+    }
+
+    fn load_err(text: &str) -> String {
+        match SpectralTable::<f32>::from_json(text) {
+            Err(Error::Parse { message }) => message,
+            other => panic!("expected a parse error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn corrupt_and_wrong_version_files_are_clear_errors() {
+        let (a, b, _) = sample_tables();
+        let good = a.to_json();
+        let value: serde_json::Value = serde_json::from_str(&good).unwrap();
+        let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+            let mut v = value.clone();
+            f(&mut v);
+            v.to_string()
+        };
+        let version = edit(&|v| v["version"] = 2.into());
+        assert!(load_err(&version).contains("version 2 is not supported"));
+        let no_version = edit(&|v| {
+            v.as_object_mut().unwrap().remove("version");
+        });
+        assert!(load_err(&no_version).contains("no integer \"version\""));
+        let format = edit(&|v| v["format"] = "something-else".into());
+        assert!(load_err(&format).contains("not a multifilm table file"));
+        let kind = edit(&|v| v["kind"] = "colour".into());
+        assert!(load_err(&kind).contains("holds a 'colour' table"));
+        // One flipped hex digit in the values: the checksum catches it.
+        let hex = value["values_hex"].as_str().unwrap().to_string();
+        let mut flipped = hex.into_bytes();
+        flipped[10] = if flipped[10] == b'0' { b'1' } else { b'0' };
+        let flipped = String::from_utf8(flipped).unwrap();
+        let corrupt = edit(&|v| v["values_hex"] = flipped.clone().into());
+        assert!(load_err(&corrupt).contains("corrupt"));
+        let short = edit(&|v| {
+            v["angle_axis"]["count"] = 11.into();
+        });
+        assert!(load_err(&short).contains("values_hex holds"));
+        let channel = edit(&|v| v["channels"][0] = "Q".into());
+        assert!(load_err(&channel).contains("unknown table channel 'Q'"));
+        let axis = edit(&|v| v["wavelength_axis"]["end"] = "-5.0".into());
+        assert!(load_err(&axis).contains("wavelength_axis"));
+        let garbage = &good[..good.len() / 2];
+        assert!(load_err(garbage).contains("not valid JSON"));
+        let f64_file = b.to_json();
+        assert!(load_err(&f64_file).contains("stores f64 values"));
+        let missing = edit(&|v| {
+            v.as_object_mut().unwrap().remove("channels");
+        });
+        assert!(load_err(&missing).contains("channels"));
+    }
+
+    #[test]
+    fn report_survives_with_its_numbers() {
+        let (a, _, c) = sample_tables();
+        let back = SpectralTable::<f32>::from_json(&c.to_json()).unwrap();
+        let r: &BuildReport = back.report();
+        assert_eq!(r.tolerance, Some(2e-2));
+        assert_eq!(r.max_error_checked, c.report().max_error_checked);
+        assert!(a.report().max_error_checked.is_some());
+    }
+}
+
+#[test]
+fn an_unreachable_tolerance_is_a_clear_error() {
+    // In sin θ₀ the reflectance has an infinite slope at grazing incidence (cos θ₀ = √(1 − u²)),
+    // so bisection gains only √2 per level there and runs into the index-map limit.
+    let spec = TableSpec::reflectance()
+        .with_nodes(5, 5)
+        .with_wavelength_range_nm(500.0, 600.0)
+        .with_angle_param(AngleParam::SinTheta)
+        .with_tolerance(2e-2);
+    match SpectralTable::<f32>::build(&teapot(), &spec) {
+        Err(Error::InvalidParameter { what, reason }) => {
+            assert_eq!(what, "table spec tolerance");
+            assert!(reason.contains("could not be met"), "{reason}");
+        }
+        other => panic!("expected an error, got {other:?}"),
+    }
+}
