@@ -37,13 +37,16 @@
 //! ```
 
 mod adaptive;
+pub use adaptive::SAFETY;
 mod axis;
+mod colour;
 #[cfg(feature = "serde")]
 mod io;
 mod raw;
 mod spectral;
 
 pub use axis::{Axis, SNAP};
+pub use colour::{ColourReport, ColourSample, ColourTable, ColourTableSpec};
 #[cfg(feature = "serde")]
 pub use io::{FORMAT_NAME, FORMAT_VERSION};
 pub use raw::RAW_MAGIC;

@@ -539,3 +539,99 @@ fn an_unreachable_tolerance_is_a_clear_error() {
         other => panic!("expected an error, got {other:?}"),
     }
 }
+
+mod colour_tables {
+    use super::*;
+    use multifilm::colour::{
+        Adaptation, BandOptions, Illuminant, Observer, Sampling, StackColour, Xyz,
+    };
+    use multifilm::table::{ColourTable, ColourTableSpec};
+
+    fn teapot_colour() -> StackColour {
+        StackColour::new(
+            &teapot(),
+            Illuminant::d65(),
+            Observer::Cie1931,
+            Sampling::Bands(16, BandOptions::default()),
+        )
+        .unwrap()
+        .with_adaptation(Adaptation::BradfordToD65)
+    }
+
+    #[test]
+    fn colour_table_agrees_with_direct_colour_within_its_tolerance() {
+        let colour = teapot_colour();
+        let tol = 0.5;
+        let spec = ColourTableSpec::reflectance(17).with_tolerance_de2000(tol);
+        let table = ColourTable::build(&colour, &spec).unwrap();
+        let report = *table.report();
+        assert!(report.max_de2000 <= tol && report.angle_nodes > 17, "{report:?}");
+        let mut rng = ChaCha8Rng::seed_from_u64(99);
+        let mut worst = 0.0f64;
+        for _ in 0..400 {
+            let c: f64 = rng.gen_range(0.0..1.0);
+            let xyz = colour.reflectance_xyz(c);
+            let rgb = colour.linear_srgb(xyz);
+            let s = table.lookup(c);
+            worst = worst.max(table.delta_e_2000(&s, xyz));
+            // XYZ and RGB agree with the direct values to the interpolation error.
+            for (k, v) in [rgb.r, rgb.g, rgb.b].into_iter().enumerate() {
+                assert!((s.linear_srgb[k] as f64 - v).abs() < 0.05, "rgb {k} at {c}");
+            }
+            assert_eq!(table.lookup_linear_srgb(c), s.linear_srgb);
+            assert_eq!(table.lookup_xyz(c), s.xyz);
+        }
+        assert!(worst <= tol, "random-angle ΔE00 {worst:.3} > tolerance {tol}");
+    }
+
+    #[test]
+    fn colour_table_is_exact_at_nodes_and_clamps() {
+        let colour = teapot_colour();
+        let table = ColourTable::build(&colour, &ColourTableSpec::reflectance(33)).unwrap();
+        assert_eq!(table.values().len(), 6 * 33);
+        assert_eq!(table.bytes(), 6 * 33 * 4 + (33 + 32) * 8);
+        for &c in table.axis().nodes() {
+            let xyz = colour.reflectance_xyz(c);
+            let rgb = colour.linear_srgb(xyz);
+            let s = table.lookup(c);
+            assert_eq!(s.xyz, [xyz.x as f32, xyz.y as f32, xyz.z as f32]);
+            assert_eq!(s.linear_srgb, [rgb.r as f32, rgb.g as f32, rgb.b as f32]);
+        }
+        let grazing = table.lookup(0.0);
+        assert_eq!(table.lookup(f64::NAN), grazing);
+        assert_eq!(table.lookup(-3.0), grazing);
+        assert_eq!(table.lookup(f64::INFINITY), table.lookup(1.0));
+        // The white point is the illuminant's (Y = 1).
+        let w: Xyz = table.white();
+        assert!((w.y - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn invalid_colour_specs_are_errors() {
+        let colour = teapot_colour();
+        for spec in [
+            ColourTableSpec::reflectance(1),
+            ColourTableSpec::reflectance(8).with_angle_range_deg(50.0, 40.0),
+            ColourTableSpec::reflectance(8).with_tolerance_de2000(0.0),
+        ] {
+            let err = ColourTable::build(&colour, &spec).unwrap_err();
+            assert!(matches!(err, Error::InvalidParameter { .. }), "{err:?}");
+        }
+    }
+
+    #[cfg(feature = "serde")]
+    #[test]
+    fn colour_table_save_load_round_trips_and_rejects_corruption() {
+        let table = ColourTable::build(&teapot_colour(), &ColourTableSpec::reflectance(9)).unwrap();
+        let json = table.to_json();
+        let back = ColourTable::from_json(&json).unwrap();
+        assert_eq!(back, table);
+        let bits = |t: &ColourTable| t.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&back), bits(&table));
+        let wrong = json.replace("\"version\":1", "\"version\":7");
+        let err = ColourTable::from_json(&wrong).unwrap_err().to_string();
+        assert!(err.contains("version 7 is not supported"), "{err}");
+        let spectral = SpectralTable::<f32>::from_json(&json).unwrap_err().to_string();
+        assert!(spectral.contains("holds a 'colour' table"), "{spectral}");
+    }
+}

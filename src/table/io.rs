@@ -11,7 +11,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::axis::{Axis, Recipe};
-use super::{AngleParam, BuildReport, Channel, SpectralTable, TableValue};
+use super::{
+    AngleParam, BuildReport, Channel, ColourReport, ColourTable, Quantity, SpectralTable,
+    TableValue,
+};
+use crate::colour::Xyz;
 use crate::error::{Error, Result};
 
 /// The `format` field of every table file.
@@ -356,5 +360,106 @@ impl<T: TableValue> SpectralTable<T> {
             message: format!("{}: {e}", path.display()),
         })?;
         Self::from_json(&text)
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ColourReportFile {
+    angle_nodes: usize,
+    tolerance_de2000: Option<Exact>,
+    max_de2000: Exact,
+    mean_de2000: Exact,
+    max_abs_rgb: Exact,
+    evaluations: usize,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ColourFile {
+    format: String,
+    version: u64,
+    kind: String,
+    quantity: String,
+    white_xyz: [Exact; 3],
+    cos_theta_axis: AxisFile,
+    /// `[X, Y, Z, R, G, B]` per node as f32.
+    values_hex: String,
+    checksum_fnv1a64: String,
+    report: ColourReportFile,
+}
+
+impl ColourTable {
+    /// The table as JSON (format as for spectral tables, `kind` = `colour`).
+    pub fn to_json(&self) -> String {
+        let (values_hex, checksum) = values_to_hex(self.values());
+        let r = self.report();
+        let w = self.white();
+        let file = ColourFile {
+            format: FORMAT_NAME.into(),
+            version: FORMAT_VERSION,
+            kind: "colour".into(),
+            quantity: match self.quantity() {
+                Quantity::Reflectance => "R".into(),
+                Quantity::Transmittance => "T".into(),
+            },
+            white_xyz: [Exact(w.x), Exact(w.y), Exact(w.z)],
+            cos_theta_axis: AxisFile::of(self.axis()),
+            values_hex,
+            checksum_fnv1a64: checksum,
+            report: ColourReportFile {
+                angle_nodes: r.angle_nodes,
+                tolerance_de2000: r.tolerance_de2000.map(Exact),
+                max_de2000: Exact(r.max_de2000),
+                mean_de2000: Exact(r.mean_de2000),
+                max_abs_rgb: Exact(r.max_abs_rgb),
+                evaluations: r.evaluations,
+            },
+        };
+        serde_json::to_string(&file).expect("a table always serializes")
+    }
+
+    /// A table from [`ColourTable::to_json`] output, bit-exact.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] as for [`SpectralTable::from_json`].
+    pub fn from_json(text: &str) -> Result<Self> {
+        let value = envelope(text, "colour")?;
+        let file: ColourFile =
+            serde_json::from_value(value).map_err(|e| parse_err(format!("table file: {e}")))?;
+        let quantity = match file.quantity.as_str() {
+            "R" => Quantity::Reflectance,
+            "T" => Quantity::Transmittance,
+            other => {
+                return Err(parse_err(format!(
+                    "table file quantity '{other}' is not R or T"
+                )));
+            }
+        };
+        let axis = file.cos_theta_axis.axis("cos_theta_axis")?;
+        if !axis.is_uniform() || axis.range().0 < 0.0 || axis.range().1 > 1.0 {
+            return Err(parse_err(
+                "table file cos_theta_axis must be uniform within [0, 1]",
+            ));
+        }
+        let values =
+            values_from_hex::<f32>(&file.values_hex, &file.checksum_fnv1a64, 6 * axis.len())?;
+        let [x, y, z] = file.white_xyz;
+        let r = file.report;
+        let report = ColourReport {
+            angle_nodes: r.angle_nodes,
+            tolerance_de2000: r.tolerance_de2000.map(|t| t.0),
+            max_de2000: r.max_de2000.0,
+            mean_de2000: r.mean_de2000.0,
+            max_abs_rgb: r.max_abs_rgb.0,
+            evaluations: r.evaluations,
+        };
+        Ok(Self::from_parts(
+            quantity,
+            axis,
+            values,
+            Xyz::new(x.0, y.0, z.0),
+            report,
+        ))
     }
 }
