@@ -162,8 +162,8 @@ impl ColourTable {
                 let de = table.delta_e_2000(&s, Xyz::new(xyz[0], xyz[1], xyz[2]));
                 max_de = max_de.max(de);
                 sum_de += de;
-                for k in 0..3 {
-                    max_rgb = max_rgb.max((s.linear_srgb[k] as f64 - rgb[k]).abs());
+                for (&l, &d) in s.linear_srgb.iter().zip(&rgb) {
+                    max_rgb = max_rgb.max((l as f64 - d).abs());
                 }
             }
             evaluations += nodes + mids.len();
