@@ -2,7 +2,7 @@
 //! the guaranteed error between them, clamping and NaN-freedom, save/load and the raw export.
 
 use multifilm::table::{
-    AngleParam, BuildReport, Channel, ErrorCheck, Polarization, Quantity, SpectralTable, TableSpec,
+    AngleParam, Channel, ErrorCheck, Polarization, Quantity, SpectralTable, TableSpec,
 };
 use multifilm::{Error, Layer, Material, Stack};
 use proptest::prelude::*;
@@ -406,6 +406,7 @@ fn raw_export_has_the_documented_layout() {
 #[cfg(feature = "serde")]
 mod files {
     use super::*;
+    use multifilm::table::BuildReport;
 
     fn sample_tables() -> (SpectralTable<f32>, SpectralTable<f64>, SpectralTable<f32>) {
         let stack = teapot();
@@ -565,7 +566,10 @@ mod colour_tables {
         let spec = ColourTableSpec::reflectance(17).with_tolerance_de2000(tol);
         let table = ColourTable::build(&colour, &spec).unwrap();
         let report = *table.report();
-        assert!(report.max_de2000 <= tol && report.angle_nodes > 17, "{report:?}");
+        assert!(
+            report.max_de2000 <= tol && report.angle_nodes > 17,
+            "{report:?}"
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(99);
         let mut worst = 0.0f64;
         for _ in 0..400 {
@@ -581,7 +585,10 @@ mod colour_tables {
             assert_eq!(table.lookup_linear_srgb(c), s.linear_srgb);
             assert_eq!(table.lookup_xyz(c), s.xyz);
         }
-        assert!(worst <= tol, "random-angle ΔE00 {worst:.3} > tolerance {tol}");
+        assert!(
+            worst <= tol,
+            "random-angle ΔE00 {worst:.3} > tolerance {tol}"
+        );
     }
 
     #[test]
@@ -631,7 +638,9 @@ mod colour_tables {
         let wrong = json.replace("\"version\":1", "\"version\":7");
         let err = ColourTable::from_json(&wrong).unwrap_err().to_string();
         assert!(err.contains("version 7 is not supported"), "{err}");
-        let spectral = SpectralTable::<f32>::from_json(&json).unwrap_err().to_string();
+        let spectral = SpectralTable::<f32>::from_json(&json)
+            .unwrap_err()
+            .to_string();
         assert!(spectral.contains("holds a 'colour' table"), "{spectral}");
     }
 }
