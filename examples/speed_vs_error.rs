@@ -1,0 +1,803 @@
+//! `speed_vs_error`: time per evaluation against error for every way this crate offers to get a
+//! reflectance or a colour, on the paper's three Table 1 stacks (Hirayama et al. 2000, Fig. 9).
+//!
+//! ```text
+//! cargo run --release --example speed_vs_error
+//! ```
+//! Writes `docs/speed-vs-error.md` and `docs/images/speed-vs-error.png`; the last line of stdout
+//! is a JSON summary `{"methods": [...], "recommended": {...}}`.
+//!
+//! Method: for each stack, a fixed set of random queries (seeded): 25 600 (cos θ₀, λ) pairs for
+//! reflectance (cos θ₀ uniform in [0, 1], λ uniform in 360–830 nm) and 256 angles for colour
+//! (cos θ₀ uniform). Errors are against direct f64 evaluation (reflectance) and against a
+//! converged colour (band-averaged, 94 bins of 5 nm, 32 sub-samples per period; checked against
+//! the CIE 1 nm sum). Times are medians over repeated passes over the query set in this run.
+
+use std::fmt::Write as _;
+use std::hint::black_box;
+use std::time::Instant;
+
+use multifilm::colour::{
+    Adaptation, BandOptions, Illuminant, Lab, Observer, Sampling, SpectralWeights, StackColour, Xyz,
+};
+use multifilm::table::{AngleParam, ColourTable, ColourTableSpec, SpectralTable, TableSpec};
+use multifilm::{Layer, Material, SampledStack, Stack, library};
+use plotters::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+type Fallible<T> = Result<T, Box<dyn std::error::Error>>;
+/// The error a plot panel shows for a method.
+type Metric = fn(&Method) -> Option<f64>;
+
+const W_MIN: f64 = 360.0;
+const W_MAX: f64 = 830.0;
+/// Random wavelengths × angles per wavelength in the reflectance query set.
+const R_WAVELENGTHS: usize = 400;
+const R_ANGLES: usize = 64;
+const COLOUR_ANGLES: usize = 256;
+/// Timing passes per method (the median is reported).
+const PASSES: usize = 9;
+
+const FIXED_GRIDS: [(usize, usize); 5] = [(32, 48), (64, 95), (90, 95), (128, 189), (256, 377)];
+const TOLERANCES: [f64; 3] = [1e-2, 3e-3, 1e-3];
+const COLOUR_NODES: [usize; 4] = [16, 32, 64, 256];
+const BIN_COUNTS: [usize; 3] = [8, 16, 32];
+const STUDY_NODES: [usize; 4] = [32, 64, 128, 256];
+
+/// One row of the report.
+#[derive(Clone)]
+struct Method {
+    name: String,
+    stack: String,
+    family: &'static str,
+    /// What one evaluation yields: `R(cos,λ)` or `colour(cos)`.
+    unit: &'static str,
+    ns_per_eval: f64,
+    /// For spectral paths: the time to make one colour from them.
+    ns_per_colour: Option<f64>,
+    max_abs_err_r: Option<f64>,
+    mean_de: Option<f64>,
+    max_de: Option<f64>,
+    bytes: usize,
+    note: String,
+}
+
+fn dielectric(n: f64) -> Material {
+    Material::constant(n, 0.0)
+        .expect("a valid index")
+        .with_name(format!("n={n}"))
+}
+
+/// The paper's Table 1 stacks with the library's metals and silicon.
+fn stacks() -> Fallible<Vec<(String, Stack)>> {
+    let a = || dielectric(1.4);
+    let b = || dielectric(2.0);
+    let m = |name: &str| library::material(name);
+    Ok(vec![
+        (
+            "teapot".into(),
+            Stack::with_ambient_index(
+                1.0,
+                vec![
+                    Layer::new(a(), 1000.0),
+                    Layer::new(m("Ag")?, 5.0),
+                    Layer::new(a(), 1000.0),
+                ],
+                m("Al")?,
+            )?,
+        ),
+        (
+            "cylinder".into(),
+            Stack::with_ambient_index(
+                1.0,
+                vec![
+                    Layer::new(b(), 1000.0),
+                    Layer::new(a(), 1000.0),
+                    Layer::new(b(), 1000.0),
+                    Layer::new(a(), 1000.0),
+                ],
+                m("Si")?,
+            )?,
+        ),
+        (
+            "sphere".into(),
+            Stack::with_ambient_index(
+                1.0,
+                vec![
+                    Layer::new(a(), 1000.0),
+                    Layer::new(m("Au")?, 5.0),
+                    Layer::new(a(), 1000.0),
+                ],
+                m("Cu")?,
+            )?,
+        ),
+    ])
+}
+
+/// The converged colour: 94 band-averaged bins of 5 nm, 32 sub-samples per fringe period.
+fn reference_sampling() -> Sampling {
+    Sampling::Bands(
+        94,
+        BandOptions {
+            samples_per_period: 32.0,
+            min_subsamples: 8,
+            max_subsamples: 256,
+        },
+    )
+}
+
+/// The angular-coordinate study: max |ΔR| of interpolation along the angle only (queries at the
+/// wavelength nodes, 900 angles 0.05°, 0.15°, …, 89.95°) for each coordinate and node count.
+fn angle_study(stack: &Stack) -> Fallible<Vec<(AngleParam, Vec<f64>)>> {
+    let params = [
+        AngleParam::CosTheta,
+        AngleParam::Theta,
+        AngleParam::SinTheta,
+        AngleParam::SinSquared,
+    ];
+    let mut rows = Vec::new();
+    for p in params {
+        let mut errs = Vec::new();
+        for &na in &STUDY_NODES {
+            let spec = TableSpec::reflectance()
+                .with_wavelength_range_nm(W_MIN, W_MAX)
+                .with_nodes(na, 48)
+                .with_angle_param(p);
+            let table: SpectralTable<f64> = SpectralTable::build(stack, &spec)?;
+            let plane = table.plane(multifilm::table::Channel::R)?;
+            let mut worst = 0.0f64;
+            for &w in table.wavelength_axis().nodes() {
+                let sample = stack.sample(w)?;
+                for i in 0..900 {
+                    let c = ((i as f64 + 0.5) * 0.1).to_radians().cos();
+                    worst =
+                        worst.max((plane.lookup(c, w) - sample.reflectance(c).unpolarized()).abs());
+                }
+            }
+            errs.push(worst);
+        }
+        rows.push((p, errs));
+    }
+    Ok(rows)
+}
+
+/// Median over passes of (time of one pass / evaluations per pass), in ns.
+fn median_ns(evals_per_pass: usize, mut pass: impl FnMut()) -> f64 {
+    pass(); // warm-up
+    let mut t: Vec<f64> = (0..PASSES)
+        .map(|_| {
+            let t0 = Instant::now();
+            pass();
+            t0.elapsed().as_secs_f64() * 1e9 / evals_per_pass as f64
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
+/// The reflectance query set of one stack and its direct values.
+struct RQueries {
+    samples: Vec<SampledStack>,
+    /// (sample index, cos θ₀, wavelength, direct R).
+    points: Vec<(usize, f64, f64, f64)>,
+}
+
+fn r_queries(stack: &Stack, seed: u64) -> Fallible<RQueries> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut samples = Vec::new();
+    let mut points = Vec::new();
+    for i in 0..R_WAVELENGTHS {
+        let w = rng.gen_range(W_MIN..W_MAX);
+        let s = stack.sample(w)?;
+        for _ in 0..R_ANGLES {
+            let c: f64 = rng.gen_range(0.0..1.0);
+            points.push((i, c, w, s.evaluate(c).r()));
+        }
+        samples.push(s);
+    }
+    Ok(RQueries { samples, points })
+}
+
+/// Colour of a spectral table at cos θ₀: lookups at the table's wavelength nodes, integrated
+/// against the CIE products as a piecewise-linear spectrum.
+fn table_colour(
+    table: &SpectralTable,
+    weights: &SpectralWeights,
+    nodes: &[f64],
+    c: f64,
+    buf: &mut [f64],
+) -> Xyz {
+    let plane = table.plane(multifilm::table::Channel::R).expect("R table");
+    for (b, &w) in buf.iter_mut().zip(nodes) {
+        *b = plane.lookup(c, w) as f64;
+    }
+    weights.xyz(buf)
+}
+
+fn de_stats(reference: &[Lab], got: impl Iterator<Item = Lab>) -> (f64, f64) {
+    let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0usize);
+    for (r, g) in reference.iter().zip(got) {
+        let d = r.delta_e_2000(&g);
+        sum += d;
+        max = max.max(d);
+        n += 1;
+    }
+    (sum / n as f64, max)
+}
+
+fn main() -> Fallible<()> {
+    let started = Instant::now();
+    let illuminant = Illuminant::d65();
+    let observer = Observer::Cie1931;
+    let mut methods: Vec<Method> = Vec::new();
+    let mut notes = String::new();
+    let mut study = String::new();
+    writeln!(
+        study,
+        "| stack | coordinate | {} |",
+        STUDY_NODES.map(|n| format!("{n} nodes")).join(" | ")
+    )?;
+    writeln!(study, "|---|---|{}", "---:|".repeat(STUDY_NODES.len()))?;
+    for (si, (name, stack)) in stacks()?.into_iter().enumerate() {
+        eprintln!("{name}: angle study");
+        for (p, errs) in angle_study(&stack)? {
+            writeln!(
+                study,
+                "| {name} | {} | {} |",
+                p.name(),
+                errs.iter()
+                    .map(|e| format!("{e:.2e}"))
+                    .collect::<Vec<_>>()
+                    .join(" | ")
+            )?;
+        }
+        eprintln!("{name}: queries");
+        let rq = r_queries(&stack, 10 + si as u64)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(100 + si as u64);
+        let angles: Vec<f64> = (0..COLOUR_ANGLES)
+            .map(|_| rng.gen_range(0.0..1.0))
+            .collect();
+        let reference_colour =
+            StackColour::new(&stack, illuminant, observer, reference_sampling())?;
+        let white = reference_colour.white();
+        let reference: Vec<Lab> = angles
+            .iter()
+            .map(|&c| reference_colour.reflectance_xyz(c).to_lab(white))
+            .collect();
+        let cie1nm = StackColour::new(&stack, illuminant, observer, Sampling::Cie1nm)?;
+        let (mean_1nm, max_1nm) = de_stats(
+            &reference,
+            angles
+                .iter()
+                .map(|&c| cie1nm.reflectance_xyz(c).to_lab(white)),
+        );
+        writeln!(
+            notes,
+            "- {name}: the reference colour ({} evaluations per colour) differs from the CIE 1 nm sum by mean ΔE₀₀ {mean_1nm:.4}, max {max_1nm:.4}.",
+            reference_colour.cost()
+        )?;
+
+        // Direct f64 evaluation.
+        let n_r = rq.points.len();
+        let ns_direct = median_ns(n_r, || {
+            let mut acc = 0.0;
+            for &(i, c, _, _) in &rq.points {
+                acc += rq.samples[i].reflectance(black_box(c)).unpolarized();
+            }
+            black_box(acc);
+        });
+        let ns_direct_colour = median_ns(32, || {
+            for &c in &angles[..32] {
+                black_box(cie1nm.reflectance_xyz(black_box(c)));
+            }
+        });
+        methods.push(Method {
+            name: "direct-f64".into(),
+            stack: name.clone(),
+            family: "direct",
+            unit: "R(cos,λ)",
+            ns_per_eval: ns_direct,
+            ns_per_colour: Some(ns_direct_colour),
+            max_abs_err_r: Some(0.0),
+            mean_de: Some(mean_1nm),
+            max_de: Some(max_1nm),
+            bytes: 0,
+            note: "the reference for R; its colour is the CIE 1 nm sum (471 evaluations)".into(),
+        });
+
+        // Spectral tables: fixed grids and error-controlled builds.
+        let mut specs: Vec<(String, &'static str, TableSpec)> = FIXED_GRIDS
+            .iter()
+            .map(|&(na, nw)| {
+                (
+                    format!("table-{na}x{nw}-linear"),
+                    "spectral table",
+                    TableSpec::reflectance()
+                        .with_wavelength_range_nm(W_MIN, W_MAX)
+                        .with_nodes(na, nw),
+                )
+            })
+            .collect();
+        for &tol in &TOLERANCES {
+            specs.push((
+                format!("table-tol{tol:e}-linear"),
+                "error-controlled table",
+                TableSpec::reflectance()
+                    .with_wavelength_range_nm(W_MIN, W_MAX)
+                    .with_nodes(17, 33)
+                    .with_tolerance(tol),
+            ));
+        }
+        let mut buf = Vec::new();
+        for (label, family, spec) in specs {
+            eprintln!("{name}: {label}");
+            let t0 = Instant::now();
+            let table: SpectralTable = SpectralTable::build(&stack, &spec)?;
+            let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+            let plane = table.plane(multifilm::table::Channel::R)?;
+            let max_err = rq
+                .points
+                .iter()
+                .map(|&(_, c, w, r)| (plane.lookup(c, w) as f64 - r).abs())
+                .fold(0.0, f64::max);
+            let ns = median_ns(n_r, || {
+                let mut acc = 0.0f32;
+                for &(_, c, w, _) in &rq.points {
+                    acc += plane.lookup(black_box(c), black_box(w));
+                }
+                black_box(acc);
+            });
+            let nodes = table.wavelength_axis().nodes().to_vec();
+            let weights = SpectralWeights::for_samples_integrated(&nodes, illuminant, observer)?;
+            buf.resize(nodes.len(), 0.0);
+            let (mean_de, max_de) = de_stats(
+                &reference,
+                angles
+                    .iter()
+                    .map(|&c| table_colour(&table, &weights, &nodes, c, &mut buf).to_lab(white)),
+            );
+            let ns_colour = median_ns(angles.len(), || {
+                for &c in &angles {
+                    black_box(table_colour(
+                        &table,
+                        &weights,
+                        &nodes,
+                        black_box(c),
+                        &mut buf,
+                    ));
+                }
+            });
+            let (na, nw) = (table.angle_axis().len(), table.wavelength_axis().len());
+            let name_full = if family == "error-controlled table" {
+                format!("{label} ({na}x{nw})")
+            } else {
+                label
+            };
+            methods.push(Method {
+                name: name_full,
+                stack: name.clone(),
+                family,
+                unit: "R(cos,λ)",
+                ns_per_eval: ns,
+                ns_per_colour: Some(ns_colour),
+                max_abs_err_r: Some(max_err),
+                mean_de: Some(mean_de),
+                max_de: Some(max_de),
+                bytes: table.bytes(),
+                note: format!(
+                    "{na}×{nw} nodes{}, built in {build_ms:.0} ms; colour = {nw} lookups + dot product",
+                    if table.angle_axis().is_uniform() && table.wavelength_axis().is_uniform() {
+                        ""
+                    } else {
+                        " (non-uniform)"
+                    }
+                ),
+            });
+        }
+
+        // 1-D colour tables from the converged band-averaged colour: their error is the table's own.
+        let colour94 = StackColour::new(&stack, illuminant, observer, reference_sampling())?
+            .with_adaptation(Adaptation::BradfordToD65);
+        let colour_specs = COLOUR_NODES
+            .iter()
+            .map(|&n| (format!("colour-table-{n}"), ColourTableSpec::reflectance(n)))
+            .chain(std::iter::once((
+                "colour-table-tol0.5".to_string(),
+                ColourTableSpec::reflectance(9).with_tolerance_de2000(0.5),
+            )));
+        for (label, spec) in colour_specs {
+            eprintln!("{name}: {label}");
+            let t0 = Instant::now();
+            let table = ColourTable::build(&colour94, &spec)?;
+            let n = table.axis().len();
+            let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+            let (mean_de, max_de) = de_stats(
+                &reference,
+                angles.iter().map(|&c| {
+                    let x = table.lookup_xyz(c);
+                    Xyz::new(x[0] as f64, x[1] as f64, x[2] as f64).to_lab(white)
+                }),
+            );
+            let ns = median_ns(angles.len() * 64, || {
+                let mut acc = 0.0f32;
+                for _ in 0..64 {
+                    for &c in &angles {
+                        acc += table.lookup_linear_srgb(black_box(c))[1];
+                    }
+                }
+                black_box(acc);
+            });
+            methods.push(Method {
+                name: if spec.tolerance_de2000.is_some() {
+                    format!("{label} ({n})")
+                } else {
+                    label
+                },
+                stack: name.clone(),
+                family: "colour table",
+                unit: "colour(cos)",
+                ns_per_eval: ns,
+                ns_per_colour: Some(ns),
+                max_abs_err_r: None,
+                mean_de: Some(mean_de),
+                max_de: Some(max_de),
+                bytes: table.bytes(),
+                note: format!(
+                    "linear sRGB + XYZ at {n} cos θ₀ nodes from 94 band-averaged bins ({} evaluations per node), built in {build_ms:.0} ms; build's own midpoint check: max ΔE₀₀ {:.3}",
+                    colour94.cost(),
+                    table.report().max_de2000
+                ),
+            });
+        }
+
+        // Direct colour from spectral bins (the colour module).
+        for &bins in &BIN_COUNTS {
+            for (label, sampling) in [
+                (
+                    format!("bins-{bins}-band-averaged"),
+                    Sampling::Bands(bins, BandOptions::default()),
+                ),
+                (
+                    format!("bins-{bins}-bin-means"),
+                    Sampling::BinMeans(bins, BandOptions::default()),
+                ),
+                (format!("bins-{bins}-point-samples"), Sampling::Points(bins)),
+            ] {
+                eprintln!("{name}: {label}");
+                let colour = StackColour::new(&stack, illuminant, observer, sampling)?;
+                let (mean_de, max_de) = de_stats(
+                    &reference,
+                    angles
+                        .iter()
+                        .map(|&c| colour.reflectance_xyz(c).to_lab(white)),
+                );
+                let subset = &angles[..32];
+                let ns = median_ns(subset.len(), || {
+                    for &c in subset {
+                        black_box(colour.reflectance_xyz(black_box(c)));
+                    }
+                });
+                methods.push(Method {
+                    name: label,
+                    stack: name.clone(),
+                    family: "spectral bins (direct)",
+                    unit: "colour(cos)",
+                    ns_per_eval: ns,
+                    ns_per_colour: Some(ns),
+                    max_abs_err_r: None,
+                    mean_de: Some(mean_de),
+                    max_de: Some(max_de),
+                    bytes: 0,
+                    note: format!("{} stack evaluations per colour", colour.cost()),
+                });
+            }
+        }
+    }
+
+    let recommended = recommend(&methods);
+    write_report(
+        &methods,
+        &recommended,
+        &notes,
+        &study,
+        started.elapsed().as_secs_f64(),
+    )?;
+    plot("docs/images/speed-vs-error.png", &methods)?;
+    println!("{}", json_summary(&methods, &recommended));
+    Ok(())
+}
+
+/// The renderer recommendation, computed from the measurements.
+struct Recommendation {
+    rgb: String,
+    spectral: String,
+    why: String,
+}
+
+fn worst_over_stacks(methods: &[Method], name_prefix: &str, f: impl Fn(&Method) -> f64) -> f64 {
+    methods
+        .iter()
+        .filter(|m| m.name.starts_with(name_prefix))
+        .map(f)
+        .fold(0.0, f64::max)
+}
+
+fn recommend(methods: &[Method]) -> Recommendation {
+    // RGB: the smallest colour table whose max ΔE00 over all three stacks is below 1.
+    let rgb = COLOUR_NODES
+        .iter()
+        .map(|n| format!("colour-table-{n}"))
+        .find(|name| worst_over_stacks(methods, name, |m| m.max_de.unwrap_or(f64::INFINITY)) < 1.0)
+        .unwrap_or_else(|| format!("colour-table-{}", COLOUR_NODES[COLOUR_NODES.len() - 1]));
+    // Spectral: the cheapest (bytes, worst stack) table meeting max |ΔR| ≤ 1e-2 on every stack.
+    let mut best: Option<(usize, String)> = None;
+    let families: Vec<String> = FIXED_GRIDS
+        .iter()
+        .map(|(a, w)| format!("table-{a}x{w}-linear"))
+        .chain(TOLERANCES.iter().map(|t| format!("table-tol{t:e}-linear")))
+        .collect();
+    for f in families {
+        let err = worst_over_stacks(methods, &f, |m| m.max_abs_err_r.unwrap_or(f64::INFINITY));
+        let bytes = methods
+            .iter()
+            .filter(|m| m.name.starts_with(&f))
+            .map(|m| m.bytes)
+            .max()
+            .unwrap_or(usize::MAX);
+        if err <= 1e-2 && best.as_ref().is_none_or(|(b, _)| bytes < *b) {
+            best = Some((bytes, f));
+        }
+    }
+    let spectral = best.map_or("none met 1e-2".to_string(), |(_, f)| f);
+    let rgb_de = worst_over_stacks(methods, &rgb, |m| m.max_de.unwrap_or(0.0));
+    let rgb_ns = worst_over_stacks(methods, &rgb, |m| m.ns_per_eval);
+    let why = format!(
+        "RGB renderer: {rgb} is the smallest 1-D colour table with max ΔE00 < 1 on all three stacks \
+         (worst {rgb_de:.2}) at ≤ {rgb_ns:.1} ns per colour; it is built from band-averaged spectra, \
+         so it does not alias. Spectral renderer: {spectral} is the smallest table with max |ΔR| ≤ 1e-2 \
+         on all three stacks; error-controlled builds get there with fewer bytes than uniform grids \
+         when the stacks' fringes are uneven."
+    );
+    Recommendation { rgb, spectral, why }
+}
+
+fn fmt_opt(v: Option<f64>, prec: usize) -> String {
+    v.map_or("–".into(), |x| {
+        if x != 0.0 && x.abs() < 10f64.powi(-(prec as i32)) {
+            format!("{x:.1e}")
+        } else {
+            format!("{x:.prec$}")
+        }
+    })
+}
+
+fn write_report(
+    methods: &[Method],
+    rec: &Recommendation,
+    notes: &str,
+    study: &str,
+    seconds: f64,
+) -> Fallible<()> {
+    let mut md = String::new();
+    writeln!(
+        md,
+        "# Speed against error: reflectance and colour of the Table 1 stacks\n"
+    )?;
+    writeln!(
+        md,
+        "Generated by `cargo run --release --example speed_vs_error` (do not edit; rerun it). \
+         The stacks are the paper's Table 1 (Hirayama et al. 2000, Fig. 9), smooth, with the \
+         library's metals (Ag, Al, Au, Cu: McPeak 2015; Si: Green 2008) and dielectrics A (n = 1.4) \
+         and B (n = 2.0). This run took {seconds:.0} s.\n"
+    )?;
+    writeln!(
+        md,
+        "**How it was measured.** Reflectance: {} random (cos θ₀, λ) per stack, cos θ₀ uniform in \
+         [0, 1], λ uniform in {W_MIN}–{W_MAX} nm; max |ΔR| against direct f64 evaluation of the \
+         unpolarized R. Colour: {COLOUR_ANGLES} random cos θ₀, reflected colour under D65 (CIE 1931 \
+         observer); ΔE₀₀ against a converged colour (94 band-averaged 5 nm bins, 32 sub-samples per \
+         fringe period). Spectral tables give a colour by looking up their wavelength nodes and \
+         integrating the piecewise-linear spectrum against the CIE products. Times are the median \
+         over {PASSES} passes over the query set, in ns per evaluation on this machine (release \
+         build, one thread); the machine is shared, so absolute times vary between runs, their \
+         ratios much less. Bytes are what the table holds (values, axes, index maps).\n",
+        R_WAVELENGTHS * R_ANGLES
+    )?;
+    writeln!(md, "Convergence of the colour reference:\n\n{notes}")?;
+    for stack in ["teapot", "cylinder", "sphere"] {
+        writeln!(md, "## {stack}\n")?;
+        writeln!(
+            md,
+            "| method | one evaluation | ns/eval | ns/colour | max \\|ΔR\\| | mean ΔE₀₀ | max ΔE₀₀ | bytes | notes |"
+        )?;
+        writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|")?;
+        for m in methods.iter().filter(|m| m.stack == stack) {
+            writeln!(
+                md,
+                "| {} | {} | {:.1} | {} | {} | {} | {} | {} | {} |",
+                m.name,
+                m.unit,
+                m.ns_per_eval,
+                m.ns_per_colour.map_or("–".into(), |v| format!("{v:.0}")),
+                fmt_opt(m.max_abs_err_r, 4),
+                fmt_opt(m.mean_de, 3),
+                fmt_opt(m.max_de, 3),
+                m.bytes,
+                m.note
+            )?;
+        }
+        writeln!(md)?;
+    }
+    writeln!(
+        md,
+        "![ns per evaluation against error](images/speed-vs-error.png)\n"
+    )?;
+    writeln!(md, "## The angular coordinate of spectral tables\n")?;
+    writeln!(
+        md,
+        "Max |ΔR| of interpolating along the angle only (queries at the 48 wavelength nodes, 900 \
+         angles 0.05°, 0.15°, …, 89.95°), for the same number of uniformly spaced angle nodes in \
+         each coordinate. This is the measurement behind the default `cos_theta` \
+         (`docs/tables.md`).\n\n{study}"
+    )?;
+    writeln!(md, "## Not measured here\n")?;
+    writeln!(
+        md,
+        "- Rough substrates (σ₀ = 50 nm, τ = 300 nm): the rough module is not on this branch yet, \
+         so k_r/k_d tables are not in this report.\n\
+         - An f32/SIMD fast path of the direct evaluation: none exists on this branch yet.\n"
+    )?;
+    writeln!(md, "## Recommended setting for a renderer\n")?;
+    writeln!(
+        md,
+        "- RGB: **{}**.\n- Spectral: **{}**.\n\n{}\n",
+        rec.rgb, rec.spectral, rec.why
+    )?;
+    std::fs::create_dir_all("docs")?;
+    std::fs::write("docs/speed-vs-error.md", md)?;
+    Ok(())
+}
+
+fn json_escape(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '"' => o.push_str("\\\""),
+            '\\' => o.push_str("\\\\"),
+            c if (c as u32) < 0x20 => o.push_str(&format!("\\u{:04x}", c as u32)),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+fn json_num(v: Option<f64>) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:e}"),
+        _ => "null".into(),
+    }
+}
+
+fn json_summary(methods: &[Method], rec: &Recommendation) -> String {
+    let rows: Vec<String> = methods
+        .iter()
+        .map(|m| {
+            format!(
+                "{{\"name\":\"{}\",\"stack\":\"{}\",\"kind\":\"{}\",\"ns_per_eval\":{},\"ns_per_colour\":{},\"max_abs_err_R\":{},\"mean_dE2000\":{},\"max_dE2000\":{},\"bytes\":{}}}",
+                json_escape(&m.name),
+                m.stack,
+                json_escape(m.unit),
+                json_num(Some(m.ns_per_eval)),
+                json_num(m.ns_per_colour),
+                json_num(m.max_abs_err_r),
+                json_num(m.mean_de),
+                json_num(m.max_de),
+                m.bytes
+            )
+        })
+        .collect();
+    format!(
+        "{{\"methods\":[{}],\"recommended\":{{\"rgb\":\"{}\",\"spectral\":\"{}\",\"why\":\"{}\"}}}}",
+        rows.join(","),
+        json_escape(&rec.rgb),
+        json_escape(&rec.spectral),
+        json_escape(&rec.why)
+    )
+}
+
+fn plot(path: &str, methods: &[Method]) -> Fallible<()> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
+        .map_err(|_| "could not load the embedded font")?;
+    if let Some(dir) = std::path::Path::new(path).parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    let root = BitMapBackend::new(path, (1400, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (left, right) = root.split_horizontally(700);
+    let families = [
+        "direct",
+        "spectral table",
+        "error-controlled table",
+        "colour table",
+        "spectral bins (direct)",
+    ];
+    let floor = 1e-6;
+    let panels: [(&str, &str, Metric); 2] = [
+        (
+            "max |ΔR| vs ns per R(cos θ, λ) — ● teapot ▲ cylinder ✕ sphere",
+            "max |ΔR|",
+            |m: &Method| m.max_abs_err_r,
+        ),
+        (
+            "max ΔE2000 vs ns per colour — ● teapot ▲ cylinder ✕ sphere",
+            "max ΔE2000",
+            |m: &Method| m.max_de,
+        ),
+    ];
+    for (pi, (area, (title, ylabel, metric))) in [&left, &right].into_iter().zip(panels).enumerate()
+    {
+        let xs = |m: &Method| {
+            if pi == 0 {
+                Some(m.ns_per_eval)
+            } else {
+                m.ns_per_colour
+            }
+        };
+        let pts: Vec<(f64, f64, &Method)> = methods
+            .iter()
+            .filter(|m| pi == 1 || m.unit == "R(cos,λ)")
+            .filter_map(|m| Some((xs(m)?, metric(m)?.max(floor), m)))
+            .collect();
+        let x_lo = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min) / 2.0;
+        let x_hi = pts.iter().map(|p| p.0).fold(0.0, f64::max) * 2.0;
+        let y_hi = pts.iter().map(|p| p.1).fold(0.0, f64::max) * 3.0;
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((x_lo..x_hi).log_scale(), (floor..y_hi).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("ns per evaluation (median, this run)")
+            .y_desc(format!("{ylabel} (floored at {floor:e})"))
+            .max_light_lines(2)
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .label_style(("sans-serif", 14))
+            .axis_desc_style(("sans-serif", 15))
+            .draw()?;
+        for (fi, fam) in families.iter().enumerate() {
+            let colour = Palette99::pick(fi).to_rgba();
+            let series: Vec<(f64, f64, &str)> = pts
+                .iter()
+                .filter(|p| p.2.family == *fam)
+                .map(|p| (p.0, p.1, p.2.stack.as_str()))
+                .collect();
+            if series.is_empty() {
+                continue;
+            }
+            chart
+                .draw_series(series.iter().map(|&(x, y, stack)| {
+                    let style = colour.filled();
+                    match stack {
+                        "teapot" => Circle::new((x, y), 5, style).into_dyn(),
+                        "cylinder" => TriangleMarker::new((x, y), 6, style).into_dyn(),
+                        _ => Cross::new((x, y), 5, colour.stroke_width(2)).into_dyn(),
+                    }
+                }))?
+                .label(*fam)
+                .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()?;
+    }
+    root.present()?;
+    Ok(())
+}
