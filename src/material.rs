@@ -40,7 +40,8 @@ impl NkTable {
     ///
     /// # Errors
     /// [`Error::EmptyTable`], [`Error::UnsortedTable`], [`Error::NonFinite`],
-    /// [`Error::NonPositiveIndex`] or [`Error::NegativeExtinction`], naming `what` and the row.
+    /// [`Error::NonPositiveIndex`], [`Error::NegativeExtinction`] or (a wavelength ≤ 0)
+    /// [`Error::InvalidParameter`], naming `what` and the row.
     pub fn from_rows(what: &str, rows: &[[f64; 3]]) -> Result<Self> {
         let wavelength_nm: Vec<f64> = rows.iter().map(|r| r[0]).collect();
         let n: Vec<f64> = rows.iter().map(|r| r[1]).collect();
@@ -82,7 +83,10 @@ impl NkTable {
             finite(|| at("n"), nv)?;
             finite(|| at("k"), kv)?;
             if w <= 0.0 {
-                return Err(Error::InvalidWavelength { wavelength_nm: w });
+                return Err(Error::InvalidParameter {
+                    what: at("wavelength_nm"),
+                    reason: format!("{w} nm must be > 0"),
+                });
             }
             if nv <= 0.0 {
                 return Err(Error::NonPositiveIndex {
@@ -540,5 +544,18 @@ pub(crate) fn check_index(what: &str, index: Complex64) -> Result<()> {
             k: index.im,
         });
     }
+    if index.re > MAX_INDEX || index.im > MAX_INDEX {
+        return Err(Error::InvalidParameter {
+            what: what.to_string(),
+            reason: format!(
+                "refractive index {} + {}i is beyond the supported magnitude {MAX_INDEX:e} (no real medium comes near it)",
+                index.re, index.im
+            ),
+        });
+    }
     Ok(())
 }
+
+/// The largest n or k accepted: far above any real medium (metals in the far infrared reach k ~ 10²),
+/// and far below where ñ² would overflow.
+pub const MAX_INDEX: f64 = 1e6;
