@@ -45,7 +45,7 @@ mod io;
 mod raw;
 mod spectral;
 
-pub use axis::{Axis, SNAP};
+pub use axis::Axis;
 pub use colour::{ColourReport, ColourSample, ColourTable, ColourTableSpec};
 #[cfg(feature = "serde")]
 pub use io::{FORMAT_NAME, FORMAT_VERSION};

@@ -106,6 +106,25 @@ fn lookups_at_nodes_reproduce_direct_evaluation_exactly() {
         .with_nodes(5, 9)
         .with_wavelength_range_nm(450.0, 650.0)
         .with_tolerance(2e-2);
+    // f64 storage on a refined (dyadic) axis: bit-exact as well.
+    let t64 = SpectralTable::<f64>::build(&stack, &dyadic).unwrap();
+    assert!(!t64.angle_axis().is_uniform() || !t64.wavelength_axis().is_uniform());
+    let cos = t64.angle_nodes_cos_theta();
+    for &w in t64.wavelength_axis().nodes() {
+        let sample = stack.sample(w).unwrap();
+        for &c in &cos {
+            let r = sample.evaluate(c);
+            for &ch in &all_channels() {
+                let v = t64.plane(ch).unwrap().lookup(c, w);
+                assert_eq!(
+                    v.to_bits(),
+                    ch.of(&r).to_bits(),
+                    "dyadic {} at cos {c}, {w} nm",
+                    ch.name()
+                );
+            }
+        }
+    }
     for spec in [theta, dyadic] {
         let t32 = SpectralTable::<f32>::build(&stack, &spec).unwrap();
         let cos = t32.angle_nodes_cos_theta();
@@ -250,7 +269,7 @@ fn the_table_holds_only_the_channels_asked_for() {
     .unwrap();
     assert_eq!(table.channels(), &[Channel::R]);
     assert_eq!(table.values().len(), 10 * 20);
-    assert_eq!(table.bytes(), 10 * 20 * 4 + (10 + 9) * 8 + (20 + 19) * 8);
+    assert_eq!(table.bytes(), 10 * 20 * 4 + 10 * 8 + 20 * 8);
     let err = table.plane(Channel::T).unwrap_err();
     assert!(err.to_string().contains("T is not in this table"), "{err}");
     let (w0, w1) = table.wavelength_axis().range();
@@ -596,7 +615,7 @@ mod colour_tables {
         let colour = teapot_colour();
         let table = ColourTable::build(&colour, &ColourTableSpec::reflectance(33)).unwrap();
         assert_eq!(table.values().len(), 6 * 33);
-        assert_eq!(table.bytes(), 6 * 33 * 4 + (33 + 32) * 8);
+        assert_eq!(table.bytes(), 6 * 33 * 4 + 33 * 8);
         for &c in table.axis().nodes() {
             let xyz = colour.reflectance_xyz(c);
             let rgb = colour.linear_srgb(xyz);

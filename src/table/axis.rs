@@ -10,9 +10,10 @@
 //!
 //! # Edge cases
 //! Coordinates outside the axis clamp to its ends; NaN goes to the first node; ±∞ clamp to the
-//! ends. A fraction within [`SNAP`] (2⁻³⁰) of 0 or 1 is snapped to it, so a query at a node returns
-//! that node's value exactly even when the coordinate transform rounds. A lookup never panics and
-//! never returns a NaN fraction.
+//! ends. Every node is placed (within a few ulps of its ideal position) where the scaled
+//! coordinate `(node − start)·(1/step)` is exactly an integer, so a query at a node gets fraction
+//! exactly 0 (or 1 at the last node) and the lookup returns the node's value exactly. A lookup
+//! never panics and never returns a NaN fraction.
 
 /// One axis: nodes in increasing order with a constant-time cell search.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,14 +21,14 @@ pub struct Axis {
     /// How the axis was made (what a saved table stores: rebuilding is bit-exact).
     recipe: Recipe,
     nodes: Vec<f64>,
-    /// 1/width per cell (`nodes.len() − 1` entries).
+    /// Non-uniform axes: per cell, its start and 1/width in index-map units (widths are powers of
+    /// two there, so the reciprocals are exact); empty for uniform axes.
+    cell_start: Vec<f64>,
     inv_width: Vec<f64>,
     /// Index map for non-uniform axes (empty for uniform ones).
     map: Vec<u32>,
     /// Reciprocal of the map-cell width (or of the node spacing for a uniform axis).
     inv_step: f64,
-    /// Number of map cells (or node cells) as f64, the clamp limit of the scaled coordinate.
-    cells_f: f64,
     /// The first node (kept next to the step for the hot path).
     start: f64,
     /// The last cell index (`len − 2`) or the last map entry (`map.len() − 1`).
@@ -58,16 +59,18 @@ impl Axis {
     pub(crate) fn uniform(start: f64, end: f64, count: usize) -> Self {
         let cells = count - 1;
         let step = (end - start) / cells as f64;
-        let mut nodes: Vec<f64> = (0..count).map(|i| start + step * i as f64).collect();
-        nodes[cells] = end;
-        let inv_width = nodes.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        let inv_step = 1.0 / step;
+        let mut nodes: Vec<f64> = (0..count)
+            .map(|i| exact_node(start + step * i as f64, start, inv_step, i as f64))
+            .collect();
+        nodes[0] = start;
         Self {
             recipe: Recipe::Uniform { start, end, count },
             nodes,
-            inv_width,
+            cell_start: Vec::new(),
+            inv_width: Vec::new(),
             map: Vec::new(),
-            inv_step: 1.0 / step,
-            cells_f: cells as f64,
+            inv_step,
             start,
             last: cells - 1,
         }
@@ -80,10 +83,11 @@ impl Axis {
     pub(crate) fn dyadic(start: f64, base_step: f64, levels: u32, positions: &[u64]) -> Self {
         let scale = (1u64 << levels) as f64;
         let fine_step = base_step / scale;
+        let inv_fine = 1.0 / fine_step;
         let total = *positions.last().expect("an axis has nodes");
         let nodes: Vec<f64> = positions
             .iter()
-            .map(|&p| start + fine_step * p as f64)
+            .map(|&p| exact_node(start + fine_step * p as f64, start, inv_fine, p as f64))
             .collect();
         let uniform = positions
             .windows(2)
@@ -92,7 +96,14 @@ impl Axis {
             let end = nodes[nodes.len() - 1];
             return Self::uniform(start, end, nodes.len());
         }
-        let inv_width = nodes.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        let cell_start = positions[..positions.len() - 1]
+            .iter()
+            .map(|&p| p as f64)
+            .collect();
+        let inv_width = positions
+            .windows(2)
+            .map(|w| 1.0 / (w[1] - w[0]) as f64)
+            .collect();
         let mut map = Vec::with_capacity(total as usize);
         for (cell, w) in positions.windows(2).enumerate() {
             for _ in w[0]..w[1] {
@@ -107,10 +118,10 @@ impl Axis {
                 positions: positions.to_vec(),
             },
             nodes,
+            cell_start,
             inv_width,
             map,
-            inv_step: 1.0 / fine_step,
-            cells_f: total as f64,
+            inv_step: inv_fine,
             start,
             last: total as usize - 1,
         }
@@ -195,7 +206,9 @@ impl Axis {
 
     /// Bytes the axis occupies (nodes, reciprocal widths, index map).
     pub fn bytes(&self) -> usize {
-        self.nodes.len() * 8 + self.inv_width.len() * 8 + self.map.len() * 4
+        self.nodes.len() * 8
+            + (self.cell_start.len() + self.inv_width.len()) * 8
+            + self.map.len() * 4
     }
 
     /// The cell `i` (0 ≤ i ≤ len − 2) containing `u` and the fraction t ∈ [0, 1] within it,
@@ -211,24 +224,43 @@ impl Axis {
         Locator {
             start: self.start,
             inv_step: self.inv_step,
-            cells_f: self.cells_f,
             last: self.last,
             map: &self.map,
-            nodes: &self.nodes,
+            cell_start: &self.cell_start,
             inv_width: &self.inv_width,
         }
     }
 }
 
-/// Fractions within this of 0 or 1 are snapped there, so a query at a node (up to the rounding
-/// of the coordinate transform) returns the node's stored value exactly.
-pub const SNAP: f64 = 1.0 / (1u64 << 30) as f64;
+/// The f64 within 16 ulps of `ideal` whose scaled coordinate `(x − start)·inv_step` is exactly
+/// `index` (the nearest such to `ideal`), or `ideal` if there is none.
+fn exact_node(ideal: f64, start: f64, inv_step: f64, index: f64) -> f64 {
+    if (ideal - start) * inv_step == index {
+        return ideal;
+    }
+    let mut down = ideal;
+    let mut up = ideal;
+    for _ in 0..16 {
+        down = -next_up(-down);
+        up = next_up(up);
+        for x in [up, down] {
+            if (x - start) * inv_step == index {
+                return x;
+            }
+        }
+    }
+    ideal
+}
 
-/// A fraction in [0, 1] snapped to 0 or 1 when within [`SNAP`] of it.
-#[inline(always)]
-fn snap(t: f64) -> f64 {
-    let t = if t < SNAP { 0.0 } else { t };
-    if t > 1.0 - SNAP { 1.0 } else { t }
+/// The next f64 above a finite `x` (`f64::next_up`, which needs Rust 1.86).
+fn next_up(x: f64) -> f64 {
+    if x == 0.0 {
+        f64::from_bits(1)
+    } else if x > 0.0 {
+        f64::from_bits(x.to_bits() + 1)
+    } else {
+        f64::from_bits(x.to_bits() - 1)
+    }
 }
 
 /// `x` clamped to [0, `hi`], NaN to 0, in two compare-and-selects (`f64::clamp` keeps NaN, and
@@ -245,10 +277,9 @@ pub(crate) fn clamp_fast(x: f64, hi: f64) -> f64 {
 pub(crate) struct Locator<'a> {
     start: f64,
     inv_step: f64,
-    cells_f: f64,
     last: usize,
     map: &'a [u32],
-    nodes: &'a [f64],
+    cell_start: &'a [f64],
     inv_width: &'a [f64],
 }
 
@@ -256,23 +287,26 @@ impl Locator<'_> {
     /// [`Axis::locate`] for a uniform axis (a wrong answer, never a panic, on a non-uniform one).
     #[inline(always)]
     pub(crate) fn locate_uniform(&self, u: f64) -> (usize, f64) {
-        let x = clamp_fast((u - self.start) * self.inv_step, self.cells_f);
+        // The saturating cast sends NaN and negatives to 0 and overflows to u32::MAX; the fraction
+        // clamp then pins queries beyond either end to it.
+        let x = (u - self.start) * self.inv_step;
         let c = (x as u32 as usize).min(self.last);
-        (c, snap(x - c as f64))
+        (c, clamp_fast(x - c as f64, 1.0))
     }
 
     /// See [`Axis::locate`].
     #[inline(always)]
     pub(crate) fn locate(&self, u: f64) -> (usize, f64) {
-        let x = clamp_fast((u - self.start) * self.inv_step, self.cells_f);
-        // x is in [0, cells]: the cast cannot saturate, and t = x − c is in [0, 1].
+        let x = (u - self.start) * self.inv_step;
         let c = (x as u32 as usize).min(self.last);
         if self.map.is_empty() {
-            (c, snap(x - c as f64))
+            (c, clamp_fast(x - c as f64, 1.0))
         } else {
             let i = self.map[c] as usize;
-            let t = clamp_fast((u - self.nodes[i]) * self.inv_width[i], 1.0);
-            (i, snap(t))
+            (
+                i,
+                clamp_fast((x - self.cell_start[i]) * self.inv_width[i], 1.0),
+            )
         }
     }
 }

@@ -56,7 +56,8 @@ impl<T: TableValue> Plane<'_, T> {
     /// Uniform axes and u = cos θ₀: two multiplies, two clamps, four loads.
     #[inline(always)]
     fn lookup_fast(&self, cos_theta: f64, wavelength_nm: f64) -> T {
-        let (ia, ta) = self.angle.locate_uniform(clamp_fast(cos_theta, 1.0));
+        // The axis lies within [0, 1]: its own clamp is the clamp of cos θ₀.
+        let (ia, ta) = self.angle.locate_uniform(cos_theta);
         let (iw, tw) = self.wavelength.locate_uniform(wavelength_nm);
         let k = ia * self.stride + iw;
         let lo = &self.values[k..k + 2];
