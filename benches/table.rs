@@ -9,7 +9,11 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use multifilm::table::{AngleParam, Channel, Polarization, Quantity, SpectralTable, TableSpec};
+use multifilm::colour::{BandOptions, Illuminant, Observer, Sampling, StackColour};
+use multifilm::table::{
+    AngleParam, Channel, ColourTable, ColourTableSpec, Polarization, Quantity, SpectralTable,
+    TableSpec,
+};
 use multifilm::{Layer, Material, Stack};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -73,7 +77,24 @@ fn build(c: &mut Criterion) {
             b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&spec)).unwrap())
         });
     }
+    let colour = teapot_colour();
+    group.bench_function("colour table 256 nodes (Bands 32)", |b| {
+        b.iter(|| {
+            ColourTable::build(&colour, black_box(&ColourTableSpec::reflectance(256))).unwrap()
+        })
+    });
     group.finish();
+}
+
+/// The Teapot's reflected colour under D65, 32 band-averaged bins.
+fn teapot_colour() -> StackColour {
+    StackColour::new(
+        &teapot(),
+        Illuminant::d65(),
+        Observer::Cie1931,
+        Sampling::Bands(32, BandOptions::default()),
+    )
+    .unwrap()
 }
 
 fn lookup(c: &mut Criterion) {
@@ -127,6 +148,16 @@ fn lookup(c: &mut Criterion) {
     let six =
         SpectralTable::<f32>::build(&stack, &spec.clone().with_channels(&all_channels())).unwrap();
     let mut all_out = [0f32; 6];
+    let colour = ColourTable::build(&teapot_colour(), &ColourTableSpec::reflectance(256)).unwrap();
+    group.bench_function("colour table 256 linear sRGB", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for &c in black_box(&cos) {
+                acc += colour.lookup_linear_srgb(c)[1];
+            }
+            acc
+        })
+    });
     group.bench_function("lookup_all 6 channels f32 90x81", |b| {
         b.iter(|| {
             let mut acc = 0f32;

@@ -336,11 +336,13 @@ fn main() -> Fallible<()> {
             let table: SpectralTable = SpectralTable::build(&stack, &spec)?;
             let build_ms = t0.elapsed().as_secs_f64() * 1e3;
             let plane = table.plane(multifilm::table::Channel::R)?;
-            let max_err = rq
-                .points
-                .iter()
-                .map(|&(_, c, w, r)| (plane.lookup(c, w) as f64 - r).abs())
-                .fold(0.0, f64::max);
+            let (max_err, worst_c, worst_w) =
+                rq.points
+                    .iter()
+                    .fold((0.0f64, 1.0, W_MIN), |acc, &(_, c, w, r)| {
+                        let e = (plane.lookup(c, w) as f64 - r).abs();
+                        if e > acc.0 { (e, c, w) } else { acc }
+                    });
             let ns = median_ns(n_r, || {
                 let mut acc = 0.0f32;
                 for &(_, c, w, _) in &rq.points {
@@ -386,12 +388,12 @@ fn main() -> Fallible<()> {
                 max_de: Some(max_de),
                 bytes: table.bytes(),
                 note: format!(
-                    "{na}×{nw} nodes{}, built in {build_ms:.0} ms; colour = {nw} lookups + dot product",
-                    if table.angle_axis().is_uniform() && table.wavelength_axis().is_uniform() {
+                    "{na}×{nw} nodes{}, built in {build_ms:.0} ms; worst at θ = {:.1}°, λ = {worst_w:.0} nm; colour = {nw} lookups + dot product",                    if table.angle_axis().is_uniform() && table.wavelength_axis().is_uniform() {
                         ""
                     } else {
                         " (non-uniform)"
-                    }
+                    },
+                    worst_c.acos().to_degrees()
                 ),
             });
         }
@@ -552,12 +554,20 @@ fn recommend(methods: &[Method]) -> Recommendation {
     let spectral = best.map_or("none met 1e-2".to_string(), |(_, f)| f);
     let rgb_de = worst_over_stacks(methods, &rgb, |m| m.max_de.unwrap_or(0.0));
     let rgb_ns = worst_over_stacks(methods, &rgb, |m| m.ns_per_eval);
+    let (gna, gnw) = FIXED_GRIDS[FIXED_GRIDS.len() - 1];
+    let biggest = format!("table-{gna}x{gnw}-linear");
+    let biggest_err = worst_over_stacks(methods, &biggest, |m| m.max_abs_err_r.unwrap_or(0.0));
+    let spectral_bytes = worst_over_stacks(methods, &spectral, |m| m.bytes as f64);
+    let spectral_ns = worst_over_stacks(methods, &spectral, |m| m.ns_per_eval);
     let why = format!(
         "RGB renderer: {rgb} is the smallest 1-D colour table with max ΔE00 < 1 on all three stacks \
-         (worst {rgb_de:.2}) at ≤ {rgb_ns:.1} ns per colour; it is built from band-averaged spectra, \
-         so it does not alias. Spectral renderer: {spectral} is the smallest table with max |ΔR| ≤ 1e-2 \
-         on all three stacks; error-controlled builds get there with fewer bytes than uniform grids \
-         when the stacks' fringes are uneven."
+         (worst {rgb_de:.2}), at most {rgb_ns:.1} ns per colour in this run; it is tabulated from \
+         band-averaged spectra, so thick films do not alias, and it is the cheapest path by far. \
+         Spectral renderer: {spectral} is the smallest table tried with max |ΔR| <= 1e-2 on all \
+         three stacks (at most {spectral_bytes:.0} bytes, {spectral_ns:.1} ns per lookup); no uniform \
+         grid tried gets there (the largest, {biggest}, has max |ΔR| {biggest_err:.2}), because \
+         the stacks' sharpest features are narrow and local, near grazing incidence (see the \
+         'worst at' notes), which is where the per-axis refinement puts its nodes."
     );
     Recommendation { rgb, spectral, why }
 }

@@ -38,6 +38,11 @@
 
 mod adaptive;
 pub use adaptive::SAFETY;
+
+/// The code in `docs/tables.md` is compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/tables.md")]
+pub struct TablesDocTests;
 mod axis;
 mod colour;
 #[cfg(feature = "serde")]
