@@ -55,7 +55,7 @@ pub use colour::{ColourReport, ColourSample, ColourTable, ColourTableSpec};
 #[cfg(feature = "serde")]
 pub use io::{FORMAT_NAME, FORMAT_VERSION};
 pub use raw::RAW_MAGIC;
-pub use spectral::{Plane, SpectralTable};
+pub use spectral::{Plane, SpectralSource, SpectralTable};
 
 use crate::error::{Error, Result};
 use crate::recurrence::Response;

@@ -20,9 +20,8 @@
 //! tolerance (tested on independent random points in `tests/table.rs`).
 
 use super::axis::{Axis, MAX_MAP};
-use super::{MAX_NODES, MAX_VALUES, SpectralTable, TableSpec, TableValue};
+use super::{MAX_NODES, MAX_VALUES, SpectralSource, SpectralTable, TableSpec, TableValue};
 use crate::error::{Error, Result};
-use crate::stack::Stack;
 
 /// The refinement aims at this fraction of the tolerance at its check points.
 pub const SAFETY: f64 = 0.8;
@@ -57,8 +56,8 @@ impl SplitMix {
 }
 
 /// Measures the table's interpolation error between its nodes (see the module docs).
-pub(crate) fn check<T: TableValue>(
-    stack: &Stack,
+pub(crate) fn check<T: TableValue, S: SpectralSource>(
+    stack: &S,
     table: &SpectralTable<T>,
     seed: u64,
 ) -> Result<Check> {
@@ -75,9 +74,9 @@ pub(crate) fn check<T: TableValue>(
     let mut wavelength_cells = vec![0.0f64; nw - 1];
     let mut cells = vec![0.0f64; (na - 1) * (nw - 1)];
     let mut points = 0usize;
-    let mut error_at = |sample: &crate::recurrence::SampledStack, u: f64, w: f64| -> f64 {
+    let mut error_at = |sample: &S::Sample, u: f64, w: f64| -> f64 {
         let c = param.to_cos(u);
-        super::spectral::channel_values(sample, c, &channels, &mut direct);
+        S::values(sample, c, &channels, &mut direct);
         table.lookup_all(c, w, &mut looked);
         points += 1;
         direct
@@ -186,7 +185,10 @@ impl Refining {
 }
 
 /// The error-controlled build (the spec has been validated and has a tolerance).
-pub(crate) fn build<T: TableValue>(stack: &Stack, spec: &TableSpec) -> Result<SpectralTable<T>> {
+pub(crate) fn build<T: TableValue, S: SpectralSource>(
+    stack: &S,
+    spec: &TableSpec,
+) -> Result<SpectralTable<T>> {
     let tolerance = spec.tolerance.unwrap_or(f64::INFINITY);
     let target = SAFETY * tolerance;
     let (u0, u1) = spec.angle_coordinate_range();

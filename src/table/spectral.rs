@@ -125,19 +125,29 @@ impl<T: TableValue> SpectralTable<T> {
     /// tolerance that cannot be met within [`super::MAX_NODES`] nodes per axis; any error of
     /// [`Stack::sample`] at a wavelength of the range (e.g. a material without data there).
     pub fn build(stack: &Stack, spec: &TableSpec) -> Result<Self> {
+        Self::build_from(stack, spec)
+    }
+
+    /// [`SpectralTable::build`] for any [`SpectralSource`] (a smooth stack's R and T, or another
+    /// function of incidence and wavelength).
+    ///
+    /// # Errors
+    /// As [`SpectralTable::build`], and the source's own errors (e.g. a channel it cannot give).
+    pub fn build_from<S: SpectralSource>(source: &S, spec: &TableSpec) -> Result<Self> {
         spec.validate()?;
+        source.supports(&spec.channels)?;
         if spec.tolerance.is_some() {
-            return super::adaptive::build(stack, spec);
+            return super::adaptive::build(source, spec);
         }
         let (u0, u1) = spec.angle_coordinate_range();
         let angle = Axis::uniform(u0, u1, spec.angle_nodes);
         let (w0, w1) = spec.wavelength_range_nm;
         let wavelength = Axis::uniform(w0, w1, spec.wavelength_nodes);
         let (mut table, evaluations) =
-            Self::evaluate(stack, &spec.channels, spec.angle_param, angle, wavelength)?;
+            Self::evaluate(source, &spec.channels, spec.angle_param, angle, wavelength)?;
         table.report.evaluations = evaluations;
         if spec.error_check == ErrorCheck::BetweenNodes {
-            let check = super::adaptive::check(stack, &table, 0x5eed)?;
+            let check = super::adaptive::check(source, &table, 0x5eed)?;
             table.report.max_error_checked = Some(check.max_error);
             table.report.check_points = check.points;
             table.report.evaluations += check.points;
@@ -146,8 +156,8 @@ impl<T: TableValue> SpectralTable<T> {
     }
 
     /// Evaluates the stack at every node of the given axes.
-    pub(crate) fn evaluate(
-        stack: &Stack,
+    pub(crate) fn evaluate<S: SpectralSource>(
+        stack: &S,
         channels: &[Channel],
         angle_param: AngleParam,
         angle: Axis,
@@ -166,7 +176,7 @@ impl<T: TableValue> SpectralTable<T> {
         for (iw, &w) in wavelength.nodes().iter().enumerate() {
             let sample = stack.sample(w)?;
             for (ia, &c) in cos.iter().enumerate() {
-                channel_values(&sample, c, channels, &mut scratch);
+                S::values(&sample, c, channels, &mut scratch);
                 for (ic, &v) in scratch.iter().enumerate() {
                     values[ic * plane + ia * nw + iw] = T::from_f64(v);
                 }
@@ -318,13 +328,43 @@ impl<T: TableValue> SpectralTable<T> {
     }
 }
 
+/// A function of incidence and wavelength that a [`SpectralTable`] can tabulate.
+///
+/// Implemented for [`Stack`] (R and T of a smooth stack, every [`Channel`]).
+pub trait SpectralSource {
+    /// The source at one wavelength, ready for evaluation at any angle.
+    type Sample;
+    /// The source at `wavelength_nm`.
+    ///
+    /// # Errors
+    /// Whatever makes the source invalid there (for a stack, as [`Stack::sample`]).
+    fn sample(&self, wavelength_nm: f64) -> Result<Self::Sample>;
+    /// The values of `channels` at incidence cos θ₀ into `out` (one per channel).
+    fn values(sample: &Self::Sample, cos_theta: f64, channels: &[Channel], out: &mut [f64]);
+    /// Checks that the source can give every channel (the default accepts all).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming a channel the source cannot give.
+    fn supports(&self, channels: &[Channel]) -> Result<()> {
+        let _ = channels;
+        Ok(())
+    }
+}
+
+impl SpectralSource for Stack {
+    type Sample = SampledStack;
+
+    fn sample(&self, wavelength_nm: f64) -> Result<SampledStack> {
+        Stack::sample(self, wavelength_nm)
+    }
+
+    fn values(sample: &SampledStack, cos_theta: f64, channels: &[Channel], out: &mut [f64]) {
+        channel_values(sample, cos_theta, channels, out);
+    }
+}
+
 /// The values of `channels` at one sample and cos θ₀ into `out` (R only skips τ).
-pub(crate) fn channel_values(
-    sample: &SampledStack,
-    cos_theta: f64,
-    channels: &[Channel],
-    out: &mut [f64],
-) {
+fn channel_values(sample: &SampledStack, cos_theta: f64, channels: &[Channel], out: &mut [f64]) {
     let needs_t = channels
         .iter()
         .any(|c| c.quantity == Quantity::Transmittance);
