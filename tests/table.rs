@@ -645,6 +645,23 @@ mod colour_tables {
         }
     }
 
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(1000))]
+        #[test]
+        fn colour_lookups_never_fail_or_return_nan(c in any_f64()) {
+            thread_local! {
+                static TABLE: ColourTable =
+                    ColourTable::build(&teapot_colour(), &ColourTableSpec::reflectance(9)).unwrap();
+            }
+            TABLE.with(|t| {
+                let s = t.lookup(c);
+                prop_assert!(s.xyz.iter().chain(&s.linear_srgb).all(|v| v.is_finite()), "{s:?} at {c}");
+                prop_assert!(s.xyz[1] >= 0.0 && s.xyz[1] <= 1.0);
+                Ok(())
+            })?;
+        }
+    }
+
     #[cfg(feature = "serde")]
     #[test]
     fn colour_table_save_load_round_trips_and_rejects_corruption() {
