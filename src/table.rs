@@ -54,7 +54,7 @@ pub use axis::Axis;
 pub use colour::{ColourReport, ColourSample, ColourTable, ColourTableSpec};
 #[cfg(feature = "serde")]
 pub use io::{FORMAT_NAME, FORMAT_VERSION};
-pub use raw::RAW_MAGIC;
+pub use raw::{RAW_COLOUR_MAGIC, RAW_MAGIC};
 pub use spectral::{Plane, SpectralSource, SpectralTable};
 
 use crate::error::{Error, Result};

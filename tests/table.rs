@@ -645,6 +645,26 @@ mod colour_tables {
         }
     }
 
+    #[test]
+    fn colour_raw_export_has_the_documented_layout() {
+        let table = ColourTable::build(&teapot_colour(), &ColourTableSpec::reflectance(5)).unwrap();
+        let raw = table.to_raw_f32();
+        let u32_at = |o: usize| u32::from_le_bytes(raw[o..o + 4].try_into().unwrap());
+        let f32_at = |o: usize| f32::from_le_bytes(raw[o..o + 4].try_into().unwrap());
+        assert_eq!(&raw[0..8], b"MFCOLOR\0");
+        assert_eq!((u32_at(8), u32_at(12), u32_at(16)), (1, 5, 0));
+        let mut o = 20;
+        for &c in table.axis().nodes() {
+            assert_eq!(f32_at(o), c as f32);
+            o += 4;
+        }
+        for &v in table.values() {
+            assert_eq!(f32_at(o), v);
+            o += 4;
+        }
+        assert_eq!(o, raw.len());
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(1000))]
         #[test]

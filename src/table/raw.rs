@@ -22,10 +22,42 @@
 //! non-uniform axis it first maps the coordinate to a fractional node index through the node list
 //! (a 1-D texture), which is what [`super::Axis::locate`] does.
 
-use super::{AngleParam, Polarization, Quantity, SpectralTable, TableValue};
+//!
+//! A [`ColourTable`] exports as magic `MFCOLOR\0`, u32 layout version (1), u32 node count N, u32
+//! quantity (0 R, 1 T), then N f32 cos θ₀ nodes (uniform, increasing) and N × 6 f32 values
+//! `[X, Y, Z, R, G, B]` per node (linear sRGB): a 1-D texture of two RGB texels per node, or of
+//! RGBA texels after padding, sampled with linear filtering at `(x + 0.5)/N`,
+//! `x = (cos θ₀ − first)/(last − first)·(N − 1)`.
 
-/// The first 8 bytes of a raw export.
+use super::{AngleParam, ColourTable, Polarization, Quantity, SpectralTable, TableValue};
+
+/// The first 8 bytes of a raw spectral-table export.
 pub const RAW_MAGIC: [u8; 8] = *b"MFTABLE\0";
+/// The first 8 bytes of a raw colour-table export.
+pub const RAW_COLOUR_MAGIC: [u8; 8] = *b"MFCOLOR\0";
+
+impl ColourTable {
+    /// The table as raw little-endian f32 (layout in the module docs and `docs/tables.md`).
+    pub fn to_raw_f32(&self) -> Vec<u8> {
+        let n = self.axis().len();
+        let mut out = Vec::with_capacity(20 + 4 * (n + self.values().len()));
+        out.extend_from_slice(&RAW_COLOUR_MAGIC);
+        let q = match self.quantity() {
+            Quantity::Reflectance => 0u32,
+            Quantity::Transmittance => 1,
+        };
+        for v in [1u32, n as u32, q] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        for &x in self.axis().nodes() {
+            out.extend_from_slice(&(x as f32).to_le_bytes());
+        }
+        for &v in self.values() {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out
+    }
+}
 
 impl<T: TableValue> SpectralTable<T> {
     /// The table as raw little-endian f32 (layout in the module docs and `docs/tables.md`).
