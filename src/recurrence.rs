@@ -232,6 +232,11 @@ impl SampledStack {
         self.media[j - 1].k0d * self.wavelength_nm / (2.0 * std::f64::consts::PI)
     }
 
+    /// k₀·d_j = 2π d_j/λ of layer `j` (1..=N) exactly as the recurrence uses it (0 for j = N + 1).
+    pub(crate) fn phase_thickness(&self, j: usize) -> f64 {
+        self.media[j - 1].k0d
+    }
+
     /// The Snell invariant s = n₀ sin θ₀ and q₀ = n₀ cos θ₀ for a clamped cos θ₀.
     #[inline]
     fn invariants(&self, cos_theta: f64) -> (f64, f64) {
