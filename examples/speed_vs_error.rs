@@ -20,8 +20,10 @@ use std::time::Instant;
 use multifilm::colour::{
     Adaptation, BandOptions, Illuminant, Lab, Observer, Sampling, SpectralWeights, StackColour, Xyz,
 };
+use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{AngleParam, ColourTable, ColourTableSpec, SpectralTable, TableSpec};
-use multifilm::{Layer, Material, SampledStack, Stack, library};
+use multifilm::table::{DiffuseFactors, RoughSpecular, Seed};
+use multifilm::{Layer, Material, Roughness, SampledStack, Stack, library};
 use plotters::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -495,6 +497,7 @@ fn main() -> Fallible<()> {
                 });
             }
         }
+        rough_methods(&name, &stack, si, &mut methods)?;
     }
 
     let recommended = recommend(&methods);
@@ -507,6 +510,200 @@ fn main() -> Fallible<()> {
     )?;
     plot("docs/images/speed-vs-error.png", &methods)?;
     println!("{}", json_summary(&methods, &recommended));
+    Ok(())
+}
+
+/// The rough variants (σ₀ = 50 nm, τ = 300 nm, Fig. 9(b)): k_r directly and from spectral
+/// tables, k_d directly and from the factor tables.
+fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method>) -> Fallible<()> {
+    let stack = smooth
+        .clone()
+        .with_roughness(Roughness::new(50.0, 300.0)?)?;
+    let rname = format!("{name}-rough");
+    let mut rng = ChaCha8Rng::seed_from_u64(200 + si as u64);
+    // k_r queries: 200 wavelengths × 64 angles.
+    let mut samples = Vec::new();
+    let mut points = Vec::new();
+    for i in 0..200 {
+        let w = rng.gen_range(W_MIN..W_MAX);
+        let s = RoughSample::from_stack(&stack, w)?;
+        for _ in 0..64 {
+            let c: f64 = rng.gen_range(0.0..1.0);
+            points.push((i, c, w, s.kr(c)));
+        }
+        samples.push(s);
+    }
+    let ns = median_ns(points.len(), || {
+        let mut acc = 0.0;
+        for &(i, c, _, _) in &points {
+            acc += samples[i].kr(black_box(c));
+        }
+        black_box(acc);
+    });
+    methods.push(Method {
+        name: "direct-kr-f64".into(),
+        stack: rname.clone(),
+        family: "direct",
+        unit: "k_r(cos,λ)",
+        ns_per_eval: ns,
+        ns_per_colour: None,
+        max_abs_err_r: Some(0.0),
+        mean_de: None,
+        max_de: None,
+        bytes: 0,
+        note: "RoughSample::kr (Eqs. 9, 10, 5): the reference for k_r".into(),
+    });
+    let source = RoughSpecular(&stack);
+    let specs = [
+        (
+            "kr-table-90x95-linear".to_string(),
+            TableSpec::reflectance()
+                .with_wavelength_range_nm(W_MIN, W_MAX)
+                .with_nodes(90, 95),
+        ),
+        (
+            "kr-table-256x377-linear".to_string(),
+            TableSpec::reflectance()
+                .with_wavelength_range_nm(W_MIN, W_MAX)
+                .with_nodes(256, 377),
+        ),
+        (
+            "kr-table-tol1e-2-linear".to_string(),
+            TableSpec::reflectance()
+                .with_wavelength_range_nm(W_MIN, W_MAX)
+                .with_nodes(17, 33)
+                .with_tolerance(1e-2),
+        ),
+    ];
+    for (label, spec) in specs {
+        eprintln!("{rname}: {label}");
+        let t0 = Instant::now();
+        let table: SpectralTable = SpectralTable::build_from(&source, &spec)?;
+        let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let plane = table.plane(multifilm::table::Channel::R)?;
+        let max_err = points
+            .iter()
+            .map(|&(_, c, w, r)| (plane.lookup(c, w) as f64 - r).abs())
+            .fold(0.0, f64::max);
+        let ns = median_ns(points.len(), || {
+            let mut acc = 0.0f32;
+            for &(_, c, w, _) in &points {
+                acc += plane.lookup(black_box(c), black_box(w));
+            }
+            black_box(acc);
+        });
+        let (na, nw) = (table.angle_axis().len(), table.wavelength_axis().len());
+        methods.push(Method {
+            name: if spec.tolerance.is_some() {
+                format!("{label} ({na}x{nw})")
+            } else {
+                label
+            },
+            stack: rname.clone(),
+            family: if spec.tolerance.is_some() {
+                "error-controlled table"
+            } else {
+                "spectral table"
+            },
+            unit: "k_r(cos,λ)",
+            ns_per_eval: ns,
+            ns_per_colour: None,
+            max_abs_err_r: Some(max_err),
+            mean_de: None,
+            max_de: None,
+            bytes: table.bytes(),
+            note: format!("{na}×{nw} nodes, built in {build_ms:.0} ms"),
+        });
+    }
+    // k_d queries: 64 wavelengths × 64 (light, view, azimuth).
+    let form = DiffuseForm::Reciprocal;
+    let mut kd_samples = Vec::new();
+    let mut kd_points = Vec::new();
+    for i in 0..64 {
+        let w = rng.gen_range(W_MIN..W_MAX);
+        let s = RoughSample::from_stack(&stack, w)?;
+        let seed = Seed::new(&stack, w)?;
+        for _ in 0..64 {
+            let (cl, cv, ca): (f64, f64, f64) = (
+                rng.gen_range(0.0..1.0),
+                rng.gen_range(0.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            );
+            kd_points.push((i, cl, cv, ca, w, s.kd(cl, cv, ca, form)));
+        }
+        kd_samples.push((s, seed));
+    }
+    let ns = median_ns(kd_points.len(), || {
+        let mut acc = 0.0;
+        for &(i, cl, cv, ca, _, _) in &kd_points {
+            acc += kd_samples[i].0.kd(black_box(cl), cv, ca, form);
+        }
+        black_box(acc);
+    });
+    let kd_max = kd_points.iter().map(|p| p.5).fold(0.0, f64::max);
+    methods.push(Method {
+        name: "direct-kd-f64".into(),
+        stack: rname.clone(),
+        family: "direct",
+        unit: "k_d(l,v,φ,λ)",
+        ns_per_eval: ns,
+        ns_per_colour: None,
+        max_abs_err_r: Some(0.0),
+        mean_de: None,
+        max_de: None,
+        bytes: 0,
+        note: format!("RoughSample::kd, Reciprocal form (Eqs. 15–17); largest k_d in the query set {kd_max:.3} 1/sr"),
+    });
+    let specs = [
+        (
+            "kd-factors-90x95-linear".to_string(),
+            TableSpec::reflectance()
+                .with_wavelength_range_nm(W_MIN, W_MAX)
+                .with_nodes(90, 95),
+        ),
+        (
+            "kd-factors-tol1e-2-linear".to_string(),
+            TableSpec::reflectance()
+                .with_wavelength_range_nm(W_MIN, W_MAX)
+                .with_nodes(17, 33)
+                .with_tolerance(1e-2),
+        ),
+    ];
+    for (label, spec) in specs {
+        eprintln!("{rname}: {label}");
+        let t0 = Instant::now();
+        let tables: DiffuseFactors = DiffuseFactors::build(&stack, form, &spec)?;
+        let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let max_err = kd_points
+            .iter()
+            .map(|&(i, cl, cv, ca, w, kd)| (tables.kd(&kd_samples[i].1, cl, cv, ca, w) - kd).abs())
+            .fold(0.0, f64::max);
+        let ns = median_ns(kd_points.len(), || {
+            let mut acc = 0.0;
+            for &(i, cl, cv, ca, w, _) in &kd_points {
+                acc += tables.kd(&kd_samples[i].1, black_box(cl), cv, ca, w);
+            }
+            black_box(acc);
+        });
+        let l = tables.light();
+        methods.push(Method {
+            name: if spec.tolerance.is_some() {
+                format!("{label} ({}x{} + {}x{})", l.angle_axis().len(), l.wavelength_axis().len(), tables.view().angle_axis().len(), tables.view().wavelength_axis().len())
+            } else {
+                label
+            },
+            stack: rname.clone(),
+            family: if spec.tolerance.is_some() { "error-controlled table" } else { "spectral table" },
+            unit: "k_d(l,v,φ,λ)",
+            ns_per_eval: ns,
+            ns_per_colour: None,
+            max_abs_err_r: Some(max_err),
+            mean_de: None,
+            max_de: None,
+            bytes: tables.bytes(),
+            note: format!("two factor tables (s, p each) + the He–Torrance seed evaluated directly; max \\|Δk_d\\| in 1/sr; built in {build_ms:.0} ms"),
+        });
+    }
     Ok(())
 }
 
@@ -599,7 +796,8 @@ fn write_report(
         "Generated by `cargo run --release --example speed_vs_error` (do not edit; rerun it). \
          The stacks are the paper's Table 1 (Hirayama et al. 2000, Fig. 9), smooth, with the \
          library's metals (Ag, Al, Au, Cu: McPeak 2015; Si: Green 2008) and dielectrics A (n = 1.4) \
-         and B (n = 2.0). This run took {seconds:.0} s.\n"
+         and B (n = 2.0); the `-rough` sections add the rough substrate of Fig. 9(b) \
+         (σ₀ = 50 nm, τ = 300 nm). This run took {seconds:.0} s.\n"
     )?;
     writeln!(
         md,
@@ -615,7 +813,14 @@ fn write_report(
         R_WAVELENGTHS * R_ANGLES
     )?;
     writeln!(md, "Convergence of the colour reference:\n\n{notes}")?;
-    for stack in ["teapot", "cylinder", "sphere"] {
+    for stack in [
+        "teapot",
+        "cylinder",
+        "sphere",
+        "teapot-rough",
+        "cylinder-rough",
+        "sphere-rough",
+    ] {
         writeln!(md, "## {stack}\n")?;
         writeln!(
             md,
@@ -654,8 +859,9 @@ fn write_report(
     writeln!(md, "## Not measured here\n")?;
     writeln!(
         md,
-        "- Rough substrates (σ₀ = 50 nm, τ = 300 nm): the rough module is not on this branch yet, \
-         so k_r/k_d tables are not in this report.\n\
+        "- Colour of the rough stacks: the colour module's `StackColour` evaluates smooth stacks, so \
+         the rough sections report k_r and k_d only (`-rough` rows; k_d errors are in 1/sr, not in \
+         the plot).\n\
          - An f32/SIMD fast path of the direct evaluation: none exists on this branch yet.\n"
     )?;
     writeln!(md, "## Recommended setting for a renderer\n")?;
@@ -756,7 +962,7 @@ fn plot(path: &str, methods: &[Method]) -> Fallible<()> {
         };
         let pts: Vec<(f64, f64, &Method)> = methods
             .iter()
-            .filter(|m| pi == 1 || m.unit == "R(cos,λ)")
+            .filter(|m| pi == 1 || m.unit == "R(cos,λ)" || m.unit == "k_r(cos,λ)")
             .filter_map(|m| Some((xs(m)?, metric(m)?.max(floor), m)))
             .collect();
         let x_lo = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min) / 2.0;

@@ -48,6 +48,7 @@ mod colour;
 #[cfg(feature = "serde")]
 mod io;
 mod raw;
+mod rough;
 mod spectral;
 
 pub use axis::Axis;
@@ -55,6 +56,7 @@ pub use colour::{ColourReport, ColourSample, ColourTable, ColourTableSpec};
 #[cfg(feature = "serde")]
 pub use io::{FORMAT_NAME, FORMAT_VERSION};
 pub use raw::{RAW_COLOUR_MAGIC, RAW_MAGIC};
+pub use rough::{DiffuseFactor, DiffuseFactors, FactorSample, RoughSpecular, Seed, Side};
 pub use spectral::{Plane, SpectralSource, SpectralTable};
 
 use crate::error::{Error, Result};

@@ -700,3 +700,186 @@ mod colour_tables {
         assert!(spectral.contains("holds a 'colour' table"), "{spectral}");
     }
 }
+
+mod rough_tables {
+    //! Rough substrates: k_r tables and the factorised k_d.
+    use super::*;
+    use multifilm::Roughness;
+    use multifilm::rough::{DiffuseForm, RoughSample};
+    use multifilm::table::{
+        DiffuseFactor, DiffuseFactors, RoughSpecular, Seed, Side, SpectralSource,
+    };
+
+    fn rough_teapot() -> Stack {
+        Stack::with_ambient_index(
+            1.0,
+            vec![
+                Layer::new(constant(1.4, 0.0), 1000.0),
+                Layer::new(constant(0.055, 3.32), 5.0),
+                Layer::new(constant(1.4, 0.0), 1000.0),
+            ],
+            constant(0.96, 6.69),
+        )
+        .unwrap()
+        .with_roughness(Roughness::new(50.0, 300.0).unwrap())
+        .unwrap()
+    }
+
+    fn rough_cylinder() -> Stack {
+        let a = || Layer::new(constant(1.4, 0.0), 1000.0);
+        let b = || Layer::new(constant(2.0, 0.0), 1000.0);
+        Stack::with_ambient_index(1.0, vec![b(), a(), b(), a()], constant(4.08, 0.03))
+            .unwrap()
+            .with_roughness(
+                Roughness::new(50.0, 300.0)
+                    .unwrap()
+                    .with_uniform_diffuse_albedo(0.1)
+                    .unwrap(),
+            )
+            .unwrap()
+    }
+
+    #[test]
+    fn rough_kd_factorisation_is_exact() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for stack in [rough_teapot(), rough_cylinder()] {
+            for form in [
+                DiffuseForm::Reciprocal,
+                DiffuseForm::EnergyConsistent,
+                DiffuseForm::PaperEq17,
+            ] {
+                let mut worst = 0.0f64;
+                for _ in 0..20 {
+                    let w = rng.gen_range(380.0..780.0);
+                    let rough = RoughSample::from_stack(&stack, w).unwrap();
+                    let seed = Seed::new(&stack, w).unwrap();
+                    let light = DiffuseFactor {
+                        stack: &stack,
+                        form,
+                        side: Side::Light,
+                    }
+                    .sample(w)
+                    .unwrap();
+                    let view = DiffuseFactor {
+                        stack: &stack,
+                        form,
+                        side: Side::View,
+                    }
+                    .sample(w)
+                    .unwrap();
+                    for _ in 0..50 {
+                        let (cl, cv, ca): (f64, f64, f64) = (
+                            rng.gen_range(0.0..1.0),
+                            rng.gen_range(0.0..1.0),
+                            rng.gen_range(-1.0..1.0),
+                        );
+                        let direct = rough.diffuse(cl, cv, ca, form);
+                        let (f, g) = (light.factor(cl), view.factor(cv));
+                        let eta = seed.at(cl, cv, ca);
+                        for (d, fg) in [(direct.s, f.s * g.s), (direct.p, f.p * g.p)] {
+                            let rel = (eta * fg - d).abs() / d.abs().max(1e-300);
+                            if d > 1e-12 {
+                                worst = worst.max(rel);
+                            }
+                        }
+                    }
+                }
+                assert!(worst < 1e-9, "{form:?}: relative error {worst:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn rough_specular_table_meets_tolerance_and_is_exact_at_nodes() {
+        let stack = rough_teapot();
+        let source = RoughSpecular(&stack);
+        let spec = TableSpec::reflectance()
+            .with_nodes(9, 9)
+            .with_wavelength_range_nm(450.0, 650.0)
+            .with_tolerance(5e-3);
+        let table: SpectralTable = SpectralTable::build_from(&source, &spec).unwrap();
+        let p = table.plane(Channel::R).unwrap();
+        for &w in table.wavelength_axis().nodes() {
+            let rough = RoughSample::from_stack(&stack, w).unwrap();
+            for c in table.angle_nodes_cos_theta() {
+                assert_eq!(p.lookup(c, w), rough.kr(c) as f32);
+            }
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let mut worst = 0.0f64;
+        for _ in 0..300 {
+            let w = rng.gen_range(450.0..650.0);
+            let rough = RoughSample::from_stack(&stack, w).unwrap();
+            for _ in 0..20 {
+                let c = rng.gen_range(0.0..1.0);
+                worst = worst.max((p.lookup(c, w) as f64 - rough.kr(c)).abs());
+            }
+        }
+        assert!(worst <= 5e-3, "{worst}");
+        let err = SpectralTable::<f32>::build_from(
+            &source,
+            &TableSpec::reflectance().with_channels(&[Channel::T]),
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("R, R_s and R_p only"), "{err}");
+    }
+
+    #[test]
+    fn diffuse_factor_tables_reproduce_kd() {
+        let stack = rough_teapot();
+        let form = DiffuseForm::Reciprocal;
+        let tol = 2e-3;
+        let spec = TableSpec::reflectance()
+            .with_nodes(9, 9)
+            .with_wavelength_range_nm(500.0, 600.0)
+            .with_tolerance(tol);
+        let tables: DiffuseFactors = DiffuseFactors::build(&stack, form, &spec).unwrap();
+        let light = DiffuseFactor {
+            stack: &stack,
+            form,
+            side: Side::Light,
+        };
+        let view = DiffuseFactor {
+            stack: &stack,
+            form,
+            side: Side::View,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let mut worst_ratio = 0.0f64;
+        for _ in 0..100 {
+            let w = rng.gen_range(500.0..600.0);
+            let rough = RoughSample::from_stack(&stack, w).unwrap();
+            let seed = Seed::new(&stack, w).unwrap();
+            let (fl, gv) = (light.sample(w).unwrap(), view.sample(w).unwrap());
+            for _ in 0..20 {
+                let (cl, cv, ca): (f64, f64, f64) = (
+                    rng.gen_range(0.0..1.0),
+                    rng.gen_range(0.0..1.0),
+                    rng.gen_range(-1.0..1.0),
+                );
+                let direct = rough.kd(cl, cv, ca, form);
+                let got = tables.kd(&seed, cl, cv, ca, w);
+                let (f, g) = (fl.factor(cl), gv.factor(cv));
+                let eta = seed.at(cl, cv, ca);
+                // |F̃G̃ − FG| ≤ |F|·tol + |G|·tol + tol² per polarization.
+                let bound = eta
+                    * 0.5
+                    * ((f.s.abs() + g.s.abs()) * tol
+                        + (f.p.abs() + g.p.abs()) * tol
+                        + 2.0 * tol * tol)
+                    + 1e-12;
+                assert!(
+                    (got - direct).abs() <= bound,
+                    "kd {got} vs {direct}, bound {bound}"
+                );
+                worst_ratio = worst_ratio.max((got - direct).abs() / bound);
+            }
+        }
+        assert!(worst_ratio > 0.0, "the tables are not the direct values");
+        // NaN directions count as grazing, as everywhere in the crate.
+        let seed = Seed::new(&stack, 550.0).unwrap();
+        let at_nan = tables.kd(&seed, f64::NAN, 0.5, 0.0, 550.0);
+        assert!(at_nan.is_finite());
+        assert_eq!(at_nan, tables.kd(&seed, 0.0, 0.5, 0.0, 550.0));
+    }
+}
