@@ -9,10 +9,12 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use multifilm::Roughness;
 use multifilm::colour::{BandOptions, Illuminant, Observer, Sampling, StackColour};
+use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{
-    AngleParam, Channel, ColourTable, ColourTableSpec, Polarization, Quantity, SpectralTable,
-    TableSpec,
+    AngleParam, Channel, ColourTable, ColourTableSpec, DiffuseFactors, Polarization, Quantity,
+    RoughSpecular, Seed, SpectralTable, TableSpec,
 };
 use multifilm::{Layer, Material, Stack};
 use rand::{Rng, SeedableRng};
@@ -36,6 +38,67 @@ fn teapot() -> Stack {
         constant(0.96, 6.69),
     )
     .unwrap()
+}
+
+/// The Teapot with the rough substrate of Fig. 9(b) (σ₀ = 50 nm, τ = 300 nm).
+fn rough_teapot() -> Stack {
+    teapot()
+        .with_roughness(Roughness::new(50.0, 300.0).unwrap())
+        .unwrap()
+}
+
+fn rough(c: &mut Criterion) {
+    let stack = rough_teapot();
+    let spec = TableSpec::reflectance().with_nodes(90, 81);
+    let mut group = c.benchmark_group("rough_table");
+    group.sample_size(10);
+    group.bench_function("build k_r 90x81", |b| {
+        b.iter(|| {
+            SpectralTable::<f32>::build_from(&RoughSpecular(&stack), black_box(&spec)).unwrap()
+        })
+    });
+    group.bench_function("build k_d factors 90x81 (two tables)", |b| {
+        b.iter(|| {
+            DiffuseFactors::<f32>::build(&stack, DiffuseForm::Reciprocal, black_box(&spec)).unwrap()
+        })
+    });
+    let factors = DiffuseFactors::<f32>::build(&stack, DiffuseForm::Reciprocal, &spec).unwrap();
+    let seed = Seed::new(&stack, 550.0).unwrap();
+    let direct = RoughSample::from_stack(&stack, 550.0).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let dirs: Vec<(f64, f64, f64)> = (0..1024)
+        .map(|_| {
+            (
+                rng.gen_range(0.0..1.0),
+                rng.gen_range(0.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            )
+        })
+        .collect();
+    group.throughput(Throughput::Elements(dirs.len() as u64));
+    group.sample_size(20);
+    group.bench_function("k_d direct (RoughSample::kd) at 550 nm", |b| {
+        b.iter(|| {
+            dirs.iter()
+                .map(|&(l, v, a)| direct.kd(l, v, a, DiffuseForm::Reciprocal))
+                .sum::<f64>()
+        })
+    });
+    group.bench_function("k_d factorised (seed + 2 lookups) at 550 nm", |b| {
+        b.iter(|| {
+            dirs.iter()
+                .map(|&(l, v, a)| factors.kd(&seed, l, v, a, 550.0))
+                .sum::<f64>()
+        })
+    });
+    group.bench_function("factor product only (2 lookup_all)", |b| {
+        b.iter(|| {
+            dirs.iter()
+                .map(|&(l, v, _)| factors.factor_product(l, v, 550.0))
+                .sum::<f64>()
+        })
+    });
+    group.finish();
 }
 
 fn queries() -> (Vec<f64>, Vec<f64>) {
@@ -180,6 +243,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = lookup, build
+    targets = lookup, build, rough
 }
 criterion_main!(benches);
