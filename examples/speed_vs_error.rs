@@ -941,7 +941,7 @@ fn plot(path: &str, methods: &[Method]) -> Fallible<()> {
     let floor = 1e-6;
     let panels: [(&str, &str, Metric); 2] = [
         (
-            "max |ΔR| vs ns per R(cos θ, λ) — ● teapot ▲ cylinder ✕ sphere",
+            "max |ΔR| (smooth), |Δk_r| (rough, hollow) vs ns — ● teapot ▲ cylinder ✕ sphere",
             "max |ΔR|",
             |m: &Method| m.max_abs_err_r,
         ),
@@ -996,10 +996,18 @@ fn plot(path: &str, methods: &[Method]) -> Fallible<()> {
             }
             chart
                 .draw_series(series.iter().map(|&(x, y, stack)| {
-                    let style = colour.filled();
-                    match stack {
+                    // Filled: smooth; hollow: the rough substrate of Fig. 9(b).
+                    let style = if stack.ends_with("-rough") {
+                        colour.stroke_width(2)
+                    } else {
+                        colour.filled()
+                    };
+                    match stack.trim_end_matches("-rough") {
                         "teapot" => Circle::new((x, y), 5, style).into_dyn(),
                         "cylinder" => TriangleMarker::new((x, y), 6, style).into_dyn(),
+                        _ if stack.ends_with("-rough") => {
+                            Cross::new((x, y), 8, colour.stroke_width(1)).into_dyn()
+                        }
                         _ => Cross::new((x, y), 5, colour.stroke_width(2)).into_dyn(),
                     }
                 }))?
