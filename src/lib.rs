@@ -43,6 +43,7 @@ mod error;
 pub mod fresnel;
 #[cfg(feature = "serde")]
 pub mod json;
+pub mod kernel;
 pub mod library;
 pub mod material;
 pub mod recurrence;

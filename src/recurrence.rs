@@ -527,11 +527,14 @@ fn sinc(z: Complex64) -> Complex64 {
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpectralPlan {
     samples: Vec<SampledStack>,
+    /// The batch kernel's per-wavelength plans (see [`crate::kernel`]).
+    pub(crate) kernel: crate::kernel::GridPlan,
 }
 
 impl SpectralPlan {
     pub(crate) fn new(samples: Vec<SampledStack>) -> Self {
-        Self { samples }
+        let kernel = crate::kernel::GridPlan::new(&samples);
+        Self { samples, kernel }
     }
 
     /// The sampled wavelengths in nm.
@@ -557,26 +560,15 @@ impl SpectralPlan {
     /// Evaluates every (wavelength, angle) pair into `out`, wavelength-major:
     /// `out[iw * cos_theta.len() + ia]` is wavelength `iw` at `cos_theta[ia]`. Does not allocate.
     ///
+    /// Runs the batch kernel ([`crate::kernel`]) on the best instruction set of this CPU; lanes
+    /// where the kernel is not exact to rounding (near-singular layers, huge phases, grazing
+    /// incidence, non-finite input) are computed by [`SampledStack::evaluate`], and the rest agree
+    /// with it to ≤ 1e-13.
+    ///
     /// # Panics
     /// If `out.len() != self.len() * cos_theta.len()`.
     pub fn evaluate_into(&self, cos_theta: &[f64], out: &mut [Response]) {
-        assert_eq!(
-            out.len(),
-            self.samples.len() * cos_theta.len(),
-            "output length must be wavelengths × angles"
-        );
-        if cos_theta.is_empty() {
-            return;
-        }
-        for (sample, row) in self
-            .samples
-            .iter()
-            .zip(out.chunks_exact_mut(cos_theta.len()))
-        {
-            for (&c, o) in cos_theta.iter().zip(row.iter_mut()) {
-                *o = sample.evaluate(c);
-            }
-        }
+        crate::kernel::evaluate_into(self, cos_theta, out)
     }
 
     /// Evaluates the whole grid into a new vector (wavelength-major, as [`SpectralPlan::evaluate_into`]).
