@@ -23,7 +23,7 @@ use multifilm::colour::{
 use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{AngleParam, ColourTable, ColourTableSpec, SpectralTable, TableSpec};
 use multifilm::table::{DiffuseFactors, RoughSpecular, Seed};
-use multifilm::{Layer, Material, Roughness, SampledStack, Stack, library};
+use multifilm::{Layer, Material, Polarized, Roughness, SampledStack, Stack, library};
 use plotters::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -308,6 +308,10 @@ fn main() -> Fallible<()> {
             note: "the reference for R; its colour is the CIE 1 nm sum (471 evaluations)".into(),
         });
 
+        // The batch kernel (SIMD where the CPU has it), f64 and f32, over the same wavelengths and
+        // a fixed set of angles.
+        simd_methods(&name, &stack, &rq, si, &mut methods)?;
+
         // Spectral tables: fixed grids and error-controlled builds.
         let mut specs: Vec<(String, &'static str, TableSpec)> = FIXED_GRIDS
             .iter()
@@ -510,6 +514,83 @@ fn main() -> Fallible<()> {
     )?;
     plot("docs/images/speed-vs-error.png", &methods)?;
     println!("{}", json_summary(&methods, &recommended));
+    Ok(())
+}
+
+/// `SpectralPlan::reflectance_into` (f64) and `reflectance_f32_into` (f32) over the query set's
+/// wavelengths × 64 random angles, against scalar f64 evaluation.
+fn simd_methods(
+    name: &str,
+    stack: &Stack,
+    rq: &RQueries,
+    si: usize,
+    methods: &mut Vec<Method>,
+) -> Fallible<()> {
+    let mut rng = ChaCha8Rng::seed_from_u64(300 + si as u64);
+    let wavelengths: Vec<f64> = rq.samples.iter().map(SampledStack::wavelength_nm).collect();
+    let plan = stack.plan(&wavelengths)?;
+    let cos32: Vec<f32> = (0..64).map(|_| rng.gen_range(0.0f32..1.0)).collect();
+    let cos: Vec<f64> = cos32.iter().map(|&c| c as f64).collect();
+    let reference: Vec<f64> = rq
+        .samples
+        .iter()
+        .flat_map(|s| cos.iter().map(move |&c| s.reflectance(c).unpolarized()))
+        .collect();
+    let n = reference.len();
+    let mut out64 = vec![Polarized::<f64>::default(); n];
+    let mut out32 = vec![Polarized::<f32>::default(); n];
+    plan.reflectance_into(&cos, &mut out64);
+    plan.reflectance_f32_into(&cos32, &mut out32);
+    let err64 = out64
+        .iter()
+        .zip(&reference)
+        .map(|(o, r)| (o.unpolarized() - r).abs())
+        .fold(0.0, f64::max);
+    let err32 = out32
+        .iter()
+        .zip(&reference)
+        .map(|(o, r)| (0.5 * (o.s as f64 + o.p as f64) - r).abs())
+        .fold(0.0, f64::max);
+    let ns64 = median_ns(n, || {
+        plan.reflectance_into(black_box(&cos), &mut out64);
+        black_box(&out64);
+    });
+    let ns32 = median_ns(n, || {
+        plan.reflectance_f32_into(black_box(&cos32), &mut out32);
+        black_box(&out32);
+    });
+    let isa = multifilm::kernel::Isa::detect().name();
+    for (label, ns, err, note) in [
+        (
+            "direct-batch-f64",
+            ns64,
+            err64,
+            "SpectralPlan::reflectance_into",
+        ),
+        (
+            "direct-batch-f32",
+            ns32,
+            err32,
+            "SpectralPlan::reflectance_f32_into",
+        ),
+    ] {
+        methods.push(Method {
+            name: label.into(),
+            stack: name.to_string(),
+            family: "direct",
+            unit: "R(cos,λ)",
+            ns_per_eval: ns,
+            ns_per_colour: None,
+            max_abs_err_r: Some(err),
+            mean_de: None,
+            max_de: None,
+            bytes: 0,
+            note: format!(
+                "{note} ({isa}): {} wavelengths × 64 angles per call; error against scalar f64",
+                wavelengths.len()
+            ),
+        });
+    }
     Ok(())
 }
 
@@ -862,7 +943,7 @@ fn write_report(
         "- Colour of the rough stacks: the colour module's `StackColour` evaluates smooth stacks, so \
          the rough sections report k_r and k_d only (`-rough` rows; k_d errors are in 1/sr, not in \
          the plot).\n\
-         - An f32/SIMD fast path of the direct evaluation: none exists on this branch yet.\n"
+         - The batch kernel's colour path: `direct-batch-*` rows give R only.\n"
     )?;
     writeln!(md, "## Recommended setting for a renderer\n")?;
     writeln!(

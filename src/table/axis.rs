@@ -241,8 +241,8 @@ fn exact_node(ideal: f64, start: f64, inv_step: f64, index: f64) -> f64 {
     let mut down = ideal;
     let mut up = ideal;
     for _ in 0..16 {
-        down = -next_up(-down);
-        up = next_up(up);
+        down = down.next_down();
+        up = up.next_up();
         for x in [up, down] {
             if (x - start) * inv_step == index {
                 return x;
@@ -250,17 +250,6 @@ fn exact_node(ideal: f64, start: f64, inv_step: f64, index: f64) -> f64 {
         }
     }
     ideal
-}
-
-/// The next f64 above a finite `x` (`f64::next_up`, which needs Rust 1.86).
-fn next_up(x: f64) -> f64 {
-    if x == 0.0 {
-        f64::from_bits(1)
-    } else if x > 0.0 {
-        f64::from_bits(x.to_bits() + 1)
-    } else {
-        f64::from_bits(x.to_bits() - 1)
-    }
 }
 
 /// `x` clamped to [0, `hi`], NaN to 0, in two compare-and-selects (`f64::clamp` keeps NaN, and

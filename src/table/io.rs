@@ -163,7 +163,7 @@ pub(crate) fn from_hex(text: &str, what: &str) -> Result<Vec<u8>> {
         _ => None,
     };
     let raw = text.as_bytes();
-    if raw.len() % 2 != 0 {
+    if !raw.len().is_multiple_of(2) {
         return Err(parse_err(format!(
             "table file {what}: odd number of hex digits"
         )));
