@@ -837,6 +837,10 @@ fn recommend(methods: &[Method]) -> Recommendation {
     let biggest_err = worst_over_stacks(methods, &biggest, |m| m.max_abs_err_r.unwrap_or(0.0));
     let spectral_bytes = worst_over_stacks(methods, &spectral, |m| m.bytes as f64);
     let spectral_ns = worst_over_stacks(methods, &spectral, |m| m.ns_per_eval);
+    let batch_ns = worst_over_stacks(methods, "direct-batch-f32", |m| m.ns_per_eval);
+    let batch_err = worst_over_stacks(methods, "direct-batch-f32", |m| {
+        m.max_abs_err_r.unwrap_or(f64::INFINITY)
+    });
     let why = format!(
         "RGB renderer: {rgb} is the smallest 1-D colour table with max ΔE00 < 1 on all three stacks \
          (worst {rgb_de:.2}), at most {rgb_ns:.1} ns per colour in this run; it is tabulated from \
@@ -845,7 +849,10 @@ fn recommend(methods: &[Method]) -> Recommendation {
          three stacks (at most {spectral_bytes:.0} bytes, {spectral_ns:.1} ns per lookup); no uniform \
          grid tried gets there (the largest, {biggest}, has max |ΔR| {biggest_err:.2}), because \
          the stacks' sharpest features are narrow and local, near grazing incidence (see the \
-         'worst at' notes), which is where the per-axis refinement puts its nodes."
+         'worst at' notes), which is where the per-axis refinement puts its nodes. A renderer that \
+         can batch many angles per wavelength can skip tables: the batch kernel in f32 \
+         (direct-batch-f32) took at most {batch_ns:.1} ns per R with max |ΔR| {batch_err:.1e} in \
+         this run."
     );
     Recommendation { rgb, spectral, why }
 }
