@@ -49,6 +49,7 @@ pub mod material;
 pub mod recurrence;
 pub mod rough;
 pub mod stack;
+pub mod table;
 
 pub use error::{Error, Result};
 pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};

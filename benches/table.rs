@@ -1,0 +1,248 @@
+//! Criterion benches of the tables: build time of each kind, and lookup time on random queries.
+//!
+//! `cargo bench --bench table`. Lookups run over precomputed arrays of 4096 random (cos θ₀, λ)
+//! queries (seeded), so the figure is the time per lookup with the table in cache, as in a
+//! renderer's inner loop; `Throughput::Elements(4096)` makes criterion print lookups per second.
+
+#![allow(missing_docs)] // criterion_group! generates undocumented items
+
+use std::hint::black_box;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use multifilm::Roughness;
+use multifilm::colour::{BandOptions, Illuminant, Observer, Sampling, StackColour};
+use multifilm::rough::{DiffuseForm, RoughSample};
+use multifilm::table::{
+    AngleParam, Channel, ColourTable, ColourTableSpec, DiffuseFactors, Polarization, Quantity,
+    RoughSpecular, Seed, SpectralTable, TableSpec,
+};
+use multifilm::{Layer, Material, Stack};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const QUERIES: usize = 4096;
+
+fn constant(n: f64, k: f64) -> Material {
+    Material::constant(n, k).unwrap()
+}
+
+/// The paper's Teapot stack (Table 1) with constant indices for Ag and Al near 550 nm.
+fn teapot() -> Stack {
+    Stack::with_ambient_index(
+        1.0,
+        vec![
+            Layer::new(constant(1.4, 0.0), 1000.0),
+            Layer::new(constant(0.055, 3.32), 5.0),
+            Layer::new(constant(1.4, 0.0), 1000.0),
+        ],
+        constant(0.96, 6.69),
+    )
+    .unwrap()
+}
+
+/// The Teapot with the rough substrate of Fig. 9(b) (σ₀ = 50 nm, τ = 300 nm).
+fn rough_teapot() -> Stack {
+    teapot()
+        .with_roughness(Roughness::new(50.0, 300.0).unwrap())
+        .unwrap()
+}
+
+fn rough(c: &mut Criterion) {
+    let stack = rough_teapot();
+    let spec = TableSpec::reflectance().with_nodes(90, 81);
+    let mut group = c.benchmark_group("rough_table");
+    group.sample_size(10);
+    group.bench_function("build k_r 90x81", |b| {
+        b.iter(|| {
+            SpectralTable::<f32>::build_from(&RoughSpecular(&stack), black_box(&spec)).unwrap()
+        })
+    });
+    group.bench_function("build k_d factors 90x81 (two tables)", |b| {
+        b.iter(|| {
+            DiffuseFactors::<f32>::build(&stack, DiffuseForm::Reciprocal, black_box(&spec)).unwrap()
+        })
+    });
+    let factors = DiffuseFactors::<f32>::build(&stack, DiffuseForm::Reciprocal, &spec).unwrap();
+    let seed = Seed::new(&stack, 550.0).unwrap();
+    let direct = RoughSample::from_stack(&stack, 550.0).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let dirs: Vec<(f64, f64, f64)> = (0..1024)
+        .map(|_| {
+            (
+                rng.gen_range(0.0..1.0),
+                rng.gen_range(0.0..1.0),
+                rng.gen_range(-1.0..1.0),
+            )
+        })
+        .collect();
+    group.throughput(Throughput::Elements(dirs.len() as u64));
+    group.sample_size(20);
+    group.bench_function("k_d direct (RoughSample::kd) at 550 nm", |b| {
+        b.iter(|| {
+            dirs.iter()
+                .map(|&(l, v, a)| direct.kd(l, v, a, DiffuseForm::Reciprocal))
+                .sum::<f64>()
+        })
+    });
+    group.bench_function("k_d factorised (seed + 2 lookups) at 550 nm", |b| {
+        b.iter(|| {
+            dirs.iter()
+                .map(|&(l, v, a)| factors.kd(&seed, l, v, a, 550.0))
+                .sum::<f64>()
+        })
+    });
+    group.bench_function("factor product only (2 lookup_all)", |b| {
+        b.iter(|| {
+            dirs.iter()
+                .map(|&(l, v, _)| factors.factor_product(l, v, 550.0))
+                .sum::<f64>()
+        })
+    });
+    group.finish();
+}
+
+fn queries() -> (Vec<f64>, Vec<f64>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    (0..QUERIES)
+        .map(|_| (rng.gen_range(0.0..1.0), rng.gen_range(380.0..780.0)))
+        .unzip()
+}
+
+fn all_channels() -> Vec<Channel> {
+    let mut v = Vec::new();
+    for q in [Quantity::Reflectance, Quantity::Transmittance] {
+        for p in [Polarization::S, Polarization::P, Polarization::Unpolarized] {
+            v.push(Channel::new(q, p));
+        }
+    }
+    v
+}
+
+fn build(c: &mut Criterion) {
+    let stack = teapot();
+    let mut group = c.benchmark_group("table_build");
+    group.sample_size(10);
+    let r_90x81 = TableSpec::reflectance().with_nodes(90, 81);
+    group.bench_function("spectral R 90x81", |b| {
+        b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&r_90x81)).unwrap())
+    });
+    let all = TableSpec::reflectance()
+        .with_nodes(90, 81)
+        .with_channels(&all_channels());
+    group.bench_function("spectral R,T s,p,unpol 90x81", |b| {
+        b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&all)).unwrap())
+    });
+    for tol in [1e-2, 3e-3] {
+        let spec = TableSpec::reflectance()
+            .with_nodes(17, 17)
+            .with_tolerance(tol);
+        group.bench_function(format!("error-controlled R tol {tol:e}"), |b| {
+            b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&spec)).unwrap())
+        });
+    }
+    let colour = teapot_colour();
+    group.bench_function("colour table 256 nodes (Bands 32)", |b| {
+        b.iter(|| {
+            ColourTable::build(&colour, black_box(&ColourTableSpec::reflectance(256))).unwrap()
+        })
+    });
+    group.finish();
+}
+
+/// The Teapot's reflected colour under D65, 32 band-averaged bins.
+fn teapot_colour() -> StackColour {
+    StackColour::new(
+        &teapot(),
+        Illuminant::d65(),
+        Observer::Cie1931,
+        Sampling::Bands(32, BandOptions::default()),
+    )
+    .unwrap()
+}
+
+fn lookup(c: &mut Criterion) {
+    let stack = teapot();
+    let (cos, wl) = queries();
+    let mut out32 = vec![0f32; QUERIES];
+    let mut out64 = vec![0f64; QUERIES];
+    let mut group = c.benchmark_group("table_lookup");
+    group.throughput(Throughput::Elements(QUERIES as u64));
+
+    let spec = TableSpec::reflectance().with_nodes(90, 81);
+    let t32 = SpectralTable::<f32>::build(&stack, &spec).unwrap();
+    let p32 = t32.plane(Channel::R).unwrap();
+    group.bench_function("bilinear f32 cos_theta 90x81", |b| {
+        b.iter(|| p32.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
+    });
+    let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
+    let p64 = t64.plane(Channel::R).unwrap();
+    group.bench_function("bilinear f64 cos_theta 90x81", |b| {
+        b.iter(|| p64.lookup_into(black_box(&cos), black_box(&wl), &mut out64))
+    });
+    let big = SpectralTable::<f32>::build(&stack, &TableSpec::reflectance().with_nodes(512, 801))
+        .unwrap();
+    let pbig = big.plane(Channel::R).unwrap();
+    group.bench_function("bilinear f32 cos_theta 512x801", |b| {
+        b.iter(|| pbig.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
+    });
+    let theta =
+        SpectralTable::<f32>::build(&stack, &spec.clone().with_angle_param(AngleParam::Theta))
+            .unwrap();
+    let ptheta = theta.plane(Channel::R).unwrap();
+    group.bench_function("bilinear f32 theta 90x81", |b| {
+        b.iter(|| ptheta.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
+    });
+    let adaptive = SpectralTable::<f32>::build(
+        &stack,
+        &TableSpec::reflectance()
+            .with_nodes(17, 17)
+            .with_tolerance(3e-3),
+    )
+    .unwrap();
+    let pad = adaptive.plane(Channel::R).unwrap();
+    let name = format!(
+        "bilinear f32 error-controlled {}x{} (dyadic)",
+        adaptive.angle_axis().len(),
+        adaptive.wavelength_axis().len()
+    );
+    group.bench_function(name, |b| {
+        b.iter(|| pad.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
+    });
+    let six =
+        SpectralTable::<f32>::build(&stack, &spec.clone().with_channels(&all_channels())).unwrap();
+    let mut all_out = [0f32; 6];
+    let colour = ColourTable::build(&teapot_colour(), &ColourTableSpec::reflectance(256)).unwrap();
+    group.bench_function("colour table 256 linear sRGB", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for &c in black_box(&cos) {
+                acc += colour.lookup_linear_srgb(c)[1];
+            }
+            acc
+        })
+    });
+    group.bench_function("lookup_all 6 channels f32 90x81", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for (&c, &w) in cos.iter().zip(&wl) {
+                six.lookup_all(c, w, &mut all_out);
+                acc += all_out[0];
+            }
+            acc
+        })
+    });
+    group.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_secs(2))
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = lookup, build, rough
+}
+criterion_main!(benches);
