@@ -116,20 +116,30 @@ pub enum Error {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::NonFinite { what, value } => write!(f, "{what}: {value} is not a finite number"),
+            Error::NonFinite { what, value } => write!(
+                f,
+                "{what}: {N_value} is not a finite number",
+                N_value = Num(*value)
+            ),
             Error::NonPositiveIndex { what, n } => {
-                write!(f, "{what}: refractive index n = {n} must be > 0")
+                write!(
+                    f,
+                    "{what}: refractive index n = {N_n} must be > 0",
+                    N_n = Num(*n)
+                )
             }
             Error::NegativeExtinction { what, k } => write!(
                 f,
-                "{what}: extinction coefficient k = {k} must be >= 0 (convention n + ik, k >= 0 absorbs)"
+                "{what}: extinction coefficient k = {N_k} must be >= 0 (convention n + ik, k >= 0 absorbs)",
+                N_k = Num(*k)
             ),
             Error::NegativeThickness {
                 layer,
                 thickness_nm,
             } => write!(
                 f,
-                "layer {layer}: thickness_nm = {thickness_nm} must be >= 0"
+                "layer {layer}: thickness_nm = {N_thickness_nm} must be >= 0",
+                N_thickness_nm = Num(*thickness_nm)
             ),
             Error::AbsorbingAmbient {
                 what,
@@ -138,10 +148,11 @@ impl fmt::Display for Error {
             } => {
                 write!(
                     f,
-                    "{what}: the incidence medium must not absorb, but k = {k}"
+                    "{what}: the incidence medium must not absorb, but k = {N_k}",
+                    N_k = Num(*k)
                 )?;
                 if let Some(w) = wavelength_nm {
-                    write!(f, " at {w} nm")?;
+                    write!(f, " at {} nm", Num(*w))?;
                 }
                 write!(
                     f,
@@ -159,7 +170,9 @@ impl fmt::Display for Error {
                 previous_nm,
             } => write!(
                 f,
-                "{what}: wavelengths must increase strictly, but row {row} has {wavelength_nm} nm after {previous_nm} nm"
+                "{what}: wavelengths must increase strictly, but row {row} has {N_wavelength_nm} nm after {N_previous_nm} nm",
+                N_wavelength_nm = Num(*wavelength_nm),
+                N_previous_nm = Num(*previous_nm)
             ),
             Error::WavelengthOutOfRange {
                 what,
@@ -168,17 +181,25 @@ impl fmt::Display for Error {
                 max_nm,
             } => write!(
                 f,
-                "{what}: wavelength {wavelength_nm} nm is outside the data range {min_nm}-{max_nm} nm (no extrapolation; ask for clamping explicitly if you want it)"
+                "{what}: wavelength {N_wavelength_nm} nm is outside the data range {N_min_nm}-{N_max_nm} nm (no extrapolation; ask for clamping explicitly if you want it)",
+                N_wavelength_nm = Num(*wavelength_nm),
+                N_min_nm = Num(*min_nm),
+                N_max_nm = Num(*max_nm)
             ),
             Error::InvalidWavelength { wavelength_nm } => {
-                write!(f, "wavelength {wavelength_nm} nm must be finite and > 0")
+                write!(
+                    f,
+                    "wavelength {N_wavelength_nm} nm must be finite and > 0",
+                    N_wavelength_nm = Num(*wavelength_nm)
+                )
             }
             Error::FormulaInvalid {
                 what,
                 wavelength_nm,
             } => write!(
                 f,
-                "{what}: the dispersion formula gives no valid index at {wavelength_nm} nm (n^2 <= 0 or not finite)"
+                "{what}: the dispersion formula gives no valid index at {N_wavelength_nm} nm (n^2 <= 0 or not finite)",
+                N_wavelength_nm = Num(*wavelength_nm)
             ),
             Error::UnknownMaterial { name, suggestions } => {
                 write!(f, "unknown material '{name}'")?;
@@ -195,6 +216,21 @@ impl fmt::Display for Error {
 }
 
 impl std::error::Error for Error {}
+
+/// A number in a message: plain decimal for ordinary magnitudes, exponent form for extreme ones
+/// (so 1e-300 nm does not print three hundred zeros).
+struct Num(f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x != 0.0 && x.is_finite() && !(1e-4..1e9).contains(&x.abs()) {
+            write!(f, "{x:e}")
+        } else {
+            write!(f, "{x}")
+        }
+    }
+}
 
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, Error>;

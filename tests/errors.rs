@@ -451,3 +451,12 @@ fn unknown_library_material() {
     assert!(matches!(e, Error::UnknownMaterial { .. }), "{e:?}");
     says(&e.to_string(), &["unknown material 'unobtainium'"]);
 }
+
+/// Regression: extreme numbers in messages used to print as hundreds of digits.
+#[test]
+fn extreme_values_print_compactly() {
+    let m = multifilm::Material::table("t", &[[400.0, 1.5, 0.0], [600.0, 1.6, 0.0]]).unwrap();
+    let msg = m.index_at(1e-300).unwrap_err().to_string();
+    assert!(msg.contains("wavelength 1e-300 nm") && msg.contains("400-600 nm"), "{msg}");
+    assert!(msg.len() < 200, "{msg}");
+}
