@@ -457,6 +457,9 @@ fn unknown_library_material() {
 fn extreme_values_print_compactly() {
     let m = multifilm::Material::table("t", &[[400.0, 1.5, 0.0], [600.0, 1.6, 0.0]]).unwrap();
     let msg = m.index_at(1e-300).unwrap_err().to_string();
-    assert!(msg.contains("wavelength 1e-300 nm") && msg.contains("400-600 nm"), "{msg}");
+    assert!(
+        msg.contains("wavelength 1e-300 nm") && msg.contains("400-600 nm"),
+        "{msg}"
+    );
     assert!(msg.len() < 200, "{msg}");
 }
