@@ -221,6 +221,10 @@ fn lookup(c: &mut Criterion) {
             acc
         })
     });
+    let mut rgb = vec![[0f32; 3]; QUERIES];
+    group.bench_function("colour table 256 linear sRGB, batch", |b| {
+        b.iter(|| colour.lookup_linear_srgb_into(black_box(&cos), &mut rgb))
+    });
     group.bench_function("lookup_all 6 channels f32 90x81", |b| {
         b.iter(|| {
             let mut acc = 0f32;

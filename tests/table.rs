@@ -578,6 +578,33 @@ mod colour_tables {
         .with_adaptation(Adaptation::BradfordToD65)
     }
 
+    /// The batched colour lookup equals the single lookup bit for bit (NaN, ends, tail included).
+    #[test]
+    fn batch_colour_lookup_equals_single_lookups() {
+        let table =
+            ColourTable::build(&teapot_colour(), &ColourTableSpec::reflectance(64)).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut cos: Vec<f64> = (0..997).map(|_| rng.gen_range(-0.1..1.1)).collect();
+        cos[3] = f64::NAN;
+        cos[40] = f64::INFINITY;
+        cos[41] = f64::NEG_INFINITY;
+        cos[42] = 0.5;
+        cos[43] = 1.0;
+        let mut out = vec![[0f32; 3]; cos.len()];
+        table.lookup_linear_srgb_into(&cos, &mut out);
+        for (i, (&c, o)) in cos.iter().zip(&out).enumerate() {
+            let single = table.lookup_linear_srgb(c);
+            for ch in 0..3 {
+                assert!(o[ch].is_finite(), "query {i}");
+                assert_eq!(
+                    o[ch].to_bits(),
+                    single[ch].to_bits(),
+                    "query {i} ({c}) channel {ch}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn colour_table_agrees_with_direct_colour_within_its_tolerance() {
         let colour = teapot_colour();
@@ -881,5 +908,75 @@ mod rough_tables {
         let at_nan = tables.kd(&seed, f64::NAN, 0.5, 0.0, 550.0);
         assert!(at_nan.is_finite());
         assert_eq!(at_nan, tables.kd(&seed, 0.0, 0.5, 0.0, 550.0));
+    }
+}
+
+/// The batched lookup (vectorised in blocks of 16, dispatched per instruction set) returns exactly
+/// the single lookup's value for every query, including NaN, infinities, out-of-range values,
+/// exact nodes and a tail shorter than a block.
+#[test]
+fn batch_lookup_equals_single_lookups_bit_for_bit() {
+    let stack = teapot();
+    let spec = TableSpec::reflectance().with_nodes(90, 81);
+    let t32 = SpectralTable::<f32>::build(&stack, &spec).unwrap();
+    let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(77);
+    let specials = [
+        f64::NAN,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        -1.0,
+        2.0,
+        0.0,
+        1.0,
+        1e300,
+        -1e300,
+    ];
+    let mut cos = Vec::new();
+    let mut wl = Vec::new();
+    for i in 0..1000 {
+        let c = match i % 10 {
+            0 => specials[rng.gen_range(0..specials.len())],
+            1 => (rng.gen_range(0..90) as f64) / 89.0, // at or near the nodes
+            _ => rng.r#gen::<f64>(),
+        };
+        let w = match i % 7 {
+            0 => [f64::NAN, 100.0, 5000.0, 380.0, 780.0, f64::INFINITY][rng.gen_range(0..6)],
+            1 => 380.0 + 5.0 * rng.gen_range(0..81) as f64,
+            _ => rng.gen_range(380.0..780.0),
+        };
+        cos.push(c);
+        wl.push(w);
+    }
+    let n = cos.len() - 3; // not a multiple of the block size
+    let (cos, wl) = (&cos[..n], &wl[..n]);
+    let p32 = t32.plane(Channel::R).unwrap();
+    let mut out32 = vec![0f32; n];
+    p32.lookup_into(cos, wl, &mut out32);
+    let p64 = t64.plane(Channel::R).unwrap();
+    let mut out64 = vec![0f64; n];
+    p64.lookup_into(cos, wl, &mut out64);
+    for i in 0..n {
+        let (a, b) = (p32.lookup(cos[i], wl[i]), p64.lookup(cos[i], wl[i]));
+        assert!(
+            a.is_finite() && b.is_finite(),
+            "query {i}: ({}, {})",
+            cos[i],
+            wl[i]
+        );
+        assert_eq!(
+            out32[i].to_bits(),
+            a.to_bits(),
+            "f32 query {i}: ({}, {})",
+            cos[i],
+            wl[i]
+        );
+        assert_eq!(
+            out64[i].to_bits(),
+            b.to_bits(),
+            "f64 query {i}: ({}, {})",
+            cos[i],
+            wl[i]
+        );
     }
 }

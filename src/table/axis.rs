@@ -225,6 +225,7 @@ impl Axis {
             start: self.start,
             inv_step: self.inv_step,
             last: self.last,
+            last_plus_one: self.last as f64 + 1.0,
             map: &self.map,
             cell_start: &self.cell_start,
             inv_width: &self.inv_width,
@@ -267,6 +268,7 @@ pub(crate) struct Locator<'a> {
     start: f64,
     inv_step: f64,
     last: usize,
+    last_plus_one: f64,
     map: &'a [u32],
     cell_start: &'a [f64],
     inv_width: &'a [f64],
@@ -276,10 +278,13 @@ impl Locator<'_> {
     /// [`Axis::locate`] for a uniform axis (a wrong answer, never a panic, on a non-uniform one).
     #[inline(always)]
     pub(crate) fn locate_uniform(&self, u: f64) -> (usize, f64) {
-        // The saturating cast sends NaN and negatives to 0 and overflows to u32::MAX; the fraction
-        // clamp then pins queries beyond either end to it.
-        let x = (u - self.start) * self.inv_step;
-        let c = (x as u32 as usize).min(self.last);
+        // x is clamped to [0, last + 1] first (NaN to 0). Its cell ⌊x⌋ is then read from the low
+        // mantissa bits of (x − ½) + 1.5·2⁵², which rounds to an integer without a float-to-int
+        // conversion (so batched lookups vectorise). Round-half-even can give ⌊x⌋ − 1 at an exact
+        // integer x; the fraction there is exactly 1, so the interpolated value is the node's.
+        const MAGIC: f64 = 6_755_399_441_055_744.0;
+        let x = clamp_fast((u - self.start) * self.inv_step, self.last_plus_one);
+        let c = (((x - 0.5) + MAGIC).to_bits() as u32 as usize).min(self.last);
         (c, clamp_fast(x - c as f64, 1.0))
     }
 

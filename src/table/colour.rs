@@ -218,6 +218,95 @@ impl ColourTable {
         ]
     }
 
+    /// [`ColourTable::lookup_linear_srgb`] for many angles: `out[i]` at `cos_theta[i]`, exactly the
+    /// single lookup's value, computed in blocks of 16 (vectorised, AVX2 or AVX-512 chosen at run
+    /// time where the CPU has them).
+    ///
+    /// # Panics
+    /// If the slices differ in length.
+    pub fn lookup_linear_srgb_into(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
+        assert_eq!(
+            cos_theta.len(),
+            out.len(),
+            "query and output slices must have the same length"
+        );
+        #[cfg(target_arch = "x86_64")]
+        match crate::kernel::Isa::detect() {
+            crate::kernel::Isa::Avx512 => {
+                // SAFETY: compiled with `avx512f,avx2,fma`; `Isa::detect` returns `Avx512` only
+                // when the running CPU has all three.
+                #[allow(unsafe_code)]
+                unsafe {
+                    self.srgb_batch_avx512(cos_theta, out)
+                };
+                return;
+            }
+            crate::kernel::Isa::Avx2Fma => {
+                // SAFETY: compiled with `avx2,fma`; `Isa::detect` returns `Avx2Fma` only when the
+                // running CPU has both.
+                #[allow(unsafe_code)]
+                unsafe {
+                    self.srgb_batch_avx2(cos_theta, out)
+                };
+                return;
+            }
+            _ => {}
+        }
+        self.srgb_batch(cos_theta, out);
+    }
+
+    /// Cells and fractions for a block first (a vectorisable loop), then loads and lerps.
+    #[inline(always)]
+    fn srgb_batch(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
+        const L: usize = 16;
+        let locator = self.locator();
+        let mut chunks = out.chunks_exact_mut(L);
+        let mut base = 0;
+        for o in &mut chunks {
+            let c: &[f64; L] = cos_theta[base..base + L].try_into().unwrap();
+            let mut k = [0usize; L];
+            let mut t = [0f32; L];
+            for l in 0..L {
+                let (i, f) = locator.locate_uniform(clamp_fast(c[l], 1.0));
+                k[l] = 6 * i + 3;
+                t[l] = f as f32;
+            }
+            let mut lo = [[0f32; 3]; L];
+            let mut hi = [[0f32; 3]; L];
+            for l in 0..L {
+                let v = &self.values[k[l]..k[l] + 9];
+                lo[l] = [v[0], v[1], v[2]];
+                hi[l] = [v[6], v[7], v[8]];
+            }
+            for l in 0..L {
+                let (a, b) = (1.0 - t[l], t[l]);
+                o[l] = [
+                    lo[l][0] * a + hi[l][0] * b,
+                    lo[l][1] * a + hi[l][1] * b,
+                    lo[l][2] * a + hi[l][2] * b,
+                ];
+            }
+            base += L;
+        }
+        for (o, &c) in chunks.into_remainder().iter_mut().zip(&cos_theta[base..]) {
+            *o = self.lookup_linear_srgb(c);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[allow(unsafe_code)]
+    unsafe fn srgb_batch_avx2(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
+        self.srgb_batch(cos_theta, out);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[allow(unsafe_code)]
+    unsafe fn srgb_batch_avx512(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
+        self.srgb_batch(cos_theta, out);
+    }
+
     /// XYZ only (three interpolations).
     #[inline]
     pub fn lookup_xyz(&self, cos_theta: f64) -> [f32; 3] {

@@ -65,6 +65,66 @@ impl<T: TableValue> Plane<'_, T> {
         T::bilerp([lo[0], lo[1], hi[0], hi[1]], ta, tw)
     }
 
+    /// [`Plane::lookup_fast`] over many queries, eight at a time: cell offsets and fractions first
+    /// (a loop the compiler vectorises), then the four loads and the lerps.
+    #[inline(always)]
+    fn lookup_fast_batch(&self, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
+        const L: usize = 16;
+        let stride = self.stride;
+        let mut chunks = out.chunks_exact_mut(L);
+        let mut base = 0;
+        for o in &mut chunks {
+            let c: &[f64; L] = cos_theta[base..base + L].try_into().unwrap();
+            let w: &[f64; L] = wavelength_nm[base..base + L].try_into().unwrap();
+            let mut k = [0usize; L];
+            let mut ta = [0f64; L];
+            let mut tw = [0f64; L];
+            for l in 0..L {
+                let (ia, a) = self.angle.locate_uniform(c[l]);
+                let (iw, b) = self.wavelength.locate_uniform(w[l]);
+                k[l] = ia * stride + iw;
+                ta[l] = a;
+                tw[l] = b;
+            }
+            let mut v = [[T::default(); L]; 4];
+            for l in 0..L {
+                let cell = &self.values[k[l]..k[l] + stride + 2];
+                v[0][l] = cell[0];
+                v[1][l] = cell[1];
+                v[2][l] = cell[stride];
+                v[3][l] = cell[stride + 1];
+            }
+            for l in 0..L {
+                o[l] = T::bilerp([v[0][l], v[1][l], v[2][l], v[3][l]], ta[l], tw[l]);
+            }
+            base += L;
+        }
+        for ((o, &c), &w) in chunks
+            .into_remainder()
+            .iter_mut()
+            .zip(&cos_theta[base..])
+            .zip(&wavelength_nm[base..])
+        {
+            *o = self.lookup_fast(c, w);
+        }
+    }
+
+    /// [`Plane::lookup_fast_batch`] compiled for AVX2 + FMA, selected at run time.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[allow(unsafe_code)]
+    unsafe fn lookup_fast_avx2(&self, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
+        self.lookup_fast_batch(cos_theta, wavelength_nm, out);
+    }
+
+    /// [`Plane::lookup_fast_batch`] compiled for AVX-512, selected at run time.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    #[allow(unsafe_code)]
+    unsafe fn lookup_fast_avx512(&self, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
+        self.lookup_fast_batch(cos_theta, wavelength_nm, out);
+    }
+
     #[inline(never)]
     fn lookup_general(&self, cos_theta: f64, wavelength_nm: f64) -> T {
         let c = clamp_fast(cos_theta, 1.0);
@@ -96,12 +156,32 @@ impl<T: TableValue> Plane<'_, T> {
             cos_theta.len() == out.len() && wavelength_nm.len() == out.len(),
             "query and output slices must have the same length"
         );
-        let queries = out.iter_mut().zip(cos_theta).zip(wavelength_nm);
         if self.fast {
-            for ((o, &c), &w) in queries {
-                *o = self.lookup_fast(c, w);
+            #[cfg(target_arch = "x86_64")]
+            match crate::kernel::Isa::detect() {
+                crate::kernel::Isa::Avx512 => {
+                    // SAFETY: compiled with `avx512f,avx2,fma`; `Isa::detect` returns `Avx512`
+                    // only when the running CPU has all three.
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        self.lookup_fast_avx512(cos_theta, wavelength_nm, out)
+                    };
+                    return;
+                }
+                crate::kernel::Isa::Avx2Fma => {
+                    // SAFETY: compiled with `avx2,fma`; `Isa::detect` returns `Avx2Fma` only when
+                    // the running CPU has both.
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        self.lookup_fast_avx2(cos_theta, wavelength_nm, out)
+                    };
+                    return;
+                }
+                _ => {}
             }
+            self.lookup_fast_batch(cos_theta, wavelength_nm, out);
         } else {
+            let queries = out.iter_mut().zip(cos_theta).zip(wavelength_nm);
             for ((o, &c), &w) in queries {
                 *o = self.lookup(c, w);
             }
