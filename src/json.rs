@@ -394,14 +394,13 @@ impl Ctx {
             return Material::from_formula(name, formula, range, None).map_err(|e| at(path, e));
         }
         if let Some(name) = map.get("name") {
-            let m = object(v, path, &["name", "clamp"])?;
+            object(v, path, &["name", "clamp"])?;
             let name = name.as_str().ok_or_else(|| {
                 parse_err(
                     &join(path, "name"),
                     format!("expected a string, found {}", kind(name)),
                 )
             })?;
-            let _ = m;
             return crate::library::material(name).map_err(|e| at(path, e));
         }
         Err(parse_err(

@@ -488,7 +488,6 @@ fn exit_fields(
 ) -> (Polarized<Complex64>, Polarized<Complex64>) {
     let a = admittances(q_hi, n2_hi);
     let zero = Complex64::new(0.0, 0.0);
-    let one = Complex64::new(1.0, 0.0);
     let step = |f: Fields, a: Complex64, t: Complex64| {
         let den = a * f.e + f.h;
         if den == zero {
@@ -500,7 +499,6 @@ fn exit_fields(
     };
     let (gs, ts) = step(f.s, a.s, t_entry.s);
     let (gp, tp) = step(f.p, a.p, t_entry.p);
-    let _ = one;
     (
         Polarized { s: gs, p: gp },
         Polarized {
