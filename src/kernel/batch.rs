@@ -423,109 +423,61 @@ pub(crate) mod width {
     pub const F32_AVX512: usize = 16;
 }
 
-/// Runs every row through the portable copy (no FMA: the baseline x86-64 has none, and a
-/// non-fused `mul_add` would be a libm call).
-#[inline(never)]
-pub(crate) fn rows_portable_f64<O: Sink<f64>>(
-    plans: &[WavePlan<f64>],
-    samples: &[SampledStack],
-    cos: &[f64],
-    out: &mut [O],
-) {
-    for ((r, sample), o) in plans
-        .iter()
-        .zip(samples)
-        .zip(out.chunks_exact_mut(cos.len()))
-    {
-        row::<f64, O, { width::F64_PORTABLE }, false>(r, sample, cos, o);
-    }
+/// One copy of the row loop per precision and instruction set: `$width` lanes, `$fma` for fused
+/// multiply-adds, and the `#[target_feature]` attributes (if any) of that instruction set.
+macro_rules! rows_copy {
+    ($(#[$attr:meta])* $name:ident, $t:ty, $width:expr, $fma:expr) => {
+        $(#[$attr])*
+        pub(crate) fn $name<O: Sink<$t>>(
+            plans: &[WavePlan<$t>],
+            samples: &[SampledStack],
+            cos: &[$t],
+            out: &mut [O],
+        ) {
+            for ((r, sample), o) in plans
+                .iter()
+                .zip(samples)
+                .zip(out.chunks_exact_mut(cos.len()))
+            {
+                row::<$t, O, { $width }, $fma>(r, sample, cos, o);
+            }
+        }
+    };
 }
 
-/// f32 rows, portable.
-#[inline(never)]
-pub(crate) fn rows_portable_f32<O: Sink<f32>>(
-    plans: &[WavePlan<f32>],
-    samples: &[SampledStack],
-    cos: &[f32],
-    out: &mut [O],
-) {
-    for ((r, sample), o) in plans
-        .iter()
-        .zip(samples)
-        .zip(out.chunks_exact_mut(cos.len()))
-    {
-        row::<f32, O, { width::F32_PORTABLE }, false>(r, sample, cos, o);
-    }
-}
-
-/// f64 rows compiled for AVX2 + FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) fn rows_avx2_f64<O: Sink<f64>>(
-    plans: &[WavePlan<f64>],
-    samples: &[SampledStack],
-    cos: &[f64],
-    out: &mut [O],
-) {
-    for ((r, sample), o) in plans
-        .iter()
-        .zip(samples)
-        .zip(out.chunks_exact_mut(cos.len()))
-    {
-        row::<f64, O, { width::F64_AVX2 }, true>(r, sample, cos, o);
-    }
-}
-
-/// f32 rows compiled for AVX2 + FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) fn rows_avx2_f32<O: Sink<f32>>(
-    plans: &[WavePlan<f32>],
-    samples: &[SampledStack],
-    cos: &[f32],
-    out: &mut [O],
-) {
-    for ((r, sample), o) in plans
-        .iter()
-        .zip(samples)
-        .zip(out.chunks_exact_mut(cos.len()))
-    {
-        row::<f32, O, { width::F32_AVX2 }, true>(r, sample, cos, o);
-    }
-}
-
-/// f64 rows compiled for AVX-512F (+ AVX2, FMA).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-pub(crate) fn rows_avx512_f64<O: Sink<f64>>(
-    plans: &[WavePlan<f64>],
-    samples: &[SampledStack],
-    cos: &[f64],
-    out: &mut [O],
-) {
-    for ((r, sample), o) in plans
-        .iter()
-        .zip(samples)
-        .zip(out.chunks_exact_mut(cos.len()))
-    {
-        row::<f64, O, { width::F64_AVX512 }, true>(r, sample, cos, o);
-    }
-}
-
-/// f32 rows compiled for AVX-512F (+ AVX2, FMA).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-pub(crate) fn rows_avx512_f32<O: Sink<f32>>(
-    plans: &[WavePlan<f32>],
-    samples: &[SampledStack],
-    cos: &[f32],
-    out: &mut [O],
-) {
-    for ((r, sample), o) in plans
-        .iter()
-        .zip(samples)
-        .zip(out.chunks_exact_mut(cos.len()))
-    {
-        row::<f32, O, { width::F32_AVX512 }, true>(r, sample, cos, o);
-    }
-}
+// The portable copies have no FMA: the baseline x86-64 has none, and a non-fused `mul_add` would
+// be a libm call.
+rows_copy!(
+    /// f64 rows, portable.
+    #[inline(never)]
+    rows_portable_f64, f64, width::F64_PORTABLE, false
+);
+rows_copy!(
+    /// f32 rows, portable.
+    #[inline(never)]
+    rows_portable_f32, f32, width::F32_PORTABLE, false
+);
+rows_copy!(
+    /// f64 rows compiled for AVX2 + FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    rows_avx2_f64, f64, width::F64_AVX2, true
+);
+rows_copy!(
+    /// f32 rows compiled for AVX2 + FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    rows_avx2_f32, f32, width::F32_AVX2, true
+);
+rows_copy!(
+    /// f64 rows compiled for AVX-512F (+ AVX2, FMA).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    rows_avx512_f64, f64, width::F64_AVX512, true
+);
+rows_copy!(
+    /// f32 rows compiled for AVX-512F (+ AVX2, FMA).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    rows_avx512_f32, f32, width::F32_AVX512, true
+);
