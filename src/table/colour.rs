@@ -230,29 +230,7 @@ impl ColourTable {
             out.len(),
             "query and output slices must have the same length"
         );
-        #[cfg(target_arch = "x86_64")]
-        match crate::kernel::Isa::detect() {
-            crate::kernel::Isa::Avx512 => {
-                // SAFETY: compiled with `avx512f,avx2,fma`; `Isa::detect` returns `Avx512` only
-                // when the running CPU has all three.
-                #[allow(unsafe_code)]
-                unsafe {
-                    self.srgb_batch_avx512(cos_theta, out)
-                };
-                return;
-            }
-            crate::kernel::Isa::Avx2Fma => {
-                // SAFETY: compiled with `avx2,fma`; `Isa::detect` returns `Avx2Fma` only when the
-                // running CPU has both.
-                #[allow(unsafe_code)]
-                unsafe {
-                    self.srgb_batch_avx2(cos_theta, out)
-                };
-                return;
-            }
-            _ => {}
-        }
-        self.srgb_batch(cos_theta, out);
+        simd_dispatch!(self.srgb_batch / srgb_batch_avx2 / srgb_batch_avx512(cos_theta, out));
     }
 
     /// Cells and fractions for a block first (a vectorisable loop), then loads and lerps.
@@ -293,19 +271,9 @@ impl ColourTable {
         }
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    #[allow(unsafe_code)]
-    unsafe fn srgb_batch_avx2(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
-        self.srgb_batch(cos_theta, out);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx2,fma")]
-    #[allow(unsafe_code)]
-    unsafe fn srgb_batch_avx512(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
-        self.srgb_batch(cos_theta, out);
-    }
+    simd_copies!(srgb_batch => srgb_batch_avx2, srgb_batch_avx512(
+        cos_theta: &[f64], out: &mut [[f32; 3]]
+    ));
 
     /// XYZ only (three interpolations).
     #[inline]

@@ -109,21 +109,9 @@ impl<T: TableValue> Plane<'_, T> {
         }
     }
 
-    /// [`Plane::lookup_fast_batch`] compiled for AVX2 + FMA, selected at run time.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    #[allow(unsafe_code)]
-    unsafe fn lookup_fast_avx2(&self, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
-        self.lookup_fast_batch(cos_theta, wavelength_nm, out);
-    }
-
-    /// [`Plane::lookup_fast_batch`] compiled for AVX-512, selected at run time.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx2,fma")]
-    #[allow(unsafe_code)]
-    unsafe fn lookup_fast_avx512(&self, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
-        self.lookup_fast_batch(cos_theta, wavelength_nm, out);
-    }
+    simd_copies!(lookup_fast_batch => lookup_fast_avx2, lookup_fast_avx512(
+        cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]
+    ));
 
     #[inline(never)]
     fn lookup_general(&self, cos_theta: f64, wavelength_nm: f64) -> T {
@@ -157,29 +145,11 @@ impl<T: TableValue> Plane<'_, T> {
             "query and output slices must have the same length"
         );
         if self.fast {
-            #[cfg(target_arch = "x86_64")]
-            match crate::kernel::Isa::detect() {
-                crate::kernel::Isa::Avx512 => {
-                    // SAFETY: compiled with `avx512f,avx2,fma`; `Isa::detect` returns `Avx512`
-                    // only when the running CPU has all three.
-                    #[allow(unsafe_code)]
-                    unsafe {
-                        self.lookup_fast_avx512(cos_theta, wavelength_nm, out)
-                    };
-                    return;
-                }
-                crate::kernel::Isa::Avx2Fma => {
-                    // SAFETY: compiled with `avx2,fma`; `Isa::detect` returns `Avx2Fma` only when
-                    // the running CPU has both.
-                    #[allow(unsafe_code)]
-                    unsafe {
-                        self.lookup_fast_avx2(cos_theta, wavelength_nm, out)
-                    };
-                    return;
-                }
-                _ => {}
-            }
-            self.lookup_fast_batch(cos_theta, wavelength_nm, out);
+            simd_dispatch!(
+                self.lookup_fast_batch
+                    / lookup_fast_avx2
+                    / lookup_fast_avx512(cos_theta, wavelength_nm, out)
+            );
         } else {
             let queries = out.iter_mut().zip(cos_theta).zip(wavelength_nm);
             for ((o, &c), &w) in queries {
