@@ -11,6 +11,7 @@ use std::hint::black_box;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use multifilm::Roughness;
 use multifilm::colour::{BandOptions, Illuminant, Observer, Sampling, StackColour};
+use multifilm::kernel::Isa;
 use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{
     AngleParam, Channel, ColourTable, ColourTableSpec, DiffuseFactors, Polarization, Quantity,
@@ -174,6 +175,12 @@ fn lookup(c: &mut Criterion) {
     group.bench_function("bilinear f32 cos_theta 90x81", |b| {
         b.iter(|| p32.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
     });
+    for isa in Isa::available() {
+        group.bench_function(
+            format!("bilinear f32 cos_theta 90x81 via {}", isa.name()),
+            |b| b.iter(|| p32.lookup_into_with(isa, black_box(&cos), black_box(&wl), &mut out32)),
+        );
+    }
     let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
     let p64 = t64.plane(Channel::R).unwrap();
     group.bench_function("bilinear f64 cos_theta 90x81", |b| {
@@ -208,6 +215,12 @@ fn lookup(c: &mut Criterion) {
     group.bench_function(name, |b| {
         b.iter(|| pad.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
     });
+    for isa in Isa::available() {
+        group.bench_function(
+            format!("bilinear f32 error-controlled via {}", isa.name()),
+            |b| b.iter(|| pad.lookup_into_with(isa, black_box(&cos), black_box(&wl), &mut out32)),
+        );
+    }
     let six =
         SpectralTable::<f32>::build(&stack, &spec.clone().with_channels(&all_channels())).unwrap();
     let mut all_out = [0f32; 6];

@@ -95,6 +95,8 @@ pub use adaptive::SAFETY;
 pub struct TablesDocTests;
 mod axis;
 mod colour;
+#[cfg(target_arch = "x86_64")]
+mod gather;
 #[cfg(feature = "serde")]
 mod io;
 mod raw;
@@ -517,6 +519,9 @@ pub trait TableValue:
 }
 
 mod sealed {
+    #[cfg(target_arch = "x86_64")]
+    pub trait Sealed: super::gather::Gather {}
+    #[cfg(not(target_arch = "x86_64"))]
     pub trait Sealed {}
     impl Sealed for f32 {}
     impl Sealed for f64 {}

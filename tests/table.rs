@@ -1,6 +1,7 @@
 //! Tests of the precomputed tables (`multifilm::table`): exactness at the nodes, the reported and
 //! the guaranteed error between them, clamping and NaN-freedom, save/load and the raw export.
 
+use multifilm::kernel::Isa;
 use multifilm::table::{
     AngleParam, Channel, ErrorCheck, Polarization, Quantity, SpectralTable, TableSpec,
 };
@@ -911,15 +912,14 @@ mod rough_tables {
     }
 }
 
-/// The batched lookup (vectorised in blocks of 16, dispatched per instruction set) returns exactly
-/// the single lookup's value for every query, including NaN, infinities, out-of-range values,
-/// exact nodes and a tail shorter than a block.
+/// The batched lookup (explicit gathers on x86_64, blocks of 16 elsewhere) returns exactly the
+/// single lookup's value for every query and every instruction set this CPU has, including NaN,
+/// infinities, out-of-range values, exact nodes and a tail shorter than a block, on uniform,
+/// error-controlled and θ-parametrised tables.
 #[test]
 fn batch_lookup_equals_single_lookups_bit_for_bit() {
     let stack = teapot();
     let spec = TableSpec::reflectance().with_nodes(90, 81);
-    let t32 = SpectralTable::<f32>::build(&stack, &spec).unwrap();
-    let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(77);
     let specials = [
         f64::NAN,
@@ -948,35 +948,40 @@ fn batch_lookup_equals_single_lookups_bit_for_bit() {
         cos.push(c);
         wl.push(w);
     }
-    let n = cos.len() - 3; // not a multiple of the block size
+    let n = cos.len() - 3; // not a multiple of any block size
     let (cos, wl) = (&cos[..n], &wl[..n]);
-    let p32 = t32.plane(Channel::R).unwrap();
-    let mut out32 = vec![0f32; n];
-    p32.lookup_into(cos, wl, &mut out32);
-    let p64 = t64.plane(Channel::R).unwrap();
-    let mut out64 = vec![0f64; n];
-    p64.lookup_into(cos, wl, &mut out64);
-    for i in 0..n {
-        let (a, b) = (p32.lookup(cos[i], wl[i]), p64.lookup(cos[i], wl[i]));
-        assert!(
-            a.is_finite() && b.is_finite(),
-            "query {i}: ({}, {})",
-            cos[i],
-            wl[i]
+    let tables = [
+        ("uniform cos θ", spec.clone()),
+        (
+            "error-controlled (dyadic)",
+            TableSpec::reflectance()
+                .with_nodes(17, 17)
+                .with_tolerance(3e-3),
+        ),
+        (
+            "uniform θ",
+            spec.clone().with_angle_param(AngleParam::Theta),
+        ),
+    ];
+    for (name, spec) in tables {
+        let t32 = SpectralTable::<f32>::build(&stack, &spec).unwrap();
+        let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
+        let (p32, p64) = (
+            t32.plane(Channel::R).unwrap(),
+            t64.plane(Channel::R).unwrap(),
         );
-        assert_eq!(
-            out32[i].to_bits(),
-            a.to_bits(),
-            "f32 query {i}: ({}, {})",
-            cos[i],
-            wl[i]
-        );
-        assert_eq!(
-            out64[i].to_bits(),
-            b.to_bits(),
-            "f64 query {i}: ({}, {})",
-            cos[i],
-            wl[i]
-        );
+        for isa in Isa::available() {
+            let mut out32 = vec![0f32; n];
+            p32.lookup_into_with(isa, cos, wl, &mut out32);
+            let mut out64 = vec![0f64; n];
+            p64.lookup_into_with(isa, cos, wl, &mut out64);
+            for i in 0..n {
+                let (a, b) = (p32.lookup(cos[i], wl[i]), p64.lookup(cos[i], wl[i]));
+                let at = format!("{name}, {isa:?}, query {i}: ({}, {})", cos[i], wl[i]);
+                assert!(a.is_finite() && b.is_finite(), "{at}");
+                assert_eq!(out32[i].to_bits(), a.to_bits(), "f32 {at}");
+                assert_eq!(out64[i].to_bits(), b.to_bits(), "f64 {at}");
+            }
+        }
     }
 }

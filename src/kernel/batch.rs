@@ -412,14 +412,18 @@ pub(crate) mod width {
     /// f64, portable (SSE2: 2 per register).
     pub const F64_PORTABLE: usize = 4;
     /// f64, AVX2 (4 per register).
+    #[cfg(target_arch = "x86_64")]
     pub const F64_AVX2: usize = 8;
     /// f64, AVX-512 (8 per register).
+    #[cfg(target_arch = "x86_64")]
     pub const F64_AVX512: usize = 8;
     /// f32, portable.
     pub const F32_PORTABLE: usize = 8;
     /// f32, AVX2.
+    #[cfg(target_arch = "x86_64")]
     pub const F32_AVX2: usize = 16;
     /// f32, AVX-512.
+    #[cfg(target_arch = "x86_64")]
     pub const F32_AVX512: usize = 16;
 }
 

@@ -275,6 +275,23 @@ pub(crate) struct Locator<'a> {
 }
 
 impl Locator<'_> {
+    /// Everything the explicit vector kernels read: (start, 1/step, last cell or map index), and
+    /// for a dyadic axis its index map, cell starts and reciprocal widths (empty when uniform).
+    /// [`Axis::dyadic`] fills the map with cell indices below the cell count and nothing else
+    /// writes it, which the kernels' gathers rely on.
+    #[cfg(target_arch = "x86_64")]
+    pub(crate) fn parts(&self) -> (f64, f64, usize, &[u32], &[f64], &[f64]) {
+        let (map, cell_start, inv_width) = (self.map, self.cell_start, self.inv_width);
+        (
+            self.start,
+            self.inv_step,
+            self.last,
+            map,
+            cell_start,
+            inv_width,
+        )
+    }
+
     /// [`Axis::locate`] for a uniform axis (a wrong answer, never a panic, on a non-uniform one).
     #[inline(always)]
     pub(crate) fn locate_uniform(&self, u: f64) -> (usize, f64) {

@@ -1,8 +1,11 @@
 //! The spectral table: channels of R and T on a (angle, wavelength) grid, bilinear lookups.
 
 use super::axis::{Axis, Locator, clamp_fast};
+#[cfg(target_arch = "x86_64")]
+use super::gather::{self, Grid};
 use super::{AngleParam, BuildReport, Channel, ErrorCheck, Quantity, TableSpec, TableValue};
 use crate::error::{Error, Result};
+use crate::kernel::Isa;
 use crate::recurrence::SampledStack;
 use crate::stack::Stack;
 
@@ -109,10 +112,6 @@ impl<T: TableValue> Plane<'_, T> {
         }
     }
 
-    simd_copies!(lookup_fast_batch => lookup_fast_avx2, lookup_fast_avx512(
-        cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]
-    ));
-
     #[inline(never)]
     fn lookup_general(&self, cos_theta: f64, wavelength_nm: f64) -> T {
         let c = clamp_fast(cos_theta, 1.0);
@@ -137,25 +136,66 @@ impl<T: TableValue> Plane<'_, T> {
 
     /// [`Plane::lookup`] for many queries: `out[i]` at (`cos_theta[i]`, `wavelength_nm[i]`).
     ///
+    /// On uniform cos θ₀ tables this runs the widest vector copy the CPU has ([`Isa::detect`]);
+    /// the results are bit-identical to [`Plane::lookup`] whichever copy runs.
+    ///
     /// # Panics
     /// If the three slices differ in length.
     pub fn lookup_into(&self, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
+        self.lookup_into_with(Isa::detect(), cos_theta, wavelength_nm, out);
+    }
+
+    /// [`Plane::lookup_into`] through the copy for `isa` (the portable one if this CPU lacks
+    /// `isa`), for comparing copies.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn lookup_into_with(
+        &self,
+        isa: Isa,
+        cos_theta: &[f64],
+        wavelength_nm: &[f64],
+        out: &mut [T],
+    ) {
         assert!(
             cos_theta.len() == out.len() && wavelength_nm.len() == out.len(),
             "query and output slices must have the same length"
         );
+        let done = if self.param == AngleParam::CosTheta {
+            self.gather(isa, cos_theta, wavelength_nm, out)
+        } else {
+            0
+        };
+        let (cos_theta, wavelength_nm) = (&cos_theta[done..], &wavelength_nm[done..]);
+        let out = &mut out[done..];
         if self.fast {
-            simd_dispatch!(
-                self.lookup_fast_batch
-                    / lookup_fast_avx2
-                    / lookup_fast_avx512(cos_theta, wavelength_nm, out)
-            );
+            self.lookup_fast_batch(cos_theta, wavelength_nm, out);
         } else {
             let queries = out.iter_mut().zip(cos_theta).zip(wavelength_nm);
             for ((o, &c), &w) in queries {
                 *o = self.lookup(c, w);
             }
         }
+    }
+
+    /// The explicit gather kernels for `isa` on x86_64 (`gather.rs`), for u = cos θ₀ tables;
+    /// returns how many leading queries they did (0 where there is no such kernel).
+    #[allow(unused_variables)]
+    fn gather(&self, isa: Isa, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(grid) = Grid::new(&self.angle, &self.wavelength, self.stride, self.values) {
+            if isa == Isa::Avx512 && isa.is_available() {
+                // SAFETY: this CPU has AVX-512F, AVX2 and FMA (checked just above).
+                #[allow(unsafe_code)]
+                return unsafe { gather::batch8(&grid, cos_theta, wavelength_nm, out) };
+            }
+            if isa == Isa::Avx2Fma && isa.is_available() {
+                // SAFETY: this CPU has AVX2 and FMA (checked just above).
+                #[allow(unsafe_code)]
+                return unsafe { gather::batch4(&grid, cos_theta, wavelength_nm, out) };
+            }
+        }
+        0
     }
 }
 

@@ -1,0 +1,448 @@
+//! Bilinear lookups with explicit AVX2 / AVX-512 gathers (x86_64 only).
+//!
+//! The portable batch ([`super::spectral`]) leaves the four corner loads to the compiler, which
+//! emits one bounds-checked scalar load and one lane insert per corner and query. Here the cells of
+//! 8 (AVX-512) or 4 (AVX2) queries are found in vector registers and the corners are fetched by
+//! four gathers that share one offset vector (the base pointer moves instead). Dyadic axes (of
+//! error-controlled tables) gather their index map, cell starts and reciprocal widths as well.
+//!
+//! Every result is bit-identical to the scalar [`super::spectral::Plane::lookup`]: the same
+//! operations in the same order, without fused multiply-adds (tested in `tests/table.rs` for every
+//! instruction set). `vmaxpd(x, 0)` is `if x > 0 { x } else { 0 }` and `vminpd(x, h)` is
+//! `if x < h { x } else { h }` (the second operand wins on NaN): [`super::axis::clamp_fast`].
+//!
+//! Safety rests on [`Grid::new`]: it accepts only planes whose every reachable corner lies in the
+//! value slice, with offsets below `i32::MAX`.
+#![allow(unsafe_code)]
+
+use std::arch::x86_64::*;
+
+use super::axis::Locator;
+
+/// The magic constant of [`Locator::locate_uniform`]: adding it rounds to an integer.
+const MAGIC: f64 = 6_755_399_441_055_744.0;
+
+/// One axis as the kernels read it.
+#[derive(Debug, Clone, Copy)]
+struct AxisView<'a> {
+    start: f64,
+    inv_step: f64,
+    /// The last cell index (uniform) or map index (dyadic).
+    last: f64,
+    last_plus_one: f64,
+    /// Dyadic axes only (empty when uniform).
+    map: &'a [u32],
+    cell_start: &'a [f64],
+    inv_width: &'a [f64],
+}
+
+impl<'a> AxisView<'a> {
+    /// The view and the largest cell index a lookup can return, or `None` if the slices of a
+    /// dyadic axis are inconsistent.
+    fn new(locator: &'a Locator<'_>) -> Option<(Self, usize)> {
+        let (start, inv_step, last, map, cell_start, inv_width) = locator.parts();
+        let max_cell = if map.is_empty() {
+            last
+        } else {
+            let consistent = map.len() == last + 1
+                && !cell_start.is_empty()
+                && cell_start.len() == inv_width.len()
+                && cell_start.len() <= i32::MAX as usize;
+            if !consistent {
+                return None;
+            }
+            cell_start.len() - 1
+        };
+        let view = AxisView {
+            start,
+            inv_step,
+            last: last as f64,
+            last_plus_one: last as f64 + 1.0,
+            map,
+            cell_start,
+            inv_width,
+        };
+        Some((view, max_cell))
+    }
+}
+
+/// A plane whose corner offsets are known to be in bounds.
+#[derive(Debug, Clone, Copy)]
+pub struct Grid<'a, T> {
+    angle: AxisView<'a>,
+    wavelength: AxisView<'a>,
+    stride: usize,
+    values: &'a [T],
+    uniform: bool,
+}
+
+impl<'a, T> Grid<'a, T> {
+    /// The grid of a plane with row length `stride`, or `None` when `values` does not hold every
+    /// corner a lookup can touch or an offset could overflow an `i32`.
+    pub fn new(
+        angle: &'a Locator<'_>,
+        wavelength: &'a Locator<'_>,
+        stride: usize,
+        values: &'a [T],
+    ) -> Option<Self> {
+        let (angle, last_a) = AxisView::new(angle)?;
+        let (wavelength, last_w) = AxisView::new(wavelength)?;
+        // The largest offset read is last_a·stride + last_w + stride + 1.
+        let reach = last_a
+            .checked_mul(stride)?
+            .checked_add(last_w)?
+            .checked_add(stride)?
+            .checked_add(1)?;
+        let fits =
+            last_w + 2 <= stride && reach < values.len() && values.len() <= i32::MAX as usize;
+        let uniform = angle.map.is_empty() && wavelength.map.is_empty();
+        fits.then_some(Grid {
+            angle,
+            wavelength,
+            stride,
+            values,
+            uniform,
+        })
+    }
+}
+
+/// Table values that have gather kernels.
+pub trait Gather: Copy {
+    /// The bilinear interpolation of 8 queries from the cells at offsets `k`, stored to `out`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F, AVX2 and FMA; `k + stride + 1` must lie within `values`
+    /// for every lane; `out` must be valid for 8 writes.
+    unsafe fn corners8(
+        values: &[Self],
+        stride: usize,
+        k: __m256i,
+        ta: __m512d,
+        tw: __m512d,
+        out: *mut Self,
+    );
+
+    /// [`Gather::corners8`] for 4 queries.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA; as [`Gather::corners8`] otherwise.
+    unsafe fn corners4(
+        values: &[Self],
+        stride: usize,
+        k: __m128i,
+        ta: __m256d,
+        tw: __m256d,
+        out: *mut Self,
+    );
+}
+
+/// Looks up the leading queries of `out` (a multiple of 8) and returns how many it did.
+///
+/// # Safety
+/// The CPU must support AVX-512F, AVX2 and FMA.
+#[target_feature(enable = "avx512f,avx2,fma")]
+pub unsafe fn batch8<T: Gather>(
+    grid: &Grid<'_, T>,
+    cos: &[f64],
+    wl: &[f64],
+    out: &mut [T],
+) -> usize {
+    let n = full_blocks(cos, wl, out.len(), 8);
+    for i in (0..n).step_by(8) {
+        // SAFETY: i + 8 <= n <= every slice's length (full_blocks).
+        let (u, w) = unsafe {
+            (
+                _mm512_loadu_pd(cos.as_ptr().add(i)),
+                _mm512_loadu_pd(wl.as_ptr().add(i)),
+            )
+        };
+        let (k, ta, tw) = if grid.uniform {
+            let (ca, ta) = uniform8(u, &grid.angle);
+            let (cw, tw) = uniform8(w, &grid.wavelength);
+            // Exact: integers far below 2⁵³.
+            let k = _mm512_add_pd(_mm512_mul_pd(ca, _mm512_set1_pd(grid.stride as f64)), cw);
+            (_mm512_cvttpd_epi32(k), ta, tw)
+        } else {
+            let u = _mm512_min_pd(_mm512_max_pd(u, _mm512_setzero_pd()), _mm512_set1_pd(1.0));
+            // SAFETY: the views come from Grid::new (consistent dyadic slices).
+            let ((ia, ta), (iw, tw)) =
+                unsafe { (general8(u, &grid.angle), general8(w, &grid.wavelength)) };
+            let row = _mm256_mullo_epi32(ia, _mm256_set1_epi32(grid.stride as i32));
+            (_mm256_add_epi32(row, iw), ta, tw)
+        };
+        // SAFETY: every cell index is at most the axis's last cell (clamped above), so
+        // k + stride + 1 is within `values` (Grid::new); i + 8 <= out.len().
+        unsafe { T::corners8(grid.values, grid.stride, k, ta, tw, out.as_mut_ptr().add(i)) };
+    }
+    n
+}
+
+/// [`batch8`] 4 queries at a time (a multiple of 4).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+pub unsafe fn batch4<T: Gather>(
+    grid: &Grid<'_, T>,
+    cos: &[f64],
+    wl: &[f64],
+    out: &mut [T],
+) -> usize {
+    let n = full_blocks(cos, wl, out.len(), 4);
+    for i in (0..n).step_by(4) {
+        // SAFETY: i + 4 <= n <= every slice's length (full_blocks).
+        let (u, w) = unsafe {
+            (
+                _mm256_loadu_pd(cos.as_ptr().add(i)),
+                _mm256_loadu_pd(wl.as_ptr().add(i)),
+            )
+        };
+        let (k, ta, tw) = if grid.uniform {
+            let (ca, ta) = uniform4(u, &grid.angle);
+            let (cw, tw) = uniform4(w, &grid.wavelength);
+            let k = _mm256_add_pd(_mm256_mul_pd(ca, _mm256_set1_pd(grid.stride as f64)), cw);
+            (_mm256_cvttpd_epi32(k), ta, tw)
+        } else {
+            let u = _mm256_min_pd(_mm256_max_pd(u, _mm256_setzero_pd()), _mm256_set1_pd(1.0));
+            // SAFETY: the views come from Grid::new (consistent dyadic slices).
+            let ((ia, ta), (iw, tw)) =
+                unsafe { (general4(u, &grid.angle), general4(w, &grid.wavelength)) };
+            let row = _mm_mullo_epi32(ia, _mm_set1_epi32(grid.stride as i32));
+            (_mm_add_epi32(row, iw), ta, tw)
+        };
+        // SAFETY: as in batch8.
+        unsafe { T::corners4(grid.values, grid.stride, k, ta, tw, out.as_mut_ptr().add(i)) };
+    }
+    n
+}
+
+/// How many queries of `out` the vector loop takes, checked against the query slices.
+fn full_blocks(cos: &[f64], wl: &[f64], out_len: usize, lanes: usize) -> usize {
+    assert!(cos.len() >= out_len && wl.len() >= out_len);
+    out_len / lanes * lanes
+}
+
+/// Cell index (an exact integer in f64) and fraction of 8 coordinates on a uniform axis:
+/// [`Locator::locate_uniform`] lane by lane.
+#[inline]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn uniform8(u: __m512d, a: &AxisView<'_>) -> (__m512d, __m512d) {
+    let x = _mm512_mul_pd(
+        _mm512_sub_pd(u, _mm512_set1_pd(a.start)),
+        _mm512_set1_pd(a.inv_step),
+    );
+    let x = _mm512_min_pd(
+        _mm512_max_pd(x, _mm512_setzero_pd()),
+        _mm512_set1_pd(a.last_plus_one),
+    );
+    let magic = _mm512_set1_pd(MAGIC);
+    let rounded = _mm512_add_pd(_mm512_sub_pd(x, _mm512_set1_pd(0.5)), magic);
+    let c = _mm512_min_pd(_mm512_sub_pd(rounded, magic), _mm512_set1_pd(a.last));
+    (c, fraction8(_mm512_sub_pd(x, c)))
+}
+
+/// [`uniform8`] for 4 coordinates.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn uniform4(u: __m256d, a: &AxisView<'_>) -> (__m256d, __m256d) {
+    let x = _mm256_mul_pd(
+        _mm256_sub_pd(u, _mm256_set1_pd(a.start)),
+        _mm256_set1_pd(a.inv_step),
+    );
+    let x = _mm256_min_pd(
+        _mm256_max_pd(x, _mm256_setzero_pd()),
+        _mm256_set1_pd(a.last_plus_one),
+    );
+    let magic = _mm256_set1_pd(MAGIC);
+    let rounded = _mm256_add_pd(_mm256_sub_pd(x, _mm256_set1_pd(0.5)), magic);
+    let c = _mm256_min_pd(_mm256_sub_pd(rounded, magic), _mm256_set1_pd(a.last));
+    (c, fraction4(_mm256_sub_pd(x, c)))
+}
+
+/// Cell index and fraction of 8 coordinates on any axis: [`Locator::locate`] lane by lane
+/// (truncation of the clamped coordinate is the scalar `x as u32`, then `.min(last)`).
+///
+/// # Safety
+/// `a` must come from [`AxisView::new`].
+#[inline]
+#[target_feature(enable = "avx512f,avx2,fma")]
+unsafe fn general8(u: __m512d, a: &AxisView<'_>) -> (__m256i, __m512d) {
+    let x = _mm512_mul_pd(
+        _mm512_sub_pd(u, _mm512_set1_pd(a.start)),
+        _mm512_set1_pd(a.inv_step),
+    );
+    let clamped = _mm512_min_pd(
+        _mm512_max_pd(x, _mm512_setzero_pd()),
+        _mm512_set1_pd(a.last),
+    );
+    let c = _mm512_cvttpd_epi32(clamped);
+    if a.map.is_empty() {
+        return (c, fraction8(_mm512_sub_pd(x, _mm512_cvtepi32_pd(c))));
+    }
+    // SAFETY: 0 <= c <= last = map.len() − 1, and map entries are cell indices below
+    // cell_start.len() = inv_width.len() (AxisView::new, Axis::dyadic).
+    unsafe {
+        let cell = _mm256_i32gather_epi32::<4>(a.map.as_ptr().cast(), c);
+        let start = _mm512_i32gather_pd::<8>(cell, a.cell_start.as_ptr());
+        let inv_width = _mm512_i32gather_pd::<8>(cell, a.inv_width.as_ptr());
+        (
+            cell,
+            fraction8(_mm512_mul_pd(_mm512_sub_pd(x, start), inv_width)),
+        )
+    }
+}
+
+/// [`general8`] for 4 coordinates.
+///
+/// # Safety
+/// `a` must come from [`AxisView::new`].
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn general4(u: __m256d, a: &AxisView<'_>) -> (__m128i, __m256d) {
+    let x = _mm256_mul_pd(
+        _mm256_sub_pd(u, _mm256_set1_pd(a.start)),
+        _mm256_set1_pd(a.inv_step),
+    );
+    let clamped = _mm256_min_pd(
+        _mm256_max_pd(x, _mm256_setzero_pd()),
+        _mm256_set1_pd(a.last),
+    );
+    let c = _mm256_cvttpd_epi32(clamped);
+    if a.map.is_empty() {
+        return (c, fraction4(_mm256_sub_pd(x, _mm256_cvtepi32_pd(c))));
+    }
+    // SAFETY: as in general8.
+    unsafe {
+        let cell = _mm_i32gather_epi32::<4>(a.map.as_ptr().cast(), c);
+        let start = _mm256_i32gather_pd::<8>(a.cell_start.as_ptr(), cell);
+        let inv_width = _mm256_i32gather_pd::<8>(a.inv_width.as_ptr(), cell);
+        (
+            cell,
+            fraction4(_mm256_mul_pd(_mm256_sub_pd(x, start), inv_width)),
+        )
+    }
+}
+
+/// `clamp_fast(t, 1.0)` on 8 lanes.
+#[inline]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn fraction8(t: __m512d) -> __m512d {
+    _mm512_min_pd(_mm512_max_pd(t, _mm512_setzero_pd()), _mm512_set1_pd(1.0))
+}
+
+/// `clamp_fast(t, 1.0)` on 4 lanes.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn fraction4(t: __m256d) -> __m256d {
+    _mm256_min_pd(_mm256_max_pd(t, _mm256_setzero_pd()), _mm256_set1_pd(1.0))
+}
+
+impl Gather for f32 {
+    #[inline]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    unsafe fn corners8(
+        values: &[f32],
+        s: usize,
+        k: __m256i,
+        ta: __m512d,
+        tw: __m512d,
+        out: *mut f32,
+    ) {
+        let p = values.as_ptr();
+        // SAFETY: the caller guarantees k + s + 1 in bounds and 8 writable outputs.
+        unsafe {
+            let v00 = _mm256_i32gather_ps::<4>(p, k);
+            let v01 = _mm256_i32gather_ps::<4>(p.add(1), k);
+            let v10 = _mm256_i32gather_ps::<4>(p.add(s), k);
+            let v11 = _mm256_i32gather_ps::<4>(p.add(s + 1), k);
+            let (ta, tw) = (_mm512_cvtpd_ps(ta), _mm512_cvtpd_ps(tw));
+            let one = _mm256_set1_ps(1.0);
+            let (sa, sw) = (_mm256_sub_ps(one, ta), _mm256_sub_ps(one, tw));
+            let lo = _mm256_add_ps(_mm256_mul_ps(v00, sw), _mm256_mul_ps(v01, tw));
+            let hi = _mm256_add_ps(_mm256_mul_ps(v10, sw), _mm256_mul_ps(v11, tw));
+            let r = _mm256_add_ps(_mm256_mul_ps(lo, sa), _mm256_mul_ps(hi, ta));
+            _mm256_storeu_ps(out, r);
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn corners4(
+        values: &[f32],
+        s: usize,
+        k: __m128i,
+        ta: __m256d,
+        tw: __m256d,
+        out: *mut f32,
+    ) {
+        let p = values.as_ptr();
+        // SAFETY: the caller guarantees k + s + 1 in bounds and 4 writable outputs.
+        unsafe {
+            let v00 = _mm_i32gather_ps::<4>(p, k);
+            let v01 = _mm_i32gather_ps::<4>(p.add(1), k);
+            let v10 = _mm_i32gather_ps::<4>(p.add(s), k);
+            let v11 = _mm_i32gather_ps::<4>(p.add(s + 1), k);
+            let (ta, tw) = (_mm256_cvtpd_ps(ta), _mm256_cvtpd_ps(tw));
+            let one = _mm_set1_ps(1.0);
+            let (sa, sw) = (_mm_sub_ps(one, ta), _mm_sub_ps(one, tw));
+            let lo = _mm_add_ps(_mm_mul_ps(v00, sw), _mm_mul_ps(v01, tw));
+            let hi = _mm_add_ps(_mm_mul_ps(v10, sw), _mm_mul_ps(v11, tw));
+            let r = _mm_add_ps(_mm_mul_ps(lo, sa), _mm_mul_ps(hi, ta));
+            _mm_storeu_ps(out, r);
+        }
+    }
+}
+
+impl Gather for f64 {
+    #[inline]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    unsafe fn corners8(
+        values: &[f64],
+        s: usize,
+        k: __m256i,
+        ta: __m512d,
+        tw: __m512d,
+        out: *mut f64,
+    ) {
+        let p = values.as_ptr();
+        // SAFETY: the caller guarantees k + s + 1 in bounds and 8 writable outputs.
+        unsafe {
+            let v00 = _mm512_i32gather_pd::<8>(k, p);
+            let v01 = _mm512_i32gather_pd::<8>(k, p.add(1));
+            let v10 = _mm512_i32gather_pd::<8>(k, p.add(s));
+            let v11 = _mm512_i32gather_pd::<8>(k, p.add(s + 1));
+            let one = _mm512_set1_pd(1.0);
+            let (sa, sw) = (_mm512_sub_pd(one, ta), _mm512_sub_pd(one, tw));
+            let lo = _mm512_add_pd(_mm512_mul_pd(v00, sw), _mm512_mul_pd(v01, tw));
+            let hi = _mm512_add_pd(_mm512_mul_pd(v10, sw), _mm512_mul_pd(v11, tw));
+            let r = _mm512_add_pd(_mm512_mul_pd(lo, sa), _mm512_mul_pd(hi, ta));
+            _mm512_storeu_pd(out, r);
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn corners4(
+        values: &[f64],
+        s: usize,
+        k: __m128i,
+        ta: __m256d,
+        tw: __m256d,
+        out: *mut f64,
+    ) {
+        let p = values.as_ptr();
+        // SAFETY: the caller guarantees k + s + 1 in bounds and 4 writable outputs.
+        unsafe {
+            let v00 = _mm256_i32gather_pd::<8>(p, k);
+            let v01 = _mm256_i32gather_pd::<8>(p.add(1), k);
+            let v10 = _mm256_i32gather_pd::<8>(p.add(s), k);
+            let v11 = _mm256_i32gather_pd::<8>(p.add(s + 1), k);
+            let one = _mm256_set1_pd(1.0);
+            let (sa, sw) = (_mm256_sub_pd(one, ta), _mm256_sub_pd(one, tw));
+            let lo = _mm256_add_pd(_mm256_mul_pd(v00, sw), _mm256_mul_pd(v01, tw));
+            let hi = _mm256_add_pd(_mm256_mul_pd(v10, sw), _mm256_mul_pd(v11, tw));
+            let r = _mm256_add_pd(_mm256_mul_pd(lo, sa), _mm256_mul_pd(hi, ta));
+            _mm256_storeu_pd(out, r);
+        }
+    }
+}
