@@ -238,6 +238,11 @@ fn lookup(c: &mut Criterion) {
     group.bench_function("colour table 256 linear sRGB, batch", |b| {
         b.iter(|| colour.lookup_linear_srgb_into(black_box(&cos), &mut rgb))
     });
+    for isa in Isa::available() {
+        group.bench_function(format!("colour table 256 batch via {}", isa.name()), |b| {
+            b.iter(|| colour.lookup_linear_srgb_into_with(isa, black_box(&cos), &mut rgb))
+        });
+    }
     group.bench_function("lookup_all 6 channels f32 90x81", |b| {
         b.iter(|| {
             let mut acc = 0f32;

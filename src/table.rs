@@ -36,56 +36,6 @@
 //! # Ok::<(), multifilm::Error>(())
 //! ```
 
-/// Inside an impl: copies of the method `$batch` compiled for AVX2 + FMA (`$avx2`) and for
-/// AVX-512 (`$avx512`), for [`simd_dispatch!`] to choose from at run time.
-macro_rules! simd_copies {
-    ($batch:ident => $avx2:ident, $avx512:ident ($($arg:ident: $ty:ty),*)) => {
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx2,fma")]
-        #[allow(unsafe_code)]
-        unsafe fn $avx2(&self, $($arg: $ty),*) {
-            self.$batch($($arg),*);
-        }
-
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx512f,avx2,fma")]
-        #[allow(unsafe_code)]
-        unsafe fn $avx512(&self, $($arg: $ty),*) {
-            self.$batch($($arg),*);
-        }
-    };
-}
-
-/// Calls `$this.$batch(args)` through the widest copy made by [`simd_copies!`] that this CPU runs
-/// (as chosen once by [`crate::kernel::Isa::detect`]), or the portable method itself.
-macro_rules! simd_dispatch {
-    ($this:ident.$batch:ident / $avx2:ident / $avx512:ident ($($arg:expr),*)) => {{
-        #[cfg(target_arch = "x86_64")]
-        match crate::kernel::Isa::detect() {
-            crate::kernel::Isa::Avx512 => {
-                // SAFETY: `$avx512` is compiled with `avx512f,avx2,fma`; `Isa::detect` returns
-                // `Avx512` only when the running CPU has all three.
-                #[allow(unsafe_code)]
-                unsafe {
-                    $this.$avx512($($arg),*)
-                };
-                return;
-            }
-            crate::kernel::Isa::Avx2Fma => {
-                // SAFETY: `$avx2` is compiled with `avx2,fma`; `Isa::detect` returns `Avx2Fma`
-                // only when the running CPU has both.
-                #[allow(unsafe_code)]
-                unsafe {
-                    $this.$avx2($($arg),*)
-                };
-                return;
-            }
-            _ => {}
-        }
-        $this.$batch($($arg),*)
-    }};
-}
-
 mod adaptive;
 pub use adaptive::SAFETY;
 

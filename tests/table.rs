@@ -579,7 +579,8 @@ mod colour_tables {
         .with_adaptation(Adaptation::BradfordToD65)
     }
 
-    /// The batched colour lookup equals the single lookup bit for bit (NaN, ends, tail included).
+    /// The batched colour lookup equals the single lookup bit for bit on every instruction set this
+    /// CPU has (NaN, ends, tail included).
     #[test]
     fn batch_colour_lookup_equals_single_lookups() {
         let table =
@@ -591,17 +592,19 @@ mod colour_tables {
         cos[41] = f64::NEG_INFINITY;
         cos[42] = 0.5;
         cos[43] = 1.0;
-        let mut out = vec![[0f32; 3]; cos.len()];
-        table.lookup_linear_srgb_into(&cos, &mut out);
-        for (i, (&c, o)) in cos.iter().zip(&out).enumerate() {
-            let single = table.lookup_linear_srgb(c);
-            for ch in 0..3 {
-                assert!(o[ch].is_finite(), "query {i}");
-                assert_eq!(
-                    o[ch].to_bits(),
-                    single[ch].to_bits(),
-                    "query {i} ({c}) channel {ch}"
-                );
+        for isa in Isa::available() {
+            let mut out = vec![[0f32; 3]; cos.len()];
+            table.lookup_linear_srgb_into_with(isa, &cos, &mut out);
+            for (i, (&c, o)) in cos.iter().zip(&out).enumerate() {
+                let single = table.lookup_linear_srgb(c);
+                for ch in 0..3 {
+                    assert!(o[ch].is_finite(), "{isa:?} query {i}");
+                    assert_eq!(
+                        o[ch].to_bits(),
+                        single[ch].to_bits(),
+                        "{isa:?} query {i} ({c}) channel {ch}"
+                    );
+                }
             }
         }
     }

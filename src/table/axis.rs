@@ -299,10 +299,12 @@ impl Locator<'_> {
         // mantissa bits of (x − ½) + 1.5·2⁵², which rounds to an integer without a float-to-int
         // conversion (so batched lookups vectorise). Round-half-even can give ⌊x⌋ − 1 at an exact
         // integer x; the fraction there is exactly 1, so the interpolated value is the node's.
+        // x − ½ is exact (Sterbenz for x ≥ ½; no rounding can cross −½ below), so c is the
+        // integer nearest x − ½ and x − c lies in [0, 1], computed exactly: no clamp needed.
         const MAGIC: f64 = 6_755_399_441_055_744.0;
         let x = clamp_fast((u - self.start) * self.inv_step, self.last_plus_one);
         let c = (((x - 0.5) + MAGIC).to_bits() as u32 as usize).min(self.last);
-        (c, clamp_fast(x - c as f64, 1.0))
+        (c, x - c as f64)
     }
 
     /// See [`Axis::locate`].

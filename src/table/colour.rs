@@ -12,10 +12,11 @@
 //! illuminant's white); with a ΔE₀₀ tolerance it doubles the node count until that is at most
 //! [`super::SAFETY`] × the tolerance, so that angles between the midpoints stay within it.
 
-use super::axis::{Axis, Locator, clamp_fast};
+use super::axis::{Axis, Locator};
 use super::{Quantity, TableValue};
 use crate::colour::{StackColour, Xyz, delta_e_2000};
 use crate::error::{Error, Result};
+use crate::kernel::Isa;
 
 /// What a colour table covers and how finely.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -102,7 +103,7 @@ pub struct ColourReport {
 /// The colour of a stack against incidence cos θ₀ (see the module docs).
 ///
 /// # Edge cases
-/// As for spectral tables: cos θ₀ is clamped to [0, 1] and then to the table's range, NaN is
+/// As for spectral tables: cos θ₀ is clamped to the table's range (within [0, 1]), NaN is
 /// treated as 0 (the largest angle of the table); never fails, never returns NaN.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ColourTable {
@@ -197,7 +198,7 @@ impl ColourTable {
     /// XYZ and linear sRGB at incidence `cos_theta`, interpolated linearly in cos θ₀.
     #[inline]
     pub fn lookup(&self, cos_theta: f64) -> ColourSample {
-        let (i, t) = self.locator().locate_uniform(clamp_fast(cos_theta, 1.0));
+        let (i, t) = self.locator().locate_uniform(cos_theta);
         let v = &self.values[6 * i..6 * i + 12];
         let f = |k: usize| f32::lerp(v[k], v[k + 6], t);
         ColourSample {
@@ -209,7 +210,7 @@ impl ColourTable {
     /// Linear sRGB only (three interpolations).
     #[inline]
     pub fn lookup_linear_srgb(&self, cos_theta: f64) -> [f32; 3] {
-        let (i, t) = self.locator().locate_uniform(clamp_fast(cos_theta, 1.0));
+        let (i, t) = self.locator().locate_uniform(cos_theta);
         let v = &self.values[6 * i + 3..6 * i + 12];
         [
             f32::lerp(v[0], v[6], t),
@@ -219,22 +220,57 @@ impl ColourTable {
     }
 
     /// [`ColourTable::lookup_linear_srgb`] for many angles: `out[i]` at `cos_theta[i]`, exactly the
-    /// single lookup's value, computed in blocks of 16 (vectorised, AVX2 or AVX-512 chosen at run
-    /// time where the CPU has them).
+    /// single lookup's value, through the widest vector copy the CPU has ([`Isa::detect`]).
     ///
     /// # Panics
     /// If the slices differ in length.
     pub fn lookup_linear_srgb_into(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
+        self.lookup_linear_srgb_into_with(Isa::detect(), cos_theta, out);
+    }
+
+    /// [`ColourTable::lookup_linear_srgb_into`] through the copy for `isa` (explicit gathers for
+    /// AVX2 and AVX-512; the portable one if this CPU lacks `isa`), for comparing copies.
+    ///
+    /// # Panics
+    /// If the slices differ in length.
+    pub fn lookup_linear_srgb_into_with(&self, isa: Isa, cos_theta: &[f64], out: &mut [[f32; 3]]) {
         assert_eq!(
             cos_theta.len(),
             out.len(),
             "query and output slices must have the same length"
         );
-        simd_dispatch!(self.srgb_batch / srgb_batch_avx2 / srgb_batch_avx512(cos_theta, out));
+        let done = self.gather(isa, cos_theta, out);
+        self.srgb_batch(&cos_theta[done..], &mut out[done..]);
+    }
+
+    /// The explicit gather kernels for `isa` on x86_64 (`gather.rs`); returns how many leading
+    /// queries they did (0 where there is no such kernel).
+    #[allow(unused_variables)]
+    fn gather(&self, isa: Isa, cos_theta: &[f64], out: &mut [[f32; 3]]) -> usize {
+        #[cfg(target_arch = "x86_64")]
+        if isa != Isa::Portable && isa.is_available() {
+            let locator = self.locator();
+            if let Some(line) = super::gather::ColourLine::new(&locator, &self.values) {
+                return if isa == Isa::Avx512 {
+                    // SAFETY: this CPU has AVX-512F, AVX2 and FMA (checked above).
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        super::gather::srgb8(&line, cos_theta, out)
+                    }
+                } else {
+                    // SAFETY: this CPU has AVX2 and FMA (checked above).
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        super::gather::srgb4(&line, cos_theta, out)
+                    }
+                };
+            }
+        }
+        0
     }
 
     /// Cells and fractions for a block first (a vectorisable loop), then loads and lerps.
-    #[inline(always)]
+    #[inline]
     fn srgb_batch(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
         const L: usize = 16;
         let locator = self.locator();
@@ -245,7 +281,7 @@ impl ColourTable {
             let mut k = [0usize; L];
             let mut t = [0f32; L];
             for l in 0..L {
-                let (i, f) = locator.locate_uniform(clamp_fast(c[l], 1.0));
+                let (i, f) = locator.locate_uniform(c[l]);
                 k[l] = 6 * i + 3;
                 t[l] = f as f32;
             }
@@ -271,14 +307,10 @@ impl ColourTable {
         }
     }
 
-    simd_copies!(srgb_batch => srgb_batch_avx2, srgb_batch_avx512(
-        cos_theta: &[f64], out: &mut [[f32; 3]]
-    ));
-
     /// XYZ only (three interpolations).
     #[inline]
     pub fn lookup_xyz(&self, cos_theta: f64) -> [f32; 3] {
-        let (i, t) = self.locator().locate_uniform(clamp_fast(cos_theta, 1.0));
+        let (i, t) = self.locator().locate_uniform(cos_theta);
         let v = &self.values[6 * i..6 * i + 9];
         [
             f32::lerp(v[0], v[6], t),

@@ -223,7 +223,7 @@ fn full_blocks(cos: &[f64], wl: &[f64], out_len: usize, lanes: usize) -> usize {
 }
 
 /// Cell index (an exact integer in f64) and fraction of 8 coordinates on a uniform axis:
-/// [`Locator::locate_uniform`] lane by lane.
+/// [`Locator::locate_uniform`] lane by lane (the fraction needs no clamp, as there).
 #[inline]
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn uniform8(u: __m512d, a: &AxisView<'_>) -> (__m512d, __m512d) {
@@ -238,7 +238,7 @@ fn uniform8(u: __m512d, a: &AxisView<'_>) -> (__m512d, __m512d) {
     let magic = _mm512_set1_pd(MAGIC);
     let rounded = _mm512_add_pd(_mm512_sub_pd(x, _mm512_set1_pd(0.5)), magic);
     let c = _mm512_min_pd(_mm512_sub_pd(rounded, magic), _mm512_set1_pd(a.last));
-    (c, fraction8(_mm512_sub_pd(x, c)))
+    (c, _mm512_sub_pd(x, c))
 }
 
 /// [`uniform8`] for 4 coordinates.
@@ -256,7 +256,7 @@ fn uniform4(u: __m256d, a: &AxisView<'_>) -> (__m256d, __m256d) {
     let magic = _mm256_set1_pd(MAGIC);
     let rounded = _mm256_add_pd(_mm256_sub_pd(x, _mm256_set1_pd(0.5)), magic);
     let c = _mm256_min_pd(_mm256_sub_pd(rounded, magic), _mm256_set1_pd(a.last));
-    (c, fraction4(_mm256_sub_pd(x, c)))
+    (c, _mm256_sub_pd(x, c))
 }
 
 /// Cell index and fraction of 8 coordinates on any axis: [`Locator::locate`] lane by lane
@@ -445,4 +445,128 @@ impl Gather for f64 {
             _mm256_storeu_pd(out, r);
         }
     }
+}
+
+/// A uniform 1-D table of `[X, Y, Z, R, G, B]` per node (a `ColourTable`), known to be in bounds.
+#[derive(Debug, Clone, Copy)]
+pub struct ColourLine<'a> {
+    axis: AxisView<'a>,
+    values: &'a [f32],
+}
+
+impl<'a> ColourLine<'a> {
+    /// The line of a uniform axis over `values` (6 per node), or `None` if they do not match.
+    pub fn new(axis: &'a Locator<'_>, values: &'a [f32]) -> Option<Self> {
+        let (axis, last) = AxisView::new(axis)?;
+        // The largest offset read is 6·last + 3 + 8 (the upper node's blue).
+        let fits = axis.map.is_empty()
+            && last.checked_mul(6)?.checked_add(11)? < values.len()
+            && values.len() <= i32::MAX as usize;
+        fits.then_some(ColourLine { axis, values })
+    }
+}
+
+/// Source lanes of output floats 0–15 and 16–31 of 8 interleaved RGB triples (`3m + c` takes
+/// channel c of query m, lane 8c + m).
+const INTERLEAVE: [__m512i; 2] = {
+    let mut idx = [[0i32; 16]; 2];
+    let mut pos = 0;
+    while pos < 32 {
+        idx[pos / 16][pos % 16] = if pos < 24 {
+            (8 * (pos % 3) + pos / 3) as i32
+        } else {
+            0
+        };
+        pos += 1;
+    }
+    // SAFETY: [i32; 16] and __m512i have the same size and any bit pattern is valid for both.
+    unsafe { std::mem::transmute::<[[i32; 16]; 2], [__m512i; 2]>(idx) }
+};
+
+/// `ColourTable::lookup_linear_srgb` for the leading queries of `out`, 8 at a time; returns how
+/// many it did (a multiple of 8).
+///
+/// # Safety
+/// The CPU must support AVX-512F, AVX2 and FMA.
+#[target_feature(enable = "avx512f,avx2,fma")]
+pub unsafe fn srgb8(line: &ColourLine<'_>, cos: &[f64], out: &mut [[f32; 3]]) -> usize {
+    assert!(cos.len() >= out.len());
+    let n = out.len() / 8 * 8;
+    let p = line.values.as_ptr();
+    for i in (0..n).step_by(8) {
+        // SAFETY: i + 8 <= n <= cos.len().
+        let u = unsafe { _mm512_loadu_pd(cos.as_ptr().add(i)) };
+        let (c, t) = uniform8(u, &line.axis);
+        let k = _mm512_cvttpd_epi32(_mm512_add_pd(
+            _mm512_mul_pd(c, _mm512_set1_pd(6.0)),
+            _mm512_set1_pd(3.0),
+        ));
+        let t = _mm512_cvtpd_ps(t);
+        let s = _mm256_sub_ps(_mm256_set1_ps(1.0), t);
+        let mut rgb = [_mm256_setzero_ps(); 3];
+        for (j, channel) in rgb.iter_mut().enumerate() {
+            // SAFETY: c <= last, so k + j + 6 <= 6·last + 11 lies within `values` (ColourLine::new).
+            let (lo, hi) = unsafe {
+                (
+                    _mm256_i32gather_ps::<4>(p.add(j), k),
+                    _mm256_i32gather_ps::<4>(p.add(j + 6), k),
+                )
+            };
+            *channel = _mm256_add_ps(_mm256_mul_ps(lo, s), _mm256_mul_ps(hi, t));
+        }
+        // Interleave to r0 g0 b0 r1 … b7: lanes 0–7 of the table below are R, 8–15 G, 16–23 B.
+        let rg = _mm512_castpd_ps(_mm512_insertf64x4::<1>(
+            _mm512_castpd256_pd512(_mm256_castps_pd(rgb[0])),
+            _mm256_castps_pd(rgb[1]),
+        ));
+        let b = _mm512_castps256_ps512(rgb[2]);
+        let first = _mm512_permutex2var_ps(rg, INTERLEAVE[0], b);
+        let second = _mm512_permutex2var_ps(rg, INTERLEAVE[1], b);
+        // SAFETY: out[i..i + 8] is 24 contiguous f32 ([f32; 3] has no padding).
+        unsafe {
+            let o = out.as_mut_ptr().add(i).cast::<f32>();
+            _mm512_storeu_ps(o, first);
+            _mm256_storeu_ps(o.add(16), _mm512_castps512_ps256(second));
+        }
+    }
+    n
+}
+
+/// [`srgb8`] 4 queries at a time (a multiple of 4).
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+pub unsafe fn srgb4(line: &ColourLine<'_>, cos: &[f64], out: &mut [[f32; 3]]) -> usize {
+    assert!(cos.len() >= out.len());
+    let n = out.len() / 4 * 4;
+    let p = line.values.as_ptr();
+    for i in (0..n).step_by(4) {
+        // SAFETY: i + 4 <= n <= cos.len().
+        let u = unsafe { _mm256_loadu_pd(cos.as_ptr().add(i)) };
+        let (c, t) = uniform4(u, &line.axis);
+        let k = _mm256_cvttpd_epi32(_mm256_add_pd(
+            _mm256_mul_pd(c, _mm256_set1_pd(6.0)),
+            _mm256_set1_pd(3.0),
+        ));
+        let t = _mm256_cvtpd_ps(t);
+        let s = _mm_sub_ps(_mm_set1_ps(1.0), t);
+        let mut rgb = [[0f32; 4]; 3];
+        for (j, channel) in rgb.iter_mut().enumerate() {
+            // SAFETY: as in srgb8.
+            let (lo, hi) = unsafe {
+                (
+                    _mm_i32gather_ps::<4>(p.add(j), k),
+                    _mm_i32gather_ps::<4>(p.add(j + 6), k),
+                )
+            };
+            let v = _mm_add_ps(_mm_mul_ps(lo, s), _mm_mul_ps(hi, t));
+            // SAFETY: `channel` holds 4 f32.
+            unsafe { _mm_storeu_ps(channel.as_mut_ptr(), v) };
+        }
+        for (l, o) in out[i..i + 4].iter_mut().enumerate() {
+            *o = [rgb[0][l], rgb[1][l], rgb[2][l]];
+        }
+    }
+    n
 }

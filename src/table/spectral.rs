@@ -17,7 +17,7 @@ use crate::stack::Stack;
 /// 6·10⁻⁸ rounding) or `f64`.
 ///
 /// # Edge cases
-/// Lookups never fail: cos θ₀ is clamped to [0, 1] and then to the table's angle range, the
+/// Lookups never fail: cos θ₀ is clamped to the table's angle range (which lies in [0, 1]), the
 /// wavelength to the table's wavelength range. NaN cos θ₀ is treated as 0 (grazing, the largest
 /// angle of the table), NaN wavelength as the shortest wavelength of the table; ±∞ clamp to the
 /// nearer end. At a node the lookup returns the stored value exactly.
