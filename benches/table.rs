@@ -181,6 +181,15 @@ fn lookup(c: &mut Criterion) {
             |b| b.iter(|| p32.lookup_into_with(isa, black_box(&cos), black_box(&wl), &mut out32)),
         );
     }
+    group.bench_function("bilinear f32 cos_theta 90x81 one at a time", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for (&c, &w) in black_box(&cos).iter().zip(black_box(&wl)) {
+                acc += p32.lookup(c, w);
+            }
+            acc
+        })
+    });
     let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
     let p64 = t64.plane(Channel::R).unwrap();
     group.bench_function("bilinear f64 cos_theta 90x81", |b| {

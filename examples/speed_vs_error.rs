@@ -56,6 +56,8 @@ struct Method {
     /// What one evaluation yields: `R(cos,λ)` or `colour(cos)`.
     unit: &'static str,
     ns_per_eval: f64,
+    /// Tables: ns per lookup through the batch call (`lookup_into`, `lookup_linear_srgb_into`).
+    ns_batch: Option<f64>,
     /// For spectral paths: the time to make one colour from them.
     ns_per_colour: Option<f64>,
     max_abs_err_r: Option<f64>,
@@ -300,6 +302,7 @@ fn main() -> Fallible<()> {
             family: "direct",
             unit: "R(cos,λ)",
             ns_per_eval: ns_direct,
+            ns_batch: None,
             ns_per_colour: Some(ns_direct_colour),
             max_abs_err_r: Some(0.0),
             mean_de: Some(mean_1nm),
@@ -336,6 +339,9 @@ fn main() -> Fallible<()> {
             ));
         }
         let mut buf = Vec::new();
+        let (query_cos, query_wl): (Vec<f64>, Vec<f64>) =
+            rq.points.iter().map(|&(_, c, w, _)| (c, w)).unzip();
+        let mut lookups = vec![0f32; n_r];
         for (label, family, spec) in specs {
             eprintln!("{name}: {label}");
             let t0 = Instant::now();
@@ -355,6 +361,10 @@ fn main() -> Fallible<()> {
                     acc += plane.lookup(black_box(c), black_box(w));
                 }
                 black_box(acc);
+            });
+            let ns_batch = median_ns(n_r, || {
+                plane.lookup_into(black_box(&query_cos), black_box(&query_wl), &mut lookups);
+                black_box(&lookups);
             });
             let nodes = table.wavelength_axis().nodes().to_vec();
             let weights = SpectralWeights::for_samples_integrated(&nodes, illuminant, observer)?;
@@ -388,6 +398,7 @@ fn main() -> Fallible<()> {
                 family,
                 unit: "R(cos,λ)",
                 ns_per_eval: ns,
+                ns_batch: Some(ns_batch),
                 ns_per_colour: Some(ns_colour),
                 max_abs_err_r: Some(max_err),
                 mean_de: Some(mean_de),
@@ -436,6 +447,13 @@ fn main() -> Fallible<()> {
                 }
                 black_box(acc);
             });
+            let mut rgb = vec![[0f32; 3]; angles.len()];
+            let ns_batch = median_ns(angles.len() * 64, || {
+                for _ in 0..64 {
+                    table.lookup_linear_srgb_into(black_box(&angles), &mut rgb);
+                    black_box(&rgb);
+                }
+            });
             methods.push(Method {
                 name: if spec.tolerance_de2000.is_some() {
                     format!("{label} ({n})")
@@ -446,6 +464,7 @@ fn main() -> Fallible<()> {
                 family: "colour table",
                 unit: "colour(cos)",
                 ns_per_eval: ns,
+                ns_batch: Some(ns_batch),
                 ns_per_colour: Some(ns),
                 max_abs_err_r: None,
                 mean_de: Some(mean_de),
@@ -492,6 +511,7 @@ fn main() -> Fallible<()> {
                     family: "spectral bins (direct)",
                     unit: "colour(cos)",
                     ns_per_eval: ns,
+                    ns_batch: None,
                     ns_per_colour: Some(ns),
                     max_abs_err_r: None,
                     mean_de: Some(mean_de),
@@ -580,6 +600,7 @@ fn simd_methods(
             family: "direct",
             unit: "R(cos,λ)",
             ns_per_eval: ns,
+            ns_batch: None,
             ns_per_colour: None,
             max_abs_err_r: Some(err),
             mean_de: None,
@@ -627,6 +648,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
         family: "direct",
         unit: "k_r(cos,λ)",
         ns_per_eval: ns,
+        ns_batch: None,
         ns_per_colour: None,
         max_abs_err_r: Some(0.0),
         mean_de: None,
@@ -688,6 +710,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
             },
             unit: "k_r(cos,λ)",
             ns_per_eval: ns,
+            ns_batch: None,
             ns_per_colour: None,
             max_abs_err_r: Some(max_err),
             mean_de: None,
@@ -728,6 +751,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
         family: "direct",
         unit: "k_d(l,v,φ,λ)",
         ns_per_eval: ns,
+        ns_batch: None,
         ns_per_colour: None,
         max_abs_err_r: Some(0.0),
         mean_de: None,
@@ -777,6 +801,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
             family: if spec.tolerance.is_some() { "error-controlled table" } else { "spectral table" },
             unit: "k_d(l,v,φ,λ)",
             ns_per_eval: ns,
+            ns_batch: None,
             ns_per_colour: None,
             max_abs_err_r: Some(max_err),
             mean_de: None,
@@ -832,21 +857,25 @@ fn recommend(methods: &[Method]) -> Recommendation {
     let spectral = best.map_or("none met 1e-2".to_string(), |(_, f)| f);
     let rgb_de = worst_over_stacks(methods, &rgb, |m| m.max_de.unwrap_or(0.0));
     let rgb_ns = worst_over_stacks(methods, &rgb, |m| m.ns_per_eval);
+    let rgb_batch = worst_over_stacks(methods, &rgb, |m| m.ns_batch.unwrap_or(f64::NAN));
     let (gna, gnw) = FIXED_GRIDS[FIXED_GRIDS.len() - 1];
     let biggest = format!("table-{gna}x{gnw}-linear");
     let biggest_err = worst_over_stacks(methods, &biggest, |m| m.max_abs_err_r.unwrap_or(0.0));
     let spectral_bytes = worst_over_stacks(methods, &spectral, |m| m.bytes as f64);
     let spectral_ns = worst_over_stacks(methods, &spectral, |m| m.ns_per_eval);
+    let spectral_batch = worst_over_stacks(methods, &spectral, |m| m.ns_batch.unwrap_or(f64::NAN));
     let batch_ns = worst_over_stacks(methods, "direct-batch-f32", |m| m.ns_per_eval);
     let batch_err = worst_over_stacks(methods, "direct-batch-f32", |m| {
         m.max_abs_err_r.unwrap_or(f64::INFINITY)
     });
     let why = format!(
         "RGB renderer: {rgb} is the smallest 1-D colour table with max ΔE00 < 1 on all three stacks \
-         (worst {rgb_de:.2}), at most {rgb_ns:.1} ns per colour in this run; it is tabulated from \
+         (worst {rgb_de:.2}), at most {rgb_ns:.1} ns per colour in this run \
+         ({rgb_batch:.1} ns batched); it is tabulated from \
          band-averaged spectra, so thick films do not alias, and it is the cheapest path by far. \
          Spectral renderer: {spectral} is the smallest table tried with max |ΔR| <= 1e-2 on all \
-         three stacks (at most {spectral_bytes:.0} bytes, {spectral_ns:.1} ns per lookup); no uniform \
+         three stacks (at most {spectral_bytes:.0} bytes, {spectral_ns:.1} ns per lookup, \
+         {spectral_batch:.1} ns batched); no uniform \
          grid tried gets there (the largest, {biggest}, has max |ΔR| {biggest_err:.2}), because \
          the stacks' sharpest features are narrow and local, near grazing incidence (see the \
          'worst at' notes), which is where the per-axis refinement puts its nodes. A renderer that \
@@ -897,7 +926,12 @@ fn write_report(
          integrating the piecewise-linear spectrum against the CIE products. Times are the median \
          over {PASSES} passes over the query set, in ns per evaluation on this machine (release \
          build, one thread); the machine is shared, so absolute times vary between runs, their \
-         ratios much less. Bytes are what the table holds (values, axes, index maps).\n",
+         ratios much less. \"ns/eval\" is one call per evaluation (`Plane::lookup`, \
+         `ColourTable::lookup_linear_srgb`), as a renderer shading one hit at a time makes; \
+         \"ns/eval batched\" is the same lookups through one batch call over the whole query set \
+         (`Plane::lookup_into`, `ColourTable::lookup_linear_srgb_into`: explicit gathers on \
+         AVX2/AVX-512, bit-identical results). Bytes are what the table holds (values, axes, index \
+         maps).\n",
         R_WAVELENGTHS * R_ANGLES
     )?;
     writeln!(md, "Convergence of the colour reference:\n\n{notes}")?;
@@ -912,16 +946,17 @@ fn write_report(
         writeln!(md, "## {stack}\n")?;
         writeln!(
             md,
-            "| method | one evaluation | ns/eval | ns/colour | max \\|ΔR\\| | mean ΔE₀₀ | max ΔE₀₀ | bytes | notes |"
+            "| method | one evaluation | ns/eval | ns/eval batched | ns/colour | max \\|ΔR\\| | mean ΔE₀₀ | max ΔE₀₀ | bytes | notes |"
         )?;
-        writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---|")?;
+        writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---:|---|")?;
         for m in methods.iter().filter(|m| m.stack == stack) {
             writeln!(
                 md,
-                "| {} | {} | {:.1} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} |",
                 m.name,
                 m.unit,
                 m.ns_per_eval,
+                m.ns_batch.map_or("–".into(), |v| format!("{v:.1}")),
                 m.ns_per_colour.map_or("–".into(), |v| format!("{v:.0}")),
                 fmt_opt(m.max_abs_err_r, 4),
                 fmt_opt(m.mean_de, 3),
@@ -988,11 +1023,12 @@ fn json_summary(methods: &[Method], rec: &Recommendation) -> String {
         .iter()
         .map(|m| {
             format!(
-                "{{\"name\":\"{}\",\"stack\":\"{}\",\"kind\":\"{}\",\"ns_per_eval\":{},\"ns_per_colour\":{},\"max_abs_err_R\":{},\"mean_dE2000\":{},\"max_dE2000\":{},\"bytes\":{}}}",
+                "{{\"name\":\"{}\",\"stack\":\"{}\",\"kind\":\"{}\",\"ns_per_eval\":{},\"ns_per_eval_batch\":{},\"ns_per_colour\":{},\"max_abs_err_R\":{},\"mean_dE2000\":{},\"max_dE2000\":{},\"bytes\":{}}}",
                 json_escape(&m.name),
                 m.stack,
                 json_escape(m.unit),
                 json_num(Some(m.ns_per_eval)),
+                json_num(m.ns_batch),
                 json_num(m.ns_per_colour),
                 json_num(m.max_abs_err_r),
                 json_num(m.mean_de),
