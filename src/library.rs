@@ -14,6 +14,9 @@
 //! - the short names `Ag`, `Au`, `Al`, `Cu`, `Si`, `SiO2`, `MgF2`, `TiO2`, `Al2O3`, `Si3N4`,
 //!   `ZnS`, `H2O`, `BK7` (and `N-BK7`) resolve to the defaults listed by [`entries`], each with the
 //!   reason it was chosen (every default covers the visible range 360–830 nm);
+//! - English names (`silver`, `gold`, `copper`, `aluminium`/`aluminum`, `silicon`, `silica`,
+//!   `fused silica`, `magnesium fluoride`, `titania`, `sapphire`, `silicon nitride`, `zinc sulfide`,
+//!   `water`) resolve to the same defaults;
 //! - `air` and `vacuum` are n = 1 exactly.
 //!
 //! A library material carries the name of its dataset (`Ag` gives a material named
@@ -108,8 +111,9 @@ struct Default {
     reason: &'static str,
 }
 
-/// The short names. Every default covers 360–830 nm (checked by the tests).
-const DEFAULTS: [Default; 14] = [
+/// The short names (chemical, then English). Every default covers 360–830 nm (checked by the
+/// tests).
+const DEFAULTS: [Default; 28] = [
     Default {
         name: "Ag",
         target: "Ag_McPeak2015",
@@ -179,6 +183,76 @@ const DEFAULTS: [Default; 14] = [
         name: "N-BK7",
         target: "N-BK7_SCHOTT",
         reason: "the catalogue name of BK7: the same material",
+    },
+    Default {
+        name: "silver",
+        target: "Ag_McPeak2015",
+        reason: "the English name of Ag: the same dataset",
+    },
+    Default {
+        name: "gold",
+        target: "Au_McPeak2015",
+        reason: "the English name of Au: the same dataset",
+    },
+    Default {
+        name: "copper",
+        target: "Cu_McPeak2015",
+        reason: "the English name of Cu: the same dataset",
+    },
+    Default {
+        name: "aluminium",
+        target: "Al_McPeak2015",
+        reason: "the English name of Al: the same dataset",
+    },
+    Default {
+        name: "aluminum",
+        target: "Al_McPeak2015",
+        reason: "the English name of Al: the same dataset",
+    },
+    Default {
+        name: "silicon",
+        target: "Si_Green2008",
+        reason: "the English name of Si: the same dataset",
+    },
+    Default {
+        name: "silica",
+        target: "SiO2_fused_Malitson1965",
+        reason: "the English name of SiO2: the same dataset",
+    },
+    Default {
+        name: "fused silica",
+        target: "SiO2_fused_Malitson1965",
+        reason: "the English name of SiO2: the same dataset",
+    },
+    Default {
+        name: "magnesium fluoride",
+        target: "MgF2_o_Dodge1984",
+        reason: "the English name of MgF2: the same dataset",
+    },
+    Default {
+        name: "titania",
+        target: "TiO2_Siefke2016",
+        reason: "the English name of TiO2: the same dataset",
+    },
+    Default {
+        name: "sapphire",
+        target: "Al2O3_o_MalitsonDodge1972",
+        reason: "the English name of Al2O3: the same dataset",
+    },
+    Default {
+        name: "silicon nitride",
+        target: "Si3N4_Luke2015",
+        reason: "the English name of Si3N4: the same dataset",
+    },
+    Default {
+        name: "zinc sulfide",
+        target: "ZnS_OzakiAdachi1993",
+        reason: "the English name of ZnS: the same dataset",
+    },
+    Default {
+        name: "water",
+        target: "H2O_DaimonMasumura2007_20C",
+        reason: "the English name of H2O: the same dataset",
     },
 ];
 

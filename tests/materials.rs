@@ -465,10 +465,46 @@ fn unknown_names_suggest_the_closest_names() {
     );
 }
 
+/// The English names resolve to the same datasets as the chemical short names.
+#[test]
+fn english_names_are_the_short_names_datasets() {
+    for (english, short) in [
+        ("silver", "Ag"),
+        ("Gold", "Au"),
+        ("copper", "Cu"),
+        ("aluminium", "Al"),
+        ("ALUMINUM", "Al"),
+        ("silicon", "Si"),
+        ("silica", "SiO2"),
+        (" fused silica ", "SiO2"),
+        ("magnesium fluoride", "MgF2"),
+        ("titania", "TiO2"),
+        ("sapphire", "Al2O3"),
+        ("silicon nitride", "Si3N4"),
+        ("zinc sulfide", "ZnS"),
+        ("water", "H2O"),
+    ] {
+        let (a, b) = (
+            library::material(english).unwrap(),
+            library::material(short).unwrap(),
+        );
+        assert_eq!(a.name(), b.name(), "{english}");
+        for w in [360.0, 550.0, 830.0] {
+            assert_eq!(
+                a.index_at(w).unwrap(),
+                b.index_at(w).unwrap(),
+                "{english} at {w} nm"
+            );
+        }
+    }
+    assert!(library::material("golde").is_err());
+}
+
 #[test]
 fn entries_list_every_name_with_source_and_range() {
     let entries = library::entries();
-    assert_eq!(entries.len(), 14 + 2 + 14 + 13);
+    // short names (14 chemical, 14 English), air/vacuum, 14 tables, 13 formulas
+    assert_eq!(entries.len(), 14 + 14 + 2 + 14 + 13);
     for e in entries {
         let m = library::material(e.name).unwrap();
         assert_eq!(e.range_nm, m.range_nm(), "{}", e.name);
@@ -753,7 +789,7 @@ fn reflectance_table() {
         }
         println!("{line}");
     }
-    for name in ["Agg", "ag_johnson", "gold", "unobtainium"] {
+    for name in ["Agg", "ag_johnson", "golden", "unobtainium"] {
         println!("{}", library::material(name).unwrap_err());
     }
 }
