@@ -27,19 +27,6 @@ fn stack_with(layers: usize) -> Stack {
     Stack::with_ambient_index(1.0, list, constant(1.0, 6.9)).unwrap()
 }
 
-fn teapot() -> Stack {
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(constant(1.4, 0.0), 1000.0),
-            Layer::new(constant(0.05, 3.3), 5.0),
-            Layer::new(constant(1.4, 0.0), 1000.0),
-        ],
-        constant(1.0, 6.9),
-    )
-    .unwrap()
-}
-
 fn layers(c: &mut Criterion) {
     let mut group = c.benchmark_group("per_sample");
     for n in [1usize, 3, 10, 100] {
@@ -58,7 +45,10 @@ fn layers(c: &mut Criterion) {
 fn teapot_grid(c: &mut Criterion) {
     let wavelengths: Vec<f64> = (0..81).map(|i| 380.0 + 5.0 * i as f64).collect();
     let cos: Vec<f64> = (0..90).map(|i| (i as f64).to_radians().cos()).collect();
-    let plan = teapot().plan(&wavelengths).unwrap();
+    let plan = multifilm::paper::teapot_constant()
+        .unwrap()
+        .plan(&wavelengths)
+        .unwrap();
     let mut out = vec![Response::default(); wavelengths.len() * cos.len()];
     let mut group = c.benchmark_group("teapot_90x81");
     group.throughput(Throughput::Elements(out.len() as u64));

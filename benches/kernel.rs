@@ -14,17 +14,9 @@ fn mat(n: f64, k: f64) -> Material {
     Material::constant(n, k).unwrap()
 }
 
+/// The paper's Teapot stack (Table 1) with the rounded constant indices.
 fn teapot() -> Stack {
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(mat(1.4, 0.0), 1000.0),
-            Layer::new(mat(0.05, 3.3), 5.0),
-            Layer::new(mat(1.4, 0.0), 1000.0),
-        ],
-        mat(1.0, 6.9),
-    )
-    .unwrap()
+    multifilm::paper::teapot_constant().unwrap()
 }
 
 /// N alternating quarter-wave-ish layers on glass.

@@ -4,23 +4,11 @@
 #![allow(missing_docs)] // criterion's macros generate undocumented functions
 
 use criterion::{BenchmarkId, Criterion, black_box, criterion_group, criterion_main};
+use multifilm::Stack;
 use multifilm::rough::{DiffuseForm, RoughPlan, RoughSample};
-use multifilm::{Layer, Material, Roughness, Stack};
 
 fn teapot() -> Stack {
-    let c = |n: f64, k: f64| Material::constant(n, k).expect("valid");
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(c(1.4, 0.0), 1000.0),
-            Layer::new(c(0.05, 3.3), 5.0),
-            Layer::new(c(1.4, 0.0), 1000.0),
-        ],
-        c(1.0, 6.9),
-    )
-    .expect("valid")
-    .with_roughness(Roughness::new(50.0, 300.0).expect("valid"))
-    .expect("valid")
+    multifilm::paper::roughened(multifilm::paper::teapot_constant().expect("valid")).expect("valid")
 }
 
 /// 64 direction pairs spread over the hemisphere (light, view, cos azimuth).

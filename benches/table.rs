@@ -9,7 +9,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use multifilm::Roughness;
+use multifilm::Stack;
 use multifilm::colour::{BandOptions, Illuminant, Observer, Sampling, StackColour};
 use multifilm::kernel::Isa;
 use multifilm::rough::{DiffuseForm, RoughSample};
@@ -17,35 +17,19 @@ use multifilm::table::{
     AngleParam, Channel, ColourTable, ColourTableSpec, DiffuseFactors, Polarization, Quantity,
     RoughSpecular, Seed, SpectralTable, TableSpec,
 };
-use multifilm::{Layer, Material, Stack};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 const QUERIES: usize = 4096;
 
-fn constant(n: f64, k: f64) -> Material {
-    Material::constant(n, k).unwrap()
-}
-
 /// The paper's Teapot stack (Table 1) with constant indices for Ag and Al near 550 nm.
 fn teapot() -> Stack {
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(constant(1.4, 0.0), 1000.0),
-            Layer::new(constant(0.055, 3.32), 5.0),
-            Layer::new(constant(1.4, 0.0), 1000.0),
-        ],
-        constant(0.96, 6.69),
-    )
-    .unwrap()
+    multifilm::paper::teapot_constant_550nm().unwrap()
 }
 
 /// The Teapot with the rough substrate of Fig. 9(b) (σ₀ = 50 nm, τ = 300 nm).
 fn rough_teapot() -> Stack {
-    teapot()
-        .with_roughness(Roughness::new(50.0, 300.0).unwrap())
-        .unwrap()
+    multifilm::paper::roughened(teapot()).unwrap()
 }
 
 fn rough(c: &mut Criterion) {

@@ -13,6 +13,12 @@ use std::process::ExitCode;
 use multifilm::{Error, Stack, cos_from_degrees};
 use serde_json::{Map, Value};
 
+// A test crate that includes both eval.rs and plot.rs (tests/colour.rs) loads this file twice.
+#[allow(clippy::duplicate_mod)]
+#[path = "common/number_list.rs"]
+mod number_list;
+use number_list::{parse_list, parse_wavelengths_nm};
+
 const HELP: &str = "\
 eval — reflectance and transmittance of a multilayer film stack (multifilm)
 
@@ -183,13 +189,10 @@ pub fn run(args: &[String], input: &mut dyn BufRead, out: &mut dyn Write) -> Res
         let stack = multifilm::json::load_stack(path).map_err(|e| e.to_string())?;
         return run_colour(&stack, &angles, illuminant, &o, out);
     }
-    let wavelengths = parse_list(
+    let wavelengths = parse_wavelengths_nm(
         o.wavelengths.as_deref().unwrap_or("380:780:5"),
         "--wavelengths",
     )?;
-    if let Some(w) = wavelengths.iter().find(|w| **w <= 0.0) {
-        return Err(format!("--wavelengths: {w} nm must be > 0"));
-    }
     let mut stack = multifilm::json::load_stack(path).map_err(|e| e.to_string())?;
     if o.from_substrate {
         stack = stack.reversed().map_err(|e| e.to_string())?;
@@ -252,40 +255,6 @@ fn run_colour(
 fn list_materials(out: &mut dyn Write) {
     for entry in multifilm::library::entries() {
         let _ = writeln!(out, "{entry}");
-    }
-}
-
-/// START:STOP:STEP (inclusive, tolerant to rounding) or a comma-separated list.
-fn parse_list(text: &str, name: &str) -> Result<Vec<f64>, String> {
-    let num = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("{name}: '{s}' is not a finite number"))
-    };
-    if text.contains(':') {
-        let parts: Vec<&str> = text.split(':').collect();
-        if parts.len() != 3 {
-            return Err(format!("{name}: expected START:STOP:STEP, found '{text}'"));
-        }
-        let (start, stop, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
-        if step <= 0.0 || stop < start {
-            return Err(format!(
-                "{name}: need STEP > 0 and STOP >= START in '{text}'"
-            ));
-        }
-        let count = ((stop - start) / step + 1e-9).floor() as usize + 1;
-        if count > 10_000_000 {
-            return Err(format!("{name}: '{text}' has too many points ({count})"));
-        }
-        Ok((0..count).map(|i| start + step * i as f64).collect())
-    } else {
-        let v: Vec<f64> = text.split(',').map(num).collect::<Result<_, _>>()?;
-        if v.is_empty() {
-            return Err(format!("{name}: empty list"));
-        }
-        Ok(v)
     }
 }
 

@@ -13,9 +13,15 @@ use std::process::ExitCode;
 use multifilm::colour::{
     Adaptation, BandOptions, Clamping, Illuminant, Observer, Sampling, StackColour,
 };
-use multifilm::{Layer, Material, Stack, cos_from_degrees};
+use multifilm::{Stack, cos_from_degrees};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+
+// A test crate that includes both eval.rs and plot.rs (tests/colour.rs) loads this file twice.
+#[allow(clippy::duplicate_mod)]
+#[path = "common/number_list.rs"]
+mod number_list;
+use number_list::parse_wavelengths_nm;
 
 const HELP: &str = "\
 plot — PNG plots of a multilayer stack (multifilm)
@@ -37,7 +43,8 @@ OPTIONS:
   --out DIR           output directory (created if needed). Default target/plots.
   --illuminant NAME   D65, A, F1..F12, FL3.1..FL3.15 (case-insensitive). Default D65.
   --adapt             Bradford-adapt the illuminant's white to D65 before sRGB.
-  --wavelengths LIST  comma list of wavelengths in nm for NAME-angle.png. Default 450,550,650.
+  --wavelengths LIST  wavelengths in nm for NAME-angle.png (at most 8): a comma list or
+                      START:STOP:STEP (inclusive). Default 450,550,650.
   --name NAME         file name prefix. Default: the stack file's stem, or 'teapot'.
 ";
 
@@ -73,19 +80,7 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
             "--adapt" => o.adapt = true,
             "--name" => o.name = Some(value("--name")?),
             "--wavelengths" => {
-                let text = value("--wavelengths")?;
-                o.wavelengths_nm = text
-                    .split(',')
-                    .map(|s| {
-                        s.trim()
-                            .parse::<f64>()
-                            .ok()
-                            .filter(|w| w.is_finite() && *w > 0.0)
-                            .ok_or_else(|| {
-                                format!("--wavelengths: '{s}' is not a wavelength in nm (> 0)")
-                            })
-                    })
-                    .collect::<Result<_, _>>()?;
+                o.wavelengths_nm = parse_wavelengths_nm(&value("--wavelengths")?, "--wavelengths")?;
                 if o.wavelengths_nm.len() > 8 {
                     return Err("--wavelengths: at most 8 wavelengths".into());
                 }
@@ -102,20 +97,6 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
         }
     }
     Ok(Some(o))
-}
-
-/// The paper's Teapot stack (Table 1) with constant indices.
-fn teapot() -> multifilm::Result<Stack> {
-    let d = |n: f64| Material::constant(n, 0.0);
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(d(1.4)?, 1000.0),
-            Layer::new(Material::constant(0.05, 3.3)?, 5.0),
-            Layer::new(d(1.4)?, 1000.0),
-        ],
-        Material::constant(1.0, 6.9)?,
-    )
 }
 
 #[cfg(feature = "serde")]
@@ -160,7 +141,10 @@ pub fn run(args: &[String]) -> Result<(), String> {
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "stack".into()),
         ),
-        None => (teapot().map_err(|e| e.to_string())?, "teapot".to_string()),
+        None => (
+            multifilm::paper::teapot_constant().map_err(|e| e.to_string())?,
+            "teapot".to_string(),
+        ),
     };
     let name = o.name.clone().unwrap_or(default_name);
     let illuminant = Illuminant::by_name(&o.illuminant).map_err(|e| e.to_string())?;

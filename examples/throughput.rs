@@ -26,17 +26,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn teapot() -> Stack {
-    let c = |n: f64, k: f64| Material::constant(n, k).unwrap();
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(c(1.4, 0.0), 1000.0),
-            Layer::new(c(0.05, 3.3), 5.0),
-            Layer::new(c(1.4, 0.0), 1000.0),
-        ],
-        c(1.0, 6.9),
-    )
-    .unwrap()
+    multifilm::paper::teapot_constant().unwrap()
 }
 
 /// A fixed seeded 30-layer stack: dielectrics n ∈ [1.3, 2.5] (every fifth weakly absorbing,

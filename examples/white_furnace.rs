@@ -11,7 +11,7 @@
 
 use multifilm::rough::albedo::hemisphere_cosine_integral;
 use multifilm::rough::{DiffuseForm, HeTorrance, RoughSample};
-use multifilm::{Complex64, Layer, Material, Roughness, Stack};
+use multifilm::{Complex64, Material, Roughness, Stack};
 
 const WAVELENGTH_NM: f64 = 550.0;
 const TAU_NM: f64 = 300.0;
@@ -22,17 +22,9 @@ fn mat(n: f64, k: f64) -> Material {
     Material::constant(n, k).expect("valid constant index")
 }
 
+/// The paper's Teapot stack (Table 1) with the rounded constant indices.
 fn teapot() -> Stack {
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(mat(1.4, 0.0), 1000.0),
-            Layer::new(mat(0.05, 3.3), 5.0),
-            Layer::new(mat(1.4, 0.0), 1000.0),
-        ],
-        mat(1.0, 6.9),
-    )
-    .expect("valid stack")
+    multifilm::paper::teapot_constant().expect("valid stack")
 }
 
 fn bare(n: f64, k: f64) -> Stack {

@@ -46,6 +46,7 @@ pub mod json;
 pub mod kernel;
 pub mod library;
 pub mod material;
+pub mod paper;
 pub mod recurrence;
 pub mod rough;
 pub mod stack;

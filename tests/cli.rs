@@ -131,6 +131,54 @@ fn bad_arguments_give_clear_messages() {
     assert!(err(&[TEAPOT, "--angles", "0:10"]).contains("START:STOP:STEP"));
     assert!(err(&[TEAPOT, "--wavelengths", "0,500"]).contains("must be > 0"));
     assert!(err(&[TEAPOT, TEAPOT]).contains("unexpected extra argument"));
+}
+
+/// The range and list parser shared with `plot` (examples/common/number_list.rs).
+#[test]
+fn malformed_ranges_and_lists_give_clear_messages() {
+    // (option, value, parts of the message). The "too many points" cases overflow usize (and,
+    // the second, f64) in (STOP − START)/STEP: an error, not a panic or a huge allocation.
+    let cases: [(&str, &str, &[&str]); 15] = [
+        ("--angles", "", &["--angles", "empty value"]),
+        ("--angles", "  ", &["--angles", "empty value"]),
+        ("--angles", "10,,20", &["empty entry in '10,,20'"]),
+        ("--angles", "10,", &["empty entry in '10,'"]),
+        ("--angles", "0::5", &["empty entry in '0::5'"]),
+        ("--angles", "0:10:1:2", &["START:STOP:STEP", "4 parts"]),
+        ("--angles", "0:10:0", &["STEP > 0", "'0:10:0'"]),
+        ("--angles", "0:10:-1", &["STEP > 0"]),
+        ("--angles", "0:nan:1", &["'nan' is not a finite number"]),
+        ("--angles", "0:10:inf", &["'inf' is not a finite number"]),
+        ("--wavelengths", "400:x:5", &["--wavelengths", "'x'"]),
+        ("--wavelengths", "-5:500:5", &["-5 nm must be > 0"]),
+        ("--wavelengths", "1:1e30:1e-3", &["too many points"]),
+        ("--wavelengths", "1:1.7e308:1e-308", &["too many points"]),
+        ("--wavelengths", "1:10000001:1", &["too many points"]),
+    ];
+    for (option, value, parts) in cases {
+        let e = err(&[TEAPOT, option, value]);
+        for part in parts {
+            assert!(e.contains(part), "{option} '{value}': '{e}' lacks '{part}'");
+        }
+    }
+}
+
+/// Ranges include STOP when it is on the grid up to rounding, and a list keeps its order.
+#[test]
+fn ranges_and_lists_expand_as_documented() {
+    let angles = |spec: &str| -> Vec<String> {
+        let (code, out) = run(&[TEAPOT, "--angles", spec, "--wavelengths", "500"], "").unwrap();
+        assert_eq!(code, 0);
+        out.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(angles("0:1:0.1").len(), 11);
+    assert_eq!(angles("0:1:0.1").last().unwrap(), "1");
+    assert_eq!(angles("5:5:1"), ["5"]);
+    assert_eq!(angles("0:10:4"), ["0", "4", "8"]);
+    assert_eq!(angles(" 30, 0 ,60"), ["30", "0", "60"]);
     assert!(err(&["missing.json"]).contains("cannot read stack file 'missing.json'"));
     assert!(err(&["--cases", "missing.jsonl"]).contains("cannot read cases file"));
     assert!(err(&["--cases", "-", TEAPOT]).contains("--cases takes no stack file"));

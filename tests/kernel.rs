@@ -236,16 +236,7 @@ fn singular_layers_and_total_internal_reflection_match_the_scalar_path() {
 
 #[test]
 fn grazing_incidence_and_lane_tails() {
-    let stack = Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(mat(1.4, 0.0), 1000.0),
-            Layer::new(mat(0.05, 3.3), 5.0),
-            Layer::new(mat(1.4, 0.0), 1000.0),
-        ],
-        mat(1.0, 6.9),
-    )
-    .unwrap();
+    let stack = multifilm::paper::teapot_constant().unwrap();
     let plan = stack.plan(&[380.0, 555.0, 780.0]).unwrap();
     for len in [1, 2, 3, 7, 8, 9, 15, 16, 17, 31, 33, 65] {
         let cos: Vec<f64> = (0..len).map(|i| i as f64 / len as f64).collect();
@@ -290,16 +281,7 @@ fn f32_error(plan: &SpectralPlan, cos: &[f64], isa: Isa) -> f64 {
 
 #[test]
 fn f32_error_on_the_teapot_grid() {
-    let stack = Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(mat(1.4, 0.0), 1000.0),
-            Layer::new(mat(0.05, 3.3), 5.0),
-            Layer::new(mat(1.4, 0.0), 1000.0),
-        ],
-        mat(1.0, 6.9),
-    )
-    .unwrap();
+    let stack = multifilm::paper::teapot_constant().unwrap();
     let wl: Vec<f64> = (0..81).map(|i| 380.0 + 5.0 * i as f64).collect();
     let plan = stack.plan(&wl).unwrap();
     let cos: Vec<f64> = (0..90)
@@ -551,16 +533,7 @@ fn a_wrong_output_length_panics() {
 
 #[test]
 fn teapot_grid_f64_agrees_with_the_scalar_path() {
-    let stack = Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(mat(1.4, 0.0), 1000.0),
-            Layer::new(mat(0.05, 3.3), 5.0),
-            Layer::new(mat(1.4, 0.0), 1000.0),
-        ],
-        mat(1.0, 6.9),
-    )
-    .unwrap();
+    let stack = multifilm::paper::teapot_constant().unwrap();
     let wl: Vec<f64> = (0..81).map(|i| 380.0 + 5.0 * i as f64).collect();
     let plan = stack.plan(&wl).unwrap();
     let cos: Vec<f64> = (0..90)

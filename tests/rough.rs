@@ -98,16 +98,7 @@ fn mat(n: f64, k: f64) -> Material {
 
 /// The paper's Teapot stack with constant indices: air | 1.4 1000 nm | 0.05+3.3i 5 nm | 1.4 1000 nm | 1.0+6.9i.
 fn teapot() -> Stack {
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(mat(1.4, 0.0), 1000.0),
-            Layer::new(mat(0.05, 3.3), 5.0),
-            Layer::new(mat(1.4, 0.0), 1000.0),
-        ],
-        mat(1.0, 6.9),
-    )
-    .unwrap()
+    multifilm::paper::teapot_constant().unwrap()
 }
 
 fn bare(n: f64, k: f64) -> Stack {

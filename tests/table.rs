@@ -16,16 +16,7 @@ fn constant(n: f64, k: f64) -> Material {
 
 /// The paper's Teapot stack (Table 1) with constant indices for Ag and Al near 550 nm.
 fn teapot() -> Stack {
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(constant(1.4, 0.0), 1000.0),
-            Layer::new(constant(0.055, 3.32), 5.0),
-            Layer::new(constant(1.4, 0.0), 1000.0),
-        ],
-        constant(0.96, 6.69),
-    )
-    .unwrap()
+    multifilm::paper::teapot_constant_550nm().unwrap()
 }
 
 /// A 300 nm film on glass: smooth in both variables, transparent substrate (T ≠ 0).
@@ -738,25 +729,13 @@ mod rough_tables {
         DiffuseFactor, DiffuseFactors, RoughSpecular, Seed, Side, SpectralSource,
     };
 
+    /// The Teapot with the rough substrate of Fig. 9(b) (σ₀ = 50 nm, τ = 300 nm).
     fn rough_teapot() -> Stack {
-        Stack::with_ambient_index(
-            1.0,
-            vec![
-                Layer::new(constant(1.4, 0.0), 1000.0),
-                Layer::new(constant(0.055, 3.32), 5.0),
-                Layer::new(constant(1.4, 0.0), 1000.0),
-            ],
-            constant(0.96, 6.69),
-        )
-        .unwrap()
-        .with_roughness(Roughness::new(50.0, 300.0).unwrap())
-        .unwrap()
+        multifilm::paper::roughened(teapot()).unwrap()
     }
 
     fn rough_cylinder() -> Stack {
-        let a = || Layer::new(constant(1.4, 0.0), 1000.0);
-        let b = || Layer::new(constant(2.0, 0.0), 1000.0);
-        Stack::with_ambient_index(1.0, vec![b(), a(), b(), a()], constant(4.08, 0.03))
+        multifilm::paper::cylinder_constant_550nm()
             .unwrap()
             .with_roughness(
                 Roughness::new(50.0, 300.0)

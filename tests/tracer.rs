@@ -101,20 +101,7 @@ fn coated_spheres_span_a_wider_range_of_hues_than_bare_ones() {
 
 /// The paper's Table 1 teapot stack with a rough substrate (σ0 = 50 nm, τ = 300 nm).
 fn rough_teapot() -> multifilm::Stack {
-    use multifilm::{Layer, Material, Roughness, Stack, library};
-    let d = || Material::constant(1.4, 0.0).unwrap();
-    Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(d(), 1000.0),
-            Layer::new(library::material("Ag").unwrap(), 5.0),
-            Layer::new(d(), 1000.0),
-        ],
-        library::material("Al").unwrap(),
-    )
-    .unwrap()
-    .with_roughness(Roughness::new(50.0, 300.0).unwrap())
-    .unwrap()
+    multifilm::paper::roughened(multifilm::paper::teapot().unwrap()).unwrap()
 }
 
 #[test]
@@ -152,34 +139,8 @@ fn the_reciprocal_diffuse_term_factorises_into_light_and_view_factors() {
 }
 
 /// The Table 1 stacks: teapot, cylinder, sphere.
-fn table1() -> Vec<(&'static str, multifilm::Stack)> {
-    use multifilm::{Layer, Material, Stack, library};
-    let d = |n: f64| Material::constant(n, 0.0).unwrap();
-    let sandwich = |metal: &str, substrate: &str| {
-        Stack::with_ambient_index(
-            1.0,
-            vec![
-                Layer::new(d(1.4), 1000.0),
-                Layer::new(library::material(metal).unwrap(), 5.0),
-                Layer::new(d(1.4), 1000.0),
-            ],
-            library::material(substrate).unwrap(),
-        )
-        .unwrap()
-    };
-    let cylinder = Stack::with_ambient_index(
-        1.0,
-        [2.0, 1.4, 2.0, 1.4]
-            .map(|n| Layer::new(d(n), 1000.0))
-            .to_vec(),
-        library::material("Si").unwrap(),
-    )
-    .unwrap();
-    vec![
-        ("teapot", sandwich("Ag", "Al")),
-        ("cylinder", cylinder),
-        ("sphere", sandwich("Au", "Cu")),
-    ]
+fn table1() -> [(&'static str, multifilm::Stack); 3] {
+    multifilm::paper::table1().unwrap()
 }
 
 #[test]

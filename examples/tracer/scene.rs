@@ -1,7 +1,7 @@
 //! The scenes: the paper's Fig. 8 (a 3×3 grid of panels with two spheres each) and Fig. 9 (the
 //! Table 1 objects), with a floor, a back wall, two lamps and a graded sky.
 
-use multifilm::{Error, Layer, Material, Roughness, Stack};
+use multifilm::{Error, Material, Roughness, Stack, paper};
 
 use crate::camera::Camera;
 use crate::geometry::{Shape, Vec3};
@@ -163,42 +163,28 @@ fn metal(name: &str) -> Result<Material, Error> {
     multifilm::library::material(name)
 }
 
-fn dielectric(n: f64) -> Result<Material, Error> {
-    Ok(Material::constant(n, 0.0)?.with_name(format!("{n}")))
-}
-
-/// A stack in air from (material, thickness) pairs and a substrate, smooth when σ0 = 0.
-fn stack(
-    layers: Vec<(Material, f64)>,
-    substrate: Material,
-    rms_height_nm: f64,
-    correlation_length_nm: f64,
-) -> Result<(String, Stack), Error> {
+/// A smooth stack in air, made rough (σ0, τ = [`TAU_NM`]) when σ0 > 0, with a name listing its
+/// media: `air|n=1.4 1000|Ag_McPeak2015 5|…|substrate`, plus the roughness.
+fn named(stack: Stack, rms_height_nm: f64) -> Result<(String, Stack), Error> {
     let mut name = String::from("air");
-    for (m, d) in &layers {
-        name.push_str(&format!("|{} {d}", m.name()));
+    for layer in stack.layers() {
+        name.push_str(&format!(
+            "|{} {}",
+            layer.material.name(),
+            layer.thickness_nm
+        ));
     }
-    name.push_str(&format!("|{}", substrate.name()));
-    let layers = layers.into_iter().map(|(m, d)| Layer::new(m, d)).collect();
-    let mut stack = Stack::with_ambient_index(1.0, layers, substrate)?;
+    name.push_str(&format!("|{}", stack.substrate().name()));
+    let mut stack = stack;
     if rms_height_nm > 0.0 {
-        stack = stack.with_roughness(Roughness::new(rms_height_nm, correlation_length_nm)?)?;
-        name.push_str(&format!(" (σ0 {rms_height_nm} τ {correlation_length_nm})"));
+        stack = stack.with_roughness(Roughness::new(rms_height_nm, TAU_NM)?)?;
+        name.push_str(&format!(" (σ0 {rms_height_nm} τ {TAU_NM})"));
     }
     Ok((name, stack))
 }
 
-/// The paper's three-layer coating: dielectric n = 1.4 (1000 nm) / metal (5 nm) / dielectric.
-fn sandwich(metal_name: &str) -> Result<Vec<(Material, f64)>, Error> {
-    Ok(vec![
-        (dielectric(1.4)?, 1000.0),
-        (metal(metal_name)?, 5.0),
-        (dielectric(1.4)?, 1000.0),
-    ])
-}
-
 /// The correlation length τ of every rough surface (paper, Sec. 6).
-pub const TAU_NM: f64 = 300.0;
+pub const TAU_NM: f64 = paper::CORRELATION_LENGTH_NM;
 
 /// Builds the layout of a figure at `width × height` pixels; for Fig. 8, `panel` = Some(0..9)
 /// renders only that panel (a…i) over the whole image.
@@ -217,7 +203,7 @@ pub fn build(
         Figure::Fig8 => {
             let mut panels = Vec::new();
             let rows = [("Si", "Ag"), ("Al", "Ag"), ("Al", "Au")];
-            let sigmas = [0.0, 25.0, 50.0];
+            let sigmas = paper::FIG8_RMS_HEIGHTS_NM;
             for (r, (substrate, coat)) in rows.iter().enumerate() {
                 for (c, &sigma) in sigmas.iter().enumerate() {
                     let index = 3 * r + c;
@@ -248,7 +234,11 @@ pub fn build(
         }
         Figure::Fig9 => {
             let aspect = width.max(1) as f64 / height.max(1) as f64;
-            let sigma = if rough { 50.0 } else { 0.0 };
+            let sigma = if rough {
+                paper::FIG9B_RMS_HEIGHT_NM
+            } else {
+                0.0
+            };
             vec![Panel {
                 x0: 0,
                 y0: 0,
@@ -286,8 +276,14 @@ fn fig8_panel(
         (Vec3::new(5.0, 5.0, 3.0), 45.0),
     ];
     let mut scene = Scene::room(camera, &lamps);
-    let (coated_name, coated) = stack(sandwich(coat)?, metal(substrate)?, sigma, TAU_NM)?;
-    let (bare_name, bare) = stack(Vec::new(), metal(substrate)?, sigma, TAU_NM)?;
+    let (coated_name, coated) = named(
+        paper::three_layer_coating(metal(coat)?, metal(substrate)?)?,
+        sigma,
+    )?;
+    let (bare_name, bare) = named(
+        Stack::with_ambient_index(1.0, Vec::new(), metal(substrate)?)?,
+        sigma,
+    )?;
     let f_coated = scene.add_film(Film::new(coated_name, &coated, evaluation)?);
     let f_bare = scene.add_film(Film::new(bare_name, &bare, evaluation)?);
     let radius = 1.0;
@@ -325,21 +321,10 @@ fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation) -> Result<Scene, Error>
         (Vec3::new(5.5, 6.0, 4.0), 70.0),
     ];
     let mut scene = Scene::room(camera, &lamps);
-    let d = dielectric;
     // Table 1.
-    let (teapot_name, teapot) = stack(sandwich("Ag")?, metal("Al")?, sigma, TAU_NM)?;
-    let (cyl_name, cylinder) = stack(
-        vec![
-            (d(2.0)?, 1000.0),
-            (d(1.4)?, 1000.0),
-            (d(2.0)?, 1000.0),
-            (d(1.4)?, 1000.0),
-        ],
-        metal("Si")?,
-        sigma,
-        TAU_NM,
-    )?;
-    let (sphere_name, sphere) = stack(sandwich("Au")?, metal("Cu")?, sigma, TAU_NM)?;
+    let (teapot_name, teapot) = named(paper::teapot()?, sigma)?;
+    let (cyl_name, cylinder) = named(paper::cylinder()?, sigma)?;
+    let (sphere_name, sphere) = named(paper::sphere()?, sigma)?;
     let f_teapot = scene.add_film(Film::new(teapot_name, &teapot, evaluation)?);
     let f_cyl = scene.add_film(Film::new(cyl_name, &cylinder, evaluation)?);
     let f_sphere = scene.add_film(Film::new(sphere_name, &sphere, evaluation)?);
