@@ -7,9 +7,13 @@
 //! layer*) makes Eqs. 3–4 a 0/0 form; it is evaluated instead by its characteristic matrix, which
 //! is regular there (see [`SampledStack`] and `docs/conventions.md`).
 
+mod step;
+
 use num_complex::Complex64;
 
-use crate::fresnel::sqrt_branch;
+pub(crate) use step::{
+    Medium, Side, WaveNumbers, cross, cross_reflection, phase_factors, propagate,
+};
 
 /// A pair of values for the s (TE, ⊥) and p (TM, ∥) polarizations.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -111,49 +115,6 @@ impl Response {
     }
 }
 
-/// One medium below the ambient one, at one wavelength.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Medium {
-    n: Complex64,
-    n2: Complex64,
-    /// k₀·d = 2π d / λ (0 for the substrate).
-    k0d: f64,
-}
-
-/// How q_j = √(ñ_j² − s²) is evaluated at one angle: √((ñ_j − a)(ñ_j + a) + b).
-///
-/// Near normal incidence (q₀ ≥ s) a = s, b = 0: the factored form of DESIGN.md. Beyond 45°
-/// (q₀ < s) a = n₀, b = q₀², using ñ_j² − s² = (ñ_j² − n₀²) + q₀². The second form does not round
-/// s at all, so a medium index-matched to the ambient one gets q_j = q₀ exactly; with the first,
-/// s = n₀√((1 − c)(1 + c)) rounded to f64 puts such a medium at a false critical angle near
-/// grazing (glass | glass at cos θ₀ = 1e-9 gave R = 1 instead of 0, and R, T errors ~1e-6 at
-/// cos θ₀ = 1e-5). Its rounding error, ~ε·(|ñ_j² − n₀²| + q₀²), is the smaller of the two when
-/// q₀ < s. The result depends on a layer's q_j only through q_j², so this matters for the
-/// substrate (a branch point at ñ_B = s); every medium uses the same form so that index-matched
-/// neighbours get identical q.
-#[derive(Clone, Copy)]
-struct WaveNumbers {
-    a: f64,
-    b: f64,
-}
-
-impl WaveNumbers {
-    #[inline]
-    fn new(n0: f64, s: f64, q0: f64) -> Self {
-        if q0 < s {
-            Self { a: n0, b: q0 * q0 }
-        } else {
-            Self { a: s, b: 0.0 }
-        }
-    }
-
-    /// q on the branch Im q ≥ 0 (Re q ≥ 0 when Im q = 0).
-    #[inline]
-    fn q(&self, index: Complex64) -> Complex64 {
-        sqrt_branch((index - self.a) * (index + self.a) + self.b)
-    }
-}
-
 /// A layer counts as singular when |q_j| < this × |ñ_j| and its phase is not too absorbing.
 const SINGULAR_Q: f64 = 0.1;
 /// Above this |Im β| a layer is opaque enough for Eqs. 3–4 to be exact to rounding.
@@ -185,14 +146,7 @@ struct Fields {
 impl SampledStack {
     pub(crate) fn from_media(wavelength_nm: f64, n0: f64, media: &[(Complex64, f64)]) -> Self {
         let k0 = 2.0 * std::f64::consts::PI / wavelength_nm;
-        let media = media
-            .iter()
-            .map(|&(n, d)| Medium {
-                n,
-                n2: n * n,
-                k0d: k0 * d,
-            })
-            .collect();
+        let media = media.iter().map(|&(n, d)| Medium::new(n, k0 * d)).collect();
         Self {
             wavelength_nm,
             n0,
@@ -237,6 +191,11 @@ impl SampledStack {
         self.media[j - 1].k0d
     }
 
+    /// Layers 1..N then the substrate, exactly as the recurrence uses them.
+    pub(crate) fn media(&self) -> &[Medium] {
+        &self.media
+    }
+
     /// The Snell invariant s = n₀ sin θ₀ and q₀ = n₀ cos θ₀ for a clamped cos θ₀.
     #[inline]
     fn invariants(&self, cos_theta: f64) -> (f64, f64) {
@@ -261,15 +220,17 @@ impl SampledStack {
         self.run::<true>(s, q0)
     }
 
-    /// Unpolarized-ready reflectances R_s, R_p only (τ is not computed: cheaper than
-    /// [`SampledStack::evaluate`]).
+    /// Unpolarized-ready reflectances R_s, R_p only: τ is not formed at all, which makes this
+    /// cheaper than [`SampledStack::evaluate`], whose R it equals bit for bit (γ is the same
+    /// arithmetic either way, Eqs. 1–3).
     pub fn reflectance(&self, cos_theta: f64) -> Polarized<f64> {
         let (s, q0) = self.invariants(cos_theta);
         let a = self.run::<false>(s, q0);
         a.gamma.map(|g| g.norm_sqr().clamp(0.0, 1.0))
     }
 
-    /// The recurrence; with `WITH_TAU = false` τ is left at zero.
+    /// The recurrence (Eqs. 1–4), bottom-up; with `WITH_TAU = false` τ is not formed and is left
+    /// at one.
     #[inline]
     fn run<const WITH_TAU: bool>(&self, s: f64, q0: f64) -> Amplitudes {
         let one = Complex64::new(1.0, 0.0);
@@ -277,10 +238,8 @@ impl SampledStack {
         let last = self.media.len() - 1;
         let sub = self.media[last];
         let wave = WaveNumbers::new(self.n0, s, q0);
-        // State in medium "lo" (initially the substrate) at its top boundary.
-        let mut n_lo = sub.n;
-        let mut n2_lo = sub.n2;
-        let mut q_lo = wave.q(sub.n);
+        // Medium "lo" (initially the substrate) with its q.
+        let mut lo = Side::of(sub, wave.q(sub.n));
         // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
         let mut g = Polarized::both(zero);
         let mut t = Polarized::both(one);
@@ -295,39 +254,31 @@ impl SampledStack {
                 // between index-matched media at cos θ₀ = 1e-9).
                 continue;
             }
-            let q = wave.q(m.n);
-            let beta = q * m.k0d;
-            if q.norm_sqr() < SINGULAR_Q * SINGULAR_Q * m.n.norm_sqr()
+            let hi = Side::of(m, wave.q(m.n));
+            let beta = hi.q * m.k0d;
+            if hi.q.norm_sqr() < SINGULAR_Q * SINGULAR_Q * m.n.norm_sqr()
                 && beta.im.abs() < SINGULAR_MAX_IM_BETA
             {
                 let (mut f, t_entry, n_entry) = fields
                     .take()
-                    .unwrap_or_else(|| (enter_fields(g, q_lo, n2_lo), t, n_lo));
-                apply_layer_matrix(&mut f, q, m.n2, m.k0d, beta);
-                let t_entry = rescale(&mut f, t_entry);
+                    .unwrap_or_else(|| (enter_fields(g, lo.q, lo.n2), t, lo.n));
+                apply_layer_matrix(&mut f, hi.q, m.n2, m.k0d, beta);
+                let t_entry = rescale::<WITH_TAU>(&mut f, t_entry);
                 fields = Some((f, t_entry, n_entry));
             } else {
                 let (gamma, tau) = match fields.take() {
-                    Some((f, t_entry, n_entry)) => exit_fields(f, t_entry, n_entry, m.n, m.n2, q),
-                    None => cross((m.n, m.n2, q), (n_lo, n2_lo, q_lo), g, t),
+                    Some((f, t_entry, n_entry)) => exit_fields::<WITH_TAU>(f, t_entry, n_entry, hi),
+                    None => cross::<WITH_TAU>(hi, lo, g, t),
                 };
-                // Propagate through layer j to its top: e^{iβ}, and e^{2iβ} = (e^{iβ})².
-                let e1 = exp_i(beta);
-                let e2 = e1 * e1;
-                g = gamma.map(|x| x * e2);
-                if WITH_TAU {
-                    t = tau.map(|x| x * e1);
-                }
+                // Propagate through layer j to its top.
+                (g, t) = propagate::<WITH_TAU>(gamma, tau, beta);
             }
-            n_lo = m.n;
-            n2_lo = m.n2;
-            q_lo = q;
+            lo = hi;
         }
-        let n0 = Complex64::new(self.n0, 0.0);
-        let q0c = Complex64::new(q0, 0.0);
+        let top = Side::ambient(self.n0, q0);
         let (gamma, tau) = match fields {
-            Some((f, t_entry, n_entry)) => exit_fields(f, t_entry, n_entry, n0, n0 * n0, q0c),
-            None => cross((n0, n0 * n0, q0c), (n_lo, n2_lo, q_lo), g, t),
+            Some((f, t_entry, n_entry)) => exit_fields::<WITH_TAU>(f, t_entry, n_entry, top),
+            None => cross::<WITH_TAU>(top, lo, g, t),
         };
         Amplitudes { gamma, tau }
     }
@@ -363,46 +314,6 @@ impl SampledStack {
             substrate_absorbs: sub.n.im > 0.0,
         }
     }
-}
-
-/// e^{iβ} = e^{−Im β}(cos Re β + i sin Re β).
-#[inline]
-fn exp_i(beta: Complex64) -> Complex64 {
-    let mag = (-beta.im).exp();
-    let (sin, cos) = beta.re.sin_cos();
-    Complex64::new(mag * cos, mag * sin)
-}
-
-/// Crosses the boundary from medium "lo" (below) up into medium "hi" (Eqs. 3–4 without the phase).
-///
-/// The Fresnel coefficients of [`crate::fresnel::coefficients`] folded in, sharing one reciprocal
-/// per polarization between r and t, with the squared indices precomputed.
-#[inline]
-fn cross(
-    hi: (Complex64, Complex64, Complex64),
-    lo: (Complex64, Complex64, Complex64),
-    g: Polarized<Complex64>,
-    t: Polarized<Complex64>,
-) -> (Polarized<Complex64>, Polarized<Complex64>) {
-    let (n_hi, n2_hi, q_hi) = hi;
-    let (n_lo, n2_lo, q_lo) = lo;
-    let zero = Complex64::new(0.0, 0.0);
-    // s: r = (q_hi − q_lo)/(q_hi + q_lo), t = 2 q_hi/(q_hi + q_lo); composite with G:
-    // Γ = (r + G)/(1 + rG) = (num_r + G den)/(den + num_r G), τ = 2q_hi T/(den + num_r G).
-    let step = |num_r: Complex64, den: Complex64, num_t: Complex64, g: Complex64, t: Complex64| {
-        if den == zero {
-            // Identical media at their grazing limit: the boundary is absent.
-            return (g, t);
-        }
-        let d = den + num_r * g;
-        let inv = d.inv();
-        ((num_r + g * den) * inv, num_t * t * inv)
-    };
-    let (gs, ts) = step(q_hi - q_lo, q_hi + q_lo, 2.0 * q_hi, g.s, t.s);
-    let a = n2_lo * q_hi;
-    let b = n2_hi * q_lo;
-    let (gp, tp) = step(a - b, a + b, 2.0 * n_hi * n_lo * q_hi, g.p, t.p);
-    (Polarized { s: gs, p: gp }, Polarized { s: ts, p: tp })
 }
 
 /// The admittance-like quantity a with r = (a₁ − a₂)/(a₁ + a₂): q for s, q/ñ² for p.
@@ -454,8 +365,12 @@ fn apply_layer_matrix(
 /// Each evanescent layer of the run can grow E and H by up to e^{|Im β|} (< e^20), so a long run
 /// overflows, and |aE + H|² inside the final complex division overflows already past ~1e154.
 /// Dividing E and H by a power of two m (exact) and the carried τ by the same m leaves
-/// Γ = (aE − H)/(aE + H) and τ = 2a/(aE + H)·t_entry unchanged.
-fn rescale(f: &mut Polarized<Fields>, t: Polarized<Complex64>) -> Polarized<Complex64> {
+/// Γ = (aE − H)/(aE + H) and τ = 2a/(aE + H)·t_entry unchanged. With `WITH_TAU = false` the
+/// carried τ is returned as it came.
+fn rescale<const WITH_TAU: bool>(
+    f: &mut Polarized<Fields>,
+    t: Polarized<Complex64>,
+) -> Polarized<Complex64> {
     let step = |f: &mut Fields, t: Complex64| {
         let parts = [f.e.re, f.e.im, f.h.re, f.h.im];
         let m = parts.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
@@ -465,7 +380,7 @@ fn rescale(f: &mut Polarized<Fields>, t: Polarized<Complex64>) -> Polarized<Comp
         let scale = (-m.log2().floor()).exp2();
         f.e *= scale;
         f.h *= scale;
-        t * scale
+        if WITH_TAU { t * scale } else { t }
     };
     Polarized {
         s: step(&mut f.s, t.s),
@@ -477,16 +392,15 @@ fn rescale(f: &mut Polarized<Fields>, t: Polarized<Complex64>) -> Polarized<Comp
 ///
 /// Γ = (a E − H)/(a E + H); the down amplitude there is (a E + H)/(2a) per unit of the amplitude
 /// where the fields were entered (`t_entry` carries that on to the substrate); for p the field
-/// quantity is H, so the electric amplitude ratio gains ñ_hi/ñ_entry.
-fn exit_fields(
+/// quantity is H, so the electric amplitude ratio gains ñ_hi/ñ_entry. With `WITH_TAU = false` τ
+/// is not formed and `t_entry` is returned as it came.
+fn exit_fields<const WITH_TAU: bool>(
     f: Polarized<Fields>,
     t_entry: Polarized<Complex64>,
     n_entry: Complex64,
-    n_hi: Complex64,
-    n2_hi: Complex64,
-    q_hi: Complex64,
+    hi: Side,
 ) -> (Polarized<Complex64>, Polarized<Complex64>) {
-    let a = admittances(q_hi, n2_hi);
+    let a = admittances(hi.q, hi.n2);
     let zero = Complex64::new(0.0, 0.0);
     let step = |f: Fields, a: Complex64, t: Complex64| {
         let den = a * f.e + f.h;
@@ -494,18 +408,14 @@ fn exit_fields(
             (zero, t)
         } else {
             let inv = 1.0 / den;
-            ((a * f.e - f.h) * inv, 2.0 * a * inv * t)
+            let tau = if WITH_TAU { 2.0 * a * inv * t } else { t };
+            ((a * f.e - f.h) * inv, tau)
         }
     };
     let (gs, ts) = step(f.s, a.s, t_entry.s);
     let (gp, tp) = step(f.p, a.p, t_entry.p);
-    (
-        Polarized { s: gs, p: gp },
-        Polarized {
-            s: ts,
-            p: tp * n_hi / n_entry,
-        },
-    )
+    let tp = if WITH_TAU { tp * hi.n / n_entry } else { tp };
+    (Polarized { s: gs, p: gp }, Polarized { s: ts, p: tp })
 }
 
 /// sin z / z, with its Taylor series near 0.

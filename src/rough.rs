@@ -61,8 +61,8 @@
 //!   under a medium of a different index, makes the recurrence a 0/0 form; there the Snell
 //!   invariant is moved to |q_j| = 1e-5·n_j on the same side (a change of s by 5e-11 relative).
 //!   Results there agree with the exact limit to about 1e-10 relative; elsewhere, at σ₀ = 0, k_r
-//!   equals [`SampledStack::evaluate`] bit for bit (the same arithmetic: q as the smooth recurrence
-//!   forms it, the same fused crossing).
+//!   equals [`SampledStack::evaluate`] bit for bit (the same code: q, the fused crossing and the
+//!   layer phase come from the smooth recurrence's step functions).
 //! - A medium whose index equals the ambient one exactly takes q = q₀ = n₀ cos θ₀, and a boundary
 //!   between equal indices is absent (r = 0, t = 1), so an index-matched layer changes nothing,
 //!   even at cos θ = 1e-300. Zero-thickness layers are absent too, except layer N (the medium the
@@ -79,7 +79,8 @@ pub mod special;
 use num_complex::Complex64;
 
 use crate::error::{Error, Result};
-use crate::fresnel::{Coefficients, coefficients, sqrt_branch};
+use crate::fresnel::{Coefficients, coefficients};
+use crate::recurrence::{Medium, Side, WaveNumbers, cross_reflection, phase_factors};
 use crate::{Polarized, Roughness, SampledStack, Stack};
 pub use he_torrance::HeTorrance;
 
@@ -121,16 +122,6 @@ impl DiffuseTerms {
     }
 }
 
-/// One medium below the ambient one.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Medium {
-    n: Complex64,
-    /// ñ².
-    n2: Complex64,
-    /// k₀·d = 2πd/λ (0 for the substrate).
-    k0d: f64,
-}
-
 /// Half-width (in units of n_j) of the window around a real layer's critical angle where the Snell
 /// invariant is moved off the 0/0 point of the recurrence.
 const SINGULAR_Q: f64 = 1e-5;
@@ -155,21 +146,28 @@ pub struct RoughSample {
 struct Direction {
     s: f64,
     q0: f64,
+    /// How q is formed for this direction (the smooth recurrence's choice).
+    wave: WaveNumbers,
 }
 
 impl Direction {
-    /// q = √((ñ − a)(ñ + a) + b) as the smooth recurrence forms it: a = s, b = 0 up to 45°, and
-    /// a = n₀, b = q₀² beyond, which does not round s (a medium matched to the ambient one gets
-    /// q = q₀ exactly near grazing).
+    /// A direction of Snell invariant s and q₀ = √(n₀² − s²) in the ambient medium.
+    fn new(n0: f64, s: f64, q0: f64) -> Self {
+        Self {
+            s,
+            q0,
+            wave: WaveNumbers::new(n0, s, q0),
+        }
+    }
+
+    /// q as the smooth recurrence forms it ([`WaveNumbers`]), except that a medium matched to the
+    /// ambient one gets q₀ itself (q₀² may underflow near grazing).
     #[inline]
     fn q(&self, n0: f64, index: Complex64) -> Complex64 {
         if index.im == 0.0 && index.re == n0 {
-            // Matched to the ambient medium: q₀ itself (q₀² may underflow near grazing).
             Complex64::new(self.q0, 0.0)
-        } else if self.q0 < self.s {
-            sqrt_branch((index - n0) * (index + n0) + self.q0 * self.q0)
         } else {
-            sqrt_branch((index - self.s) * (index + self.s))
+            self.wave.q(index)
         }
     }
 }
@@ -200,21 +198,7 @@ impl RoughSample {
             .with_uniform_diffuse_albedo(roughness.uniform_diffuse_albedo)?;
         let n_layers = sampled.layer_count();
         let wavelength_nm = sampled.wavelength_nm();
-        let mut media = Vec::with_capacity(n_layers + 1);
-        for j in 1..=n_layers {
-            let n = sampled.index(j);
-            media.push(Medium {
-                n,
-                n2: n * n,
-                k0d: sampled.phase_thickness(j),
-            });
-        }
-        let n = sampled.index(n_layers + 1);
-        media.push(Medium {
-            n,
-            n2: n * n,
-            k0d: 0.0,
-        });
+        let media = sampled.media().to_vec();
         let above = if n_layers == 0 {
             Complex64::new(sampled.ambient_index(), 0.0)
         } else {
@@ -271,10 +255,7 @@ impl RoughSample {
         let c = he_torrance::unit_cos(cos_theta);
         let sin = ((1.0 - c) * (1.0 + c)).sqrt();
         let n0 = self.n0;
-        let mut dir = Direction {
-            s: n0 * sin,
-            q0: n0 * c,
-        };
+        let mut dir = Direction::new(n0, n0 * sin, n0 * c);
         let n = self.media.len() - 1;
         for (idx, m) in self.media[..n].iter().enumerate() {
             let upper = if idx == 0 {
@@ -296,10 +277,7 @@ impl RoughSample {
                     nj * (1.0 + SINGULAR_Q * SINGULAR_Q).sqrt()
                 };
                 if s_new <= n0 {
-                    dir = Direction {
-                        s: s_new,
-                        q0: ((n0 - s_new) * (n0 + s_new)).sqrt(),
-                    };
+                    dir = Direction::new(n0, s_new, ((n0 - s_new) * (n0 + s_new)).sqrt());
                 }
                 break;
             }
@@ -349,7 +327,7 @@ impl RoughSample {
         let zero = Complex64::new(0.0, 0.0);
         let last = self.media.len() - 1;
         let sub = self.media[last];
-        let mut lo = (sub.n, sub.n2, self.q(sub.n, dir));
+        let mut lo = Side::of(sub, self.q(sub.n, dir));
         let mut g = Polarized::both(zero);
         let mut seeded = false;
         for j in (0..last).rev() {
@@ -358,20 +336,18 @@ impl RoughSample {
                 // A zero-thickness layer (other than medium N) is absent, as in the smooth recurrence.
                 continue;
             }
-            let q = self.q(m.n, dir);
-            let mut gamma = cross((m.n, m.n2, q), lo, g);
+            let hi = Side::of(m, self.q(m.n, dir));
+            let mut gamma = cross_specular(hi, lo, g);
             if !seeded {
                 // Eq. 9: η_s = r_{N+1}·S1·e^{−g/2}.
                 gamma = gamma.map(|x| x * atten);
                 seeded = true;
             }
-            let e1 = exp_i(q * m.k0d);
-            let e2 = e1 * e1;
+            let (_, e2) = phase_factors(hi.q * m.k0d);
             g = gamma.map(|x| x * e2);
-            lo = (m.n, m.n2, q);
+            lo = hi;
         }
-        let n0 = Complex64::new(self.n0, 0.0);
-        let mut gamma = cross((n0, n0 * n0, Complex64::new(dir.q0, 0.0)), lo, g);
+        let mut gamma = cross_specular(Side::ambient(self.n0, dir.q0), lo, g);
         if !seeded {
             gamma = gamma.map(|x| x * atten);
         }
@@ -521,10 +497,8 @@ impl RoughSample {
                 gi = ci.r.map(|r| r * atten_i);
             } else {
                 // A smooth boundary j (paper numbering) between media j − 1 ("hi") and j ("lo").
-                let bl = exp_i(ql_lo * k0d_lo);
-                let bi = exp_i(qi_lo * k0d_lo);
-                let el2 = bl * bl;
-                let ei2 = bi * bi;
+                let (bl, el2) = phase_factors(ql_lo * k0d_lo);
+                let (bi, ei2) = phase_factors(qi_lo * k0d_lo);
                 let cl = boundary(n_hi, ql_hi, n_lo, ql_lo);
                 let ci = boundary(n_hi, qi_hi, n_lo, qi_lo);
                 let absorb = bl.norm_sqr() * bi.norm_sqr();
@@ -607,36 +581,14 @@ impl RoughSample {
 }
 
 /// (r + g)/(1 + r g) across the boundary from medium "lo" up into "hi" (Eqs. 3 and 10 without the
-/// phase), with the same arithmetic as the smooth recurrence (the Fresnel coefficients folded in:
-/// Γ = (num_r + G·den)/(den + num_r·G)).
+/// phase): the smooth recurrence's crossing (`recurrence::cross_reflection`), except that
+/// between two media of the same index there is no boundary (also where q underflows near grazing).
 #[inline]
-fn cross(
-    hi: (Complex64, Complex64, Complex64),
-    lo: (Complex64, Complex64, Complex64),
-    g: Polarized<Complex64>,
-) -> Polarized<Complex64> {
-    let (n_hi, n2_hi, q_hi) = hi;
-    let (n_lo, n2_lo, q_lo) = lo;
-    if n_hi == n_lo {
-        // The same medium on both sides: no boundary (also where q underflows near grazing).
+fn cross_specular(hi: Side, lo: Side, g: Polarized<Complex64>) -> Polarized<Complex64> {
+    if hi.n == lo.n {
         return g;
     }
-    let zero = Complex64::new(0.0, 0.0);
-    let step = |num_r: Complex64, den: Complex64, g: Complex64| {
-        if den == zero {
-            // Identical media at their grazing limit: the boundary is absent.
-            return g;
-        }
-        let d = den + num_r * g;
-        let inv = d.inv();
-        (num_r + g * den) * inv
-    };
-    let a = n2_lo * q_hi;
-    let b = n2_hi * q_lo;
-    Polarized {
-        s: step(q_hi - q_lo, q_hi + q_lo, g.s),
-        p: step(a - b, a + b, g.p),
-    }
+    cross_reflection(hi, lo, g)
 }
 
 /// Fresnel coefficients of a boundary; between two media of the same index there is no boundary
@@ -652,14 +604,6 @@ fn boundary(n_hi: Complex64, q_hi: Complex64, n_lo: Complex64, q_lo: Complex64) 
     } else {
         coefficients(n_hi, q_hi, n_lo, q_lo)
     }
-}
-
-/// e^{iβ} = e^{−Im β}(cos Re β + i sin Re β).
-#[inline]
-fn exp_i(beta: Complex64) -> Complex64 {
-    let mag = (-beta.im).exp();
-    let (sin, cos) = beta.re.sin_cos();
-    Complex64::new(mag * cos, mag * sin)
 }
 
 /// A rough stack planned on a wavelength grid: batched k_r and k_d (plan once, evaluate many).
