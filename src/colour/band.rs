@@ -145,7 +145,7 @@ fn subsample_count(periods: f64, options: &BandOptions) -> usize {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BandPlan {
     bins: Bins,
-    /// Bin b uses samples offsets[b]..offsets[b + 1].
+    /// Bin b uses samples `offsets[b]..offsets[b + 1]`.
     offsets: Vec<usize>,
     plan: SpectralPlan,
 }

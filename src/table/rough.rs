@@ -23,7 +23,7 @@
 //!
 //! A renderer then needs two bilinear lookups (F at the light direction, G at the view direction,
 //! both over cos θ and λ) and the bare He–Torrance term ρ_dd evaluated directly
-//! ([`DiffuseFactors::seed`]), which is where the dependence on the azimuth lives.
+//! ([`Seed`]), which is where the dependence on the azimuth lives.
 
 use super::{
     AngleParam, Channel, Polarization, Quantity, SpectralSource, SpectralTable, TableSpec,
