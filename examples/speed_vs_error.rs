@@ -23,7 +23,7 @@ use multifilm::colour::{
 use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{AngleParam, ColourTable, ColourTableSpec, SpectralTable, TableSpec};
 use multifilm::table::{DiffuseFactors, RoughSpecular, Seed};
-use multifilm::{Layer, Material, Polarized, Roughness, SampledStack, Stack, library};
+use multifilm::{Polarized, SampledStack, Stack};
 use plotters::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -67,56 +67,12 @@ struct Method {
     note: String,
 }
 
-fn dielectric(n: f64) -> Material {
-    Material::constant(n, 0.0)
-        .expect("a valid index")
-        .with_name(format!("n={n}"))
-}
-
 /// The paper's Table 1 stacks with the library's metals and silicon.
 fn stacks() -> Fallible<Vec<(String, Stack)>> {
-    let a = || dielectric(1.4);
-    let b = || dielectric(2.0);
-    let m = |name: &str| library::material(name);
-    Ok(vec![
-        (
-            "teapot".into(),
-            Stack::with_ambient_index(
-                1.0,
-                vec![
-                    Layer::new(a(), 1000.0),
-                    Layer::new(m("Ag")?, 5.0),
-                    Layer::new(a(), 1000.0),
-                ],
-                m("Al")?,
-            )?,
-        ),
-        (
-            "cylinder".into(),
-            Stack::with_ambient_index(
-                1.0,
-                vec![
-                    Layer::new(b(), 1000.0),
-                    Layer::new(a(), 1000.0),
-                    Layer::new(b(), 1000.0),
-                    Layer::new(a(), 1000.0),
-                ],
-                m("Si")?,
-            )?,
-        ),
-        (
-            "sphere".into(),
-            Stack::with_ambient_index(
-                1.0,
-                vec![
-                    Layer::new(a(), 1000.0),
-                    Layer::new(m("Au")?, 5.0),
-                    Layer::new(a(), 1000.0),
-                ],
-                m("Cu")?,
-            )?,
-        ),
-    ])
+    Ok(multifilm::paper::table1()?
+        .into_iter()
+        .map(|(name, stack)| (name.to_string(), stack))
+        .collect())
 }
 
 /// The converged colour: 94 band-averaged bins of 5 nm, 32 sub-samples per fringe period.
@@ -618,9 +574,7 @@ fn simd_methods(
 /// The rough variants (σ₀ = 50 nm, τ = 300 nm, Fig. 9(b)): k_r directly and from spectral
 /// tables, k_d directly and from the factor tables.
 fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method>) -> Fallible<()> {
-    let stack = smooth
-        .clone()
-        .with_roughness(Roughness::new(50.0, 300.0)?)?;
+    let stack = multifilm::paper::roughened(smooth.clone())?;
     let rname = format!("{name}-rough");
     let mut rng = ChaCha8Rng::seed_from_u64(200 + si as u64);
     // k_r queries: 200 wavelengths × 64 angles.
