@@ -1043,7 +1043,19 @@ fn plot(path: &str, methods: &[Method]) -> Fallible<()> {
             .filter(|m| pi == 1 || m.unit == "R(cos,λ)" || m.unit == "k_r(cos,λ)")
             .filter_map(|m| Some((xs(m)?, metric(m)?.max(floor), m)))
             .collect();
-        let x_lo = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min) / 2.0;
+        // Tables also have a batched time: a line runs from it to the one-call-at-a-time point.
+        let batched = |m: &Method| {
+            if pi == 0 || m.family == "colour table" {
+                m.ns_batch
+            } else {
+                None
+            }
+        };
+        let x_lo = pts
+            .iter()
+            .map(|p| batched(p.2).unwrap_or(p.0).min(p.0))
+            .fold(f64::INFINITY, f64::min)
+            / 2.0;
         let x_hi = pts.iter().map(|p| p.0).fold(0.0, f64::max) * 2.0;
         let y_hi = pts.iter().map(|p| p.1).fold(0.0, f64::max) * 3.0;
         let mut chart = ChartBuilder::on(area)
@@ -1054,7 +1066,7 @@ fn plot(path: &str, methods: &[Method]) -> Fallible<()> {
             .build_cartesian_2d((x_lo..x_hi).log_scale(), (floor..y_hi).log_scale())?;
         chart
             .configure_mesh()
-            .x_desc("ns per evaluation (median, this run)")
+            .x_desc("ns per evaluation (median, this run); a line leads to the batched lookup")
             .y_desc(format!("{ylabel} (floored at {floor:e})"))
             .max_light_lines(2)
             .x_label_formatter(&|v| format!("{v:.0}"))
@@ -1071,6 +1083,19 @@ fn plot(path: &str, methods: &[Method]) -> Fallible<()> {
                 .collect();
             if series.is_empty() {
                 continue;
+            }
+            for p in pts.iter().filter(|p| p.2.family == *fam) {
+                if let Some(xb) = batched(p.2) {
+                    chart.draw_series(LineSeries::new(
+                        [(xb, p.1), (p.0, p.1)],
+                        colour.mix(0.5).stroke_width(1),
+                    ))?;
+                    chart.draw_series(std::iter::once(Circle::new(
+                        (xb, p.1),
+                        2,
+                        colour.filled(),
+                    )))?;
+                }
             }
             chart
                 .draw_series(series.iter().map(|&(x, y, stack)| {
