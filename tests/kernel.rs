@@ -367,76 +367,63 @@ fn grid_cos() -> Vec<f64> {
         .collect()
 }
 
-#[test]
-fn dropping_zero_thickness_layers_changes_nothing() {
+/// Builds the stack of `layers` (n, k, thickness nm) on `substrate` (n, k) in air, checks that
+/// the plan simplifications change nothing on `wl` × [`grid_cos`], and asserts that the plan
+/// models `modelled` layers for reflectance and transmittance at wavelength number `at`.
+fn check_simplified_stack(
+    layers: &[(f64, f64, f64)],
+    substrate: (f64, f64),
+    wl: &[f64],
+    at: usize,
+    modelled: usize,
+) {
     let stack = Stack::with_ambient_index(
         1.0,
-        vec![
-            Layer::new(mat(2.3, 0.0), 0.0),
-            Layer::new(mat(1.45, 0.0), 120.0),
-            Layer::new(mat(0.1, 4.0), 0.0),
-            Layer::new(mat(2.1, 0.0), 0.0),
-            Layer::new(mat(1.38, 0.0), 90.0),
-            Layer::new(mat(0.9, 0.0), 0.0),
-        ],
-        mat(1.52, 0.0),
+        layers
+            .iter()
+            .map(|&(n, k, d)| Layer::new(mat(n, k), d))
+            .collect(),
+        mat(substrate.0, substrate.1),
     )
     .unwrap();
+    check_simplification(&stack, wl, &grid_cos());
+    let m = stack.plan(wl).unwrap().modelled_layers(at);
+    assert_eq!(m.reflectance_and_transmittance, modelled, "{m:?}");
+}
+
+#[test]
+fn dropping_zero_thickness_layers_changes_nothing() {
+    let layers = [
+        (2.3, 0.0, 0.0),
+        (1.45, 0.0, 120.0),
+        (0.1, 4.0, 0.0),
+        (2.1, 0.0, 0.0),
+        (1.38, 0.0, 90.0),
+        (0.9, 0.0, 0.0),
+    ];
     let wl = [400.0, 550.0, 700.0];
-    check_simplification(&stack, &wl, &grid_cos());
-    let m = stack.plan(&wl).unwrap().modelled_layers(0);
-    assert_eq!(m.reflectance_and_transmittance, 2);
+    check_simplified_stack(&layers, (1.52, 0.0), &wl, 0, 2);
 }
 
 #[test]
 fn merging_layers_of_the_same_material_changes_nothing() {
-    let stack = Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(mat(1.45, 0.0), 60.0),
-            Layer::new(mat(1.45, 0.0), 60.0),
-            Layer::new(mat(2.2, 0.01), 40.0),
-            Layer::new(mat(2.2, 0.01), 30.0),
-            Layer::new(mat(2.2, 0.01), 20.0),
-            Layer::new(mat(1.45, 0.0), 100.0),
-        ],
-        mat(0.2, 3.4),
-    )
-    .unwrap();
+    let layers = [
+        (1.45, 0.0, 60.0),
+        (1.45, 0.0, 60.0),
+        (2.2, 0.01, 40.0),
+        (2.2, 0.01, 30.0),
+        (2.2, 0.01, 20.0),
+        (1.45, 0.0, 100.0),
+    ];
     let wl = [400.0, 550.0, 700.0];
-    check_simplification(&stack, &wl, &grid_cos());
-    assert_eq!(
-        stack
-            .plan(&wl)
-            .unwrap()
-            .modelled_layers(1)
-            .reflectance_and_transmittance,
-        3
-    );
+    check_simplified_stack(&layers, (0.2, 3.4), &wl, 1, 3);
 }
 
 #[test]
 fn dropping_layers_of_the_ambient_or_transparent_substrate_index_changes_nothing() {
-    let stack = Stack::with_ambient_index(
-        1.0,
-        vec![
-            Layer::new(mat(1.0, 0.0), 300.0),
-            Layer::new(mat(1.9, 0.0), 80.0),
-            Layer::new(mat(1.52, 0.0), 500.0),
-        ],
-        mat(1.52, 0.0),
-    )
-    .unwrap();
+    let layers = [(1.0, 0.0, 300.0), (1.9, 0.0, 80.0), (1.52, 0.0, 500.0)];
     let wl = [420.0, 610.0];
-    check_simplification(&stack, &wl, &grid_cos());
-    assert_eq!(
-        stack
-            .plan(&wl)
-            .unwrap()
-            .modelled_layers(0)
-            .reflectance_and_transmittance,
-        1
-    );
+    check_simplified_stack(&layers, (1.52, 0.0), &wl, 0, 1);
 }
 
 #[test]

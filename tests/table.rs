@@ -3,7 +3,7 @@
 
 use multifilm::kernel::Isa;
 use multifilm::table::{
-    AngleParam, Channel, ErrorCheck, Polarization, Quantity, SpectralTable, TableSpec,
+    AngleParam, Channel, ErrorCheck, Polarization, Quantity, SpectralTable, TableSpec, TableValue,
 };
 use multifilm::{Error, Layer, Material, Stack};
 use proptest::prelude::*;
@@ -67,6 +67,25 @@ fn random_error(stack: &Stack, table: &SpectralTable, points: usize, seed: u64) 
     worst
 }
 
+/// Calls `check(channel, cos θ₀, λ, looked up, direct)` for every channel of [`all_channels`] at
+/// every node of `table`, the direct value from `stack`'s own evaluation there.
+fn at_every_node<T: TableValue>(
+    stack: &Stack,
+    table: &SpectralTable<T>,
+    mut check: impl FnMut(Channel, f64, f64, T, f64),
+) {
+    let cos = table.angle_nodes_cos_theta();
+    for &w in table.wavelength_axis().nodes() {
+        let sample = stack.sample(w).unwrap();
+        for &c in &cos {
+            let r = sample.evaluate(c);
+            for &ch in &all_channels() {
+                check(ch, c, w, table.plane(ch).unwrap().lookup(c, w), ch.of(&r));
+            }
+        }
+    }
+}
+
 #[test]
 fn lookups_at_nodes_reproduce_direct_evaluation_exactly() {
     let stack = teapot();
@@ -75,22 +94,14 @@ fn lookups_at_nodes_reproduce_direct_evaluation_exactly() {
         .with_nodes(33, 41);
     // f64 storage, cos θ₀ axis: bit-exact against the f64 evaluation.
     let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
-    let cos = t64.angle_nodes_cos_theta();
-    for &w in t64.wavelength_axis().nodes() {
-        let sample = stack.sample(w).unwrap();
-        for &c in &cos {
-            let r = sample.evaluate(c);
-            for &ch in &all_channels() {
-                let v = t64.plane(ch).unwrap().lookup(c, w);
-                assert_eq!(
-                    v.to_bits(),
-                    ch.of(&r).to_bits(),
-                    "{} at cos {c}, {w} nm",
-                    ch.name()
-                );
-            }
-        }
-    }
+    at_every_node(&stack, &t64, |ch, c, w, v, direct| {
+        assert_eq!(
+            v.to_bits(),
+            direct.to_bits(),
+            "{} at cos {c}, {w} nm",
+            ch.name()
+        );
+    });
     // f32 storage on a θ axis and on a refined (dyadic) axis: exact against the f32 rounding.
     let theta = spec.clone().with_angle_param(AngleParam::Theta);
     let dyadic = TableSpec::reflectance()
@@ -101,35 +112,19 @@ fn lookups_at_nodes_reproduce_direct_evaluation_exactly() {
     // f64 storage on a refined (dyadic) axis: bit-exact as well.
     let t64 = SpectralTable::<f64>::build(&stack, &dyadic).unwrap();
     assert!(!t64.angle_axis().is_uniform() || !t64.wavelength_axis().is_uniform());
-    let cos = t64.angle_nodes_cos_theta();
-    for &w in t64.wavelength_axis().nodes() {
-        let sample = stack.sample(w).unwrap();
-        for &c in &cos {
-            let r = sample.evaluate(c);
-            for &ch in &all_channels() {
-                let v = t64.plane(ch).unwrap().lookup(c, w);
-                assert_eq!(
-                    v.to_bits(),
-                    ch.of(&r).to_bits(),
-                    "dyadic {} at cos {c}, {w} nm",
-                    ch.name()
-                );
-            }
-        }
-    }
+    at_every_node(&stack, &t64, |ch, c, w, v, direct| {
+        assert_eq!(
+            v.to_bits(),
+            direct.to_bits(),
+            "dyadic {} at cos {c}, {w} nm",
+            ch.name()
+        );
+    });
     for spec in [theta, dyadic] {
         let t32 = SpectralTable::<f32>::build(&stack, &spec).unwrap();
-        let cos = t32.angle_nodes_cos_theta();
-        for &w in t32.wavelength_axis().nodes() {
-            let sample = stack.sample(w).unwrap();
-            for &c in &cos {
-                let r = sample.evaluate(c);
-                for &ch in &all_channels() {
-                    let v = t32.plane(ch).unwrap().lookup(c, w);
-                    assert_eq!(v, ch.of(&r) as f32, "{} at cos {c}, {w} nm", ch.name());
-                }
-            }
-        }
+        at_every_node(&stack, &t32, |ch, c, w, v, direct| {
+            assert_eq!(v, direct as f32, "{} at cos {c}, {w} nm", ch.name());
+        });
     }
 }
 
