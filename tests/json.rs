@@ -9,6 +9,16 @@ fn err(text: &str) -> String {
         .to_string()
 }
 
+/// Asserts that each stack text fails to parse with a message containing every given fragment.
+fn assert_errors(cases: &[(&str, &[&str])]) {
+    for (text, fragments) in cases {
+        let msg = err(text);
+        for fragment in *fragments {
+            assert!(msg.contains(fragment), "{text}: {msg}");
+        }
+    }
+}
+
 #[test]
 fn every_material_form_parses() {
     let stack = stack_from_str(
@@ -40,34 +50,34 @@ fn every_material_form_parses() {
     assert_eq!(stack.roughness().unwrap().rms_height_nm, 25.0);
 }
 
+/// Writes `rows` (after the header `wavelength_nm,n,k`) to `dir/data/{name}.csv` and a one-layer
+/// stack file `dir/{name}.json` that names it by the relative path; returns the stack file's path.
+fn write_csv_stack(dir: &std::path::Path, name: &str, rows: &str) -> std::path::PathBuf {
+    std::fs::write(
+        dir.join(format!("data/{name}.csv")),
+        format!("wavelength_nm,n,k\n{rows}"),
+    )
+    .unwrap();
+    let json = dir.join(format!("{name}.json"));
+    let layer = format!(r#"{{"material": {{"csv": "data/{name}.csv"}}, "thickness_nm": 10}}"#);
+    std::fs::write(
+        &json,
+        format!(r#"{{"layers": [{layer}], "substrate": {{"n": 1.5}}}}"#),
+    )
+    .unwrap();
+    json
+}
+
 #[test]
 fn csv_paths_are_relative_to_the_stack_file() {
     let dir = std::env::temp_dir().join(format!("multifilm-json-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("data")).unwrap();
-    std::fs::write(
-        dir.join("data/m.csv"),
-        "wavelength_nm,n,k\n400,1.5,0.1\n800,1.7,0.3\n",
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("stack.json"),
-        r#"{"layers": [{"material": {"csv": "data/m.csv"}, "thickness_nm": 10}], "substrate": {"n": 1.5}}"#,
-    )
-    .unwrap();
-    let stack = load_stack(&dir.join("stack.json")).unwrap();
+    let good = write_csv_stack(&dir, "m", "400,1.5,0.1\n800,1.7,0.3\n");
+    let stack = load_stack(&good).unwrap();
     let n = stack.layers()[0].material.index_at(600.0).unwrap();
     assert!((n.re - 1.6).abs() < 1e-15 && (n.im - 0.2).abs() < 1e-15);
-    std::fs::write(
-        dir.join("data/bad.csv"),
-        "wavelength_nm,n,k\n400,1.5,0.1\n300,1.7,0.3\n",
-    )
-    .unwrap();
-    std::fs::write(
-        dir.join("bad.json"),
-        r#"{"layers": [{"material": {"csv": "data/bad.csv"}, "thickness_nm": 10}], "substrate": {"n": 1.5}}"#,
-    )
-    .unwrap();
-    let msg = load_stack(&dir.join("bad.json")).unwrap_err().to_string();
+    let bad = write_csv_stack(&dir, "bad", "400,1.5,0.1\n300,1.7,0.3\n");
+    let msg = load_stack(&bad).unwrap_err().to_string();
     assert!(
         msg.contains("layers[0].material") && msg.contains("row 1 has 300 nm after 400 nm"),
         "{msg}"
@@ -87,107 +97,107 @@ fn malformed_json_gives_line_and_column() {
 
 #[test]
 fn unknown_fields_are_errors_with_their_path() {
-    assert!(
-        err(r#"{"substrate": {"n": 1.5}, "colour": 1}"#).contains("stack: unknown field 'colour'")
-    );
-    let msg = err(r#"{"layers": [{"material": 1.4, "thickness": 5}], "substrate": 1.5}"#);
-    assert!(
-        msg.contains("layers[0]: unknown field 'thickness'"),
-        "{msg}"
-    );
-    let msg = err(r#"{"substrate": {"n": 1.5, "kk": 0}}"#);
-    assert!(msg.contains("substrate: unknown field 'kk'"), "{msg}");
-    let msg = err(
-        r#"{"substrate": 1.5, "roughness": {"rms_height_nm": 1, "correlation_length_nm": 2, "sigma": 3}}"#,
-    );
-    assert!(msg.contains("roughness: unknown field 'sigma'"), "{msg}");
+    assert_errors(&[
+        (
+            r#"{"substrate": {"n": 1.5}, "colour": 1}"#,
+            &["stack: unknown field 'colour'"],
+        ),
+        (
+            r#"{"layers": [{"material": 1.4, "thickness": 5}], "substrate": 1.5}"#,
+            &["layers[0]: unknown field 'thickness'"],
+        ),
+        (
+            r#"{"substrate": {"n": 1.5, "kk": 0}}"#,
+            &["substrate: unknown field 'kk'"],
+        ),
+        (
+            r#"{"substrate": 1.5, "roughness": {"rms_height_nm": 1, "correlation_length_nm": 2, "sigma": 3}}"#,
+            &["roughness: unknown field 'sigma'"],
+        ),
+    ]);
 }
 
 #[test]
 fn wrong_types_are_errors_with_their_path() {
-    let msg = err(r#"{"layers": [{"material": 1.4, "thickness_nm": "5"}], "substrate": 1.5}"#);
-    assert!(
-        msg.contains("layers[0].thickness_nm: expected a number, found a string"),
-        "{msg}"
-    );
-    let msg = err(r#"{"layers": {"material": 1.4}, "substrate": 1.5}"#);
-    assert!(
-        msg.contains("layers: expected an array, found an object"),
-        "{msg}"
-    );
-    let msg = err(r#"{"layers": [{"material": [1.4], "thickness_nm": 5}], "substrate": 1.5}"#);
-    assert!(
-        msg.contains("layers[0].material: expected a material"),
-        "{msg}"
-    );
-    let msg = err(r#"{"substrate": {"table": [[400, 1.5], [500, 1.5, 0]]}}"#);
-    assert!(
-        msg.contains("substrate.table[0]: expected [wavelength_nm, n, k]"),
-        "{msg}"
-    );
-    let msg = err(r#"{"substrate": {"n": 1.5, "clamp": "yes"}}"#);
-    assert!(
-        msg.contains("substrate.clamp: expected true or false"),
-        "{msg}"
-    );
-    assert!(err(r#"{"ambient": 1.0}"#).contains("missing field 'substrate'"));
-    let msg = err(r#"{"layers": [{"thickness_nm": 5}], "substrate": 1.5}"#);
-    assert!(msg.contains("layers[0]: missing field 'material'"), "{msg}");
-    assert!(err("[1, 2]").contains("stack: expected an object, found an array"));
+    assert_errors(&[
+        (
+            r#"{"layers": [{"material": 1.4, "thickness_nm": "5"}], "substrate": 1.5}"#,
+            &["layers[0].thickness_nm: expected a number, found a string"],
+        ),
+        (
+            r#"{"layers": {"material": 1.4}, "substrate": 1.5}"#,
+            &["layers: expected an array, found an object"],
+        ),
+        (
+            r#"{"layers": [{"material": [1.4], "thickness_nm": 5}], "substrate": 1.5}"#,
+            &["layers[0].material: expected a material"],
+        ),
+        (
+            r#"{"substrate": {"table": [[400, 1.5], [500, 1.5, 0]]}}"#,
+            &["substrate.table[0]: expected [wavelength_nm, n, k]"],
+        ),
+        (
+            r#"{"substrate": {"n": 1.5, "clamp": "yes"}}"#,
+            &["substrate.clamp: expected true or false"],
+        ),
+        (r#"{"ambient": 1.0}"#, &["missing field 'substrate'"]),
+        (
+            r#"{"layers": [{"thickness_nm": 5}], "substrate": 1.5}"#,
+            &["layers[0]: missing field 'material'"],
+        ),
+        ("[1, 2]", &["stack: expected an object, found an array"]),
+    ]);
 }
 
 #[test]
 fn invalid_values_name_the_place_and_value() {
-    let msg = err(
-        r#"{"layers": [{"material": {"n": 1.4, "k": -0.1}, "thickness_nm": 5}], "substrate": 1.5}"#,
-    );
-    assert!(
-        msg.contains("layers[0].material") && msg.contains("k = -0.1 must be >= 0"),
-        "{msg}"
-    );
-    let msg = err(r#"{"layers": [{"material": {"n": 0}, "thickness_nm": 5}], "substrate": 1.5}"#);
-    assert!(msg.contains("n = 0 must be > 0"), "{msg}");
-    let msg = err(r#"{"layers": [{"material": 1.4, "thickness_nm": -2}], "substrate": 1.5}"#);
-    assert!(
-        msg.contains("layer 1: thickness_nm = -2 must be >= 0"),
-        "{msg}"
-    );
-    let msg = err(r#"{"ambient": {"n": 1.0, "k": 0.5}, "substrate": 1.5}"#);
-    assert!(
-        msg.contains("must not absorb") && msg.contains("k = 0.5"),
-        "{msg}"
-    );
-    let msg = err(r#"{"ambient": -1, "substrate": 1.5}"#);
-    assert!(
-        msg.contains("ambient") && msg.contains("n = -1 must be > 0"),
-        "{msg}"
-    );
-    let msg = err(r#"{"substrate": {"table": [[400, 1.5, 0]]}}"#);
-    assert!(msg.contains("at least two points, it has 1"), "{msg}");
-    let msg = err(r#"{"substrate": {"table": [[400, 1.5, 0], [400, 1.6, 0]]}}"#);
-    assert!(msg.contains("row 1 has 400 nm after 400 nm"), "{msg}");
-    let msg = err(r#"{"substrate": "unobtainium"}"#);
-    assert!(msg.contains("unknown material 'unobtainium'"), "{msg}");
-    let msg = err(
-        r#"{"substrate": 1.5, "roughness": {"rms_height_nm": -1, "correlation_length_nm": 300}}"#,
-    );
-    assert!(
-        msg.contains("rms_height_nm") && msg.contains("-1 must be >= 0"),
-        "{msg}"
-    );
-    let msg = err(
-        r#"{"layers": [{"material": {"n": 1.0, "k": 3.0}, "thickness_nm": 5}], "substrate": 1.5,
+    assert_errors(&[
+        (
+            r#"{"layers": [{"material": {"n": 1.4, "k": -0.1}, "thickness_nm": 5}], "substrate": 1.5}"#,
+            &["layers[0].material", "k = -0.1 must be >= 0"],
+        ),
+        (
+            r#"{"layers": [{"material": {"n": 0}, "thickness_nm": 5}], "substrate": 1.5}"#,
+            &["n = 0 must be > 0"],
+        ),
+        (
+            r#"{"layers": [{"material": 1.4, "thickness_nm": -2}], "substrate": 1.5}"#,
+            &["layer 1: thickness_nm = -2 must be >= 0"],
+        ),
+        (
+            r#"{"ambient": {"n": 1.0, "k": 0.5}, "substrate": 1.5}"#,
+            &["must not absorb", "k = 0.5"],
+        ),
+        (
+            r#"{"ambient": -1, "substrate": 1.5}"#,
+            &["ambient", "n = -1 must be > 0"],
+        ),
+        (
+            r#"{"substrate": {"table": [[400, 1.5, 0]]}}"#,
+            &["at least two points, it has 1"],
+        ),
+        (
+            r#"{"substrate": {"table": [[400, 1.5, 0], [400, 1.6, 0]]}}"#,
+            &["row 1 has 400 nm after 400 nm"],
+        ),
+        (
+            r#"{"substrate": "unobtainium"}"#,
+            &["unknown material 'unobtainium'"],
+        ),
+        (
+            r#"{"substrate": 1.5, "roughness": {"rms_height_nm": -1, "correlation_length_nm": 300}}"#,
+            &["rms_height_nm", "-1 must be >= 0"],
+        ),
+        (
+            r#"{"layers": [{"material": {"n": 1.0, "k": 3.0}, "thickness_nm": 5}], "substrate": 1.5,
                      "roughness": {"rms_height_nm": 10, "correlation_length_nm": 300}}"#,
-    );
-    assert!(
-        msg.contains("above a rough substrate must be transparent"),
-        "{msg}"
-    );
-    let msg = err(r#"{"substrate": {"cauchy": [1.5], "range_nm": [500, 400]}}"#);
-    assert!(
-        msg.contains("must be finite, positive and increasing"),
-        "{msg}"
-    );
+            &["above a rough substrate must be transparent"],
+        ),
+        (
+            r#"{"substrate": {"cauchy": [1.5], "range_nm": [500, 400]}}"#,
+            &["must be finite, positive and increasing"],
+        ),
+    ]);
 }
 
 #[test]
