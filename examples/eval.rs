@@ -15,9 +15,9 @@ use serde_json::{Map, Value};
 
 // A test crate that includes both eval.rs and plot.rs (tests/colour.rs) loads this file twice.
 #[allow(clippy::duplicate_mod)]
-#[path = "common/number_list.rs"]
-mod number_list;
-use number_list::{parse_list, parse_wavelengths_nm};
+#[path = "common/cli_args.rs"]
+mod cli_args;
+use cli_args::{option_value, parse_list, parse_wavelengths_nm, set_stack_file};
 
 const HELP: &str = "\
 eval — reflectance and transmittance of a multilayer film stack (multifilm)
@@ -112,11 +112,7 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
     let mut o = Options::default();
     let mut it = args.iter();
     while let Some(arg) = it.next() {
-        let mut value = |name: &str| {
-            it.next()
-                .cloned()
-                .ok_or_else(|| format!("{name} needs a value"))
-        };
+        let mut value = |name: &str| option_value(&mut it, name);
         match arg.as_str() {
             "-h" | "--help" => return Ok(None),
             "--angles" => o.angles = Some(value("--angles")?),
@@ -130,14 +126,7 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
             "--observer" => o.observer = Some(value("--observer")?),
             "--adapt" => o.adapt = true,
             s if s.starts_with('-') && s != "-" => return Err(format!("unknown option '{s}'")),
-            s => {
-                if o.stack.is_some() {
-                    return Err(format!(
-                        "unexpected extra argument '{s}' (one stack file only)"
-                    ));
-                }
-                o.stack = Some(PathBuf::from(s));
-            }
+            s => set_stack_file(&mut o.stack, s)?,
         }
     }
     Ok(Some(o))

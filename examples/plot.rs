@@ -15,13 +15,14 @@ use multifilm::colour::{
 };
 use multifilm::{Stack, cos_from_degrees};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 // A test crate that includes both eval.rs and plot.rs (tests/colour.rs) loads this file twice.
 #[allow(clippy::duplicate_mod)]
-#[path = "common/number_list.rs"]
-mod number_list;
-use number_list::parse_wavelengths_nm;
+#[path = "common/cli_args.rs"]
+mod cli_args;
+use cli_args::{option_value, parse_wavelengths_nm, set_stack_file};
 
 const HELP: &str = "\
 plot — PNG plots of a multilayer stack (multifilm)
@@ -68,11 +69,7 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
     };
     let mut it = args.iter();
     while let Some(arg) = it.next() {
-        let mut value = |name: &str| {
-            it.next()
-                .cloned()
-                .ok_or_else(|| format!("{name} needs a value"))
-        };
+        let mut value = |name: &str| option_value(&mut it, name);
         match arg.as_str() {
             "-h" | "--help" => return Ok(None),
             "--out" => o.out = PathBuf::from(value("--out")?),
@@ -86,14 +83,7 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
                 }
             }
             s if s.starts_with('-') => return Err(format!("unknown option '{s}'")),
-            s => {
-                if o.stack.is_some() {
-                    return Err(format!(
-                        "unexpected extra argument '{s}' (one stack file only)"
-                    ));
-                }
-                o.stack = Some(PathBuf::from(s));
-            }
+            s => set_stack_file(&mut o.stack, s)?,
         }
     }
     Ok(Some(o))
@@ -171,6 +161,48 @@ pub fn run(args: &[String]) -> Result<(), String> {
 
 type Plot = Result<(), Box<dyn std::error::Error>>;
 
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Clears `root` to white and draws on it an empty line chart titled `caption`, each axis given
+/// as (range, description), with the mesh and labels the reflectance plots share.
+fn line_chart<'a, 'b>(
+    root: &'a Area<'b>,
+    caption: &str,
+    (x_range, x_desc): (std::ops::Range<f64>, &str),
+    (y_range, y_desc): (std::ops::Range<f64>, &str),
+) -> Result<Chart<'a, 'b>, Box<dyn std::error::Error>> {
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 22))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(65)
+        .build_cartesian_2d(x_range, y_range)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .max_light_lines(1)
+        .draw()?;
+    Ok(chart)
+}
+
+/// The legend of the series drawn with labels on `chart`, at `position`.
+fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, position: SeriesLabelPosition) -> Plot {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.9))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()?;
+    Ok(())
+}
+
 fn palette(i: usize) -> RGBColor {
     [
         RGBColor(31, 90, 200),
@@ -204,25 +236,12 @@ fn plot_angle(stack: &Stack, wavelengths_nm: &[f64], path: &Path, name: &str) ->
         .collect();
     let y0 = y_floor(lowest);
     let root: Area = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("{name}: reflectance against angle (solid R, dashed R_s, dotted R_p)"),
-            ("sans-serif", 22),
-        )
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(65)
-        .build_cartesian_2d(0f64..90f64, y0..1f64)?;
-    chart
-        .configure_mesh()
-        .x_desc("angle of incidence θ₀ (degrees)")
-        .y_desc("reflectance")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 18))
-        .max_light_lines(1)
-        .draw()?;
+    let mut chart = line_chart(
+        &root,
+        &format!("{name}: reflectance against angle (solid R, dashed R_s, dotted R_p)"),
+        (0.0..90.0, "angle of incidence θ₀ (degrees)"),
+        (y0..1.0, "reflectance"),
+    )?;
     for (i, (sample, responses)) in plan.samples().iter().zip(&curves).enumerate() {
         let colour = palette(i);
         let series = |f: &dyn Fn(&multifilm::Response) -> f64| -> Vec<(f64, f64)> {
@@ -249,13 +268,7 @@ fn plot_angle(stack: &Stack, wavelengths_nm: &[f64], path: &Path, name: &str) ->
             colour.stroke_width(2),
         ))?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     root.present()?;
     Ok(())
 }
@@ -277,25 +290,12 @@ fn plot_wavelength(stack: &Stack, path: &Path, name: &str) -> Plot {
     let lowest = curves.iter().flatten().map(|p| p.1).fold(1.0, f64::min);
     let y0 = y_floor(lowest);
     let root: Area = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            format!("{name}: unpolarized reflectance against wavelength"),
-            ("sans-serif", 22),
-        )
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(65)
-        .build_cartesian_2d(360f64..830f64, y0..1f64)?;
-    chart
-        .configure_mesh()
-        .x_desc("vacuum wavelength λ (nm)")
-        .y_desc("reflectance R = (R_s + R_p)/2")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 18))
-        .max_light_lines(1)
-        .draw()?;
+    let mut chart = line_chart(
+        &root,
+        &format!("{name}: unpolarized reflectance against wavelength"),
+        (360.0..830.0, "vacuum wavelength λ (nm)"),
+        (y0..1.0, "reflectance R = (R_s + R_p)/2"),
+    )?;
     for (i, (angle, points)) in angles.into_iter().zip(curves).enumerate() {
         let colour = palette(i);
         chart
@@ -303,13 +303,7 @@ fn plot_wavelength(stack: &Stack, path: &Path, name: &str) -> Plot {
             .label(format!("θ₀ = {angle}°"))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.9))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 16))
-        .draw()?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
     root.present()?;
     Ok(())
 }

@@ -133,7 +133,7 @@ fn bad_arguments_give_clear_messages() {
     assert!(err(&[TEAPOT, TEAPOT]).contains("unexpected extra argument"));
 }
 
-/// The range and list parser shared with `plot` (examples/common/number_list.rs).
+/// The range and list parser shared with `plot` (examples/common/cli_args.rs).
 #[test]
 fn malformed_ranges_and_lists_give_clear_messages() {
     // (option, value, parts of the message). The "too many points" cases overflow usize (and,

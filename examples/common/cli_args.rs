@@ -1,6 +1,36 @@
-//! Command-line lists of numbers for the examples (`eval`, `plot`): an inclusive range
-//! `START:STOP:STEP` or a comma-separated list. Included with `#[path = "common/number_list.rs"]`
-//! by each example (and so by the tests that include those examples).
+//! Command-line parsing shared by the examples `eval` and `plot`: option values, the one
+//! positional stack file, and lists of numbers (an inclusive range `START:STOP:STEP` or a
+//! comma-separated list). Included with `#[path = "common/cli_args.rs"]` by each example (and so
+//! by the tests that include those examples).
+
+use std::path::PathBuf;
+
+/// The next argument from `args` as the value of option `name`.
+///
+/// # Errors
+/// `name needs a value` when there is none.
+pub fn option_value<'a>(
+    args: &mut impl Iterator<Item = &'a String>,
+    name: &str,
+) -> Result<String, String> {
+    args.next()
+        .cloned()
+        .ok_or_else(|| format!("{name} needs a value"))
+}
+
+/// Takes the positional argument `arg` as the stack file into `stack`.
+///
+/// # Errors
+/// `unexpected extra argument` when a stack file was already given.
+pub fn set_stack_file(stack: &mut Option<PathBuf>, arg: &str) -> Result<(), String> {
+    if stack.is_some() {
+        return Err(format!(
+            "unexpected extra argument '{arg}' (one stack file only)"
+        ));
+    }
+    *stack = Some(PathBuf::from(arg));
+    Ok(())
+}
 
 /// The most points a range may expand to.
 pub const MAX_POINTS: usize = 10_000_000;
