@@ -21,7 +21,9 @@ use multifilm::colour::{
     Adaptation, BandOptions, Illuminant, Lab, Observer, Sampling, SpectralWeights, StackColour, Xyz,
 };
 use multifilm::rough::{DiffuseForm, RoughSample};
-use multifilm::table::{AngleParam, ColourTable, ColourTableSpec, SpectralTable, TableSpec};
+use multifilm::table::{
+    AngleParam, Channel, ColourTable, ColourTableSpec, Plane, SpectralTable, TableSpec,
+};
 use multifilm::table::{DiffuseFactors, RoughSpecular, Seed};
 use multifilm::{Polarized, SampledStack, Stack};
 use plotters::prelude::*;
@@ -100,12 +102,9 @@ fn angle_study(stack: &Stack) -> Fallible<Vec<(AngleParam, Vec<f64>)>> {
     for p in params {
         let mut errs = Vec::new();
         for &na in &STUDY_NODES {
-            let spec = TableSpec::reflectance()
-                .with_wavelength_range_nm(W_MIN, W_MAX)
-                .with_nodes(na, 48)
-                .with_angle_param(p);
+            let spec = grid_spec(na, 48).with_angle_param(p);
             let table: SpectralTable<f64> = SpectralTable::build(stack, &spec)?;
-            let plane = table.plane(multifilm::table::Channel::R)?;
+            let plane = table.plane(Channel::R)?;
             let mut worst = 0.0f64;
             for &w in table.wavelength_axis().nodes() {
                 let sample = stack.sample(w)?;
@@ -136,27 +135,124 @@ fn median_ns(evals_per_pass: usize, mut pass: impl FnMut()) -> f64 {
     t[t.len() / 2]
 }
 
-/// The reflectance query set of one stack and its direct values.
-struct RQueries {
-    samples: Vec<SampledStack>,
-    /// (sample index, cos θ₀, wavelength, direct R).
+/// A query set: one sample per random wavelength and, for each, random cos θ₀ with the sample's
+/// direct value there.
+struct Queries<S> {
+    samples: Vec<S>,
+    /// (sample index, cos θ₀, wavelength, direct value).
     points: Vec<(usize, f64, f64, f64)>,
 }
 
-fn r_queries(stack: &Stack, seed: u64) -> Fallible<RQueries> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+/// `wavelengths` random wavelengths in [W_MIN, W_MAX), each sampled by `sample`, times `angles`
+/// random cos θ₀ in [0, 1) valued by `value`, all drawn from `rng` in that order.
+fn queries<S>(
+    rng: &mut ChaCha8Rng,
+    wavelengths: usize,
+    angles: usize,
+    sample: impl Fn(f64) -> multifilm::Result<S>,
+    value: impl Fn(&S, f64) -> f64,
+) -> Fallible<Queries<S>> {
     let mut samples = Vec::new();
     let mut points = Vec::new();
-    for i in 0..R_WAVELENGTHS {
+    for i in 0..wavelengths {
         let w = rng.gen_range(W_MIN..W_MAX);
-        let s = stack.sample(w)?;
-        for _ in 0..R_ANGLES {
+        let s = sample(w)?;
+        for _ in 0..angles {
             let c: f64 = rng.gen_range(0.0..1.0);
-            points.push((i, c, w, s.evaluate(c).r()));
+            points.push((i, c, w, value(&s, c)));
         }
         samples.push(s);
     }
-    Ok(RQueries { samples, points })
+    Ok(Queries { samples, points })
+}
+
+/// The reflectance query set of one stack and its direct values.
+type RQueries = Queries<SampledStack>;
+
+fn r_queries(stack: &Stack, seed: u64) -> Fallible<RQueries> {
+    queries(
+        &mut ChaCha8Rng::seed_from_u64(seed),
+        R_WAVELENGTHS,
+        R_ANGLES,
+        |w| stack.sample(w),
+        |s, c| s.evaluate(c).r(),
+    )
+}
+
+/// Median ns per direct evaluation `eval(sample, cos θ₀)` over the query set `q`.
+fn direct_ns<S>(q: &Queries<S>, eval: impl Fn(&S, f64) -> f64) -> f64 {
+    median_ns(q.points.len(), || {
+        let mut acc = 0.0;
+        for &(i, c, _, _) in &q.points {
+            acc += eval(&q.samples[i], black_box(c));
+        }
+        black_box(acc);
+    })
+}
+
+/// The largest |lookup − direct| of `plane` over `points` and where it is: (error, cos θ₀, λ).
+fn worst_lookup(plane: &Plane<'_>, points: &[(usize, f64, f64, f64)]) -> (f64, f64, f64) {
+    points
+        .iter()
+        .fold((0.0f64, 1.0, W_MIN), |acc, &(_, c, w, r)| {
+            let e = (plane.lookup(c, w) as f64 - r).abs();
+            if e > acc.0 { (e, c, w) } else { acc }
+        })
+}
+
+/// Median ns per single `Plane::lookup` over `points`.
+fn lookup_ns(plane: &Plane<'_>, points: &[(usize, f64, f64, f64)]) -> f64 {
+    median_ns(points.len(), || {
+        let mut acc = 0.0f32;
+        for &(_, c, w, _) in points {
+            acc += plane.lookup(black_box(c), black_box(w));
+        }
+        black_box(acc);
+    })
+}
+
+/// The value `build` returns and the time it took, in ms.
+fn build_timed<T, E: std::error::Error + 'static>(
+    build: impl FnOnce() -> Result<T, E>,
+) -> Fallible<(T, f64)> {
+    let t0 = Instant::now();
+    let value = build()?;
+    Ok((value, t0.elapsed().as_secs_f64() * 1e3))
+}
+
+/// A reflectance table over [W_MIN, W_MAX] with `na` angle × `nw` wavelength nodes.
+fn grid_spec(na: usize, nw: usize) -> TableSpec {
+    TableSpec::reflectance()
+        .with_wavelength_range_nm(W_MIN, W_MAX)
+        .with_nodes(na, nw)
+}
+
+/// An error-controlled reflectance table: 17 × 33 nodes refined to max |ΔR| ≤ `tolerance`.
+fn tolerance_spec(tolerance: f64) -> TableSpec {
+    grid_spec(17, 33).with_tolerance(tolerance)
+}
+
+/// The report family of a table built from `spec`.
+fn table_family(spec: &TableSpec) -> &'static str {
+    if spec.tolerance.is_some() {
+        "error-controlled table"
+    } else {
+        "spectral table"
+    }
+}
+
+/// `label`, followed by the node counts `size` the build chose when it `refined` its axes.
+fn sized_label(label: String, refined: bool, size: impl FnOnce() -> String) -> String {
+    if refined {
+        format!("{label} ({})", size())
+    } else {
+        label
+    }
+}
+
+/// (angle nodes, wavelength nodes) of `table`.
+fn node_counts(table: &SpectralTable) -> (usize, usize) {
+    (table.angle_axis().len(), table.wavelength_axis().len())
 }
 
 /// Colour of a spectral table at cos θ₀: lookups at the table's wavelength nodes, integrated
@@ -168,7 +264,7 @@ fn table_colour(
     c: f64,
     buf: &mut [f64],
 ) -> Xyz {
-    let plane = table.plane(multifilm::table::Channel::R).expect("R table");
+    let plane = table.plane(Channel::R).expect("R table");
     for (b, &w) in buf.iter_mut().zip(nodes) {
         *b = plane.lookup(c, w) as f64;
     }
@@ -184,6 +280,53 @@ fn de_stats(reference: &[Lab], got: impl Iterator<Item = Lab>) -> (f64, f64) {
         n += 1;
     }
     (sum / n as f64, max)
+}
+
+/// Mean and max ΔE₀₀ of `colour` at `angles` (relative to `white`) against `reference`.
+fn colour_de(reference: &[Lab], colour: &StackColour, angles: &[f64], white: Xyz) -> (f64, f64) {
+    de_stats(
+        reference,
+        angles
+            .iter()
+            .map(|&c| colour.reflectance_xyz(c).to_lab(white)),
+    )
+}
+
+/// Median ns per colour of `colour` over the first 32 of `angles`.
+fn colour_ns(colour: &StackColour, angles: &[f64]) -> f64 {
+    let subset = &angles[..32];
+    median_ns(subset.len(), || {
+        for &c in subset {
+            black_box(colour.reflectance_xyz(black_box(c)));
+        }
+    })
+}
+
+impl Method {
+    /// A row for `name` on `stack` at `ns_per_eval`, with nothing else measured (no errors, no
+    /// colour, no bytes, no note); each family's row states the rest by struct update.
+    fn timed(
+        name: impl Into<String>,
+        stack: &str,
+        family: &'static str,
+        unit: &'static str,
+        ns_per_eval: f64,
+    ) -> Method {
+        Method {
+            name: name.into(),
+            stack: stack.to_string(),
+            family,
+            unit,
+            ns_per_eval,
+            ns_batch: None,
+            ns_per_colour: None,
+            max_abs_err_r: None,
+            mean_de: None,
+            max_de: None,
+            bytes: 0,
+            note: String::new(),
+        }
+    }
 }
 
 fn main() -> Fallible<()> {
@@ -226,12 +369,7 @@ fn main() -> Fallible<()> {
             .map(|&c| reference_colour.reflectance_xyz(c).to_lab(white))
             .collect();
         let cie1nm = StackColour::new(&stack, illuminant, observer, Sampling::Cie1nm)?;
-        let (mean_1nm, max_1nm) = de_stats(
-            &reference,
-            angles
-                .iter()
-                .map(|&c| cie1nm.reflectance_xyz(c).to_lab(white)),
-        );
+        let (mean_1nm, max_1nm) = colour_de(&reference, &cie1nm, &angles, white);
         writeln!(
             notes,
             "- {name}: the reference colour ({} evaluations per colour) differs from the CIE 1 nm sum by mean ΔE₀₀ {mean_1nm:.4}, max {max_1nm:.4}.",
@@ -239,32 +377,14 @@ fn main() -> Fallible<()> {
         )?;
 
         // Direct f64 evaluation.
-        let n_r = rq.points.len();
-        let ns_direct = median_ns(n_r, || {
-            let mut acc = 0.0;
-            for &(i, c, _, _) in &rq.points {
-                acc += rq.samples[i].reflectance(black_box(c)).unpolarized();
-            }
-            black_box(acc);
-        });
-        let ns_direct_colour = median_ns(32, || {
-            for &c in &angles[..32] {
-                black_box(cie1nm.reflectance_xyz(black_box(c)));
-            }
-        });
+        let ns_direct = direct_ns(&rq, |s, c| s.reflectance(c).unpolarized());
         methods.push(Method {
-            name: "direct-f64".into(),
-            stack: name.clone(),
-            family: "direct",
-            unit: "R(cos,λ)",
-            ns_per_eval: ns_direct,
-            ns_batch: None,
-            ns_per_colour: Some(ns_direct_colour),
+            ns_per_colour: Some(colour_ns(&cie1nm, &angles)),
             max_abs_err_r: Some(0.0),
             mean_de: Some(mean_1nm),
             max_de: Some(max_1nm),
-            bytes: 0,
             note: "the reference for R; its colour is the CIE 1 nm sum (471 evaluations)".into(),
+            ..Method::timed("direct-f64", &name, "direct", "R(cos,λ)", ns_direct)
         });
 
         // The batch kernel (SIMD where the CPU has it), f64 and f32, over the same wavelengths and
@@ -272,52 +392,25 @@ fn main() -> Fallible<()> {
         simd_methods(&name, &stack, &rq, si, &mut methods)?;
 
         // Spectral tables: fixed grids and error-controlled builds.
-        let mut specs: Vec<(String, &'static str, TableSpec)> = FIXED_GRIDS
+        let specs = FIXED_GRIDS
             .iter()
-            .map(|&(na, nw)| {
-                (
-                    format!("table-{na}x{nw}-linear"),
-                    "spectral table",
-                    TableSpec::reflectance()
-                        .with_wavelength_range_nm(W_MIN, W_MAX)
-                        .with_nodes(na, nw),
-                )
-            })
-            .collect();
-        for &tol in &TOLERANCES {
-            specs.push((
-                format!("table-tol{tol:e}-linear"),
-                "error-controlled table",
-                TableSpec::reflectance()
-                    .with_wavelength_range_nm(W_MIN, W_MAX)
-                    .with_nodes(17, 33)
-                    .with_tolerance(tol),
-            ));
-        }
+            .map(|&(na, nw)| (format!("table-{na}x{nw}-linear"), grid_spec(na, nw)))
+            .chain(
+                TOLERANCES
+                    .iter()
+                    .map(|&tol| (format!("table-tol{tol:e}-linear"), tolerance_spec(tol))),
+            );
         let mut buf = Vec::new();
         let (query_cos, query_wl): (Vec<f64>, Vec<f64>) =
             rq.points.iter().map(|&(_, c, w, _)| (c, w)).unzip();
+        let n_r = rq.points.len();
         let mut lookups = vec![0f32; n_r];
-        for (label, family, spec) in specs {
+        for (label, spec) in specs {
             eprintln!("{name}: {label}");
-            let t0 = Instant::now();
-            let table: SpectralTable = SpectralTable::build(&stack, &spec)?;
-            let build_ms = t0.elapsed().as_secs_f64() * 1e3;
-            let plane = table.plane(multifilm::table::Channel::R)?;
-            let (max_err, worst_c, worst_w) =
-                rq.points
-                    .iter()
-                    .fold((0.0f64, 1.0, W_MIN), |acc, &(_, c, w, r)| {
-                        let e = (plane.lookup(c, w) as f64 - r).abs();
-                        if e > acc.0 { (e, c, w) } else { acc }
-                    });
-            let ns = median_ns(n_r, || {
-                let mut acc = 0.0f32;
-                for &(_, c, w, _) in &rq.points {
-                    acc += plane.lookup(black_box(c), black_box(w));
-                }
-                black_box(acc);
-            });
+            let (table, build_ms) = build_timed(|| SpectralTable::build(&stack, &spec))?;
+            let plane = table.plane(Channel::R)?;
+            let (max_err, worst_c, worst_w) = worst_lookup(&plane, &rq.points);
+            let ns = lookup_ns(&plane, &rq.points);
             let ns_batch = median_ns(n_r, || {
                 plane.lookup_into(black_box(&query_cos), black_box(&query_wl), &mut lookups);
                 black_box(&lookups);
@@ -342,18 +435,9 @@ fn main() -> Fallible<()> {
                     ));
                 }
             });
-            let (na, nw) = (table.angle_axis().len(), table.wavelength_axis().len());
-            let name_full = if family == "error-controlled table" {
-                format!("{label} ({na}x{nw})")
-            } else {
-                label
-            };
+            let (na, nw) = node_counts(&table);
+            let label = sized_label(label, spec.tolerance.is_some(), || format!("{na}x{nw}"));
             methods.push(Method {
-                name: name_full,
-                stack: name.clone(),
-                family,
-                unit: "R(cos,λ)",
-                ns_per_eval: ns,
                 ns_batch: Some(ns_batch),
                 ns_per_colour: Some(ns_colour),
                 max_abs_err_r: Some(max_err),
@@ -361,13 +445,15 @@ fn main() -> Fallible<()> {
                 max_de: Some(max_de),
                 bytes: table.bytes(),
                 note: format!(
-                    "{na}×{nw} nodes{}, built in {build_ms:.0} ms; worst at θ = {:.1}°, λ = {worst_w:.0} nm; colour = {nw} lookups + dot product",                    if table.angle_axis().is_uniform() && table.wavelength_axis().is_uniform() {
+                    "{na}×{nw} nodes{}, built in {build_ms:.0} ms; worst at θ = {:.1}°, λ = {worst_w:.0} nm; colour = {nw} lookups + dot product",
+                    if table.angle_axis().is_uniform() && table.wavelength_axis().is_uniform() {
                         ""
                     } else {
                         " (non-uniform)"
                     },
                     worst_c.acos().to_degrees()
                 ),
+                ..Method::timed(label, &name, table_family(&spec), "R(cos,λ)", ns)
             });
         }
 
@@ -383,10 +469,8 @@ fn main() -> Fallible<()> {
             )));
         for (label, spec) in colour_specs {
             eprintln!("{name}: {label}");
-            let t0 = Instant::now();
-            let table = ColourTable::build(&colour94, &spec)?;
+            let (table, build_ms) = build_timed(|| ColourTable::build(&colour94, &spec))?;
             let n = table.axis().len();
-            let build_ms = t0.elapsed().as_secs_f64() * 1e3;
             let (mean_de, max_de) = de_stats(
                 &reference,
                 angles.iter().map(|&c| {
@@ -410,19 +494,10 @@ fn main() -> Fallible<()> {
                     black_box(&rgb);
                 }
             });
+            let label = sized_label(label, spec.tolerance_de2000.is_some(), || n.to_string());
             methods.push(Method {
-                name: if spec.tolerance_de2000.is_some() {
-                    format!("{label} ({n})")
-                } else {
-                    label
-                },
-                stack: name.clone(),
-                family: "colour table",
-                unit: "colour(cos)",
-                ns_per_eval: ns,
                 ns_batch: Some(ns_batch),
                 ns_per_colour: Some(ns),
-                max_abs_err_r: None,
                 mean_de: Some(mean_de),
                 max_de: Some(max_de),
                 bytes: table.bytes(),
@@ -431,6 +506,7 @@ fn main() -> Fallible<()> {
                     colour94.cost(),
                     table.report().max_de2000
                 ),
+                ..Method::timed(label, &name, "colour table", "colour(cos)", ns)
             });
         }
 
@@ -449,31 +525,14 @@ fn main() -> Fallible<()> {
             ] {
                 eprintln!("{name}: {label}");
                 let colour = StackColour::new(&stack, illuminant, observer, sampling)?;
-                let (mean_de, max_de) = de_stats(
-                    &reference,
-                    angles
-                        .iter()
-                        .map(|&c| colour.reflectance_xyz(c).to_lab(white)),
-                );
-                let subset = &angles[..32];
-                let ns = median_ns(subset.len(), || {
-                    for &c in subset {
-                        black_box(colour.reflectance_xyz(black_box(c)));
-                    }
-                });
+                let (mean_de, max_de) = colour_de(&reference, &colour, &angles, white);
+                let ns = colour_ns(&colour, &angles);
                 methods.push(Method {
-                    name: label,
-                    stack: name.clone(),
-                    family: "spectral bins (direct)",
-                    unit: "colour(cos)",
-                    ns_per_eval: ns,
-                    ns_batch: None,
                     ns_per_colour: Some(ns),
-                    max_abs_err_r: None,
                     mean_de: Some(mean_de),
                     max_de: Some(max_de),
-                    bytes: 0,
                     note: format!("{} stack evaluations per colour", colour.cost()),
+                    ..Method::timed(label, &name, "spectral bins (direct)", "colour(cos)", ns)
                 });
             }
         }
@@ -551,21 +610,12 @@ fn simd_methods(
         ),
     ] {
         methods.push(Method {
-            name: label.into(),
-            stack: name.to_string(),
-            family: "direct",
-            unit: "R(cos,λ)",
-            ns_per_eval: ns,
-            ns_batch: None,
-            ns_per_colour: None,
             max_abs_err_r: Some(err),
-            mean_de: None,
-            max_de: None,
-            bytes: 0,
             note: format!(
                 "{note} ({isa}): {} wavelengths × 64 angles per call; error against scalar f64",
                 wavelengths.len()
             ),
+            ..Method::timed(label, name, "direct", "R(cos,λ)", ns)
         });
     }
     Ok(())
@@ -578,99 +628,45 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
     let rname = format!("{name}-rough");
     let mut rng = ChaCha8Rng::seed_from_u64(200 + si as u64);
     // k_r queries: 200 wavelengths × 64 angles.
-    let mut samples = Vec::new();
-    let mut points = Vec::new();
-    for i in 0..200 {
-        let w = rng.gen_range(W_MIN..W_MAX);
-        let s = RoughSample::from_stack(&stack, w)?;
-        for _ in 0..64 {
-            let c: f64 = rng.gen_range(0.0..1.0);
-            points.push((i, c, w, s.kr(c)));
-        }
-        samples.push(s);
-    }
-    let ns = median_ns(points.len(), || {
-        let mut acc = 0.0;
-        for &(i, c, _, _) in &points {
-            acc += samples[i].kr(black_box(c));
-        }
-        black_box(acc);
-    });
+    let kr = queries(
+        &mut rng,
+        200,
+        64,
+        |w| RoughSample::from_stack(&stack, w),
+        |s, c| s.kr(c),
+    )?;
     methods.push(Method {
-        name: "direct-kr-f64".into(),
-        stack: rname.clone(),
-        family: "direct",
-        unit: "k_r(cos,λ)",
-        ns_per_eval: ns,
-        ns_batch: None,
-        ns_per_colour: None,
         max_abs_err_r: Some(0.0),
-        mean_de: None,
-        max_de: None,
-        bytes: 0,
         note: "RoughSample::kr (Eqs. 9, 10, 5): the reference for k_r".into(),
+        ..Method::timed(
+            "direct-kr-f64",
+            &rname,
+            "direct",
+            "k_r(cos,λ)",
+            direct_ns(&kr, RoughSample::kr),
+        )
     });
     let source = RoughSpecular(&stack);
     let specs = [
-        (
-            "kr-table-90x95-linear".to_string(),
-            TableSpec::reflectance()
-                .with_wavelength_range_nm(W_MIN, W_MAX)
-                .with_nodes(90, 95),
-        ),
-        (
-            "kr-table-256x377-linear".to_string(),
-            TableSpec::reflectance()
-                .with_wavelength_range_nm(W_MIN, W_MAX)
-                .with_nodes(256, 377),
-        ),
-        (
-            "kr-table-tol1e-2-linear".to_string(),
-            TableSpec::reflectance()
-                .with_wavelength_range_nm(W_MIN, W_MAX)
-                .with_nodes(17, 33)
-                .with_tolerance(1e-2),
-        ),
+        ("kr-table-90x95-linear", grid_spec(90, 95)),
+        ("kr-table-256x377-linear", grid_spec(256, 377)),
+        ("kr-table-tol1e-2-linear", tolerance_spec(1e-2)),
     ];
     for (label, spec) in specs {
         eprintln!("{rname}: {label}");
-        let t0 = Instant::now();
-        let table: SpectralTable = SpectralTable::build_from(&source, &spec)?;
-        let build_ms = t0.elapsed().as_secs_f64() * 1e3;
-        let plane = table.plane(multifilm::table::Channel::R)?;
-        let max_err = points
-            .iter()
-            .map(|&(_, c, w, r)| (plane.lookup(c, w) as f64 - r).abs())
-            .fold(0.0, f64::max);
-        let ns = median_ns(points.len(), || {
-            let mut acc = 0.0f32;
-            for &(_, c, w, _) in &points {
-                acc += plane.lookup(black_box(c), black_box(w));
-            }
-            black_box(acc);
+        let (table, build_ms) = build_timed(|| SpectralTable::build_from(&source, &spec))?;
+        let plane = table.plane(Channel::R)?;
+        let (max_err, _, _) = worst_lookup(&plane, &kr.points);
+        let ns = lookup_ns(&plane, &kr.points);
+        let (na, nw) = node_counts(&table);
+        let label = sized_label(label.into(), spec.tolerance.is_some(), || {
+            format!("{na}x{nw}")
         });
-        let (na, nw) = (table.angle_axis().len(), table.wavelength_axis().len());
         methods.push(Method {
-            name: if spec.tolerance.is_some() {
-                format!("{label} ({na}x{nw})")
-            } else {
-                label
-            },
-            stack: rname.clone(),
-            family: if spec.tolerance.is_some() {
-                "error-controlled table"
-            } else {
-                "spectral table"
-            },
-            unit: "k_r(cos,λ)",
-            ns_per_eval: ns,
-            ns_batch: None,
-            ns_per_colour: None,
             max_abs_err_r: Some(max_err),
-            mean_de: None,
-            max_de: None,
             bytes: table.bytes(),
             note: format!("{na}×{nw} nodes, built in {build_ms:.0} ms"),
+            ..Method::timed(label, &rname, table_family(&spec), "k_r(cos,λ)", ns)
         });
     }
     // k_d queries: 64 wavelengths × 64 (light, view, azimuth).
@@ -700,39 +696,17 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
     });
     let kd_max = kd_points.iter().map(|p| p.5).fold(0.0, f64::max);
     methods.push(Method {
-        name: "direct-kd-f64".into(),
-        stack: rname.clone(),
-        family: "direct",
-        unit: "k_d(l,v,φ,λ)",
-        ns_per_eval: ns,
-        ns_batch: None,
-        ns_per_colour: None,
         max_abs_err_r: Some(0.0),
-        mean_de: None,
-        max_de: None,
-        bytes: 0,
         note: format!("RoughSample::kd, Reciprocal form (Eqs. 15–17); largest k_d in the query set {kd_max:.3} 1/sr"),
+        ..Method::timed("direct-kd-f64", &rname, "direct", "k_d(l,v,φ,λ)", ns)
     });
     let specs = [
-        (
-            "kd-factors-90x95-linear".to_string(),
-            TableSpec::reflectance()
-                .with_wavelength_range_nm(W_MIN, W_MAX)
-                .with_nodes(90, 95),
-        ),
-        (
-            "kd-factors-tol1e-2-linear".to_string(),
-            TableSpec::reflectance()
-                .with_wavelength_range_nm(W_MIN, W_MAX)
-                .with_nodes(17, 33)
-                .with_tolerance(1e-2),
-        ),
+        ("kd-factors-90x95-linear", grid_spec(90, 95)),
+        ("kd-factors-tol1e-2-linear", tolerance_spec(1e-2)),
     ];
     for (label, spec) in specs {
         eprintln!("{rname}: {label}");
-        let t0 = Instant::now();
-        let tables: DiffuseFactors = DiffuseFactors::build(&stack, form, &spec)?;
-        let build_ms = t0.elapsed().as_secs_f64() * 1e3;
+        let (tables, build_ms) = build_timed(|| DiffuseFactors::build(&stack, form, &spec))?;
         let max_err = kd_points
             .iter()
             .map(|&(i, cl, cv, ca, w, kd)| (tables.kd(&kd_samples[i].1, cl, cv, ca, w) - kd).abs())
@@ -744,24 +718,15 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
             }
             black_box(acc);
         });
-        let l = tables.light();
+        let label = sized_label(label.into(), spec.tolerance.is_some(), || {
+            let (l, v) = (node_counts(tables.light()), node_counts(tables.view()));
+            format!("{}x{} + {}x{}", l.0, l.1, v.0, v.1)
+        });
         methods.push(Method {
-            name: if spec.tolerance.is_some() {
-                format!("{label} ({}x{} + {}x{})", l.angle_axis().len(), l.wavelength_axis().len(), tables.view().angle_axis().len(), tables.view().wavelength_axis().len())
-            } else {
-                label
-            },
-            stack: rname.clone(),
-            family: if spec.tolerance.is_some() { "error-controlled table" } else { "spectral table" },
-            unit: "k_d(l,v,φ,λ)",
-            ns_per_eval: ns,
-            ns_batch: None,
-            ns_per_colour: None,
             max_abs_err_r: Some(max_err),
-            mean_de: None,
-            max_de: None,
             bytes: tables.bytes(),
             note: format!("two factor tables (s, p each) + the He–Torrance seed evaluated directly; max \\|Δk_d\\| in 1/sr; built in {build_ms:.0} ms"),
+            ..Method::timed(label, &rname, table_family(&spec), "k_d(l,v,φ,λ)", ns)
         });
     }
     Ok(())
