@@ -70,25 +70,30 @@ fn plot(path: &str) -> Result<(), Box<dyn std::error::Error>> {
     let series = [
         (
             "Teapot, Reciprocal (default)",
-            curve(&teapot, DiffuseForm::Reciprocal),
-            RGBColor(200, 30, 30),
+            &teapot,
+            DiffuseForm::Reciprocal,
+            (200, 30, 30),
         ),
         (
             "Teapot, EnergyConsistent",
-            curve(&teapot, DiffuseForm::EnergyConsistent),
-            RGBColor(30, 90, 200),
+            &teapot,
+            DiffuseForm::EnergyConsistent,
+            (30, 90, 200),
         ),
         (
             "Teapot, PaperEq17 (literal)",
-            curve(&teapot, DiffuseForm::PaperEq17),
-            RGBColor(120, 120, 120),
+            &teapot,
+            DiffuseForm::PaperEq17,
+            (120, 120, 120),
         ),
         (
             "bare Al (He–Torrance)",
-            curve(&al, DiffuseForm::Reciprocal),
-            RGBColor(20, 150, 60),
+            &al,
+            DiffuseForm::Reciprocal,
+            (20, 150, 60),
         ),
-    ];
+    ]
+    .map(|(name, sample, form, (r, g, b))| (name, curve(sample, form), RGBColor(r, g, b)));
     let y_max = series
         .iter()
         .flat_map(|(_, c, _)| c.iter().map(|p| p.1))

@@ -270,26 +270,11 @@ impl BinnedTable {
                 *m = m.max(e);
             }
         }
-        let cos_nodes = table.angle_nodes_cos_theta();
-        let sub = subsamples(band);
-        let binned = |channel: Channel| -> Result<AngleTable, Error> {
-            let plane = table.plane(channel)?;
-            let values = cos_nodes
-                .iter()
-                .map(|&c| {
-                    let v: Vec<f64> = sub.iter().map(|&w| plane.lookup(c, w) as f64).collect();
-                    bin_means(band, &v)
-                })
-                .collect();
-            Ok(AngleTable::new(cos_nodes.clone(), values))
-        };
+        // R, then T where the substrate is transparent.
+        let mut planes = binned_planes(&table, channels, band)?.into_iter();
         Ok(Self {
-            kr: binned(Channel::R)?,
-            kt: if transparent {
-                Some(binned(Channel::T)?)
-            } else {
-                None
-            },
+            kr: planes.next().expect("the R plane"),
+            kt: planes.next(),
         })
     }
 }
