@@ -196,7 +196,10 @@ pub(crate) fn build<T: TableValue, S: SpectralSource>(
     let mut angle = Refining::new(u0, u1, spec.angle_nodes);
     let mut wavelength = Refining::new(w0, w1, spec.wavelength_nodes);
     let mut evaluations = 0usize;
-    for pass in 1..=MAX_PASSES {
+    // Pass MAX_PASSES + 1 only checks the grid the one before it refined.
+    let mut pass = 0;
+    loop {
+        pass += 1;
         let (mut table, evals) = SpectralTable::<T>::evaluate(
             stack,
             &spec.channels,
@@ -215,6 +218,9 @@ pub(crate) fn build<T: TableValue, S: SpectralSource>(
             report.evaluations = evaluations;
             report.passes = pass;
             return Ok(table);
+        }
+        if pass > MAX_PASSES {
+            return Err(unmet(tolerance, &table, c.max_error));
         }
         let mut mark_a: Vec<bool> = c.angle_cells.iter().map(|&e| e > target).collect();
         let mut mark_w: Vec<bool> = c.wavelength_cells.iter().map(|&e| e > target).collect();
@@ -235,15 +241,6 @@ pub(crate) fn build<T: TableValue, S: SpectralSource>(
             return Err(unmet(tolerance, &table, c.max_error));
         }
     }
-    let (table, _) = SpectralTable::<T>::evaluate(
-        stack,
-        &spec.channels,
-        spec.angle_param,
-        angle.axis(),
-        wavelength.axis(),
-    )?;
-    let c = check(stack, &table, 0)?;
-    Err(unmet(tolerance, &table, c.max_error))
 }
 
 fn unmet<T: TableValue>(tolerance: f64, table: &SpectralTable<T>, error: f64) -> Error {
