@@ -174,6 +174,20 @@ fn lookup(c: &mut Criterion) {
             acc
         })
     });
+    let mut spectrum = vec![0f32; t32.wavelength_axis().len()];
+    group.bench_function(
+        "spectrum f32 90x81: 4096 angles x 81 wavelength nodes",
+        |b| {
+            b.iter(|| {
+                let mut acc = 0f32;
+                for &c in black_box(&cos) {
+                    p32.lookup_spectrum_into(c, &mut spectrum);
+                    acc += spectrum[40];
+                }
+                acc
+            })
+        },
+    );
     let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
     let p64 = t64.plane(Channel::R).unwrap();
     group.bench_function("bilinear f64 cos_theta 90x81", |b| {

@@ -967,3 +967,75 @@ fn batch_lookup_equals_single_lookups_bit_for_bit() {
         }
     }
 }
+
+/// `Plane::lookup_spectrum_into` is `Plane::lookup` at every wavelength node, bit for bit, for every
+/// channel of uniform, error-controlled and θ-parametrised tables, f32 and f64, at random angles,
+/// the angle nodes and the edge cases (NaN, ±∞, outside [0, 1]).
+#[test]
+fn spectrum_lookup_equals_single_lookups_at_the_wavelength_nodes() {
+    fn check<T: multifilm::table::TableValue + std::fmt::Debug>(
+        name: &str,
+        table: &SpectralTable<T>,
+        cos: &[f64],
+    ) {
+        let nodes = table.wavelength_axis().nodes();
+        let mut spectrum = vec![T::default(); nodes.len()];
+        for &channel in table.channels() {
+            let plane = table.plane(channel).unwrap();
+            for &c in cos {
+                plane.lookup_spectrum_into(c, &mut spectrum);
+                for (j, (&w, &v)) in nodes.iter().zip(&spectrum).enumerate() {
+                    assert_eq!(
+                        v,
+                        plane.lookup(c, w),
+                        "{name}, {}, cos {c}, node {j} ({w} nm)",
+                        channel.name()
+                    );
+                    let (a, b) = (format!("{v:?}"), format!("{:?}", plane.lookup(c, w)));
+                    assert_eq!(a, b, "{name}: the same bits (sign of zero included)");
+                }
+            }
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut cos: Vec<f64> = (0..200).map(|_| rng.r#gen::<f64>()).collect();
+    cos.extend((0..=30).map(|i| i as f64 / 30.0));
+    cos.extend([f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.5, 1.5, -0.0]);
+    let specs = [
+        (
+            "uniform cos θ",
+            TableSpec::reflectance()
+                .with_nodes(31, 41)
+                .with_channels(&all_channels()),
+        ),
+        (
+            "error-controlled",
+            TableSpec::reflectance()
+                .with_nodes(17, 17)
+                .with_tolerance(3e-3),
+        ),
+        (
+            "uniform θ",
+            TableSpec::reflectance()
+                .with_nodes(31, 41)
+                .with_angle_param(AngleParam::Theta),
+        ),
+    ];
+    for (name, spec) in specs {
+        let stack = if name == "uniform cos θ" {
+            coated_glass()
+        } else {
+            teapot()
+        };
+        check(
+            name,
+            &SpectralTable::<f32>::build(&stack, &spec).unwrap(),
+            &cos,
+        );
+        check(
+            name,
+            &SpectralTable::<f64>::build(&stack, &spec).unwrap(),
+            &cos,
+        );
+    }
+}

@@ -114,13 +114,54 @@ impl<T: TableValue> Plane<'_, T> {
 
     #[inline(never)]
     fn lookup_general(&self, cos_theta: f64, wavelength_nm: f64) -> T {
+        self.lookup_coordinate(self.coordinate(cos_theta), wavelength_nm)
+    }
+
+    /// The angle coordinate of cos θ₀ (clamped to [0, 1], NaN to 0) for the general path.
+    #[inline(always)]
+    fn coordinate(&self, cos_theta: f64) -> f64 {
         let c = clamp_fast(cos_theta, 1.0);
-        let u = if self.param == AngleParam::CosTheta {
+        if self.param == AngleParam::CosTheta {
             c
         } else {
             coordinate_slow(self.param, c)
+        }
+    }
+
+    /// The channel's spectrum at incidence `cos_theta`: `out[j]` at the table's `j`-th wavelength
+    /// node ([`SpectralTable::wavelength_axis`]), interpolated linearly in the angle coordinate
+    /// only. Bit for bit [`Plane::lookup`] at those wavelengths, at the cost of one cell search
+    /// and a lerp of two contiguous rows: the lookup for a spectral renderer that works on the
+    /// table's wavelengths (build the table on the renderer's bins).
+    ///
+    /// ```
+    /// # use multifilm::{Layer, Material, Stack};
+    /// # use multifilm::table::{Channel, SpectralTable, TableSpec};
+    /// let film = Layer::new(Material::constant(1.38, 0.0)?, 100.0);
+    /// let stack = Stack::with_ambient_index(1.0, vec![film], Material::constant(1.52, 0.0)?)?;
+    /// let spec = TableSpec::reflectance().with_wavelength_range_nm(400.0, 700.0).with_nodes(46, 31);
+    /// let table: SpectralTable = SpectralTable::build(&stack, &spec)?;
+    /// let r = table.plane(Channel::R)?;
+    /// let mut spectrum = vec![0f32; table.wavelength_axis().len()];
+    /// r.lookup_spectrum_into(0.8, &mut spectrum);
+    /// assert_eq!(spectrum[10], r.lookup(0.8, table.wavelength_axis().nodes()[10]));
+    /// # Ok::<(), multifilm::Error>(())
+    /// ```
+    ///
+    /// # Panics
+    /// If `out.len()` is not the number of wavelength nodes.
+    pub fn lookup_spectrum_into(&self, cos_theta: f64, out: &mut [T]) {
+        let s = self.stride;
+        assert_eq!(out.len(), s, "one output per wavelength node");
+        let (ia, ta) = if self.fast {
+            self.angle.locate_uniform(cos_theta)
+        } else {
+            self.angle.locate(self.coordinate(cos_theta))
         };
-        self.lookup_coordinate(u, wavelength_nm)
+        let (lo, hi) = self.values[ia * s..ia * s + 2 * s].split_at(s);
+        for ((o, &a), &b) in out.iter_mut().zip(lo).zip(hi) {
+            *o = T::lerp(a, b, ta);
+        }
     }
 
     /// The lookup at angle coordinate `u` (in [`SpectralTable::angle_param`]; clamped).
