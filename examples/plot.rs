@@ -164,21 +164,25 @@ type Plot = Result<(), Box<dyn std::error::Error>>;
 type Chart<'a, 'b> =
     ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// Clears `root` to white and draws on it an empty line chart titled `caption`, each axis given
-/// as (range, description), with the mesh and labels the reflectance plots share.
-fn line_chart<'a, 'b>(
-    root: &'a Area<'b>,
+/// A 1000 × 650 line plot written to `path`, titled `caption`, each axis given as (range,
+/// description) — the y range from [`y_floor`] of the `lowest` value to 1 — with the mesh and
+/// labels the reflectance plots share, the series `draw` puts on it and their legend at `legend`.
+fn line_plot(
+    path: &Path,
     caption: &str,
     (x_range, x_desc): (std::ops::Range<f64>, &str),
-    (y_range, y_desc): (std::ops::Range<f64>, &str),
-) -> Result<Chart<'a, 'b>, Box<dyn std::error::Error>> {
+    (lowest, y_desc): (f64, &str),
+    legend: SeriesLabelPosition,
+    draw: impl FnOnce(&mut Chart<'_, '_>) -> Plot,
+) -> Plot {
+    let root: Area = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
     root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(root)
+    let mut chart = ChartBuilder::on(&root)
         .caption(caption, ("sans-serif", 22))
         .margin(20)
         .x_label_area_size(50)
         .y_label_area_size(65)
-        .build_cartesian_2d(x_range, y_range)?;
+        .build_cartesian_2d(x_range, y_floor(lowest)..1.0)?;
     chart
         .configure_mesh()
         .x_desc(x_desc)
@@ -188,18 +192,15 @@ fn line_chart<'a, 'b>(
         .axis_desc_style(("sans-serif", 18))
         .max_light_lines(1)
         .draw()?;
-    Ok(chart)
-}
-
-/// The legend of the series drawn with labels on `chart`, at `position`.
-fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, position: SeriesLabelPosition) -> Plot {
+    draw(&mut chart)?;
     chart
         .configure_series_labels()
-        .position(position)
+        .position(legend)
         .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font(("sans-serif", 16))
         .draw()?;
+    root.present()?;
     Ok(())
 }
 
@@ -234,43 +235,41 @@ fn plot_angle(stack: &Stack, wavelengths_nm: &[f64], path: &Path, name: &str) ->
                 .collect()
         })
         .collect();
-    let y0 = y_floor(lowest);
-    let root: Area = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
-    let mut chart = line_chart(
-        &root,
-        &format!("{name}: reflectance against angle (solid R, dashed R_s, dotted R_p)"),
-        (0.0..90.0, "angle of incidence θ₀ (degrees)"),
-        (y0..1.0, "reflectance"),
-    )?;
-    for (i, (sample, responses)) in plan.samples().iter().zip(&curves).enumerate() {
-        let colour = palette(i);
-        let series = |f: &dyn Fn(&multifilm::Response) -> f64| -> Vec<(f64, f64)> {
-            angles
-                .iter()
-                .zip(responses)
-                .map(|(&a, r)| (a, f(r)))
-                .collect()
-        };
-        chart
-            .draw_series(LineSeries::new(series(&|r| r.r()), colour.stroke_width(3)))?
-            .label(format!("{} nm", sample.wavelength_nm()))
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
-        chart.draw_series(DashedLineSeries::new(
-            series(&|r| r.reflectance.s),
-            10,
-            6,
-            colour.stroke_width(2),
-        ))?;
-        chart.draw_series(DashedLineSeries::new(
-            series(&|r| r.reflectance.p),
-            2,
-            5,
-            colour.stroke_width(2),
-        ))?;
-    }
-    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
-    root.present()?;
-    Ok(())
+    let caption = format!("{name}: reflectance against angle (solid R, dashed R_s, dotted R_p)");
+    let x_axis = (0.0..90.0, "angle of incidence θ₀ (degrees)");
+    let y_axis = (lowest, "reflectance");
+    let legend = SeriesLabelPosition::UpperLeft;
+    line_plot(path, &caption, x_axis, y_axis, legend, |chart| {
+        for (i, (sample, responses)) in plan.samples().iter().zip(&curves).enumerate() {
+            let colour = palette(i);
+            let series = |f: &dyn Fn(&multifilm::Response) -> f64| -> Vec<(f64, f64)> {
+                angles
+                    .iter()
+                    .zip(responses)
+                    .map(|(&a, r)| (a, f(r)))
+                    .collect()
+            };
+            chart
+                .draw_series(LineSeries::new(series(&|r| r.r()), colour.stroke_width(3)))?
+                .label(format!("{} nm", sample.wavelength_nm()))
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3))
+                });
+            chart.draw_series(DashedLineSeries::new(
+                series(&|r| r.reflectance.s),
+                10,
+                6,
+                colour.stroke_width(2),
+            ))?;
+            chart.draw_series(DashedLineSeries::new(
+                series(&|r| r.reflectance.p),
+                2,
+                5,
+                colour.stroke_width(2),
+            ))?;
+        }
+        Ok(())
+    })
 }
 
 fn plot_wavelength(stack: &Stack, path: &Path, name: &str) -> Plot {
@@ -288,24 +287,22 @@ fn plot_wavelength(stack: &Stack, path: &Path, name: &str) -> Plot {
         })
         .collect();
     let lowest = curves.iter().flatten().map(|p| p.1).fold(1.0, f64::min);
-    let y0 = y_floor(lowest);
-    let root: Area = BitMapBackend::new(path, (1000, 650)).into_drawing_area();
-    let mut chart = line_chart(
-        &root,
-        &format!("{name}: unpolarized reflectance against wavelength"),
-        (360.0..830.0, "vacuum wavelength λ (nm)"),
-        (y0..1.0, "reflectance R = (R_s + R_p)/2"),
-    )?;
-    for (i, (angle, points)) in angles.into_iter().zip(curves).enumerate() {
-        let colour = palette(i);
-        chart
-            .draw_series(LineSeries::new(points, colour.stroke_width(2)))?
-            .label(format!("θ₀ = {angle}°"))
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3)));
-    }
-    draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-    root.present()?;
-    Ok(())
+    let caption = format!("{name}: unpolarized reflectance against wavelength");
+    let x_axis = (360.0..830.0, "vacuum wavelength λ (nm)");
+    let y_axis = (lowest, "reflectance R = (R_s + R_p)/2");
+    let legend = SeriesLabelPosition::UpperRight;
+    line_plot(path, &caption, x_axis, y_axis, legend, |chart| {
+        for (i, (angle, points)) in angles.into_iter().zip(curves).enumerate() {
+            let colour = palette(i);
+            chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))?
+                .label(format!("θ₀ = {angle}°"))
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3))
+                });
+        }
+        Ok(())
+    })
 }
 
 fn plot_colour(
