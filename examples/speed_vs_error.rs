@@ -260,13 +260,14 @@ fn node_counts(table: &SpectralTable) -> (usize, usize) {
 fn table_colour(
     table: &SpectralTable,
     weights: &SpectralWeights,
-    nodes: &[f64],
     c: f64,
-    buf: &mut [f64],
+    (spectrum, buf): (&mut [f32], &mut [f64]),
 ) -> Xyz {
     let plane = table.plane(Channel::R).expect("R table");
-    for (b, &w) in buf.iter_mut().zip(nodes) {
-        *b = plane.lookup(c, w) as f64;
+    // The spectrum at the wavelength nodes: bit for bit `plane.lookup(c, w)` there.
+    plane.lookup_spectrum_into(c, spectrum);
+    for (b, &v) in buf.iter_mut().zip(spectrum.iter()) {
+        *b = v as f64;
     }
     weights.xyz(buf)
 }
@@ -418,20 +419,20 @@ fn main() -> Fallible<()> {
             let nodes = table.wavelength_axis().nodes().to_vec();
             let weights = SpectralWeights::for_samples_integrated(&nodes, illuminant, observer)?;
             buf.resize(nodes.len(), 0.0);
+            let mut spectrum = vec![0f32; nodes.len()];
             let (mean_de, max_de) = de_stats(
                 &reference,
-                angles
-                    .iter()
-                    .map(|&c| table_colour(&table, &weights, &nodes, c, &mut buf).to_lab(white)),
+                angles.iter().map(|&c| {
+                    table_colour(&table, &weights, c, (&mut spectrum, &mut buf)).to_lab(white)
+                }),
             );
             let ns_colour = median_ns(angles.len(), || {
                 for &c in &angles {
                     black_box(table_colour(
                         &table,
                         &weights,
-                        &nodes,
                         black_box(c),
-                        &mut buf,
+                        (&mut spectrum, &mut buf),
                     ));
                 }
             });
@@ -445,7 +446,7 @@ fn main() -> Fallible<()> {
                 max_de: Some(max_de),
                 bytes: table.bytes(),
                 note: format!(
-                    "{na}×{nw} nodes{}, built in {build_ms:.0} ms; worst at θ = {:.1}°, λ = {worst_w:.0} nm; colour = {nw} lookups + dot product",
+                    "{na}×{nw} nodes{}, built in {build_ms:.0} ms; worst at θ = {:.1}°, λ = {worst_w:.0} nm; colour = one lookup_spectrum_into ({nw} values) + dot product",
                     if table.angle_axis().is_uniform() && table.wavelength_axis().is_uniform() {
                         ""
                     } else {
@@ -841,7 +842,8 @@ fn write_report(
          [0, 1], λ uniform in {W_MIN}–{W_MAX} nm; max |ΔR| against direct f64 evaluation of the \
          unpolarized R. Colour: {COLOUR_ANGLES} random cos θ₀, reflected colour under D65 (CIE 1931 \
          observer); ΔE₀₀ against a converged colour (94 band-averaged 5 nm bins, 32 sub-samples per \
-         fringe period). Spectral tables give a colour by looking up their wavelength nodes and \
+         fringe period). Spectral tables give a colour by looking up their whole spectrum at the \
+         angle (`Plane::lookup_spectrum_into`, the values at the wavelength nodes) and \
          integrating the piecewise-linear spectrum against the CIE products. Times are the median \
          over {PASSES} passes over the query set, in ns per evaluation on this machine (release \
          build, one thread); the machine is shared, so absolute times vary between runs, their \
