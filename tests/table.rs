@@ -566,11 +566,13 @@ mod colour_tables {
     }
 
     /// The batched colour lookup equals the single lookup bit for bit on every instruction set this
-    /// CPU has (NaN, ends, tail included).
+    /// CPU has (NaN, ends, tail included), for a full and a restricted angle range.
     #[test]
     fn batch_colour_lookup_equals_single_lookups() {
-        let table =
-            ColourTable::build(&teapot_colour(), &ColourTableSpec::reflectance(64)).unwrap();
+        let colour = teapot_colour();
+        let full = ColourTable::build(&colour, &ColourTableSpec::reflectance(64)).unwrap();
+        let part = ColourTableSpec::reflectance(33).with_angle_range_deg(10.0, 60.0);
+        let part = ColourTable::build(&colour, &part).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut cos: Vec<f64> = (0..997).map(|_| rng.gen_range(-0.1..1.1)).collect();
         cos[3] = f64::NAN;
@@ -578,7 +580,10 @@ mod colour_tables {
         cos[41] = f64::NEG_INFINITY;
         cos[42] = 0.5;
         cos[43] = 1.0;
-        for isa in Isa::available() {
+        for (table, isa) in [&full, &part]
+            .into_iter()
+            .flat_map(|t| Isa::available().into_iter().map(move |isa| (t, isa)))
+        {
             let mut out = vec![[0f32; 3]; cos.len()];
             table.lookup_linear_srgb_into_with(isa, &cos, &mut out);
             for (i, (&c, o)) in cos.iter().zip(&out).enumerate() {
