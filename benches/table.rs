@@ -162,7 +162,12 @@ fn lookup(c: &mut Criterion) {
     for isa in Isa::available() {
         group.bench_function(
             format!("bilinear f32 cos_theta 90x81 via {}", isa.name()),
-            |b| b.iter(|| p32.lookup_into_with(isa, black_box(&cos), black_box(&wl), &mut out32)),
+            |b| {
+                b.iter(|| {
+                    p32.lookup_into_with(isa, black_box(&cos), black_box(&wl), &mut out32)
+                        .unwrap()
+                })
+            },
         );
     }
     group.bench_function("bilinear f32 cos_theta 90x81 one at a time", |b| {
@@ -225,7 +230,12 @@ fn lookup(c: &mut Criterion) {
     for isa in Isa::available() {
         group.bench_function(
             format!("bilinear f32 error-controlled via {}", isa.name()),
-            |b| b.iter(|| pad.lookup_into_with(isa, black_box(&cos), black_box(&wl), &mut out32)),
+            |b| {
+                b.iter(|| {
+                    pad.lookup_into_with(isa, black_box(&cos), black_box(&wl), &mut out32)
+                        .unwrap()
+                })
+            },
         );
     }
     let six =
@@ -247,7 +257,11 @@ fn lookup(c: &mut Criterion) {
     });
     for isa in Isa::available() {
         group.bench_function(format!("colour table 256 batch via {}", isa.name()), |b| {
-            b.iter(|| colour.lookup_linear_srgb_into_with(isa, black_box(&cos), &mut rgb))
+            b.iter(|| {
+                colour
+                    .lookup_linear_srgb_into_with(isa, black_box(&cos), &mut rgb)
+                    .unwrap()
+            })
         });
     }
     group.bench_function("lookup_all 6 channels f32 90x81", |b| {

@@ -479,7 +479,8 @@ impl Precision for f32 {
     }
 }
 
-fn checked_isa(isa: Isa) -> Result<Isa> {
+/// `isa`, or an [`Error::InvalidParameter`] if this CPU cannot run it.
+pub(crate) fn checked_isa(isa: Isa) -> Result<Isa> {
     if isa.is_available() {
         Ok(isa)
     } else {

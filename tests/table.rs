@@ -585,7 +585,9 @@ mod colour_tables {
             .flat_map(|t| Isa::available().into_iter().map(move |isa| (t, isa)))
         {
             let mut out = vec![[0f32; 3]; cos.len()];
-            table.lookup_linear_srgb_into_with(isa, &cos, &mut out);
+            table
+                .lookup_linear_srgb_into_with(isa, &cos, &mut out)
+                .unwrap();
             for (i, (&c, o)) in cos.iter().zip(&out).enumerate() {
                 let single = table.lookup_linear_srgb(c);
                 for ch in 0..3 {
@@ -954,9 +956,9 @@ fn batch_lookup_equals_single_lookups_bit_for_bit() {
         );
         for isa in Isa::available() {
             let mut out32 = vec![0f32; n];
-            p32.lookup_into_with(isa, cos, wl, &mut out32);
+            p32.lookup_into_with(isa, cos, wl, &mut out32).unwrap();
             let mut out64 = vec![0f64; n];
-            p64.lookup_into_with(isa, cos, wl, &mut out64);
+            p64.lookup_into_with(isa, cos, wl, &mut out64).unwrap();
             for i in 0..n {
                 let (a, b) = (p32.lookup(cos[i], wl[i]), p64.lookup(cos[i], wl[i]));
                 let at = format!("{name}, {isa:?}, query {i}: ({}, {})", cos[i], wl[i]);

@@ -225,15 +225,29 @@ impl ColourTable {
     /// # Panics
     /// If the slices differ in length.
     pub fn lookup_linear_srgb_into(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
-        self.lookup_linear_srgb_into_with(Isa::detect(), cos_theta, out);
+        self.srgb_into_isa(Isa::detect(), cos_theta, out);
     }
 
     /// [`ColourTable::lookup_linear_srgb_into`] through the copy for `isa` (explicit gathers for
-    /// AVX2 and AVX-512; the portable one if this CPU lacks `isa`), for comparing copies.
+    /// AVX2 and AVX-512), for comparing copies (the results are the same bits).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if this CPU cannot run `isa`.
     ///
     /// # Panics
     /// If the slices differ in length.
-    pub fn lookup_linear_srgb_into_with(&self, isa: Isa, cos_theta: &[f64], out: &mut [[f32; 3]]) {
+    pub fn lookup_linear_srgb_into_with(
+        &self,
+        isa: Isa,
+        cos_theta: &[f64],
+        out: &mut [[f32; 3]],
+    ) -> Result<()> {
+        let isa = crate::kernel::checked_isa(isa)?;
+        self.srgb_into_isa(isa, cos_theta, out);
+        Ok(())
+    }
+
+    fn srgb_into_isa(&self, isa: Isa, cos_theta: &[f64], out: &mut [[f32; 3]]) {
         assert_eq!(
             cos_theta.len(),
             out.len(),

@@ -183,11 +183,14 @@ impl<T: TableValue> Plane<'_, T> {
     /// # Panics
     /// If the three slices differ in length.
     pub fn lookup_into(&self, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
-        self.lookup_into_with(Isa::detect(), cos_theta, wavelength_nm, out);
+        self.lookup_into_isa(Isa::detect(), cos_theta, wavelength_nm, out);
     }
 
-    /// [`Plane::lookup_into`] through the copy for `isa` (the portable one if this CPU lacks
-    /// `isa`), for comparing copies.
+    /// [`Plane::lookup_into`] through the copy for `isa`, for comparing copies (the results are
+    /// the same bits).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if this CPU cannot run `isa`.
     ///
     /// # Panics
     /// If the three slices differ in length.
@@ -197,7 +200,13 @@ impl<T: TableValue> Plane<'_, T> {
         cos_theta: &[f64],
         wavelength_nm: &[f64],
         out: &mut [T],
-    ) {
+    ) -> Result<()> {
+        let isa = crate::kernel::checked_isa(isa)?;
+        self.lookup_into_isa(isa, cos_theta, wavelength_nm, out);
+        Ok(())
+    }
+
+    fn lookup_into_isa(&self, isa: Isa, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
         assert!(
             cos_theta.len() == out.len() && wavelength_nm.len() == out.len(),
             "query and output slices must have the same length"
