@@ -645,19 +645,24 @@ impl RoughPlan {
         self.samples.iter().map(|s| s.wavelength_nm)
     }
 
-    /// k_r at every wavelength into `out` (one per wavelength). Does not allocate.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len()`.
-    pub fn kr_into(&self, cos_view: f64, out: &mut [f64]) {
+    /// `out[i] = f(sample i)`, checking the length first.
+    fn each_into<O>(&self, out: &mut [O], f: impl Fn(&RoughSample) -> O) {
         assert_eq!(
             out.len(),
             self.samples.len(),
             "output length must equal the number of wavelengths"
         );
         for (s, o) in self.samples.iter().zip(out.iter_mut()) {
-            *o = s.kr(cos_view);
+            *o = f(s);
         }
+    }
+
+    /// k_r at every wavelength into `out` (one per wavelength). Does not allocate.
+    ///
+    /// # Panics
+    /// If `out.len() != self.len()`.
+    pub fn kr_into(&self, cos_view: f64, out: &mut [f64]) {
+        self.each_into(out, |s| s.kr(cos_view));
     }
 
     /// k_r per polarization at every wavelength into `out`. Does not allocate.
@@ -665,14 +670,7 @@ impl RoughPlan {
     /// # Panics
     /// If `out.len() != self.len()`.
     pub fn specular_into(&self, cos_view: f64, out: &mut [Polarized<f64>]) {
-        assert_eq!(
-            out.len(),
-            self.samples.len(),
-            "output length must equal the number of wavelengths"
-        );
-        for (s, o) in self.samples.iter().zip(out.iter_mut()) {
-            *o = s.specular(cos_view);
-        }
+        self.each_into(out, |s| s.specular(cos_view));
     }
 
     /// k_d in `form` at every wavelength into `out`. Does not allocate.
@@ -687,14 +685,7 @@ impl RoughPlan {
         form: DiffuseForm,
         out: &mut [f64],
     ) {
-        assert_eq!(
-            out.len(),
-            self.samples.len(),
-            "output length must equal the number of wavelengths"
-        );
-        for (s, o) in self.samples.iter().zip(out.iter_mut()) {
-            *o = s.kd(cos_light, cos_view, cos_azimuth, form);
-        }
+        self.each_into(out, |s| s.kd(cos_light, cos_view, cos_azimuth, form));
     }
 
     /// k_d per polarization in `form` at every wavelength into `out`. Does not allocate.
@@ -709,14 +700,7 @@ impl RoughPlan {
         form: DiffuseForm,
         out: &mut [Polarized<f64>],
     ) {
-        assert_eq!(
-            out.len(),
-            self.samples.len(),
-            "output length must equal the number of wavelengths"
-        );
-        for (s, o) in self.samples.iter().zip(out.iter_mut()) {
-            *o = s.diffuse(cos_light, cos_view, cos_azimuth, form);
-        }
+        self.each_into(out, |s| s.diffuse(cos_light, cos_view, cos_azimuth, form));
     }
 }
 
