@@ -10,12 +10,12 @@ use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use multifilm::Stack;
-use multifilm::colour::{BandOptions, Illuminant, Observer, Sampling, StackColour};
+use multifilm::colour::{BandOptions, BandPlan, Bins, Illuminant, Observer, Sampling, StackColour};
 use multifilm::kernel::Isa;
 use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{
-    AngleParam, Channel, ColourTable, ColourTableSpec, DiffuseFactors, Polarization, Quantity,
-    RoughSpecular, Seed, SpectralTable, TableSpec,
+    AngleParam, BandTable, BandTableSpec, Channel, ColourTable, ColourTableSpec, DiffuseFactors,
+    Polarization, Quantity, RoughSpecular, Seed, SpectralTable, TableSpec,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -193,6 +193,24 @@ fn lookup(c: &mut Criterion) {
             })
         },
     );
+    let plan = BandPlan::new(
+        &stack,
+        Bins::uniform(380.0, 780.0, 32).unwrap(),
+        BandOptions::default(),
+    )
+    .unwrap();
+    let band = BandTable::build(&plan, &BandTableSpec::new(Channel::R, 91)).unwrap();
+    let mut bins = vec![0f32; band.bins()];
+    group.bench_function("band table 91 nodes x 32 bins: 4096 angles", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for &c in black_box(&cos) {
+                band.lookup_into(c, &mut bins);
+                acc += bins[16];
+            }
+            acc
+        })
+    });
     let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
     let p64 = t64.plane(Channel::R).unwrap();
     group.bench_function("bilinear f64 cos_theta 90x81", |b| {

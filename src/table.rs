@@ -44,6 +44,7 @@ pub use adaptive::SAFETY;
 #[doc = include_str!("../docs/tables.md")]
 pub struct TablesDocTests;
 mod axis;
+mod band;
 mod colour;
 #[cfg(target_arch = "x86_64")]
 mod gather;
@@ -54,6 +55,7 @@ mod rough;
 mod spectral;
 
 pub use axis::Axis;
+pub use band::{BandReport, BandTable, BandTableSpec};
 pub use colour::{ColourReport, ColourSample, ColourTable, ColourTableSpec};
 #[cfg(feature = "serde")]
 pub use io::{FORMAT_NAME, FORMAT_VERSION};

@@ -554,7 +554,7 @@ mod colour_tables {
     };
     use multifilm::table::{ColourTable, ColourTableSpec};
 
-    fn teapot_colour() -> StackColour {
+    pub(super) fn teapot_colour() -> StackColour {
         StackColour::new(
             &teapot(),
             Illuminant::d65(),
@@ -1039,5 +1039,213 @@ fn spectrum_lookup_equals_single_lookups_at_the_wavelength_nodes() {
             &SpectralTable::<f64>::build(&stack, &spec).unwrap(),
             &cos,
         );
+    }
+}
+
+mod band_tables {
+    use super::*;
+    use multifilm::colour::{BandOptions, BandPlan, Bins};
+    use multifilm::table::{BandTable, BandTableSpec};
+
+    /// A free-standing 20 µm film (a thick soap film): its fringes (≈ 5 nm apart at 550 nm) are
+    /// narrower than the 10 nm bins.
+    fn thick_film() -> Stack {
+        Stack::with_ambient_index(
+            1.0,
+            vec![Layer::new(constant(1.5, 0.0), 20_000.0)],
+            constant(1.0, 0.0),
+        )
+        .unwrap()
+    }
+
+    fn plan(stack: &Stack) -> BandPlan {
+        BandPlan::new(
+            stack,
+            Bins::uniform(400.0, 700.0, 30).unwrap(),
+            BandOptions::default(),
+        )
+        .unwrap()
+    }
+
+    /// At the nodes a lookup returns the direct bin means (as f32) exactly; between them the error
+    /// stays within twice what the build measured at the midpoints (checked on random angles).
+    #[test]
+    fn band_tables_are_exact_at_nodes_and_within_their_report_between() {
+        for stack in [thick_film(), teapot()] {
+            let plan = plan(&stack);
+            for channel in [
+                Channel::R,
+                Channel::new(Quantity::Reflectance, Polarization::P),
+            ] {
+                let table = BandTable::build(&plan, &BandTableSpec::new(channel, 61)).unwrap();
+                let mut out = vec![0f32; table.bins()];
+                for &c in table.axis().nodes() {
+                    table.lookup_into(c, &mut out);
+                    for (b, r) in plan.evaluate(c).iter().enumerate() {
+                        assert_eq!(out[b], channel.of(r) as f32, "node {c}, bin {b}");
+                    }
+                }
+                let bound = 2.0 * table.report().max_abs_error + 1e-6;
+                assert!(table.report().max_abs_error > 0.0);
+                let mut rng = ChaCha8Rng::seed_from_u64(3);
+                for _ in 0..100 {
+                    let c: f64 = rng.r#gen();
+                    table.lookup_into(c, &mut out);
+                    for (b, r) in plan.evaluate(c).iter().enumerate() {
+                        let e = (out[b] as f64 - channel.of(r)).abs();
+                        assert!(e <= bound, "cos {c}, bin {b}: {e} > {bound}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// The bins do not alias: on the thick film a band table's bins agree with fine averages of
+    /// the reflectance over each bin (200 points per bin), where a point-sampled spectral table
+    /// at the bin centres is off by far more. Checked at the angle nodes with cos θ₀ ≥ 0.3: nearer
+    /// grazing the fringes sharpen (the film's boundaries reflect more) and the default 8
+    /// sub-samples per period leave errors of several 10⁻³ (docs/tables.md, "Band tables").
+    #[test]
+    fn band_tables_do_not_alias_on_thick_films() {
+        let stack = thick_film();
+        let plan = plan(&stack);
+        let table = BandTable::build(&plan, &BandTableSpec::new(Channel::R, 31)).unwrap();
+        let point = SpectralTable::<f32>::build(
+            &stack,
+            &TableSpec::reflectance()
+                .with_wavelength_range_nm(405.0, 695.0)
+                .with_nodes(31, 30),
+        )
+        .unwrap();
+        let (mut band_err, mut point_err) = (0.0f64, 0.0f64);
+        let mut out = vec![0f32; table.bins()];
+        for &c in table.axis().nodes().iter().filter(|&&c| c >= 0.3) {
+            table.lookup_into(c, &mut out);
+            for (b, &v) in out.iter().enumerate() {
+                let (lo, hi) = (400.0 + 10.0 * b as f64, 410.0 + 10.0 * b as f64);
+                let fine: f64 = (0..200)
+                    .map(|i| {
+                        let w = lo + (i as f64 + 0.5) * (hi - lo) / 200.0;
+                        stack.sample(w).unwrap().reflectance(c).unpolarized()
+                    })
+                    .sum::<f64>()
+                    / 200.0;
+                band_err = band_err.max((v as f64 - fine).abs());
+                let centre = point.plane(Channel::R).unwrap().lookup(c, lo + 5.0) as f64;
+                point_err = point_err.max((centre - fine).abs());
+            }
+        }
+        println!(
+            "thick film, 31 angle nodes: band table {band_err:.2e}, point table {point_err:.2e}"
+        );
+        assert!(band_err < 2e-3, "band table vs fine bin means: {band_err}");
+        assert!(
+            point_err > 10.0 * band_err,
+            "point {point_err} vs band {band_err}"
+        );
+    }
+
+    /// Lossless film: R + T = 1 in every bin (to f32 rounding); NaN, ±∞ and out-of-range angles
+    /// clamp to the ends; bad specs and output lengths are clear errors / documented panics.
+    #[test]
+    fn band_tables_conserve_energy_clamp_and_validate() {
+        let stack = thick_film();
+        let plan = plan(&stack);
+        let spec = |ch| BandTableSpec::new(ch, 17).with_angle_range_deg(10.0, 80.0);
+        let r = BandTable::build(&plan, &spec(Channel::R)).unwrap();
+        let t = BandTable::build(&plan, &spec(Channel::T)).unwrap();
+        let (mut a, mut b) = (vec![0f32; r.bins()], vec![0f32; r.bins()]);
+        for c in [0.2, 0.5, 0.77, 0.95] {
+            r.lookup_into(c, &mut a);
+            t.lookup_into(c, &mut b);
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x + y - 1.0).abs() < 1e-5, "R + T = {}", x + y);
+            }
+        }
+        let nodes = r.axis().nodes();
+        let (first, last) = (nodes[0], nodes[nodes.len() - 1]);
+        let mut at = vec![0f32; r.bins()];
+        for (query, end) in [
+            (f64::NAN, first),
+            (f64::NEG_INFINITY, first),
+            (-3.0, first),
+            (0.0, first),
+            (f64::INFINITY, last),
+            (2.0, last),
+            (1.0, last),
+        ] {
+            r.lookup_into(query, &mut a);
+            r.lookup_into(end, &mut at);
+            assert_eq!(a, at, "{query} should clamp to {end}");
+            assert!(a.iter().all(|v| v.is_finite()));
+        }
+        for bad in [
+            BandTableSpec::new(Channel::R, 1),
+            BandTableSpec::new(Channel::R, 17).with_angle_range_deg(50.0, 40.0),
+            BandTableSpec::new(Channel::R, 17).with_angle_range_deg(0.0, 91.0),
+            BandTableSpec::new(Channel::R, 17).with_angle_range_deg(f64::NAN, 10.0),
+        ] {
+            let e = BandTable::build(&plan, &bad).unwrap_err();
+            assert!(e.to_string().contains("band table spec"), "{e}");
+        }
+        let short = std::panic::catch_unwind(|| r.lookup_into(0.5, &mut [0f32; 3]));
+        assert!(
+            short.is_err(),
+            "a wrong output length is a documented panic"
+        );
+    }
+
+    /// Save → load is bit-exact (values, axis, bin edges, report); a corrupted value, a wrong kind
+    /// and bad bin edges are clear errors.
+    #[cfg(feature = "serde")]
+    #[test]
+    fn band_tables_round_trip_and_reject_corrupt_files() {
+        let plan = plan(&thick_film());
+        let spec = BandTableSpec::new(Channel::new(Quantity::Transmittance, Polarization::S), 9)
+            .with_angle_range_deg(5.0, 75.0);
+        let table = BandTable::build(&plan, &spec).unwrap();
+        let json = table.to_json();
+        let back = BandTable::from_json(&json).unwrap();
+        assert_eq!(back, table);
+        let bits = |t: &BandTable| t.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&back), bits(&table));
+        let hex_start = json.find("\"values_hex\":\"").unwrap() + 14;
+        let flip = if &json[hex_start..hex_start + 1] == "0" {
+            "1"
+        } else {
+            "0"
+        };
+        let corrupt = format!("{}{flip}{}", &json[..hex_start], &json[hex_start + 1..]);
+        let e = BandTable::from_json(&corrupt).unwrap_err().to_string();
+        assert!(e.contains("checksum"), "{e}");
+        let e = BandTable::from_json(&json.replace("\"kind\":\"band\"", "\"kind\":\"colour\""))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("expected a 'band' table"), "{e}");
+        let e = multifilm::table::ColourTable::from_json(&json)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("holds a 'band' table"), "{e}");
+        let edges = json.find("\"bin_edges_nm\":[\"").unwrap() + 17;
+        let bad = format!("{}-{}", &json[..edges], &json[edges..]);
+        let e = BandTable::from_json(&bad).unwrap_err().to_string();
+        assert!(e.contains("bin_edges_nm"), "{e}");
+        // Through a file, for the band and the colour table alike.
+        let dir = std::env::temp_dir().join(format!("multifilm-band-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("band.json");
+        table.save(&path).unwrap();
+        assert_eq!(BandTable::load(&path).unwrap(), table);
+        let colour = multifilm::table::ColourTable::build(
+            &super::colour_tables::teapot_colour(),
+            &multifilm::table::ColourTableSpec::reflectance(9),
+        )
+        .unwrap();
+        let cpath = dir.join("colour.json");
+        colour.save(&cpath).unwrap();
+        assert_eq!(multifilm::table::ColourTable::load(&cpath).unwrap(), colour);
+        let missing = BandTable::load(dir.join("missing.json")).unwrap_err();
+        assert!(matches!(missing, Error::Io { .. }), "{missing}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

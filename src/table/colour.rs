@@ -396,7 +396,7 @@ impl ColourTable {
     }
 }
 
-fn cos_of(angle_deg: f64) -> f64 {
+pub(super) fn cos_of(angle_deg: f64) -> f64 {
     crate::cos_from_degrees(angle_deg).clamp(0.0, 1.0)
 }
 

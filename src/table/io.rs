@@ -1,7 +1,7 @@
 //! Saving and loading tables as JSON (feature `serde`).
 //!
 //! A file is one JSON object whose first fields are `format` ([`FORMAT_NAME`]), `version`
-//! ([`FORMAT_VERSION`]) and `kind` (`spectral` or `colour`). Floating-point numbers that must
+//! ([`FORMAT_VERSION`]) and `kind` (`spectral`, `colour` or `band`). Floating-point numbers that must
 //! round-trip exactly (axis ends, steps) are written as strings in Rust's shortest round-trip
 //! notation, and the table values as the lowercase hex of their little-endian bytes, with an
 //! FNV-1a 64-bit checksum of those bytes; so save → load is bit-exact, and a corrupted value is
@@ -12,10 +12,10 @@ use serde::{Deserialize, Serialize};
 
 use super::axis::{Axis, Recipe};
 use super::{
-    AngleParam, BuildReport, Channel, ColourReport, ColourTable, Quantity, SpectralTable,
-    TableValue,
+    AngleParam, BandReport, BandTable, BuildReport, Channel, ColourReport, ColourTable, Quantity,
+    SpectralTable, TableValue,
 };
-use crate::colour::Xyz;
+use crate::colour::{Bins, Xyz};
 use crate::error::{Error, Result};
 
 /// The `format` field of every table file.
@@ -344,10 +344,7 @@ impl<T: TableValue> SpectralTable<T> {
     /// # Errors
     /// [`Error::Io`] with the path and the system's message.
     pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
-        let path = path.as_ref();
-        std::fs::write(path, self.to_json()).map_err(|e| Error::Io {
-            message: format!("{}: {e}", path.display()),
-        })
+        write_file(path.as_ref(), &self.to_json())
     }
 
     /// Reads a table written by [`SpectralTable::save`].
@@ -355,13 +352,47 @@ impl<T: TableValue> SpectralTable<T> {
     /// # Errors
     /// [`Error::Io`] if the file cannot be read, else as [`SpectralTable::from_json`].
     pub fn load(path: impl AsRef<std::path::Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            message: format!("{}: {e}", path.display()),
-        })?;
-        Self::from_json(&text)
+        Self::from_json(&read_file(path.as_ref())?)
     }
 }
+
+fn write_file(path: &std::path::Path, text: &str) -> Result<()> {
+    std::fs::write(path, text).map_err(|e| Error::Io {
+        message: format!("{}: {e}", path.display()),
+    })
+}
+
+fn read_file(path: &std::path::Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| Error::Io {
+        message: format!("{}: {e}", path.display()),
+    })
+}
+
+/// `save` and `load` for a table type with `to_json` / `from_json`.
+macro_rules! file_io {
+    ($table:ty) => {
+        impl $table {
+            #[doc = concat!("Writes [`", stringify!($table), "::to_json`] to `path`.")]
+            ///
+            /// # Errors
+            /// [`Error::Io`] with the path and the system's message.
+            pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
+                write_file(path.as_ref(), &self.to_json())
+            }
+
+            #[doc = concat!("Reads a table written by [`", stringify!($table), "::save`].")]
+            ///
+            /// # Errors
+            #[doc = concat!("[`Error::Io`] if the file cannot be read, else as [`", stringify!($table), "::from_json`].")]
+            pub fn load(path: impl AsRef<std::path::Path>) -> Result<Self> {
+                Self::from_json(&read_file(path.as_ref())?)
+            }
+        }
+    };
+}
+
+file_io!(ColourTable);
+file_io!(BandTable);
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -461,5 +492,87 @@ impl ColourTable {
             Xyz::new(x.0, y.0, z.0),
             report,
         ))
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BandReportFile {
+    angle_nodes: usize,
+    max_abs_error: Exact,
+    evaluations: usize,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BandFile {
+    format: String,
+    version: u64,
+    kind: String,
+    channel: String,
+    bin_edges_nm: Vec<Exact>,
+    cos_theta_axis: AxisFile,
+    /// One f32 per bin per node, node after node.
+    values_hex: String,
+    checksum_fnv1a64: String,
+    report: BandReportFile,
+}
+
+impl BandTable {
+    /// The table as JSON (format as for spectral tables, `kind` = `band`).
+    pub fn to_json(&self) -> String {
+        let (values_hex, checksum) = values_to_hex(self.values());
+        let r = self.report();
+        let file = BandFile {
+            format: FORMAT_NAME.into(),
+            version: FORMAT_VERSION,
+            kind: "band".into(),
+            channel: self.channel().name().into(),
+            bin_edges_nm: self.bin_edges_nm().iter().map(|&e| Exact(e)).collect(),
+            cos_theta_axis: AxisFile::of(self.axis()),
+            values_hex,
+            checksum_fnv1a64: checksum,
+            report: BandReportFile {
+                angle_nodes: r.angle_nodes,
+                max_abs_error: Exact(r.max_abs_error),
+                evaluations: r.evaluations,
+            },
+        };
+        serde_json::to_string(&file).expect("a table always serializes")
+    }
+
+    /// A table from [`BandTable::to_json`] output, bit-exact.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] as for [`SpectralTable::from_json`], and for bin edges that are not
+    /// increasing positive wavelengths.
+    pub fn from_json(text: &str) -> Result<Self> {
+        let value = envelope(text, "band")?;
+        let file: BandFile =
+            serde_json::from_value(value).map_err(|e| parse_err(format!("table file: {e}")))?;
+        let channel = Channel::from_name(&file.channel)?;
+        let bins = Bins::from_edges(file.bin_edges_nm.iter().map(|e| e.0).collect())
+            .map_err(|e| parse_err(format!("table file bin_edges_nm: {e}")))?;
+        let axis = file.cos_theta_axis.axis("cos_theta_axis")?;
+        if !axis.is_uniform() || axis.range().0 < 0.0 || axis.range().1 > 1.0 {
+            return Err(parse_err(
+                "table file cos_theta_axis must be uniform within [0, 1]",
+            ));
+        }
+        let count = bins
+            .len()
+            .checked_mul(axis.len())
+            .filter(|&n| n <= super::MAX_VALUES);
+        let Some(count) = count else {
+            return Err(parse_err("table file band table is too large"));
+        };
+        let values = values_from_hex::<f32>(&file.values_hex, &file.checksum_fnv1a64, count)?;
+        let r = file.report;
+        let report = BandReport {
+            angle_nodes: r.angle_nodes,
+            max_abs_error: r.max_abs_error.0,
+            evaluations: r.evaluations,
+        };
+        Ok(Self::from_parts(channel, axis, bins, values, report))
     }
 }
