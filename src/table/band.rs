@@ -14,8 +14,8 @@
 //! period than the default ([`crate::colour::BandOptions`]; measured in `docs/tables.md`).
 
 use super::axis::Axis;
-use super::colour::cos_of;
-use super::{Channel, MAX_NODES, MAX_VALUES, TableValue};
+use super::colour::{check_angles, cos_of};
+use super::{Channel, MAX_VALUES, TableValue};
 use crate::colour::{BandPlan, Bins};
 use crate::error::{Error, Result};
 use crate::recurrence::Response;
@@ -48,33 +48,15 @@ impl BandTableSpec {
     }
 
     fn validate(&self, bins: usize) -> Result<()> {
-        let bad = |what: &str, reason: String| {
-            Err(Error::InvalidParameter {
-                what: format!("band table spec {what}"),
-                reason,
-            })
-        };
-        let (a0, a1) = self.angle_range_deg;
-        if !(a0.is_finite() && a1.is_finite() && a0 >= 0.0 && a1 <= 90.0 && a0 < a1) {
-            return bad(
-                "angle_range_deg",
-                format!("({a0}, {a1}) must satisfy 0 <= min < max <= 90"),
-            );
-        }
-        if !(2..=MAX_NODES).contains(&self.angle_nodes) {
-            return bad(
-                "angle_nodes",
-                format!("{} must be in 2..={MAX_NODES}", self.angle_nodes),
-            );
-        }
+        check_angles("band table spec", self.angle_range_deg, self.angle_nodes)?;
         if self.angle_nodes.saturating_mul(bins) > MAX_VALUES {
-            return bad(
-                "angle_nodes",
-                format!(
+            return Err(Error::InvalidParameter {
+                what: "band table spec angle_nodes".into(),
+                reason: format!(
                     "{} nodes × {bins} bins exceeds {MAX_VALUES} values",
                     self.angle_nodes
                 ),
-            );
+            });
         }
         Ok(())
     }

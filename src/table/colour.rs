@@ -55,28 +55,13 @@ impl ColourTableSpec {
     }
 
     fn validate(&self) -> Result<()> {
-        let bad = |what: &str, reason: String| {
-            Err(Error::InvalidParameter {
-                what: format!("colour table spec {what}"),
-                reason,
-            })
-        };
-        let (a0, a1) = self.angle_range_deg;
-        if !(a0.is_finite() && a1.is_finite() && a0 >= 0.0 && a1 <= 90.0 && a0 < a1) {
-            return bad(
-                "angle_range_deg",
-                format!("({a0}, {a1}) must satisfy 0 <= min < max <= 90"),
-            );
-        }
-        if !(2..=super::MAX_NODES).contains(&self.angle_nodes) {
-            return bad(
-                "angle_nodes",
-                format!("{} must be in 2..={}", self.angle_nodes, super::MAX_NODES),
-            );
-        }
+        check_angles("colour table spec", self.angle_range_deg, self.angle_nodes)?;
         if let Some(t) = self.tolerance_de2000 {
             if !(t.is_finite() && t > 0.0) {
-                return bad("tolerance_de2000", format!("{t} must be finite and > 0"));
+                return Err(Error::InvalidParameter {
+                    what: "colour table spec tolerance_de2000".into(),
+                    reason: format!("{t} must be finite and > 0"),
+                });
             }
         }
         Ok(())
@@ -396,6 +381,31 @@ impl ColourTable {
     }
 }
 
+/// The angle range (degrees, 0 ≤ min < max ≤ 90) and node count (2..=MAX_NODES) of a 1-D
+/// cos θ₀ table spec; errors name the field after `spec`.
+pub(super) fn check_angles(spec: &str, (a0, a1): (f64, f64), nodes: usize) -> Result<()> {
+    let bad = |what: &str, reason: String| {
+        Err(Error::InvalidParameter {
+            what: format!("{spec} {what}"),
+            reason,
+        })
+    };
+    if !(a0.is_finite() && a1.is_finite() && a0 >= 0.0 && a1 <= 90.0 && a0 < a1) {
+        return bad(
+            "angle_range_deg",
+            format!("({a0}, {a1}) must satisfy 0 <= min < max <= 90"),
+        );
+    }
+    if !(2..=super::MAX_NODES).contains(&nodes) {
+        return bad(
+            "angle_nodes",
+            format!("{nodes} must be in 2..={}", super::MAX_NODES),
+        );
+    }
+    Ok(())
+}
+
+/// cos θ of an angle in degrees (exact at 0° and 90°), clamped to [0, 1].
 pub(super) fn cos_of(angle_deg: f64) -> f64 {
     crate::cos_from_degrees(angle_deg).clamp(0.0, 1.0)
 }

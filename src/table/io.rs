@@ -86,6 +86,17 @@ impl AxisFile {
         }
     }
 
+    /// The `cos_theta_axis` of a 1-D table: uniform within [0, 1].
+    fn uniform_cos_axis(self) -> Result<Axis> {
+        let axis = self.axis("cos_theta_axis")?;
+        if !axis.is_uniform() || axis.range().0 < 0.0 || axis.range().1 > 1.0 {
+            return Err(parse_err(
+                "table file cos_theta_axis must be uniform within [0, 1]",
+            ));
+        }
+        Ok(axis)
+    }
+
     pub(crate) fn axis(self, what: &str) -> Result<Axis> {
         let recipe = match self {
             AxisFile::Uniform { start, end, count } => Recipe::Uniform {
@@ -467,12 +478,7 @@ impl ColourTable {
                 )));
             }
         };
-        let axis = file.cos_theta_axis.axis("cos_theta_axis")?;
-        if !axis.is_uniform() || axis.range().0 < 0.0 || axis.range().1 > 1.0 {
-            return Err(parse_err(
-                "table file cos_theta_axis must be uniform within [0, 1]",
-            ));
-        }
+        let axis = file.cos_theta_axis.uniform_cos_axis()?;
         let values =
             values_from_hex::<f32>(&file.values_hex, &file.checksum_fnv1a64, 6 * axis.len())?;
         let [x, y, z] = file.white_xyz;
@@ -553,12 +559,7 @@ impl BandTable {
         let channel = Channel::from_name(&file.channel)?;
         let bins = Bins::from_edges(file.bin_edges_nm.iter().map(|e| e.0).collect())
             .map_err(|e| parse_err(format!("table file bin_edges_nm: {e}")))?;
-        let axis = file.cos_theta_axis.axis("cos_theta_axis")?;
-        if !axis.is_uniform() || axis.range().0 < 0.0 || axis.range().1 > 1.0 {
-            return Err(parse_err(
-                "table file cos_theta_axis must be uniform within [0, 1]",
-            ));
-        }
+        let axis = file.cos_theta_axis.uniform_cos_axis()?;
         let count = bins
             .len()
             .checked_mul(axis.len())

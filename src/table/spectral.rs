@@ -68,7 +68,7 @@ impl<T: TableValue> Plane<'_, T> {
         T::bilerp([lo[0], lo[1], hi[0], hi[1]], ta, tw)
     }
 
-    /// [`Plane::lookup_fast`] over many queries, eight at a time: cell offsets and fractions first
+    /// [`Plane::lookup_fast`] over many queries, 16 at a time: cell offsets and fractions first
     /// (a loop the compiler vectorises), then the four loads and the lerps.
     #[inline(always)]
     fn lookup_fast_batch(&self, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) {
