@@ -25,7 +25,9 @@ pub struct Axis {
     /// two there, so the reciprocals are exact); empty for uniform axes.
     cell_start: Vec<f64>,
     inv_width: Vec<f64>,
-    /// Index map for non-uniform axes (empty for uniform ones).
+    /// Index map for non-uniform axes (empty for uniform ones). Its entries are cell indices
+    /// below `cell_start.len()`: only [`Axis::dyadic`] builds it, and the gather kernels
+    /// (`gather.rs`) rely on that.
     map: Vec<u32>,
     /// Reciprocal of the map-cell width (or of the node spacing for a uniform axis).
     inv_step: f64,
@@ -265,33 +267,16 @@ pub(crate) fn clamp_fast(x: f64, hi: f64) -> f64 {
 /// chase.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Locator<'a> {
-    start: f64,
-    inv_step: f64,
-    last: usize,
-    last_plus_one: f64,
-    map: &'a [u32],
-    cell_start: &'a [f64],
-    inv_width: &'a [f64],
+    pub(super) start: f64,
+    pub(super) inv_step: f64,
+    pub(super) last: usize,
+    pub(super) last_plus_one: f64,
+    pub(super) map: &'a [u32],
+    pub(super) cell_start: &'a [f64],
+    pub(super) inv_width: &'a [f64],
 }
 
 impl Locator<'_> {
-    /// Everything the explicit vector kernels read: (start, 1/step, last cell or map index), and
-    /// for a dyadic axis its index map, cell starts and reciprocal widths (empty when uniform).
-    /// [`Axis::dyadic`] fills the map with cell indices below the cell count and nothing else
-    /// writes it, which the kernels' gathers rely on.
-    #[cfg(target_arch = "x86_64")]
-    pub(crate) fn parts(&self) -> (f64, f64, usize, &[u32], &[f64], &[f64]) {
-        let (map, cell_start, inv_width) = (self.map, self.cell_start, self.inv_width);
-        (
-            self.start,
-            self.inv_step,
-            self.last,
-            map,
-            cell_start,
-            inv_width,
-        )
-    }
-
     /// [`Axis::locate`] for a uniform axis (a wrong answer, never a panic, on a non-uniform one).
     #[inline(always)]
     pub(crate) fn locate_uniform(&self, u: f64) -> (usize, f64) {

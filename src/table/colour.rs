@@ -248,8 +248,7 @@ impl ColourTable {
     fn gather(&self, isa: Isa, cos_theta: &[f64], out: &mut [[f32; 3]]) -> usize {
         #[cfg(target_arch = "x86_64")]
         if isa != Isa::Portable && isa.is_available() {
-            let locator = self.locator();
-            if let Some(line) = super::gather::ColourLine::new(&locator, &self.values) {
+            if let Some(line) = super::gather::ColourLine::new(self.locator(), &self.values) {
                 return if isa == Isa::Avx512 {
                     // SAFETY: this CPU has AVX-512F, AVX2 and FMA (checked above).
                     #[allow(unsafe_code)]

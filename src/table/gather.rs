@@ -11,7 +11,7 @@
 //! instruction set). `vmaxpd(x, 0)` is `if x > 0 { x } else { 0 }` and `vminpd(x, h)` is
 //! `if x < h { x } else { h }` (the second operand wins on NaN): [`super::axis::clamp_fast`].
 //!
-//! Safety rests on [`Grid::new`]: it accepts only planes whose every reachable corner lies in the
+//! Safety rests on [`Grid::new`] and [`ColourLine::new`]: they accept only tables whose every reachable corner lies in the
 //! value slice, with offsets below `i32::MAX`.
 #![allow(unsafe_code)]
 
@@ -22,55 +22,25 @@ use super::axis::Locator;
 /// The magic constant of [`Locator::locate_uniform`]: adding it rounds to an integer.
 const MAGIC: f64 = 6_755_399_441_055_744.0;
 
-/// One axis as the kernels read it.
-#[derive(Debug, Clone, Copy)]
-struct AxisView<'a> {
-    start: f64,
-    inv_step: f64,
-    /// The last cell index (uniform) or map index (dyadic).
-    last: f64,
-    last_plus_one: f64,
-    /// Dyadic axes only (empty when uniform).
-    map: &'a [u32],
-    cell_start: &'a [f64],
-    inv_width: &'a [f64],
-}
-
-impl<'a> AxisView<'a> {
-    /// The view and the largest cell index a lookup can return, or `None` if the slices of a
-    /// dyadic axis are inconsistent.
-    fn new(locator: &'a Locator<'_>) -> Option<(Self, usize)> {
-        let (start, inv_step, last, map, cell_start, inv_width) = locator.parts();
-        let max_cell = if map.is_empty() {
-            last
-        } else {
-            let consistent = map.len() == last + 1
-                && !cell_start.is_empty()
-                && cell_start.len() == inv_width.len()
-                && cell_start.len() <= i32::MAX as usize;
-            if !consistent {
-                return None;
-            }
-            cell_start.len() - 1
-        };
-        let view = AxisView {
-            start,
-            inv_step,
-            last: last as f64,
-            last_plus_one: last as f64 + 1.0,
-            map,
-            cell_start,
-            inv_width,
-        };
-        Some((view, max_cell))
+/// The largest cell index a lookup on `axis` can return, or `None` if the slices of a dyadic axis
+/// are inconsistent (the kernels' gathers read `map[0..=last]` and `cell_start`/`inv_width` at
+/// the map's entries).
+fn max_cell(axis: &Locator<'_>) -> Option<usize> {
+    if axis.map.is_empty() {
+        return Some(axis.last);
     }
+    let consistent = axis.map.len() == axis.last + 1
+        && !axis.cell_start.is_empty()
+        && axis.cell_start.len() == axis.inv_width.len()
+        && axis.cell_start.len() <= i32::MAX as usize;
+    consistent.then(|| axis.cell_start.len() - 1)
 }
 
 /// A plane whose corner offsets are known to be in bounds.
 #[derive(Debug, Clone, Copy)]
 pub struct Grid<'a, T> {
-    angle: AxisView<'a>,
-    wavelength: AxisView<'a>,
+    angle: Locator<'a>,
+    wavelength: Locator<'a>,
     stride: usize,
     values: &'a [T],
     uniform: bool,
@@ -80,13 +50,12 @@ impl<'a, T> Grid<'a, T> {
     /// The grid of a plane with row length `stride`, or `None` when `values` does not hold every
     /// corner a lookup can touch or an offset could overflow an `i32`.
     pub fn new(
-        angle: &'a Locator<'_>,
-        wavelength: &'a Locator<'_>,
+        angle: Locator<'a>,
+        wavelength: Locator<'a>,
         stride: usize,
         values: &'a [T],
     ) -> Option<Self> {
-        let (angle, last_a) = AxisView::new(angle)?;
-        let (wavelength, last_w) = AxisView::new(wavelength)?;
+        let (last_a, last_w) = (max_cell(&angle)?, max_cell(&wavelength)?);
         // The largest offset read is last_a·stride + last_w + stride + 1.
         let reach = last_a
             .checked_mul(stride)?
@@ -226,7 +195,7 @@ fn full_blocks(cos: &[f64], wl: &[f64], out_len: usize, lanes: usize) -> usize {
 /// [`Locator::locate_uniform`] lane by lane (the fraction needs no clamp, as there).
 #[inline]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn uniform8(u: __m512d, a: &AxisView<'_>) -> (__m512d, __m512d) {
+fn uniform8(u: __m512d, a: &Locator<'_>) -> (__m512d, __m512d) {
     let x = _mm512_mul_pd(
         _mm512_sub_pd(u, _mm512_set1_pd(a.start)),
         _mm512_set1_pd(a.inv_step),
@@ -237,14 +206,14 @@ fn uniform8(u: __m512d, a: &AxisView<'_>) -> (__m512d, __m512d) {
     );
     let magic = _mm512_set1_pd(MAGIC);
     let rounded = _mm512_add_pd(_mm512_sub_pd(x, _mm512_set1_pd(0.5)), magic);
-    let c = _mm512_min_pd(_mm512_sub_pd(rounded, magic), _mm512_set1_pd(a.last));
+    let c = _mm512_min_pd(_mm512_sub_pd(rounded, magic), _mm512_set1_pd(a.last as f64));
     (c, _mm512_sub_pd(x, c))
 }
 
 /// [`uniform8`] for 4 coordinates.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn uniform4(u: __m256d, a: &AxisView<'_>) -> (__m256d, __m256d) {
+fn uniform4(u: __m256d, a: &Locator<'_>) -> (__m256d, __m256d) {
     let x = _mm256_mul_pd(
         _mm256_sub_pd(u, _mm256_set1_pd(a.start)),
         _mm256_set1_pd(a.inv_step),
@@ -255,7 +224,7 @@ fn uniform4(u: __m256d, a: &AxisView<'_>) -> (__m256d, __m256d) {
     );
     let magic = _mm256_set1_pd(MAGIC);
     let rounded = _mm256_add_pd(_mm256_sub_pd(x, _mm256_set1_pd(0.5)), magic);
-    let c = _mm256_min_pd(_mm256_sub_pd(rounded, magic), _mm256_set1_pd(a.last));
+    let c = _mm256_min_pd(_mm256_sub_pd(rounded, magic), _mm256_set1_pd(a.last as f64));
     (c, _mm256_sub_pd(x, c))
 }
 
@@ -263,24 +232,24 @@ fn uniform4(u: __m256d, a: &AxisView<'_>) -> (__m256d, __m256d) {
 /// (truncation of the clamped coordinate is the scalar `x as u32`, then `.min(last)`).
 ///
 /// # Safety
-/// `a` must come from [`AxisView::new`].
+/// `a` must have passed [`max_cell`].
 #[inline]
 #[target_feature(enable = "avx512f,avx2,fma")]
-unsafe fn general8(u: __m512d, a: &AxisView<'_>) -> (__m256i, __m512d) {
+unsafe fn general8(u: __m512d, a: &Locator<'_>) -> (__m256i, __m512d) {
     let x = _mm512_mul_pd(
         _mm512_sub_pd(u, _mm512_set1_pd(a.start)),
         _mm512_set1_pd(a.inv_step),
     );
     let clamped = _mm512_min_pd(
         _mm512_max_pd(x, _mm512_setzero_pd()),
-        _mm512_set1_pd(a.last),
+        _mm512_set1_pd(a.last as f64),
     );
     let c = _mm512_cvttpd_epi32(clamped);
     if a.map.is_empty() {
         return (c, fraction8(_mm512_sub_pd(x, _mm512_cvtepi32_pd(c))));
     }
     // SAFETY: 0 <= c <= last = map.len() − 1, and map entries are cell indices below
-    // cell_start.len() = inv_width.len() (AxisView::new, Axis::dyadic).
+    // cell_start.len() = inv_width.len() (max_cell, Axis::dyadic).
     unsafe {
         let cell = _mm256_i32gather_epi32::<4>(a.map.as_ptr().cast(), c);
         let start = _mm512_i32gather_pd::<8>(cell, a.cell_start.as_ptr());
@@ -295,17 +264,17 @@ unsafe fn general8(u: __m512d, a: &AxisView<'_>) -> (__m256i, __m512d) {
 /// [`general8`] for 4 coordinates.
 ///
 /// # Safety
-/// `a` must come from [`AxisView::new`].
+/// `a` must have passed [`max_cell`].
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn general4(u: __m256d, a: &AxisView<'_>) -> (__m128i, __m256d) {
+unsafe fn general4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
     let x = _mm256_mul_pd(
         _mm256_sub_pd(u, _mm256_set1_pd(a.start)),
         _mm256_set1_pd(a.inv_step),
     );
     let clamped = _mm256_min_pd(
         _mm256_max_pd(x, _mm256_setzero_pd()),
-        _mm256_set1_pd(a.last),
+        _mm256_set1_pd(a.last as f64),
     );
     let c = _mm256_cvttpd_epi32(clamped);
     if a.map.is_empty() {
@@ -450,14 +419,14 @@ impl Gather for f64 {
 /// A uniform 1-D table of `[X, Y, Z, R, G, B]` per node (a `ColourTable`), known to be in bounds.
 #[derive(Debug, Clone, Copy)]
 pub struct ColourLine<'a> {
-    axis: AxisView<'a>,
+    axis: Locator<'a>,
     values: &'a [f32],
 }
 
 impl<'a> ColourLine<'a> {
     /// The line of a uniform axis over `values` (6 per node), or `None` if they do not match.
-    pub fn new(axis: &'a Locator<'_>, values: &'a [f32]) -> Option<Self> {
-        let (axis, last) = AxisView::new(axis)?;
+    pub fn new(axis: Locator<'a>, values: &'a [f32]) -> Option<Self> {
+        let last = max_cell(&axis)?;
         // The largest offset read is 6·last + 3 + 8 (the upper node's blue).
         let fits = axis.map.is_empty()
             && last.checked_mul(6)?.checked_add(11)? < values.len()

@@ -233,7 +233,7 @@ impl<T: TableValue> Plane<'_, T> {
     #[allow(unused_variables)]
     fn gather(&self, isa: Isa, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) -> usize {
         #[cfg(target_arch = "x86_64")]
-        if let Some(grid) = Grid::new(&self.angle, &self.wavelength, self.stride, self.values) {
+        if let Some(grid) = Grid::new(self.angle, self.wavelength, self.stride, self.values) {
             if isa == Isa::Avx512 && isa.is_available() {
                 // SAFETY: this CPU has AVX-512F, AVX2 and FMA (checked just above).
                 #[allow(unsafe_code)]
