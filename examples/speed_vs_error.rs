@@ -255,15 +255,14 @@ fn node_counts(table: &SpectralTable) -> (usize, usize) {
     (table.angle_axis().len(), table.wavelength_axis().len())
 }
 
-/// Colour of a spectral table at cos θ₀: lookups at the table's wavelength nodes, integrated
+/// Colour of an R plane at cos θ₀: its spectrum at the wavelength nodes, integrated
 /// against the CIE products as a piecewise-linear spectrum.
 fn table_colour(
-    table: &SpectralTable,
+    plane: &Plane<'_>,
     weights: &SpectralWeights,
     c: f64,
     (spectrum, buf): (&mut [f32], &mut [f64]),
 ) -> Xyz {
-    let plane = table.plane(Channel::R).expect("R table");
     // The spectrum at the wavelength nodes: bit for bit `plane.lookup(c, w)` there.
     plane.lookup_spectrum_into(c, spectrum);
     for (b, &v) in buf.iter_mut().zip(spectrum.iter()) {
@@ -423,13 +422,13 @@ fn main() -> Fallible<()> {
             let (mean_de, max_de) = de_stats(
                 &reference,
                 angles.iter().map(|&c| {
-                    table_colour(&table, &weights, c, (&mut spectrum, &mut buf)).to_lab(white)
+                    table_colour(&plane, &weights, c, (&mut spectrum, &mut buf)).to_lab(white)
                 }),
             );
             let ns_colour = median_ns(angles.len(), || {
                 for &c in &angles {
                     black_box(table_colour(
-                        &table,
+                        &plane,
                         &weights,
                         black_box(c),
                         (&mut spectrum, &mut buf),
