@@ -349,22 +349,6 @@ impl<T: TableValue> SpectralTable<T> {
             report,
         ))
     }
-
-    /// Writes [`SpectralTable::to_json`] to `path`.
-    ///
-    /// # Errors
-    /// [`Error::Io`] with the path and the system's message.
-    pub fn save(&self, path: impl AsRef<std::path::Path>) -> Result<()> {
-        write_file(path.as_ref(), &self.to_json())
-    }
-
-    /// Reads a table written by [`SpectralTable::save`].
-    ///
-    /// # Errors
-    /// [`Error::Io`] if the file cannot be read, else as [`SpectralTable::from_json`].
-    pub fn load(path: impl AsRef<std::path::Path>) -> Result<Self> {
-        Self::from_json(&read_file(path.as_ref())?)
-    }
 }
 
 fn write_file(path: &std::path::Path, text: &str) -> Result<()> {
@@ -381,9 +365,9 @@ fn read_file(path: &std::path::Path) -> Result<String> {
 
 /// `save` and `load` for a table type with `to_json` / `from_json`.
 macro_rules! file_io {
-    ($table:ty) => {
-        impl $table {
-            #[doc = concat!("Writes [`", stringify!($table), "::to_json`] to `path`.")]
+    ($name:ident $(<$t:ident: $bound:ident>)?) => {
+        impl$(<$t: $bound>)? $name$(<$t>)? {
+            #[doc = concat!("Writes [`", stringify!($name), "::to_json`] to `path`.")]
             ///
             /// # Errors
             /// [`Error::Io`] with the path and the system's message.
@@ -391,10 +375,10 @@ macro_rules! file_io {
                 write_file(path.as_ref(), &self.to_json())
             }
 
-            #[doc = concat!("Reads a table written by [`", stringify!($table), "::save`].")]
+            #[doc = concat!("Reads a table written by [`", stringify!($name), "::save`].")]
             ///
             /// # Errors
-            #[doc = concat!("[`Error::Io`] if the file cannot be read, else as [`", stringify!($table), "::from_json`].")]
+            #[doc = concat!("[`Error::Io`] if the file cannot be read, else as [`", stringify!($name), "::from_json`].")]
             pub fn load(path: impl AsRef<std::path::Path>) -> Result<Self> {
                 Self::from_json(&read_file(path.as_ref())?)
             }
@@ -402,6 +386,7 @@ macro_rules! file_io {
     };
 }
 
+file_io!(SpectralTable<T: TableValue>);
 file_io!(ColourTable);
 file_io!(BandTable);
 
