@@ -470,6 +470,17 @@ pub trait TableValue:
     fn get_le(bytes: &[u8]) -> Self;
 }
 
+/// `out[j] = lerp(values[i·n + j], values[(i + 1)·n + j], t)` with n = `out.len()`: rows `i` and
+/// `i + 1` of a row-major array, interpolated (spectrum and band lookups).
+#[inline]
+pub(crate) fn lerp_rows<T: TableValue>(values: &[T], i: usize, t: f64, out: &mut [T]) {
+    let n = out.len();
+    let (lo, hi) = values[i * n..(i + 2) * n].split_at(n);
+    for ((o, &a), &b) in out.iter_mut().zip(lo).zip(hi) {
+        *o = T::lerp(a, b, t);
+    }
+}
+
 mod sealed {
     #[cfg(target_arch = "x86_64")]
     pub trait Sealed: super::gather::Gather {}

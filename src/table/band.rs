@@ -15,7 +15,7 @@
 
 use super::axis::Axis;
 use super::colour::{check_angles, cos_of};
-use super::{Channel, MAX_VALUES, TableValue};
+use super::{Channel, MAX_VALUES};
 use crate::colour::{BandPlan, Bins};
 use crate::error::{Error, Result};
 use crate::recurrence::Response;
@@ -161,13 +161,9 @@ impl BandTable {
     /// If `out.len() != self.bins()`.
     #[inline]
     pub fn lookup_into(&self, cos_theta: f64, out: &mut [f32]) {
-        let n = self.bins.len();
-        assert_eq!(out.len(), n, "one output per bin");
+        assert_eq!(out.len(), self.bins.len(), "one output per bin");
         let (i, t) = self.axis.locator().locate_uniform(cos_theta);
-        let (lo, hi) = self.values[i * n..(i + 2) * n].split_at(n);
-        for ((o, &a), &b) in out.iter_mut().zip(lo).zip(hi) {
-            *o = f32::lerp(a, b, t);
-        }
+        super::lerp_rows(&self.values, i, t, out);
     }
 
     /// The channel tabulated.

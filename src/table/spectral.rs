@@ -151,17 +151,13 @@ impl<T: TableValue> Plane<'_, T> {
     /// # Panics
     /// If `out.len()` is not the number of wavelength nodes.
     pub fn lookup_spectrum_into(&self, cos_theta: f64, out: &mut [T]) {
-        let s = self.stride;
-        assert_eq!(out.len(), s, "one output per wavelength node");
+        assert_eq!(out.len(), self.stride, "one output per wavelength node");
         let (ia, ta) = if self.fast {
             self.angle.locate_uniform(cos_theta)
         } else {
             self.angle.locate(self.coordinate(cos_theta))
         };
-        let (lo, hi) = self.values[ia * s..ia * s + 2 * s].split_at(s);
-        for ((o, &a), &b) in out.iter_mut().zip(lo).zip(hi) {
-            *o = T::lerp(a, b, ta);
-        }
+        super::lerp_rows(self.values, ia, ta, out);
     }
 
     /// The lookup at angle coordinate `u` (in [`SpectralTable::angle_param`]; clamped).
