@@ -7,7 +7,8 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use multifilm::kernel::{Isa, KernelOptions, Model, Response32};
+use multifilm::kernel::{Isa, Model};
+use multifilm::{KernelOptions, Response32};
 use multifilm::{Layer, Material, Polarized, Response, Stack};
 
 fn mat(n: f64, k: f64) -> Material {

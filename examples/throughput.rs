@@ -20,7 +20,8 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use multifilm::kernel::{Isa, KernelOptions, Model, Response32};
+use multifilm::kernel::{Isa, Model};
+use multifilm::{KernelOptions, Response32};
 use multifilm::{Layer, Material, Response, Stack};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

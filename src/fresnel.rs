@@ -9,6 +9,7 @@
 use num_complex::Complex64;
 
 use crate::Polarized;
+use crate::step::{self, Exact, Medium};
 
 /// √z on the branch Im ≥ 0, and Re ≥ 0 when Im = 0 (the crate's branch for q).
 ///
@@ -20,27 +21,7 @@ use crate::Polarized;
 /// rounding is put on the branch by negating the root.
 #[inline]
 pub fn sqrt_branch(z: Complex64) -> Complex64 {
-    let (x, y) = (z.re, z.im);
-    // |z| without hypot's cost; hypot only where x² + y² would underflow or overflow.
-    let mut m = (x * x + y * y).sqrt();
-    if !(m > 1e-300 && m < 1e300) {
-        m = x.hypot(y);
-        if m == 0.0 {
-            return Complex64::new(0.0, 0.0);
-        }
-    }
-    let w = if x >= 0.0 {
-        let a = (0.5 * (m + x)).sqrt();
-        Complex64::new(a, 0.5 * y / a)
-    } else {
-        let b = (0.5 * (m - x)).sqrt().copysign(y);
-        Complex64::new(0.5 * y / b, b)
-    };
-    if w.im < 0.0 || (w.im == 0.0 && w.re < 0.0) {
-        -w
-    } else {
-        w
-    }
+    crate::step::lane::sqrt_branch_exact(z.into()).into()
 }
 
 /// q = ñ cos θ = √((ñ − s)(ñ + s)) for a medium of index ñ and Snell invariant s = n₀ sin θ₀.
@@ -68,27 +49,15 @@ pub struct Coefficients {
 /// medium at its grazing limit) the boundary is absent: r = 0, t = 1.
 #[inline]
 pub fn coefficients(n1: Complex64, q1: Complex64, n2: Complex64, q2: Complex64) -> Coefficients {
-    let zero = Complex64::new(0.0, 0.0);
-    let one = Complex64::new(1.0, 0.0);
-    let ds = q1 + q2;
-    let (rs, ts) = if ds == zero {
-        (zero, one)
-    } else {
-        let inv = ds.inv();
-        ((q1 - q2) * inv, 2.0 * q1 * inv)
-    };
-    let a = n2 * n2 * q1;
-    let b = n1 * n1 * q2;
-    let dp = a + b;
-    let (rp, tp) = if dp == zero {
-        (zero, one)
-    } else {
-        let inv = dp.inv();
-        ((a - b) * inv, 2.0 * n1 * n2 * q1 * inv)
-    };
+    let below = Medium::new(n2, 0.0, n1);
+    let (r, t) = step::fresnel::<Exact>(q1.into(), q2.into(), &below);
+    // The step's t_p is Born & Wolf's times ñ₂/ñ₁ (see `step::cross`).
     Coefficients {
-        r: Polarized { s: rs, p: rp },
-        t: Polarized { s: ts, p: tp },
+        r: r.map(Complex64::from),
+        t: Polarized {
+            s: t.s.into(),
+            p: Complex64::from(t.p) * n1 / n2,
+        },
     }
 }
 
@@ -98,17 +67,14 @@ pub fn coefficients(n1: Complex64, q1: Complex64, n2: Complex64, q2: Complex64) 
 /// Beyond 45° q₂² is evaluated as (ñ₂ − n₁)(ñ₂ + n₁) + q₁², which does not round s (as the
 /// recurrence does), so an index-matched medium stays matched up to grazing incidence.
 pub fn interface(n1: f64, n2: Complex64, cos_theta: f64) -> Coefficients {
-    let c = if cos_theta >= 0.0 {
-        cos_theta.min(1.0)
-    } else {
-        0.0
-    };
-    let s = n1 * ((1.0 - c) * (1.0 + c)).sqrt();
-    let q1 = n1 * c;
-    let q2 = if q1 < s {
-        sqrt_branch((n2 - n1) * (n2 + n1) + q1 * q1)
-    } else {
-        normal_wavenumber(n2, s)
-    };
-    coefficients(Complex64::new(n1, 0.0), Complex64::new(q1, 0.0), n2, q2)
+    let inc = step::Incidence::new(n1, cos_theta);
+    let mut medium = Medium::new(n2, 0.0, Complex64::new(n1, 0.0));
+    medium.ambient_index = n2.im == 0.0 && n2.re == n1;
+    let (q2, _) = step::wave_number::<Exact>(medium.real, &medium, &inc);
+    coefficients(
+        Complex64::new(n1, 0.0),
+        Complex64::new(inc.q0, 0.0),
+        n2,
+        q2.into(),
+    )
 }

@@ -1,7 +1,7 @@
 //! A batched, vectorised evaluation of the recurrence (paper, Eqs. 1–4) over many
 //! (angle, wavelength) samples of one stack, with runtime selection of the instruction set.
 //!
-//! [`SpectralPlan::evaluate_into`] uses this module; it is the batch path of the crate.
+//! `SpectralPlan` calls this module; it is the batch path of the crate.
 //!
 //! # What the kernel does
 //! For one sampled wavelength, angles are processed in fixed-size chunks of lanes
@@ -25,7 +25,7 @@
 //! index (thicknesses add), drops top layers of the ambient's index (their phase factor has modulus 1
 //! for real q₀) and bottom layers of a transparent substrate's index. These are exact rewrites;
 //! results change by rounding only. For reflectance-only evaluation it also stops at the first
-//! layer so opaque that nothing below can change R by more than 1e-17 (see [`opaque_cut_bound`]),
+//! layer so opaque that nothing below can change R by more than 1e-17 (see `opaque_cut_bound`),
 //! and skips τ and T altogether.
 //!
 //! # Instruction sets
@@ -34,15 +34,16 @@
 //! code compiled with different target features.
 
 mod batch;
-mod lanes;
 
 use std::sync::OnceLock;
 
-use batch::{MediumK, Sink, WavePlan};
-use lanes::Cx;
+pub(crate) use batch::Sink;
+use batch::WavePlan;
 use num_complex::Complex64;
 
-use crate::recurrence::{Polarized, Response, SampledStack, SpectralPlan};
+use crate::Polarized;
+use crate::recurrence::{Response, Response32, SampledStack};
+use crate::step::{self, Absent, Medium};
 use crate::{Error, Result};
 
 /// An instruction set the kernel is compiled for.
@@ -119,51 +120,7 @@ pub enum Model {
     Complete,
 }
 
-/// Options of an explicit kernel evaluation ([`SpectralPlan::evaluate_with`] and friends).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct KernelOptions {
-    /// The instruction set to run.
-    pub isa: Isa,
-    /// Which layers to model.
-    pub model: Model,
-}
-
-impl Default for KernelOptions {
-    /// The detected instruction set and [`Model::Minimal`].
-    fn default() -> Self {
-        Self {
-            isa: Isa::detect(),
-            model: Model::Minimal,
-        }
-    }
-}
-
-/// Reflectance and transmittance in f32, for renderers ([`SpectralPlan::evaluate_f32_into`]).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Response32 {
-    /// R = |γ|² per polarization.
-    pub reflectance: Polarized<f32>,
-    /// T per polarization (flux into the substrate / incident flux, as [`Response::transmittance`]).
-    pub transmittance: Polarized<f32>,
-    /// Whether the substrate absorbs at this wavelength.
-    pub substrate_absorbs: bool,
-}
-
-impl Response32 {
-    /// Unpolarized reflectance (Eq. 5).
-    #[inline]
-    pub fn r(&self) -> f32 {
-        0.5 * (self.reflectance.s + self.reflectance.p)
-    }
-
-    /// Unpolarized transmittance into the substrate.
-    #[inline]
-    pub fn t(&self) -> f32 {
-        0.5 * (self.transmittance.s + self.transmittance.p)
-    }
-}
-
-/// How many layers the kernel models at one wavelength ([`SpectralPlan::modelled_layers`]).
+/// How many layers the kernel models at one wavelength (`SpectralPlan::modelled_layers`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ModelledLayers {
     /// Layers modelled for R and T (after dropping and merging).
@@ -172,7 +129,7 @@ pub struct ModelledLayers {
     pub reflectance_only: usize,
 }
 
-/// The kernel plans of a [`SpectralPlan`], one per wavelength, in f64 and f32.
+/// The kernel plans of a `SpectralPlan`, one per wavelength, in f64 and f32.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub(crate) struct GridPlan {
     f64s: Vec<WavePlan<f64>>,
@@ -188,6 +145,18 @@ impl GridPlan {
             .collect();
         let f32s = f64s.iter().map(to_f32).collect();
         Self { f64s, f32s }
+    }
+
+    /// How many layers the plan of wavelength `index` models.
+    ///
+    /// # Panics
+    /// If `index` is out of range.
+    pub(crate) fn modelled_layers(&self, index: usize) -> ModelledLayers {
+        let p = &self.f64s[index];
+        ModelledLayers {
+            reflectance_and_transmittance: p.media.len() - 1,
+            reflectance_only: p.r_len - 1,
+        }
     }
 }
 
@@ -213,7 +182,7 @@ struct Piece {
 /// value at normal incidence); arg q grows with s², so φ ≤ arg(ε − n₀²)/2 (grazing); and the p
 /// admittance has cos φ_p ≥ cos φ_s. Returns the natural log of the bound, or +∞ (no bound)
 /// for a transparent or zero-thickness layer.
-pub fn opaque_cut_bound(n: Complex64, k0d: f64, n0: f64) -> f64 {
+pub(crate) fn opaque_cut_bound(n: Complex64, k0d: f64, n0: f64) -> f64 {
     if n.im <= 0.0 || k0d <= 0.0 {
         return f64::INFINITY;
     }
@@ -280,47 +249,22 @@ fn wave_plan(sample: &SampledStack, model: Model) -> WavePlan<f64> {
     }
     kept.push(substrate);
     let r_len = r_len_layers.map_or(kept.len(), |j| j + 1);
-    let mut media = Vec::with_capacity(kept.len());
-    let mut above = Complex64::new(n0 * n0, 0.0);
-    for p in &kept {
-        let eps = p.n * p.n;
-        let c = 1.0 / (eps.norm() * above.norm()).sqrt();
-        let pa = eps * c;
-        let pb = above * c;
-        media.push(MediumK {
-            n: Cx::new(p.n.re, p.n.im),
-            eps: Cx::new(eps.re, eps.im),
-            eps_abs: eps.norm(),
-            k0d: p.k0d,
-            pa: Cx::new(pa.re, pa.im),
-            pb: Cx::new(pb.re, pb.im),
-        });
-        above = eps;
-    }
+    let absent = match model {
+        Model::Minimal => Absent::ZeroThickness,
+        Model::Complete => Absent::None,
+    };
     WavePlan {
         n0,
-        media,
+        media: step::media(n0, kept.iter().map(|p| (p.n, p.k0d)), absent),
         r_len,
         substrate_absorbs: substrate.n.im > 0.0,
     }
 }
 
 fn to_f32(p: &WavePlan<f64>) -> WavePlan<f32> {
-    let c = |x: Cx<f64>| Cx::new(x.re as f32, x.im as f32);
     WavePlan {
         n0: p.n0 as f32,
-        media: p
-            .media
-            .iter()
-            .map(|m| MediumK {
-                n: c(m.n),
-                eps: c(m.eps),
-                eps_abs: m.eps_abs as f32,
-                k0d: m.k0d as f32,
-                pa: c(m.pa),
-                pb: c(m.pb),
-            })
-            .collect(),
+        media: p.media.iter().map(Medium::cast).collect(),
         r_len: p.r_len,
         substrate_absorbs: p.substrate_absorbs,
     }
@@ -384,7 +328,7 @@ impl Sink<f32> for Polarized<f32> {
 }
 
 /// A precision the kernel runs in: selects the copy for an instruction set.
-trait Precision: lanes::Real {
+pub(crate) trait Precision: step::Real {
     fn plans(grid: &GridPlan) -> &[WavePlan<Self>];
     fn plan_one(sample: &SampledStack, model: Model) -> WavePlan<Self>;
     fn run<O: Sink<Self>>(
@@ -491,68 +435,50 @@ pub(crate) fn checked_isa(isa: Isa) -> Result<Isa> {
     }
 }
 
-fn check_len(plan: &SpectralPlan, angles: usize, out: usize) {
-    assert_eq!(
-        out,
-        plan.len() * angles,
-        "output length must be wavelengths × angles"
-    );
-}
-
-/// The grid on the detected instruction set with the cached plans (no allocation).
-fn run_cached<F: Precision, O: Sink<F>>(plan: &SpectralPlan, cos: &[F], out: &mut [O]) {
-    check_len(plan, cos.len(), out.len());
+/// The grid (wavelength-major: one row of `cos.len()` per sample) on instruction set `isa`.
+/// With [`Model::Complete`] the plans are built for this call (which allocates). The caller has
+/// checked `isa.is_available()` and the output length.
+pub(crate) fn run<F: Precision, O: Sink<F>>(
+    grid: &GridPlan,
+    samples: &[SampledStack],
+    cos: &[F],
+    out: &mut [O],
+    isa: Isa,
+    model: Model,
+) {
     if cos.is_empty() {
         return;
     }
-    F::run(
-        Isa::detect(),
-        F::plans(&plan.kernel),
-        plan.samples(),
-        cos,
-        out,
-    );
-}
-
-fn run_with<F: Precision, O: Sink<F>>(
-    plan: &SpectralPlan,
-    cos: &[F],
-    out: &mut [O],
-    options: &KernelOptions,
-) -> Result<()> {
-    let isa = checked_isa(options.isa)?;
-    check_len(plan, cos.len(), out.len());
-    if cos.is_empty() {
-        return Ok(());
-    }
-    match options.model {
-        Model::Minimal => F::run(isa, F::plans(&plan.kernel), plan.samples(), cos, out),
+    match model {
+        Model::Minimal => F::run(isa, F::plans(grid), samples, cos, out),
         Model::Complete => {
-            let plans: Vec<WavePlan<F>> = plan
-                .samples()
+            let plans: Vec<WavePlan<F>> = samples
                 .iter()
                 .map(|s| F::plan_one(s, Model::Complete))
                 .collect();
-            F::run(isa, &plans, plan.samples(), cos, out);
+            F::run(isa, &plans, samples, cos, out);
         }
     }
-    Ok(())
 }
 
 /// Row blocks of at least this many samples go to one rayon task.
 #[cfg(feature = "rayon")]
 const PAR_BLOCK_SAMPLES: usize = 2048;
 
+/// [`run`] with the cached plans on the detected instruction set, on all of rayon's threads.
 #[cfg(feature = "rayon")]
-fn run_par<F: Precision, O: Sink<F>>(plan: &SpectralPlan, cos: &[F], out: &mut [O]) {
+pub(crate) fn run_par<F: Precision, O: Sink<F>>(
+    grid: &GridPlan,
+    samples: &[SampledStack],
+    cos: &[F],
+    out: &mut [O],
+) {
     use rayon::prelude::*;
-    check_len(plan, cos.len(), out.len());
     if cos.is_empty() {
         return;
     }
     let isa = Isa::detect();
-    let plans = F::plans(&plan.kernel);
-    let samples = plan.samples();
+    let plans = F::plans(grid);
     let cols = cos.len();
     if plans.len() >= 2 * rayon::current_num_threads() {
         // Whole rows per task, several rows when rows are short.
@@ -576,127 +502,21 @@ fn run_par<F: Precision, O: Sink<F>>(plan: &SpectralPlan, cos: &[F], out: &mut [
     }
 }
 
-impl SpectralPlan {
-    /// How many layers the batch kernel models at wavelength `index` (see [`Model::Minimal`]).
-    ///
-    /// # Panics
-    /// If `index >= self.len()`.
-    pub fn modelled_layers(&self, index: usize) -> ModelledLayers {
-        let p = &self.kernel.f64s[index];
-        ModelledLayers {
-            reflectance_and_transmittance: p.media.len() - 1,
-            reflectance_only: p.r_len - 1,
-        }
-    }
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-    /// [`SpectralPlan::evaluate_into`] with an explicit instruction set and model (for
-    /// verification and benchmarks; [`Model::Complete`] builds plans, so it allocates).
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] if this CPU lacks `options.isa`.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    pub fn evaluate_with(
-        &self,
-        cos_theta: &[f64],
-        out: &mut [Response],
-        options: &KernelOptions,
-    ) -> Result<()> {
-        run_with(self, cos_theta, out, options)
+    #[test]
+    fn the_opaque_cut_bound_is_not_triggered_by_thin_or_transparent_layers() {
+        let k0 = 2.0 * core::f64::consts::PI / 550.0;
+        // 5 nm of metal is not opaque; a dielectric never is.
+        assert!(opaque_cut_bound(Complex64::new(0.05, 3.3), k0 * 5.0, 1.0) > OPAQUE_CUT_LN);
+        assert_eq!(
+            opaque_cut_bound(Complex64::new(1.5, 0.0), k0 * 1e6, 1.0),
+            f64::INFINITY
+        );
+        // 1 µm of silver is.
+        assert!(opaque_cut_bound(Complex64::new(0.05, 3.3), k0 * 1000.0, 1.0) < OPAQUE_CUT_LN);
+        assert!((OPAQUE_CUT_LN - (1e-17f64).ln()).abs() < 1e-12);
     }
-
-    /// Reflectance only (s and p), wavelength-major as [`SpectralPlan::evaluate_into`]: skips τ
-    /// and T, and stops at an opaque layer (see [`opaque_cut_bound`]). Does not allocate.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    pub fn reflectance_into(&self, cos_theta: &[f64], out: &mut [Polarized<f64>]) {
-        run_cached(self, cos_theta, out)
-    }
-
-    /// [`SpectralPlan::reflectance_into`] with explicit options.
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] if this CPU lacks `options.isa`.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    pub fn reflectance_with(
-        &self,
-        cos_theta: &[f64],
-        out: &mut [Polarized<f64>],
-        options: &KernelOptions,
-    ) -> Result<()> {
-        run_with(self, cos_theta, out, options)
-    }
-
-    /// R and T in f32 arithmetic (for renderers): about twice the f64 throughput, with an error
-    /// against f64 of order 1e-5 in R and T for stacks of a few µm (it grows with the total
-    /// phase thickness; measured in `docs/performance.md`). Masked lanes fall back to the
-    /// f64 scalar path. Wavelength-major as [`SpectralPlan::evaluate_into`]. Does not allocate.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    pub fn evaluate_f32_into(&self, cos_theta: &[f32], out: &mut [Response32]) {
-        run_cached(self, cos_theta, out)
-    }
-
-    /// [`SpectralPlan::evaluate_f32_into`] with explicit options.
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] if this CPU lacks `options.isa`.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    pub fn evaluate_f32_with(
-        &self,
-        cos_theta: &[f32],
-        out: &mut [Response32],
-        options: &KernelOptions,
-    ) -> Result<()> {
-        run_with(self, cos_theta, out, options)
-    }
-
-    /// Reflectance only, in f32 (see [`SpectralPlan::reflectance_into`] and
-    /// [`SpectralPlan::evaluate_f32_into`]).
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    pub fn reflectance_f32_into(&self, cos_theta: &[f32], out: &mut [Polarized<f32>]) {
-        run_cached(self, cos_theta, out)
-    }
-
-    /// [`SpectralPlan::evaluate_into`] on all of rayon's threads (rows, or blocks of angles when
-    /// there are few rows, per task). Results are identical to the single-threaded call.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    #[cfg(feature = "rayon")]
-    pub fn par_evaluate_into(&self, cos_theta: &[f64], out: &mut [Response]) {
-        run_par(self, cos_theta, out)
-    }
-
-    /// [`SpectralPlan::reflectance_into`] on all of rayon's threads.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    #[cfg(feature = "rayon")]
-    pub fn par_reflectance_into(&self, cos_theta: &[f64], out: &mut [Polarized<f64>]) {
-        run_par(self, cos_theta, out)
-    }
-
-    /// [`SpectralPlan::evaluate_f32_into`] on all of rayon's threads.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    #[cfg(feature = "rayon")]
-    pub fn par_evaluate_f32_into(&self, cos_theta: &[f32], out: &mut [Response32]) {
-        run_par(self, cos_theta, out)
-    }
-}
-
-/// The kernel path of [`SpectralPlan::evaluate_into`].
-pub(crate) fn evaluate_into(plan: &SpectralPlan, cos_theta: &[f64], out: &mut [Response]) {
-    run_cached(plan, cos_theta, out)
 }

@@ -47,15 +47,20 @@ pub mod kernel;
 pub mod library;
 pub mod material;
 pub mod paper;
+mod plan;
+mod polarized;
 pub mod recurrence;
 pub mod rough;
 pub mod stack;
+mod step;
 pub mod table;
 
 pub use error::{Error, Result};
 pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 pub use num_complex::Complex64;
-pub use recurrence::{Amplitudes, Polarized, Response, SampledStack, SpectralPlan};
+pub use plan::{KernelOptions, SpectralPlan};
+pub use polarized::Polarized;
+pub use recurrence::{Amplitudes, Response, Response32, SampledStack};
 pub use stack::{Layer, Roughness, Stack};
 
 /// cos θ from an angle in degrees (a helper for the edges of a program; hot code takes cos θ).

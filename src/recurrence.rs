@@ -7,52 +7,10 @@
 //! layer*) makes Eqs. 3–4 a 0/0 form; it is evaluated instead by its characteristic matrix, which
 //! is regular there (see [`SampledStack`] and `docs/conventions.md`).
 
-mod step;
-
 use num_complex::Complex64;
 
-pub(crate) use step::{
-    Medium, Side, WaveNumbers, cross, cross_reflection, phase_factors, propagate,
-};
-
-/// A pair of values for the s (TE, ⊥) and p (TM, ∥) polarizations.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Polarized<T> {
-    /// s polarization (electric field perpendicular to the plane of incidence).
-    pub s: T,
-    /// p polarization (electric field in the plane of incidence).
-    pub p: T,
-}
-
-impl<T> Polarized<T> {
-    /// Both polarizations with the same value.
-    pub fn both(value: T) -> Self
-    where
-        T: Clone,
-    {
-        Self {
-            s: value.clone(),
-            p: value,
-        }
-    }
-
-    /// Applies `f` to each polarization.
-    pub fn map<U>(self, mut f: impl FnMut(T) -> U) -> Polarized<U> {
-        Polarized {
-            s: f(self.s),
-            p: f(self.p),
-        }
-    }
-}
-
-impl Polarized<f64> {
-    /// The unpolarized value, the mean of s and p (paper, Eq. 5).
-    #[inline]
-    pub fn unpolarized(&self) -> f64 {
-        0.5 * (self.s + self.p)
-    }
-}
+use crate::Polarized;
+use crate::step::{self, Absent, Cx, Exact, Incidence, Medium};
 
 /// The composite amplitudes of a stack: γ (reflectivity) and τ (transmissivity into the substrate).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,10 +73,56 @@ impl Response {
     }
 }
 
-/// A layer counts as singular when |q_j| < this × |ñ_j| and its phase is not too absorbing.
-const SINGULAR_Q: f64 = 0.1;
-/// Above this |Im β| a layer is opaque enough for Eqs. 3–4 to be exact to rounding.
-const SINGULAR_MAX_IM_BETA: f64 = 20.0;
+/// Reflectance and transmittance in f32, for renderers (`SpectralPlan::evaluate_f32_into`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Response32 {
+    /// R = |γ|² per polarization.
+    pub reflectance: Polarized<f32>,
+    /// T per polarization (flux into the substrate / incident flux, as [`Response::transmittance`]).
+    pub transmittance: Polarized<f32>,
+    /// Whether the substrate absorbs at this wavelength.
+    pub substrate_absorbs: bool,
+}
+
+impl Response32 {
+    /// Unpolarized reflectance (Eq. 5).
+    #[inline]
+    pub fn r(&self) -> f32 {
+        self.reflectance.unpolarized()
+    }
+
+    /// Unpolarized transmittance into the substrate.
+    #[inline]
+    pub fn t(&self) -> f32 {
+        self.transmittance.unpolarized()
+    }
+
+    /// Absorptance in the layers, A = 1 − R − T, per polarization (clamped at 0 against rounding).
+    #[inline]
+    pub fn absorptance(&self) -> Polarized<f32> {
+        Polarized {
+            s: (1.0 - self.reflectance.s - self.transmittance.s).max(0.0),
+            p: (1.0 - self.reflectance.p - self.transmittance.p).max(0.0),
+        }
+    }
+
+    /// Unpolarized absorptance in the layers.
+    #[inline]
+    pub fn a(&self) -> f32 {
+        self.absorptance().unpolarized()
+    }
+
+    /// The paper's k_t (Eq. 6): the unpolarized transmittance for a transparent substrate, and 0
+    /// for an absorbing one (as [`Response::kt`]).
+    #[inline]
+    pub fn kt(&self) -> f32 {
+        if self.substrate_absorbs {
+            0.0
+        } else {
+            self.t()
+        }
+    }
+}
 
 /// A stack sampled at one vacuum wavelength: evaluation at any cos θ₀ is infallible and does not
 /// allocate.
@@ -132,8 +136,8 @@ const SINGULAR_MAX_IM_BETA: f64 = 20.0;
 pub struct SampledStack {
     wavelength_nm: f64,
     n0: f64,
-    /// Layers 1..N then the substrate.
-    media: Vec<Medium>,
+    /// Layers 1..N then the substrate, with the boundary data of each ([`step::media`]).
+    media: Vec<Medium<f64>>,
 }
 
 /// The running state of the recurrence for one polarization in B-form: tangential fields.
@@ -145,12 +149,12 @@ struct Fields {
 
 impl SampledStack {
     pub(crate) fn from_media(wavelength_nm: f64, n0: f64, media: &[(Complex64, f64)]) -> Self {
-        let k0 = 2.0 * std::f64::consts::PI / wavelength_nm;
-        let media = media.iter().map(|&(n, d)| Medium::new(n, k0 * d)).collect();
+        let k0 = 2.0 * core::f64::consts::PI / wavelength_nm;
+        let pieces = media.iter().map(|&(n, d)| (n, k0 * d));
         Self {
             wavelength_nm,
             n0,
-            media,
+            media: step::media(n0, pieces, Absent::ZeroThickness),
         }
     }
 
@@ -174,7 +178,7 @@ impl SampledStack {
     /// # Panics
     /// If `j` is 0 or greater than N + 1.
     pub fn index(&self, j: usize) -> Complex64 {
-        self.media[j - 1].n
+        self.media[j - 1].n.into()
     }
 
     /// The thickness of layer `j` (1..=N) in nm.
@@ -183,7 +187,12 @@ impl SampledStack {
     /// If `j` is 0 or greater than N.
     pub fn thickness_nm(&self, j: usize) -> f64 {
         assert!(j >= 1 && j < self.media.len(), "layer {j} out of range");
-        self.media[j - 1].k0d * self.wavelength_nm / (2.0 * std::f64::consts::PI)
+        self.media[j - 1].k0d * self.wavelength_nm / (2.0 * core::f64::consts::PI)
+    }
+
+    /// (ñ, k₀d) of layers 1..N then the substrate, as given (zero-thickness layers included).
+    pub(crate) fn pieces(&self) -> impl ExactSizeIterator<Item = (Complex64, f64)> + '_ {
+        self.media.iter().map(|m| (m.n.into(), m.k0d))
     }
 
     /// k₀·d_j = 2π d_j/λ of layer `j` (1..=N) exactly as the recurrence uses it (0 for j = N + 1).
@@ -191,128 +200,100 @@ impl SampledStack {
         self.media[j - 1].k0d
     }
 
-    /// Layers 1..N then the substrate, exactly as the recurrence uses them.
-    pub(crate) fn media(&self) -> &[Medium] {
-        &self.media
-    }
-
-    /// The Snell invariant s = n₀ sin θ₀ and q₀ = n₀ cos θ₀ for a clamped cos θ₀.
-    #[inline]
-    fn invariants(&self, cos_theta: f64) -> (f64, f64) {
-        // Clamp to [0, 1]; NaN counts as grazing (0) so that no input can produce a NaN.
-        let c = if cos_theta >= 0.0 {
-            cos_theta.min(1.0)
-        } else {
-            0.0
-        };
-        let sin = ((1.0 - c) * (1.0 + c)).sqrt();
-        (self.n0 * sin, self.n0 * c)
-    }
-
     /// γ and τ for both polarizations at incidence cos θ₀ in the ambient medium (Eqs. 1–4).
     pub fn amplitudes(&self, cos_theta: f64) -> Amplitudes {
-        let (s, q0) = self.invariants(cos_theta);
-        self.amplitudes_at(s, q0)
-    }
-
-    /// γ and τ given the Snell invariant s and q₀ = n₀ cos θ₀ (s² + q₀² = n₀²).
-    pub(crate) fn amplitudes_at(&self, s: f64, q0: f64) -> Amplitudes {
-        self.run::<true>(s, q0)
+        let (gamma, tau, _) = self.run::<true>(&Incidence::new(self.n0, cos_theta));
+        let sub = self.media[self.media.len() - 1].n.into();
+        Amplitudes {
+            gamma: gamma.map(Complex64::from),
+            tau: Polarized {
+                s: tau.s.into(),
+                p: step::born_wolf_tau(tau.p.into(), self.n0, sub),
+            },
+        }
     }
 
     /// Unpolarized-ready reflectances R_s, R_p only: τ is not formed at all, which makes this
     /// cheaper than [`SampledStack::evaluate`], whose R it equals bit for bit (γ is the same
     /// arithmetic either way, Eqs. 1–3).
     pub fn reflectance(&self, cos_theta: f64) -> Polarized<f64> {
-        let (s, q0) = self.invariants(cos_theta);
-        let a = self.run::<false>(s, q0);
-        a.gamma.map(|g| g.norm_sqr().clamp(0.0, 1.0))
-    }
-
-    /// The recurrence (Eqs. 1–4), bottom-up; with `WITH_TAU = false` τ is not formed and is left
-    /// at one.
-    #[inline]
-    fn run<const WITH_TAU: bool>(&self, s: f64, q0: f64) -> Amplitudes {
-        let one = Complex64::new(1.0, 0.0);
-        let zero = Complex64::new(0.0, 0.0);
-        let last = self.media.len() - 1;
-        let sub = self.media[last];
-        let wave = WaveNumbers::new(self.n0, s, q0);
-        // Medium "lo" (initially the substrate) with its q.
-        let mut lo = Side::of(sub, wave.q(sub.n));
-        // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
-        let mut g = Polarized::both(zero);
-        let mut t = Polarized::both(one);
-        // B-form (characteristic matrix) state while inside a run of singular layers.
-        let mut fields: Option<(Polarized<Fields>, Polarized<Complex64>, Complex64)> = None;
-
-        for j in (0..last).rev() {
-            let m = self.media[j];
-            if m.k0d == 0.0 {
-                // A zero-thickness layer is absent: skipping it makes that exact (crossing into
-                // and out of it by Eqs. 3–4 costs digits, e.g. ~1e-8 in T for a 0 nm metal layer
-                // between index-matched media at cos θ₀ = 1e-9).
-                continue;
-            }
-            let hi = Side::of(m, wave.q(m.n));
-            let beta = hi.q * m.k0d;
-            if hi.q.norm_sqr() < SINGULAR_Q * SINGULAR_Q * m.n.norm_sqr()
-                && beta.im.abs() < SINGULAR_MAX_IM_BETA
-            {
-                let (mut f, t_entry, n_entry) = fields
-                    .take()
-                    .unwrap_or_else(|| (enter_fields(g, lo.q, lo.n2), t, lo.n));
-                apply_layer_matrix(&mut f, hi.q, m.n2, m.k0d, beta);
-                let t_entry = rescale::<WITH_TAU>(&mut f, t_entry);
-                fields = Some((f, t_entry, n_entry));
-            } else {
-                let (gamma, tau) = match fields.take() {
-                    Some((f, t_entry, n_entry)) => exit_fields::<WITH_TAU>(f, t_entry, n_entry, hi),
-                    None => cross::<WITH_TAU>(hi, lo, g, t),
-                };
-                // Propagate through layer j to its top.
-                (g, t) = propagate::<WITH_TAU>(gamma, tau, beta);
-            }
-            lo = hi;
-        }
-        let top = Side::ambient(self.n0, q0);
-        let (gamma, tau) = match fields {
-            Some((f, t_entry, n_entry)) => exit_fields::<WITH_TAU>(f, t_entry, n_entry, top),
-            None => cross::<WITH_TAU>(top, lo, g, t),
-        };
-        Amplitudes { gamma, tau }
+        self.energies::<false>(cos_theta).0
     }
 
     /// Reflectance and transmittance at incidence cos θ₀ (Eqs. 5–6 per polarization).
     pub fn evaluate(&self, cos_theta: f64) -> Response {
-        let (s, q0) = self.invariants(cos_theta);
-        let a = self.amplitudes_at(s, q0);
-        self.response_from(&a, s, q0)
+        let (reflectance, transmittance) = self.energies::<true>(cos_theta);
+        Response {
+            reflectance,
+            transmittance,
+            substrate_absorbs: self.media[self.media.len() - 1].n.im > 0.0,
+        }
     }
 
-    /// Energies from amplitudes: R = |γ|², T_s = Re q_B /q₀ |τ_s|², T_p = Re(q_B ñ_B*/ñ_B)/q₀ |τ_p|².
-    pub(crate) fn response_from(&self, a: &Amplitudes, s: f64, q0: f64) -> Response {
-        let sub = self.media[self.media.len() - 1];
-        let q_sub = WaveNumbers::new(self.n0, s, q0).q(sub.n);
-        let (fs, fp) = if q0 > 0.0 {
-            let fs = q_sub.re / q0;
-            let fp = (q_sub * sub.n.conj() / sub.n).re / q0;
-            (fs.max(0.0), fp.max(0.0))
-        } else {
-            (0.0, 0.0)
-        };
-        let clamp01 = |x: f64| x.clamp(0.0, 1.0);
-        Response {
-            reflectance: Polarized {
-                s: clamp01(a.gamma.s.norm_sqr()),
-                p: clamp01(a.gamma.p.norm_sqr()),
-            },
-            transmittance: Polarized {
-                s: clamp01(fs * a.tau.s.norm_sqr()),
-                p: clamp01(fp * a.tau.p.norm_sqr()),
-            },
-            substrate_absorbs: sub.n.im > 0.0,
+    /// R and (with `WITH_TAU`) T per polarization (Eqs. 5–6).
+    #[inline]
+    fn energies<const WITH_TAU: bool>(&self, cos_theta: f64) -> (Polarized<f64>, Polarized<f64>) {
+        let inc = Incidence::new(self.n0, cos_theta);
+        let (gamma, tau, q_sub) = self.run::<WITH_TAU>(&inc);
+        let sub = &self.media[self.media.len() - 1];
+        step::energies::<Exact, WITH_TAU>(gamma, tau, q_sub, sub, self.n0, inc.q0)
+    }
+
+    /// The recurrence (Eqs. 1–4), bottom-up: Γ at the top, the step's τ (see [`step::cross`]) and
+    /// q of the substrate. With `WITH_TAU = false` τ is not formed and is left at one.
+    ///
+    /// A run of singular layers ([`step::is_singular`]) is carried by its characteristic matrix
+    /// in B-form (tangential fields), entered from the medium below the run and left into the
+    /// medium above it.
+    #[inline]
+    #[allow(clippy::type_complexity)]
+    fn run<const WITH_TAU: bool>(
+        &self,
+        inc: &Incidence<f64>,
+    ) -> (Polarized<Cx<f64>>, Polarized<Cx<f64>>, Cx<f64>) {
+        let (zero, one) = (Cx::new(0.0, 0.0), Cx::new(1.0, 0.0));
+        let last = self.media.len() - 1;
+        let mut lo = &self.media[last];
+        let (q_sub, _) = step::wave_number::<Exact>(lo.real, lo, inc);
+        let mut q_lo = q_sub;
+        // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
+        let mut g = Polarized::both(zero);
+        let mut t = Polarized::both(one);
+        // B-form state while inside a run of singular layers: the fields and T where they began.
+        let mut fields: Option<(Polarized<Fields>, Polarized<Cx<f64>>)> = None;
+        for m in self.media[..last].iter().rev().filter(|m| m.present) {
+            let (q, q_mag2) = step::wave_number::<Exact>(m.real, m, inc);
+            let beta = q.scale(m.k0d);
+            if step::is_singular(q_mag2, m.eps_abs, beta.im) {
+                let (mut f, t_entry) = fields
+                    .take()
+                    .unwrap_or_else(|| (enter_fields(g, q_lo, lo.eps), t));
+                apply_layer_matrix(&mut f, q.into(), m.eps.into(), m.k0d, beta.into());
+                let t_entry = rescale::<WITH_TAU>(&mut f, t_entry);
+                fields = Some((f, t_entry));
+            } else {
+                let (gamma, tau) = match fields.take() {
+                    Some((f, t_entry)) => exit_fields::<WITH_TAU>(f, t_entry, q, m.eps),
+                    None => step::cross::<Exact, WITH_TAU>(q, q_lo, lo, g, t),
+                };
+                let lossy = !m.real || q.im != 0.0;
+                (g, t) = step::propagate::<Exact, WITH_TAU>(
+                    gamma,
+                    tau,
+                    step::phase::<Exact>(lossy, beta),
+                );
+            }
+            lo = m;
+            q_lo = q;
         }
+        let q0 = Cx::new(inc.q0, 0.0);
+        let (gamma, tau) = match fields {
+            Some((f, t_entry)) => {
+                exit_fields::<WITH_TAU>(f, t_entry, q0, Cx::new(self.n0 * self.n0, 0.0))
+            }
+            None => step::cross::<Exact, WITH_TAU>(q0, q_lo, lo, g, t),
+        };
+        (gamma, tau, q_sub)
     }
 }
 
@@ -323,18 +304,16 @@ fn admittances(q: Complex64, n2: Complex64) -> Polarized<Complex64> {
 }
 
 /// Tangential fields at the top of medium lo from its up/down ratio G (per unit down amplitude).
-fn enter_fields(g: Polarized<Complex64>, q_lo: Complex64, n2_lo: Complex64) -> Polarized<Fields> {
-    let a = admittances(q_lo, n2_lo);
+fn enter_fields(g: Polarized<Cx<f64>>, q_lo: Cx<f64>, eps_lo: Cx<f64>) -> Polarized<Fields> {
+    let a = admittances(q_lo.into(), eps_lo.into());
     let one = Complex64::new(1.0, 0.0);
+    let fields = |g: Complex64, a: Complex64| Fields {
+        e: one + g,
+        h: a * (one - g),
+    };
     Polarized {
-        s: Fields {
-            e: one + g.s,
-            h: a.s * (one - g.s),
-        },
-        p: Fields {
-            e: one + g.p,
-            h: a.p * (one - g.p),
-        },
+        s: fields(g.s.into(), a.s),
+        p: fields(g.p.into(), a.p),
     }
 }
 
@@ -369,9 +348,9 @@ fn apply_layer_matrix(
 /// carried τ is returned as it came.
 fn rescale<const WITH_TAU: bool>(
     f: &mut Polarized<Fields>,
-    t: Polarized<Complex64>,
-) -> Polarized<Complex64> {
-    let step = |f: &mut Fields, t: Complex64| {
+    t: Polarized<Cx<f64>>,
+) -> Polarized<Cx<f64>> {
+    let step = |f: &mut Fields, t: Cx<f64>| {
         let parts = [f.e.re, f.e.im, f.h.re, f.h.im];
         let m = parts.iter().fold(0.0_f64, |acc, x| acc.max(x.abs()));
         if !(m > 0.0 && m.is_finite()) {
@@ -380,7 +359,7 @@ fn rescale<const WITH_TAU: bool>(
         let scale = (-m.log2().floor()).exp2();
         f.e *= scale;
         f.h *= scale;
-        if WITH_TAU { t * scale } else { t }
+        if WITH_TAU { t.scale(scale) } else { t }
     };
     Polarized {
         s: step(&mut f.s, t.s),
@@ -388,33 +367,39 @@ fn rescale<const WITH_TAU: bool>(
     }
 }
 
-/// Converts tangential fields at a boundary into γ, τ seen from the medium above it ("hi").
+/// Converts tangential fields at a boundary into Γ and τ seen from the medium above it (normal
+/// wave number `q_hi`, ε = `eps_hi`).
 ///
 /// Γ = (a E − H)/(a E + H); the down amplitude there is (a E + H)/(2a) per unit of the amplitude
-/// where the fields were entered (`t_entry` carries that on to the substrate); for p the field
-/// quantity is H, so the electric amplitude ratio gains ñ_hi/ñ_entry. With `WITH_TAU = false` τ
-/// is not formed and `t_entry` is returned as it came.
+/// where the fields were entered (`t_entry` carries that on to the substrate). For p the field
+/// quantity is H, so the electric amplitude ratio gains ñ_hi/ñ_entry — exactly the ratio the
+/// step's τ_p leaves out ([`step::cross`]), so τ = 2a/(aE + H)·t_entry for both. With
+/// `WITH_TAU = false` τ is not formed and `t_entry` is returned as it came.
+#[allow(clippy::type_complexity)]
 fn exit_fields<const WITH_TAU: bool>(
     f: Polarized<Fields>,
-    t_entry: Polarized<Complex64>,
-    n_entry: Complex64,
-    hi: Side,
-) -> (Polarized<Complex64>, Polarized<Complex64>) {
-    let a = admittances(hi.q, hi.n2);
+    t_entry: Polarized<Cx<f64>>,
+    q_hi: Cx<f64>,
+    eps_hi: Cx<f64>,
+) -> (Polarized<Cx<f64>>, Polarized<Cx<f64>>) {
+    let a = admittances(q_hi.into(), eps_hi.into());
     let zero = Complex64::new(0.0, 0.0);
-    let step = |f: Fields, a: Complex64, t: Complex64| {
+    let step = |f: Fields, a: Complex64, t: Cx<f64>| {
         let den = a * f.e + f.h;
         if den == zero {
-            (zero, t)
+            (Cx::new(0.0, 0.0), t)
         } else {
             let inv = 1.0 / den;
-            let tau = if WITH_TAU { 2.0 * a * inv * t } else { t };
-            ((a * f.e - f.h) * inv, tau)
+            let tau = if WITH_TAU {
+                (2.0 * a * inv * Complex64::from(t)).into()
+            } else {
+                t
+            };
+            (((a * f.e - f.h) * inv).into(), tau)
         }
     };
     let (gs, ts) = step(f.s, a.s, t_entry.s);
     let (gp, tp) = step(f.p, a.p, t_entry.p);
-    let tp = if WITH_TAU { tp * hi.n / n_entry } else { tp };
     (Polarized { s: gs, p: gp }, Polarized { s: ts, p: tp })
 }
 
@@ -428,61 +413,5 @@ fn sinc(z: Complex64) -> Complex64 {
                 * (Complex64::new(1.0, 0.0) - z2 / 20.0 * (Complex64::new(1.0, 0.0) - z2 / 42.0))
     } else {
         z.sin() / z
-    }
-}
-
-/// A stack sampled on a wavelength grid: the batch entry point.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpectralPlan {
-    samples: Vec<SampledStack>,
-    /// The batch kernel's per-wavelength plans (see [`crate::kernel`]).
-    pub(crate) kernel: crate::kernel::GridPlan,
-}
-
-impl SpectralPlan {
-    pub(crate) fn new(samples: Vec<SampledStack>) -> Self {
-        let kernel = crate::kernel::GridPlan::new(&samples);
-        Self { samples, kernel }
-    }
-
-    /// The sampled wavelengths in nm.
-    pub fn wavelengths_nm(&self) -> impl ExactSizeIterator<Item = f64> + '_ {
-        self.samples.iter().map(|s| s.wavelength_nm)
-    }
-
-    /// The number of wavelengths.
-    pub fn len(&self) -> usize {
-        self.samples.len()
-    }
-
-    /// Whether the plan has no wavelengths.
-    pub fn is_empty(&self) -> bool {
-        self.samples.is_empty()
-    }
-
-    /// The stack at the `i`-th wavelength.
-    pub fn samples(&self) -> &[SampledStack] {
-        &self.samples
-    }
-
-    /// Evaluates every (wavelength, angle) pair into `out`, wavelength-major:
-    /// `out[iw * cos_theta.len() + ia]` is wavelength `iw` at `cos_theta[ia]`. Does not allocate.
-    ///
-    /// Runs the batch kernel ([`crate::kernel`]) on the best instruction set of this CPU; lanes
-    /// where the kernel is not exact to rounding (near-singular layers, huge phases, grazing
-    /// incidence, non-finite input) are computed by [`SampledStack::evaluate`], and the rest agree
-    /// with it to ≤ 1e-13.
-    ///
-    /// # Panics
-    /// If `out.len() != self.len() * cos_theta.len()`.
-    pub fn evaluate_into(&self, cos_theta: &[f64], out: &mut [Response]) {
-        crate::kernel::evaluate_into(self, cos_theta, out)
-    }
-
-    /// Evaluates the whole grid into a new vector (wavelength-major, as [`SpectralPlan::evaluate_into`]).
-    pub fn evaluate(&self, cos_theta: &[f64]) -> Vec<Response> {
-        let mut out = vec![Response::default(); self.samples.len() * cos_theta.len()];
-        self.evaluate_into(cos_theta, &mut out);
-        out
     }
 }

@@ -59,12 +59,12 @@
 //!   This is the model as specified, not smoothed over.
 //! - A layer j < N+1 with a real index whose q_j is within 1e-5·n_j of 0 (its critical angle),
 //!   under a medium of a different index, makes the recurrence a 0/0 form; there the Snell
-//!   invariant is moved to |q_j| = 1e-5·n_j on the same side (a change of s by 5e-11 relative).
-//!   Results there agree with the exact limit to about 1e-10 relative; elsewhere, at σ₀ = 0, k_r
-//!   equals [`SampledStack::evaluate`] bit for bit (the same code: q, the fused crossing and the
-//!   layer phase come from the smooth recurrence's step functions).
+//!   invariant is moved to |q_j| = 1e-5·n_j on the same side (a change of s by 5e-11 relative;
+//!   the crate's step module names this policy). Results there agree with the exact limit to about
+//!   1e-10 relative; elsewhere, at σ₀ = 0, k_r equals [`SampledStack::evaluate`] (q, the crossing
+//!   and the layer phase are the same step functions).
 //! - A medium whose index equals the ambient one exactly takes q = q₀ = n₀ cos θ₀, and a boundary
-//!   between equal indices is absent (r = 0, t = 1), so an index-matched layer changes nothing,
+//!   whose denominator vanishes or underflows is absent, so an index-matched layer changes nothing,
 //!   even at cos θ = 1e-300. Zero-thickness layers are absent too, except layer N (the medium the
 //!   roughness model lives in).
 //! - Toward a grazing view (or light) ρ_dd falls only slowly (σ shrinks like 1/√(ln(1/cos θ))), and
@@ -79,8 +79,7 @@ pub mod special;
 use num_complex::Complex64;
 
 use crate::error::{Error, Result};
-use crate::fresnel::{Coefficients, coefficients};
-use crate::recurrence::{Medium, Side, WaveNumbers, cross_reflection, phase_factors};
+use crate::step::{self, Absent, Arith, Cx, Exact, Incidence, Medium};
 use crate::{Polarized, Roughness, SampledStack, Stack};
 pub use he_torrance::HeTorrance;
 
@@ -122,54 +121,19 @@ impl DiffuseTerms {
     }
 }
 
-/// Half-width (in units of n_j) of the window around a real layer's critical angle where the Snell
-/// invariant is moved off the 0/0 point of the recurrence.
-const SINGULAR_Q: f64 = 1e-5;
-
 /// A rough-substrate stack at one vacuum wavelength: k_r and k_d at any directions, infallible and
 /// allocation-free.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RoughSample {
     wavelength_nm: f64,
     n0: f64,
-    /// Layers 1..N, then the substrate.
-    media: Vec<Medium>,
+    /// Layers 1..N, then the substrate ([`Absent::ZeroThicknessButMediumN`]).
+    media: Vec<Medium<f64>>,
     /// n_N (real).
     n_above: f64,
     interface: HeTorrance,
     /// ρ_ud = a/π.
     uniform_diffuse: f64,
-}
-
-/// The state of one direction through the stack.
-#[derive(Clone, Copy)]
-struct Direction {
-    s: f64,
-    q0: f64,
-    /// How q is formed for this direction (the smooth recurrence's choice).
-    wave: WaveNumbers,
-}
-
-impl Direction {
-    /// A direction of Snell invariant s and q₀ = √(n₀² − s²) in the ambient medium.
-    fn new(n0: f64, s: f64, q0: f64) -> Self {
-        Self {
-            s,
-            q0,
-            wave: WaveNumbers::new(n0, s, q0),
-        }
-    }
-
-    /// q as the smooth recurrence forms it ([`WaveNumbers`]), except that a medium matched to the
-    /// ambient one gets q₀ itself (q₀² may underflow near grazing).
-    #[inline]
-    fn q(&self, n0: f64, index: Complex64) -> Complex64 {
-        if index.im == 0.0 && index.re == n0 {
-            Complex64::new(self.q0, 0.0)
-        } else {
-            self.wave.q(index)
-        }
-    }
 }
 
 impl RoughSample {
@@ -198,7 +162,11 @@ impl RoughSample {
             .with_uniform_diffuse_albedo(roughness.uniform_diffuse_albedo)?;
         let n_layers = sampled.layer_count();
         let wavelength_nm = sampled.wavelength_nm();
-        let media = sampled.media().to_vec();
+        let media = step::media(
+            sampled.ambient_index(),
+            sampled.pieces(),
+            Absent::ZeroThicknessButMediumN,
+        );
         let above = if n_layers == 0 {
             Complex64::new(sampled.ambient_index(), 0.0)
         } else {
@@ -249,67 +217,42 @@ impl RoughSample {
         self.media.len() - 1
     }
 
-    /// The Snell invariant and q₀ for cos θ₀, moved off a real layer's critical angle if needed.
+    /// The incidence at cos θ₀, moved off a real layer's critical point if needed
+    /// ([`step::nudge_off_critical`]).
     #[inline]
-    fn direction(&self, cos_theta: f64) -> Direction {
-        let c = he_torrance::unit_cos(cos_theta);
-        let sin = ((1.0 - c) * (1.0 + c)).sqrt();
+    fn direction(&self, cos_theta: f64) -> Incidence<f64> {
         let n0 = self.n0;
-        let mut dir = Direction::new(n0, n0 * sin, n0 * c);
-        let n = self.media.len() - 1;
-        for (idx, m) in self.media[..n].iter().enumerate() {
-            let upper = if idx == 0 {
-                Complex64::new(n0, 0.0)
-            } else {
-                self.media[idx - 1].n
-            };
-            // Only a boundary between different media above a singular layer makes a 0/0; a layer
-            // matched to the medium above it has no boundary there.
-            if m.n.im != 0.0 || m.n == upper {
-                continue;
-            }
-            let nj = m.n.re;
-            let q2 = (nj - dir.s) * (nj + dir.s);
-            if q2.abs() < SINGULAR_Q * SINGULAR_Q * nj * nj {
-                let s_new = if q2 >= 0.0 {
-                    nj * (1.0 - SINGULAR_Q * SINGULAR_Q).sqrt()
-                } else {
-                    nj * (1.0 + SINGULAR_Q * SINGULAR_Q).sqrt()
-                };
-                if s_new <= n0 {
-                    dir = Direction::new(n0, s_new, ((n0 - s_new) * (n0 + s_new)).sqrt());
-                }
-                break;
-            }
-        }
-        dir
+        let last = self.media.len() - 1;
+        let mut upper = Complex64::new(n0, 0.0);
+        let layers = self.media[..last].iter().filter(|m| m.present).map(|m| {
+            let n = Complex64::from(m.n);
+            (n, core::mem::replace(&mut upper, n))
+        });
+        step::nudge_off_critical(n0, Incidence::new(n0, cos_theta), layers)
     }
 
-    /// q = ñ cos θ of a direction in a medium (see [`Direction::q`]).
+    /// q = ñ cos θ of a direction in a medium of the stack.
     #[inline]
-    fn q(&self, n: Complex64, dir: Direction) -> Complex64 {
-        dir.q(self.n0, n)
+    fn q(&self, m: &Medium<f64>, dir: &Incidence<f64>) -> Cx<f64> {
+        step::wave_number::<Exact>(m.real, m, dir).0
     }
 
     /// (cos, sin) of a direction in medium N, or `None` if it is evanescent there.
     #[inline]
-    fn in_medium_n(&self, dir: Direction) -> Option<(f64, f64)> {
-        let n = self.n_above;
-        if self.media.len() == 1 {
-            return Some(((dir.q0 / n).min(1.0), (dir.s / n).min(1.0)));
-        }
-        let q = self.q(Complex64::new(n, 0.0), dir);
-        if q.im > 0.0 {
-            None
+    fn in_medium_n(&self, dir: &Incidence<f64>) -> Option<(f64, f64)> {
+        let last = self.media.len() - 1;
+        let q = if last == 0 {
+            Cx::real(dir.q0)
         } else {
-            Some(((q.re / n).min(1.0), (dir.s / n).min(1.0)))
-        }
+            self.q(&self.media[last - 1], dir)
+        };
+        step::cos_in_medium(q, dir.s, self.n_above)
     }
 
     /// The roughness attenuation of the specular seed (Eq. 9) for a direction: S1·e^{−g/2} in
     /// medium N, and 1 when the direction is evanescent there.
     #[inline]
-    fn seed_attenuation(&self, dir: Direction) -> f64 {
+    fn seed_attenuation(&self, dir: &Incidence<f64>) -> f64 {
         match self.in_medium_n(dir) {
             Some((c, s)) => self.interface.specular_attenuation_cs(c, s),
             None => 1.0,
@@ -319,39 +262,34 @@ impl RoughSample {
     /// The rough specular composite γ_s (Eqs. 9–10) per polarization, for a view direction.
     pub fn specular_amplitudes(&self, cos_view: f64) -> Polarized<Complex64> {
         let dir = self.direction(cos_view);
-        self.gamma_specular(dir)
+        self.gamma_specular(&dir).map(Complex64::from)
     }
 
-    fn gamma_specular(&self, dir: Direction) -> Polarized<Complex64> {
+    /// Eq. 10: the smooth recurrence for γ (the step's crossing and phase) seeded by
+    /// η_s = r_{N+1}·S1·e^{−g/2} (Eq. 9) at the rough boundary.
+    fn gamma_specular(&self, dir: &Incidence<f64>) -> Polarized<Cx<f64>> {
         let atten = self.seed_attenuation(dir);
-        let zero = Complex64::new(0.0, 0.0);
         let last = self.media.len() - 1;
-        let sub = self.media[last];
-        let mut lo = Side::of(sub, self.q(sub.n, dir));
-        let mut g = Polarized::both(zero);
+        let mut lo = &self.media[last];
+        let mut q_lo = self.q(lo, dir);
+        let mut g = Polarized::both(Cx::new(0.0, 0.0));
+        let seed = |gamma: Polarized<Cx<f64>>| gamma.map(|x| x.scale(atten));
         let mut seeded = false;
-        for j in (0..last).rev() {
-            let m = self.media[j];
-            if m.k0d == 0.0 && j + 1 != last {
-                // A zero-thickness layer (other than medium N) is absent, as in the smooth recurrence.
-                continue;
-            }
-            let hi = Side::of(m, self.q(m.n, dir));
-            let mut gamma = cross_specular(hi, lo, g);
+        for m in self.media[..last].iter().rev().filter(|m| m.present) {
+            let q = self.q(m, dir);
+            let (mut gamma, _) = step::cross::<Exact, false>(q, q_lo, lo, g, g);
             if !seeded {
-                // Eq. 9: η_s = r_{N+1}·S1·e^{−g/2}.
-                gamma = gamma.map(|x| x * atten);
+                gamma = seed(gamma);
                 seeded = true;
             }
-            let (_, e2) = phase_factors(hi.q * m.k0d);
-            g = gamma.map(|x| x * e2);
-            lo = hi;
+            let lossy = !m.real || q.im != 0.0;
+            let phase = step::phase::<Exact>(lossy, q.scale(m.k0d));
+            g = step::propagate::<Exact, false>(gamma, gamma, phase).0;
+            lo = m;
+            q_lo = q;
         }
-        let mut gamma = cross_specular(Side::ambient(self.n0, dir.q0), lo, g);
-        if !seeded {
-            gamma = gamma.map(|x| x * atten);
-        }
-        gamma
+        let (gamma, _) = step::cross::<Exact, false>(Cx::real(dir.q0), q_lo, lo, g, g);
+        if seeded { gamma } else { seed(gamma) }
     }
 
     /// The specular reflectance per polarization, |γ_s|² (Eq. 10, before Eq. 5's average).
@@ -449,7 +387,7 @@ impl RoughSample {
         let light = self.direction(cos_light);
         let view = self.direction(cos_view);
         // Either direction evanescent in medium N: no light reaches the rough interface, k_d = 0.
-        let (Some(ml), Some(mi)) = (self.in_medium_n(light), self.in_medium_n(view)) else {
+        let (Some(ml), Some(mi)) = (self.in_medium_n(&light), self.in_medium_n(&view)) else {
             return DiffuseTerms::default();
         };
         let tl = self.interface.terms(ml.0, ml.1);
@@ -458,151 +396,133 @@ impl RoughSample {
         if seed == 0.0 {
             return DiffuseTerms::default();
         }
-        let zero = Complex64::new(0.0, 0.0);
-        let atten_l = self.interface.specular_attenuation_terms(ml.0, tl);
-        let atten_i = self.interface.specular_attenuation_terms(mi.0, ti);
+        let atten = (
+            self.interface.specular_attenuation_terms(ml.0, tl),
+            self.interface.specular_attenuation_terms(mi.0, ti),
+        );
+        let mut acc = DiffuseProduct::new(seed);
         let last = self.media.len() - 1;
-        let sub = self.media[last];
-        let mut n_lo = sub.n;
-        let mut k0d_lo = 0.0;
-        let mut ql_lo = self.q(sub.n, light);
-        let mut qi_lo = self.q(sub.n, view);
-        // γ_s below the current boundary, at the bottom of the current medium (after the seed).
-        let mut gl = Polarized::both(zero);
-        let mut gi = Polarized::both(zero);
-        let mut rec = Polarized::both(seed);
-        let mut energy = Polarized::both(seed);
-        let mut paper = Polarized::both(seed);
-        let n0 = Complex64::new(self.n0, 0.0);
-        // "hi" runs over medium N (index last − 1) … layer 1 (index 0), then the ambient (None).
-        for hi in (0..=last).rev() {
-            let hi_layer = hi.checked_sub(1);
-            if let Some(h) = hi_layer {
-                if self.media[h].k0d == 0.0 && h + 1 != last {
-                    // A zero-thickness layer (other than medium N) is absent.
-                    continue;
-                }
-            }
-            let n_hi = hi_layer.map_or(n0, |h| self.media[h].n);
-            let (ql_hi, qi_hi) = if hi_layer.is_none() {
-                (Complex64::new(light.q0, 0.0), Complex64::new(view.q0, 0.0))
-            } else {
-                (self.q(n_hi, light), self.q(n_hi, view))
+        let mut lo = &self.media[last];
+        let mut q_lo = (self.q(lo, &light), self.q(lo, &view));
+        // The media above the substrate, bottom-up, then the ambient (None).
+        let above = self.media[..last].iter().rev().filter(|m| m.present);
+        for hi in above.map(Some).chain(core::iter::once(None)) {
+            let q_hi = match hi {
+                Some(m) => (self.q(m, &light), self.q(m, &view)),
+                None => (Cx::real(light.q0), Cx::real(view.q0)),
             };
-            if hi == last {
-                // Boundary N+1, the rough one: the specular seeds (Eq. 9).
-                let cl = boundary(n_hi, ql_hi, n_lo, ql_lo);
-                let ci = boundary(n_hi, qi_hi, n_lo, qi_lo);
-                gl = cl.r.map(|r| r * atten_l);
-                gi = ci.r.map(|r| r * atten_i);
+            if acc.seeded {
+                let n_hi = hi.map_or(Complex64::new(self.n0, 0.0), |m| m.n.into());
+                acc.boundary(lo, n_hi, q_hi, q_lo);
             } else {
-                // A smooth boundary j (paper numbering) between media j − 1 ("hi") and j ("lo").
-                let (bl, el2) = phase_factors(ql_lo * k0d_lo);
-                let (bi, ei2) = phase_factors(qi_lo * k0d_lo);
-                let cl = boundary(n_hi, ql_hi, n_lo, ql_lo);
-                let ci = boundary(n_hi, qi_hi, n_lo, qi_lo);
-                let absorb = bl.norm_sqr() * bi.norm_sqr();
-                let index_ratio = (n_hi / n_lo).norm_sqr();
-                let ql_ratio = if ql_hi == zero {
-                    0.0
-                } else {
-                    ql_lo.norm() / ql_hi.norm()
-                };
-                let qi_ratio = if qi_hi == zero {
-                    0.0
-                } else {
-                    qi_lo.norm() / qi_hi.norm()
-                };
-                let step = |rl: Complex64,
-                            tl: Complex64,
-                            ri: Complex64,
-                            ti: Complex64,
-                            gl: Complex64,
-                            gi: Complex64,
-                            rec: &mut f64,
-                            energy: &mut f64,
-                            paper: &mut f64|
-                 -> (Complex64, Complex64) {
-                    let gl_top = gl * el2;
-                    let gi_top = gi * ei2;
-                    let dl = 1.0 + rl * gl_top;
-                    let di = 1.0 + ri * gi_top;
-                    let dl2 = dl.norm_sqr();
-                    let di2 = di.norm_sqr();
-                    let tl2 = tl.norm_sqr();
-                    let ti2 = ti.norm_sqr();
-                    let energy_factor = index_ratio * (tl2 * ql_ratio) * (ti2 * qi_ratio) * absorb;
-                    let paper_factor = qi_ratio * qi_ratio * tl2 * ti2 * absorb;
-                    *energy *= energy_factor / dl2;
-                    *rec *= energy_factor / (dl2 * di2);
-                    *paper *= paper_factor / dl2;
-                    ((rl + gl_top) / dl, (ri + gi_top) / di)
-                };
-                let (gls, gis) = step(
-                    cl.r.s,
-                    cl.t.s,
-                    ci.r.s,
-                    ci.t.s,
-                    gl.s,
-                    gi.s,
-                    &mut rec.s,
-                    &mut energy.s,
-                    &mut paper.s,
-                );
-                let (glp, gip) = step(
-                    cl.r.p,
-                    cl.t.p,
-                    ci.r.p,
-                    ci.t.p,
-                    gl.p,
-                    gi.p,
-                    &mut rec.p,
-                    &mut energy.p,
-                    &mut paper.p,
-                );
-                gl = Polarized { s: gls, p: glp };
-                gi = Polarized { s: gis, p: gip };
+                // Boundary N+1, the rough one: the specular seeds (Eq. 9).
+                acc.seed(lo, q_hi, q_lo, atten);
             }
-            if hi_layer.is_none() {
-                break;
-            }
-            n_lo = n_hi;
-            k0d_lo = hi_layer.map_or(0.0, |h| self.media[h].k0d);
-            ql_lo = ql_hi;
-            qi_lo = qi_hi;
+            let Some(m) = hi else { break };
+            lo = m;
+            q_lo = q_hi;
         }
         let finite = |p: Polarized<f64>| p.map(|x| if x.is_finite() { x.max(0.0) } else { 0.0 });
         DiffuseTerms {
-            reciprocal: finite(rec),
-            energy_consistent: finite(energy),
-            paper_eq17: finite(paper),
+            reciprocal: finite(acc.reciprocal),
+            energy_consistent: finite(acc.energy),
+            paper_eq17: finite(acc.paper),
         }
     }
 }
 
-/// (r + g)/(1 + r g) across the boundary from medium "lo" up into "hi" (Eqs. 3 and 10 without the
-/// phase): the smooth recurrence's crossing (`recurrence::cross_reflection`), except that
-/// between two media of the same index there is no boundary (also where q underflows near grazing).
-#[inline]
-fn cross_specular(hi: Side, lo: Side, g: Polarized<Complex64>) -> Polarized<Complex64> {
-    if hi.n == lo.n {
-        return g;
-    }
-    cross_reflection(hi, lo, g)
+/// The running product of the diffuse composite (Eq. 16) for a light and a view direction: γ_s
+/// below the current boundary for each, and k_d per polarization in the three forms.
+struct DiffuseProduct {
+    seeded: bool,
+    /// γ_s of the light and view directions at the bottom of the current medium.
+    gamma: (Polarized<Cx<f64>>, Polarized<Cx<f64>>),
+    reciprocal: Polarized<f64>,
+    energy: Polarized<f64>,
+    paper: Polarized<f64>,
 }
 
-/// Fresnel coefficients of a boundary; between two media of the same index there is no boundary
-/// (r = 0, t = 1 exactly, also where q underflows the complex division near grazing).
-#[inline]
-fn boundary(n_hi: Complex64, q_hi: Complex64, n_lo: Complex64, q_lo: Complex64) -> Coefficients {
-    if n_hi == n_lo {
-        let (zero, one) = (Complex64::new(0.0, 0.0), Complex64::new(1.0, 0.0));
-        Coefficients {
-            r: Polarized::both(zero),
-            t: Polarized::both(one),
+impl DiffuseProduct {
+    fn new(seed: f64) -> Self {
+        let zero = Polarized::both(Cx::new(0.0, 0.0));
+        Self {
+            seeded: false,
+            gamma: (zero, zero),
+            reciprocal: Polarized::both(seed),
+            energy: Polarized::both(seed),
+            paper: Polarized::both(seed),
         }
-    } else {
-        coefficients(n_hi, q_hi, n_lo, q_lo)
+    }
+
+    /// The rough boundary N+1 below medium N: γ_s = r_{N+1}·S1·e^{−g/2} (Eq. 9) per direction.
+    fn seed(
+        &mut self,
+        sub: &Medium<f64>,
+        q_hi: (Cx<f64>, Cx<f64>),
+        q_lo: (Cx<f64>, Cx<f64>),
+        atten: (f64, f64),
+    ) {
+        let rl = step::fresnel::<Exact>(q_hi.0, q_lo.0, sub).0;
+        let ri = step::fresnel::<Exact>(q_hi.1, q_lo.1, sub).0;
+        self.gamma = (rl.map(|r| r.scale(atten.0)), ri.map(|r| r.scale(atten.1)));
+        self.seeded = true;
+    }
+
+    /// A smooth boundary at the top of medium `lo` (Eq. 16): each direction's γ_s crosses it by
+    /// the step (its τ with T = 1 is t_j/(1 + r_j γ_s e^{2iφ_j})), and the forms multiply
+    /// |τ|² and |t|² with the radiometric factors. The moduli form |n_{j−1}/n_j|·√(|q_j(i) q_j(l)|
+    /// / |q_{j−1}(i) q_{j−1}(l)|), the factor for real media, which telescopes over
+    /// absorbing layers to (n₀/n_N)·√(q_N(i)q_N(l)/(q_0(i)q_0(l))).
+    fn boundary(
+        &mut self,
+        lo: &Medium<f64>,
+        n_hi: Complex64,
+        q_hi: (Cx<f64>, Cx<f64>),
+        q_lo: (Cx<f64>, Cx<f64>),
+    ) {
+        let one = Polarized::both(Cx::new(1.0, 0.0));
+        let (el1, el2) = step::phase::<Exact>(true, q_lo.0.scale(lo.k0d));
+        let (ei1, ei2) = step::phase::<Exact>(true, q_lo.1.scale(lo.k0d));
+        let at_top = |g: Polarized<Cx<f64>>, e2: Cx<f64>| g.map(|x| Exact::mul(x, e2));
+        let (gl, tl) =
+            step::cross::<Exact, true>(q_hi.0, q_lo.0, lo, at_top(self.gamma.0, el2), one);
+        let (gi, ti) =
+            step::cross::<Exact, true>(q_hi.1, q_lo.1, lo, at_top(self.gamma.1, ei2), one);
+        let ti_plain = step::fresnel::<Exact>(q_hi.1, q_lo.1, lo).1;
+        self.gamma = (gl, gi);
+        let absorb = Exact::norm_sqr(el1) * Exact::norm_sqr(ei1);
+        let index_ratio = (n_hi / Complex64::from(lo.n)).norm_sqr();
+        let ratio = |lo: Cx<f64>, hi: Cx<f64>| {
+            if hi == Cx::new(0.0, 0.0) {
+                0.0
+            } else {
+                Complex64::from(lo).norm() / Complex64::from(hi).norm()
+            }
+        };
+        let (ql_ratio, qi_ratio) = (ratio(q_lo.0, q_hi.0), ratio(q_lo.1, q_hi.1));
+        // Born & Wolf's |t_p|² is the step's times |ñ_hi/ñ_lo|² (see `step::cross`).
+        let bw = Polarized {
+            s: 1.0,
+            p: index_ratio,
+        };
+        let n2 = |x: Cx<f64>| Exact::norm_sqr(x);
+        let pol = |tl: Cx<f64>, ti: Cx<f64>, ti_plain: Cx<f64>, bw: f64| {
+            let (tl2, ti2, ti_plain2) = (n2(tl) * bw, n2(ti) * bw, n2(ti_plain) * bw);
+            let common = index_ratio * tl2 * ql_ratio * qi_ratio * absorb;
+            (
+                common * ti2,
+                common * ti_plain2,
+                qi_ratio * qi_ratio * tl2 * ti_plain2 * absorb,
+            )
+        };
+        let fs = pol(tl.s, ti.s, ti_plain.s, bw.s);
+        let fp = pol(tl.p, ti.p, ti_plain.p, bw.p);
+        self.reciprocal.s *= fs.0;
+        self.reciprocal.p *= fp.0;
+        self.energy.s *= fs.1;
+        self.energy.p *= fp.1;
+        self.paper.s *= fs.2;
+        self.paper.p *= fp.2;
     }
 }
 

@@ -5,7 +5,8 @@
 //! simplification ≤ 1e-15; f32 kernel vs f64 scalar ≤ 1e-4 (stated and measured in
 //! docs/performance.md).
 
-use multifilm::kernel::{Isa, KernelOptions, Model, Response32};
+use multifilm::kernel::{Isa, Model};
+use multifilm::{KernelOptions, Response32};
 use multifilm::{Layer, Material, Polarized, Response, SpectralPlan, Stack};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -446,21 +447,6 @@ fn stopping_at_an_opaque_layer_changes_reflectance_by_less_than_1e_15() {
         }
         check_simplification(&stack, &wl, &grid_cos());
     }
-}
-
-#[test]
-fn the_opaque_cut_bound_is_not_triggered_by_thin_or_transparent_layers() {
-    use multifilm::Complex64;
-    use multifilm::kernel::opaque_cut_bound;
-    let k0 = 2.0 * std::f64::consts::PI / 550.0;
-    // 5 nm of metal is not opaque; a dielectric never is.
-    assert!(opaque_cut_bound(Complex64::new(0.05, 3.3), k0 * 5.0, 1.0) > (1e-17f64).ln());
-    assert_eq!(
-        opaque_cut_bound(Complex64::new(1.5, 0.0), k0 * 1e6, 1.0),
-        f64::INFINITY
-    );
-    // 1 µm of silver is.
-    assert!(opaque_cut_bound(Complex64::new(0.05, 3.3), k0 * 1000.0, 1.0) < (1e-17f64).ln());
 }
 
 #[test]

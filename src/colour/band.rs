@@ -14,9 +14,10 @@ use super::{
     Bins, CIE_MAX_NM, CIE_MIN_NM, CIE_NODES, Illuminant, Lab, LinearSrgb, Observer,
     SpectralWeights, Xyz, bradford_matrix, cie_node_nm,
 };
+use crate::SpectralPlan;
 use crate::error::{Error, Result};
 use crate::fresnel::normal_wavenumber;
-use crate::recurrence::{Response, SampledStack, SpectralPlan};
+use crate::recurrence::{Response, SampledStack};
 use crate::stack::Stack;
 
 /// Layers below a cumulative double-pass attenuation e^{−CUT} do not show in the oscillations.

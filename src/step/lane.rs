@@ -1,12 +1,13 @@
-//! Scalar building blocks of the batch kernel, written so that a loop over a fixed number of lanes
-//! vectorises: no calls into libm, no data-dependent branches (selects only), and every constant
-//! known at compile time.
+//! What a lane is: a real type ([`Real`], f64 or f32), a complex number of one lane ([`Cx`]), and
+//! the branch-free square root, exp and sincos that let a loop over a fixed number of lanes
+//! vectorise (no calls into libm, no data-dependent branches, every constant known at compile
+//! time).
 //!
-//! The kernel is generic over [`Real`] (f64 or f32) and over a `FMA` switch: with `FMA = true`
-//! every multiply-add is fused (`mul_add`), which is only fast inside a function compiled with the
-//! `fma` target feature; the portable copy uses separate multiplies and adds.
+//! Everything is generic over a `FMA` switch: with `FMA = true` every multiply-add is fused
+//! (`mul_add`), which is only fast inside a function compiled with the `fma` target feature; the
+//! portable copies use separate multiplies and adds.
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// 1/k! for k = 0..20, computed at compile time (each entry within a few ulp of 1/k!).
 const INV_FACT: [f64; 20] = {
@@ -266,6 +267,41 @@ impl<F: Real> Cx<F> {
     pub fn norm_sqr<const FMA: bool>(self) -> F {
         mad::<F, FMA>(self.re, self.re, self.im * self.im)
     }
+    /// The complex conjugate.
+    #[inline(always)]
+    pub fn conj(self) -> Self {
+        Self::new(self.re, -self.im)
+    }
+    /// A real number.
+    #[inline(always)]
+    pub fn real(re: F) -> Self {
+        Self::new(re, F::ZERO)
+    }
+    /// This value in another precision (rounded).
+    #[inline(always)]
+    pub fn cast<G: Real>(self) -> Cx<G> {
+        Cx::new(G::of(self.re.to_f64()), G::of(self.im.to_f64()))
+    }
+}
+
+impl<F: PartialEq> PartialEq for Cx<F> {
+    fn eq(&self, o: &Self) -> bool {
+        self.re == o.re && self.im == o.im
+    }
+}
+
+impl From<num_complex::Complex64> for Cx<f64> {
+    #[inline(always)]
+    fn from(z: num_complex::Complex64) -> Self {
+        Cx::new(z.re, z.im)
+    }
+}
+
+impl From<Cx<f64>> for num_complex::Complex64 {
+    #[inline(always)]
+    fn from(z: Cx<f64>) -> Self {
+        num_complex::Complex64::new(z.re, z.im)
+    }
 }
 
 /// √(x + iy) on the crate's branch (Im ≥ 0, and Re ≥ 0 when Im = 0), without branches.
@@ -286,6 +322,38 @@ pub(crate) fn sqrt_branch<F: Real, const FMA: bool>(x: F, y: F) -> (Cx<F>, F) {
     let im = select(x_pos, b, t);
     let re = select(y < F::ZERO, -re_mag, re_mag);
     (Cx::new(re, im), m)
+}
+
+/// √z on the crate's branch (Im ≥ 0, and Re ≥ 0 when Im = 0) for the exact path: from the real
+/// and imaginary parts (no polar form) with the stable half-angle formulas — the larger of
+/// √((|z| ± x)/2) by a square root, the other by a division — and `hypot` where x² + y² would
+/// underflow or overflow.
+///
+/// # Edge cases
+/// `z = 0` gives 0; a negative real `z` gives `i√|z|`; a tiny negative imaginary part produced by
+/// rounding is put on the branch by negating the root.
+#[inline]
+pub(crate) fn sqrt_branch_exact(z: Cx<f64>) -> Cx<f64> {
+    let (x, y) = (z.re, z.im);
+    let mut m = (x * x + y * y).sqrt();
+    if !(m > 1e-300 && m < 1e300) {
+        m = x.hypot(y);
+        if m == 0.0 {
+            return Cx::new(0.0, 0.0);
+        }
+    }
+    let w = if x >= 0.0 {
+        let a = (0.5 * (m + x)).sqrt();
+        Cx::new(a, 0.5 * y / a)
+    } else {
+        let b = (0.5 * (m - x)).sqrt().copysign(y);
+        Cx::new(0.5 * y / b, b)
+    };
+    if w.im < 0.0 || (w.im == 0.0 && w.re < 0.0) {
+        Cx::new(-w.re, -w.im)
+    } else {
+        w
+    }
 }
 
 /// e^x for x ≤ 0 (clamped below at `EXP_MIN`): n = round(x / ln 2), r = x − n ln 2 in two parts,
@@ -422,11 +490,12 @@ mod tests {
         for &x in &vals {
             for &y in &vals {
                 let (w, _) = sqrt_branch::<f64, true>(x, y);
-                let want = crate::fresnel::sqrt_branch(crate::Complex64::new(x, y));
+                let want = sqrt_branch_exact(Cx::new(x, y));
+                let size = want.norm_sqr::<false>().sqrt().max(1e-300);
                 assert!(
-                    (w.re - want.re).abs() <= 2e-16 * want.norm().max(1e-300)
-                        && (w.im - want.im).abs() <= 2e-16 * want.norm().max(1e-300),
-                    "sqrt({x}, {y}): {w:?} vs {want}"
+                    (w.re - want.re).abs() <= 2e-16 * size
+                        && (w.im - want.im).abs() <= 2e-16 * size,
+                    "sqrt({x}, {y}): {w:?} vs {want:?}"
                 );
             }
         }

@@ -1,0 +1,599 @@
+//! The one step of the composite recurrence (paper, Eqs. 1–4): the normal wave number q_j of a
+//! medium, the crossing of one boundary with the Fresnel coefficients folded in, the phase of one
+//! layer, and the energies of Eqs. 5–6 — written once, generic over what a lane is.
+//!
+//! H. Hirayama, K. Kaneda, H. Yamashita, Y. Monden, *An Accurate Illumination Model for Objects
+//! Coated with Multilayer Films*, Eurographics 2000, Sec. 3.
+//!
+//! Every evaluator of the crate is a loop around these functions, never a copy of them: the
+//! scalar reference path ([`crate::SampledStack`]), the batch kernel (lanes over angles,
+//! [`crate::kernel`]), the rough composites γs and γd ([`crate::rough`]) and Fresnel's single
+//! interface (the `fresnel` module). A *lane* is one real type ([`Real`]: f64 or f32) with the
+//! arithmetic of an [`Arith`]: [`Exact`] (f64, std's exp and sincos, a guarded division — the
+//! reference path) or [`Fast`] (branch-free polynomials and one shared reciprocal, so that a loop
+//! over a fixed number of lanes vectorises; a lane it cannot do exactly is reported, and the
+//! caller recomputes it with [`Exact`]).
+//!
+//! # Edge-case policies (each named once, here)
+//! - **cos θ₀** is clamped to [0, 1], NaN counting as 0 (grazing): [`clamp_cos`].
+//! - **q of a medium** is √((ñ − a)(ñ + a) + b) with a = s, b = 0 up to 45° and a = n₀, b = q₀²
+//!   beyond ([`Incidence`]); a medium of the ambient's index has q = q₀ exactly
+//!   ([`wave_number`]).
+//! - **Zero-thickness layers** are absent ([`Absent`], [`media`]), except medium N of a rough
+//!   substrate, whose index the He–Torrance interface needs.
+//! - **A boundary whose denominator vanishes** (both media at q = 0, or |D|² underflowing near
+//!   grazing) is absent: Γ = G, τ = T ([`cross`], exact path).
+//! - **The singular layer** (|q_j| < 0.1 |ñ_j| and Im β_j < 20, [`is_singular`]): the smooth
+//!   paths carry a run of such layers by their characteristic matrix
+//!   ([`crate::recurrence`]); the rough composites, whose seed sits on the boundary of medium N and
+//!   whose diffuse product multiplies per-boundary factors that are 0·∞ at q = 0, move the
+//!   Snell invariant off a real layer's critical point instead ([`nudge_off_critical`]).
+//! - **A SIMD lane goes to the exact path** when a layer is singular there, a phase exceeds the
+//!   argument reduction's range ([`Real::PHASE_LIMIT`]), the incidence is grazing (q₀ = 0) or the
+//!   result is not finite ([`Fast`] lanes only).
+//! - **cos θ in the last medium** above the substrate: [`cos_in_medium`].
+
+pub(crate) mod lane;
+
+use core::marker::PhantomData;
+
+use num_complex::Complex64;
+
+pub(crate) use lane::{Cx, Real};
+use lane::{exp_nonpositive, mad, select, sin_cos};
+
+use crate::Polarized;
+
+/// The arithmetic of a lane: the primitives that differ between the exact reference path and the
+/// vectorised one. Everything else in this module is shared.
+pub(crate) trait Arith: Copy {
+    /// The real type of a lane.
+    type F: Real;
+    /// Whether multiply-adds are fused.
+    const FMA: bool;
+    /// Whether a boundary whose denominator is zero is taken as absent (else its lane becomes
+    /// non-finite and the caller recomputes it exactly).
+    const GUARD: bool;
+    /// √z on the crate's branch (Im ≥ 0, Re ≥ 0 when Im = 0), and |z|.
+    fn sqrt_branch(z: Cx<Self::F>) -> (Cx<Self::F>, Self::F);
+    /// e^{iβ} for Im β ≥ 0.
+    fn exp_i(beta: Cx<Self::F>) -> Cx<Self::F>;
+    /// e^{ix} for a real x.
+    fn cis(x: Self::F) -> Cx<Self::F>;
+    /// (1/D_s, 1/D_p) = (conj(D_s)/|D_s|², conj(D_p)/|D_p|²), given |D_s|² and |D_p|².
+    fn reciprocals(
+        den: Polarized<Cx<Self::F>>,
+        dd_s: Self::F,
+        dd_p: Self::F,
+    ) -> Polarized<Cx<Self::F>>;
+
+    /// a · b + c, fused when [`Arith::FMA`].
+    #[inline(always)]
+    fn mad(a: Self::F, b: Self::F, c: Self::F) -> Self::F {
+        if Self::FMA {
+            mad::<Self::F, true>(a, b, c)
+        } else {
+            mad::<Self::F, false>(a, b, c)
+        }
+    }
+    /// x · y.
+    #[inline(always)]
+    fn mul(x: Cx<Self::F>, y: Cx<Self::F>) -> Cx<Self::F> {
+        if Self::FMA {
+            x.mul::<true>(y)
+        } else {
+            x.mul::<false>(y)
+        }
+    }
+    /// x · conj(y).
+    #[inline(always)]
+    fn mul_conj(x: Cx<Self::F>, y: Cx<Self::F>) -> Cx<Self::F> {
+        if Self::FMA {
+            x.mul_conj::<true>(y)
+        } else {
+            x.mul_conj::<false>(y)
+        }
+    }
+    /// a + x · b (the rounding order of num-complex without FMA).
+    #[inline(always)]
+    fn mul_add(x: Cx<Self::F>, b: Cx<Self::F>, a: Cx<Self::F>) -> Cx<Self::F> {
+        if Self::FMA {
+            x.mul_add::<true>(b, a)
+        } else {
+            x.mul_add::<false>(b, a)
+        }
+    }
+    /// |x|².
+    #[inline(always)]
+    fn norm_sqr(x: Cx<Self::F>) -> Self::F {
+        if Self::FMA {
+            x.norm_sqr::<true>()
+        } else {
+            x.norm_sqr::<false>()
+        }
+    }
+}
+
+/// The reference arithmetic: f64, std's exp and sincos (any phase), a square root that neither
+/// underflows nor overflows, one division per polarization.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Exact;
+
+impl Arith for Exact {
+    type F = f64;
+    const FMA: bool = false;
+    const GUARD: bool = true;
+    #[inline]
+    fn sqrt_branch(z: Cx<f64>) -> (Cx<f64>, f64) {
+        let q = lane::sqrt_branch_exact(z);
+        (q, q.norm_sqr::<false>())
+    }
+    #[inline]
+    fn exp_i(beta: Cx<f64>) -> Cx<f64> {
+        let mag = (-beta.im).exp();
+        let (sin, cos) = beta.re.sin_cos();
+        Cx::new(mag * cos, mag * sin)
+    }
+    #[inline]
+    fn cis(x: f64) -> Cx<f64> {
+        let (sin, cos) = x.sin_cos();
+        Cx::new(cos, sin)
+    }
+    #[inline]
+    fn reciprocals(den: Polarized<Cx<f64>>, dd_s: f64, dd_p: f64) -> Polarized<Cx<f64>> {
+        // Divisions, as num-complex's `inv` rounds.
+        let inv = |d: Cx<f64>, dd: f64| Cx::new(d.re / dd, -d.im / dd);
+        Polarized {
+            s: inv(den.s, dd_s),
+            p: inv(den.p, dd_p),
+        }
+    }
+}
+
+/// The vectorisable arithmetic: branch-free polynomial exp and sincos (exact to ~1 ulp for
+/// |Re β| ≤ [`Real::PHASE_LIMIT`]), one real reciprocal per boundary shared by s, p, γ and τ.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fast<F, const FMA: bool>(PhantomData<F>);
+
+impl<F: Real, const FMA: bool> Arith for Fast<F, FMA> {
+    type F = F;
+    const FMA: bool = FMA;
+    const GUARD: bool = false;
+    #[inline(always)]
+    fn sqrt_branch(z: Cx<F>) -> (Cx<F>, F) {
+        lane::sqrt_branch::<F, FMA>(z.re, z.im)
+    }
+    #[inline(always)]
+    fn exp_i(beta: Cx<F>) -> Cx<F> {
+        let mag = exp_nonpositive::<F, FMA>(-beta.im);
+        let (s, c) = sin_cos::<F, FMA>(beta.re);
+        Cx::new(mag * c, mag * s)
+    }
+    #[inline(always)]
+    fn cis(x: F) -> Cx<F> {
+        let (s, c) = sin_cos::<F, FMA>(x);
+        Cx::new(c, s)
+    }
+    #[inline(always)]
+    fn reciprocals(den: Polarized<Cx<F>>, dd_s: F, dd_p: F) -> Polarized<Cx<F>> {
+        let inv = F::ONE / (dd_s * dd_p);
+        Polarized {
+            s: den.s.conj().scale(dd_p * inv),
+            p: den.p.conj().scale(dd_s * inv),
+        }
+    }
+}
+
+/// cos θ₀ clamped to [0, 1], NaN counting as 0 (grazing), so that no input can produce a NaN.
+#[inline(always)]
+pub(crate) fn clamp_cos<F: Real>(c: F) -> F {
+    let c = select(c >= F::ZERO, c, F::ZERO);
+    select(c > F::ONE, F::ONE, c)
+}
+
+/// One direction of incidence as every medium sees it: q₀ = n₀ cos θ₀ and the form
+/// q_j = √((ñ_j − a)(ñ_j + a) + b) of its normal wave numbers.
+///
+/// Near normal incidence (q₀ ≥ s) a = s, b = 0: the factored form of the conventions. Beyond 45°
+/// (q₀ < s) a = n₀, b = q₀², using ñ_j² − s² = (ñ_j² − n₀²) + q₀². The second form does not round
+/// s at all, so a medium index-matched to the ambient one stays matched up to grazing (with the
+/// first, s = n₀√((1 − c)(1 + c)) rounded to f64 put glass | glass at a false critical angle near
+/// grazing: R = 1 instead of 0 at cos θ₀ = 1e-9). Its rounding error, ~ε·(|ñ_j² − n₀²| + q₀²), is
+/// the smaller of the two when q₀ < s.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Incidence<F> {
+    /// q₀ = n₀ cos θ₀.
+    pub q0: F,
+    /// The Snell invariant s = n₀ sin θ₀.
+    pub s: F,
+    a: F,
+    b: F,
+}
+
+impl<F: Real> Incidence<F> {
+    /// The incidence at cos θ₀ (clamped by [`clamp_cos`]) under an ambient medium of index n₀.
+    #[inline(always)]
+    pub(crate) fn new(n0: F, cos_theta: F) -> Self {
+        let c = clamp_cos(cos_theta);
+        let sin = ((F::ONE - c) * (F::ONE + c)).sqrt();
+        Self::from_invariants(n0, n0 * sin, n0 * c)
+    }
+
+    /// The incidence of Snell invariant s and q₀ (s² + q₀² = n₀²).
+    #[inline(always)]
+    pub(crate) fn from_invariants(n0: F, s: F, q0: F) -> Self {
+        let beyond_45 = q0 < s;
+        Self {
+            q0,
+            s,
+            a: select(beyond_45, n0, s),
+            b: select(beyond_45, q0 * q0, F::ZERO),
+        }
+    }
+}
+
+/// One medium below the ambient as the step sees it (in the lane's precision), with what the
+/// boundary at its top needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Medium<F> {
+    /// ñ.
+    pub n: Cx<F>,
+    /// ε = ñ².
+    pub eps: Cx<F>,
+    /// |ε| (the singular-layer test compares |q|² with 0.01 |ε|).
+    pub eps_abs: F,
+    /// k₀ d = 2π d/λ (0 for the substrate).
+    pub k0d: F,
+    /// c·ε of this medium (multiplies q of the medium above in the p admittance), with the real
+    /// scale c ≈ 1/√(|ε| |ε_above|), a power of two, that cancels from r_p and keeps both products
+    /// of order one.
+    pub pa: Cx<F>,
+    /// c·ε of the medium above (multiplies q of this medium).
+    pub pb: Cx<F>,
+    /// ñ is real.
+    pub real: bool,
+    /// ñ is real and equal to n₀: q = q₀ exactly (q₀² may underflow near grazing).
+    pub ambient_index: bool,
+    /// Whether the recurrence crosses this medium (zero-thickness layers are absent).
+    pub present: bool,
+}
+
+impl Medium<f64> {
+    /// A medium of index `n` and phase thickness k₀d below a medium of index `above` (present, not
+    /// marked as of the ambient's index: [`media`] sets both).
+    pub(crate) fn new(n: Complex64, k0d: f64, above: Complex64) -> Self {
+        let eps = n * n;
+        let eps_above = above * above;
+        // A power of two, so that c·ε rounds nothing.
+        let c = (-0.5 * (eps.norm() * eps_above.norm()).log2())
+            .round()
+            .exp2();
+        Self {
+            n: n.into(),
+            eps: eps.into(),
+            eps_abs: eps.norm(),
+            k0d,
+            pa: (eps * c).into(),
+            pb: (eps_above * c).into(),
+            real: n.im == 0.0,
+            ambient_index: false,
+            present: true,
+        }
+    }
+
+    /// This medium in another precision (rounded once from f64).
+    pub(crate) fn cast<F: Real>(&self) -> Medium<F> {
+        Medium {
+            n: self.n.cast(),
+            eps: self.eps.cast(),
+            eps_abs: F::of(self.eps_abs),
+            k0d: F::of(self.k0d),
+            pa: self.pa.cast(),
+            pb: self.pb.cast(),
+            real: self.real,
+            ambient_index: self.ambient_index,
+            present: self.present,
+        }
+    }
+}
+
+/// Which layers the recurrence leaves out (the zero-thickness policy).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Absent {
+    /// Zero-thickness layers are absent (the smooth paths).
+    ZeroThickness,
+    /// Zero-thickness layers are absent except medium N, whose index the He–Torrance interface
+    /// of a rough substrate needs.
+    ZeroThicknessButMediumN,
+    /// Every layer is crossed as given (the kernel's `Model::Complete`, for verification).
+    None,
+}
+
+/// Layers 1..N then the substrate, from (ñ, k₀d) pairs listed top-down, each with the boundary
+/// data of the medium the recurrence meets above it (the nearest present one, or the ambient).
+pub(crate) fn media(
+    n0: f64,
+    pieces: impl ExactSizeIterator<Item = (Complex64, f64)>,
+    absent: Absent,
+) -> Vec<Medium<f64>> {
+    let last = pieces.len() - 1;
+    let mut above = Complex64::new(n0, 0.0);
+    let mut out = Vec::with_capacity(pieces.len());
+    for (j, (n, k0d)) in pieces.enumerate() {
+        let mut m = Medium::new(n, k0d, above);
+        m.ambient_index = n.im == 0.0 && n.re == n0;
+        m.present = match absent {
+            Absent::ZeroThickness => j == last || k0d != 0.0,
+            Absent::ZeroThicknessButMediumN => j + 1 >= last || k0d != 0.0,
+            Absent::None => true,
+        };
+        if m.present {
+            above = n;
+        }
+        out.push(m);
+    }
+    out
+}
+
+/// q = ñ cos θ of a medium on the crate's branch (Im q ≥ 0, Re q ≥ 0 when Im q = 0), and |q|².
+///
+/// `real` must be `m.real` (a separate argument so that a caller that knows it at compile time
+/// gets one square root and no division for a transparent medium).
+#[inline(always)]
+pub(crate) fn wave_number<A: Arith>(
+    real: bool,
+    m: &Medium<A::F>,
+    inc: &Incidence<A::F>,
+) -> (Cx<A::F>, A::F) {
+    let (a, b) = (inc.a, inc.b);
+    let (q, mag) = if real {
+        // ñ real: q² is real, q = √q² or i√−q².
+        let x = if <A::F as Real>::PRODUCT_FORM_Q {
+            (m.n.re - a) * (m.n.re + a) + b
+        } else {
+            A::mad(-a, a, m.eps.re) + b
+        };
+        let mag = x.abs();
+        let t = mag.sqrt();
+        let pos = x >= A::F::ZERO;
+        (
+            Cx::new(select(pos, t, A::F::ZERO), select(pos, A::F::ZERO, t)),
+            mag,
+        )
+    } else {
+        let z = if <A::F as Real>::PRODUCT_FORM_Q {
+            let lo = Cx::new(m.n.re - a, m.n.im);
+            let hi = Cx::new(m.n.re + a, m.n.im);
+            let z = A::mul(lo, hi);
+            Cx::new(z.re + b, z.im)
+        } else {
+            Cx::new(A::mad(-a, a, m.eps.re) + b, m.eps.im)
+        };
+        A::sqrt_branch(z)
+    };
+    let matched = m.ambient_index;
+    (
+        Cx::new(
+            select(matched, inc.q0, q.re),
+            select(matched, A::F::ZERO, q.im),
+        ),
+        select(matched, inc.q0 * inc.q0, mag),
+    )
+}
+
+/// |q|² < 0.01 |ñ|²: a layer this close to its critical point counts as singular.
+pub(crate) const SINGULAR_Q2: f64 = 0.01;
+/// Above this Im β a singular layer is opaque enough for Eqs. 3–4 to be exact to rounding.
+pub(crate) const SINGULAR_MAX_IM_BETA: f64 = 20.0;
+
+/// Whether a layer with |q|² = `q_mag2`, |ε| = `eps_abs` and Im β = `beta_im` is singular: Eqs. 3–4
+/// approach 0/0 there (q → 0 makes r = ∓1 at both of its boundaries and e^{2iβ} → 1).
+#[inline(always)]
+pub(crate) fn is_singular<F: Real>(q_mag2: F, eps_abs: F, beta_im: F) -> bool {
+    (q_mag2 < F::of(SINGULAR_Q2) * eps_abs) & (beta_im < F::of(SINGULAR_MAX_IM_BETA))
+}
+
+/// Crosses the boundary at the top of medium `lo` (normal wave number `q_lo`) up into a medium of
+/// normal wave number `q_hi` (Eqs. 3–4 without the phase): from the up/down ratio G and the
+/// substrate/down ratio T at the top of `lo`, Γ and τ at the bottom of the medium above.
+///
+/// With the admittance-like a = q_hi, b = q_lo for s and a = c ε_lo q_hi, b = c ε_hi q_lo for p
+/// ([`Medium::pa`], [`Medium::pb`]), r = (a − b)/(a + b) and t = 2a/(a + b) substituted give
+///
+/// Γ = ((a − b) + G (a + b)) / D,   τ = 2a T / D,   D = (a + b) + G (a − b),
+///
+/// one complex division per polarization, done as conj(D)/|D|² ([`Arith::reciprocals`]). The p
+/// transmission is t_p = 2ε_lo q_hi/(ε_lo q_hi + ε_hi q_lo), Born & Wolf's t_p times ñ_lo/ñ_hi: the
+/// ratio telescopes over the stack to ñ_B/ñ₀, applied once ([`born_wolf_tau`], [`energies`]).
+/// With `WITH_TAU = false` τ is not formed and `t` is returned as it came; Γ is the same
+/// arithmetic either way, so an R-only evaluation equals a full one bit for bit.
+///
+/// # Edge cases
+/// On the exact path ([`Arith::GUARD`]) a polarization whose |D|² is zero (both media at q = 0, or
+/// underflow at grazing) has no boundary: Γ = G, τ = T.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+pub(crate) fn cross<A: Arith, const WITH_TAU: bool>(
+    q_hi: Cx<A::F>,
+    q_lo: Cx<A::F>,
+    lo: &Medium<A::F>,
+    g: Polarized<Cx<A::F>>,
+    t: Polarized<Cx<A::F>>,
+) -> (Polarized<Cx<A::F>>, Polarized<Cx<A::F>>) {
+    let a_p = A::mul(lo.pa, q_hi);
+    let b_p = A::mul(lo.pb, q_lo);
+    let (sum_s, dif_s) = (q_hi.add(q_lo), q_hi.sub(q_lo));
+    let (sum_p, dif_p) = (a_p.add(b_p), a_p.sub(b_p));
+    let num_s = A::mul_add(g.s, sum_s, dif_s);
+    let den_s = A::mul_add(g.s, dif_s, sum_s);
+    let num_p = A::mul_add(g.p, sum_p, dif_p);
+    let den_p = A::mul_add(g.p, dif_p, sum_p);
+    let dd_s = A::norm_sqr(den_s);
+    let dd_p = A::norm_sqr(den_p);
+    let w = A::reciprocals(Polarized { s: den_s, p: den_p }, dd_s, dd_p);
+    let (ws, wp) = (w.s, w.p);
+    let mut gamma = Polarized {
+        s: A::mul(num_s, ws),
+        p: A::mul(num_p, wp),
+    };
+    let mut tau = if WITH_TAU {
+        let two = A::F::of(2.0);
+        Polarized {
+            s: A::mul(A::mul(q_hi, t.s), ws.scale(two)),
+            p: A::mul(A::mul(a_p, t.p), wp.scale(two)),
+        }
+    } else {
+        t
+    };
+    if A::GUARD {
+        if dd_s == A::F::ZERO {
+            (gamma.s, tau.s) = (g.s, t.s);
+        }
+        if dd_p == A::F::ZERO {
+            (gamma.p, tau.p) = (g.p, t.p);
+        }
+    }
+    (gamma, tau)
+}
+
+/// The Fresnel coefficients r and t of the boundary at the top of medium `lo` for light from the
+/// medium above ([`cross`] with G = 0, T = 1; t_p in the step's normalization, Born & Wolf's times
+/// ñ_lo/ñ_hi).
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+pub(crate) fn fresnel<A: Arith>(
+    q_hi: Cx<A::F>,
+    q_lo: Cx<A::F>,
+    lo: &Medium<A::F>,
+) -> (Polarized<Cx<A::F>>, Polarized<Cx<A::F>>) {
+    let zero = Polarized::both(Cx::new(A::F::ZERO, A::F::ZERO));
+    let one = Polarized::both(Cx::new(A::F::ONE, A::F::ZERO));
+    cross::<A, true>(q_hi, q_lo, lo, zero, one)
+}
+
+/// The phase factors of one pass through a layer of phase β = q k₀d: e^{iβ} (one way, for τ in
+/// Eq. 4) and e^{2iβ} = (e^{iβ})² (there and back, for γ in Eq. 3). With `lossy = false` the
+/// caller knows Im β = 0 (a transparent layer below its critical angle): a pure rotation.
+#[inline(always)]
+pub(crate) fn phase<A: Arith>(lossy: bool, beta: Cx<A::F>) -> (Cx<A::F>, Cx<A::F>) {
+    let e1 = if lossy {
+        A::exp_i(beta)
+    } else {
+        A::cis(beta.re)
+    };
+    (e1, A::mul(e1, e1))
+}
+
+/// Carries Γ and τ at the bottom of a layer to its top: G = Γ e^{2iβ}, T = τ e^{iβ} (the phase of
+/// Eqs. 3–4). With `WITH_TAU = false`, `tau` is returned unchanged.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+pub(crate) fn propagate<A: Arith, const WITH_TAU: bool>(
+    gamma: Polarized<Cx<A::F>>,
+    tau: Polarized<Cx<A::F>>,
+    (e1, e2): (Cx<A::F>, Cx<A::F>),
+) -> (Polarized<Cx<A::F>>, Polarized<Cx<A::F>>) {
+    let g = Polarized {
+        s: A::mul(gamma.s, e2),
+        p: A::mul(gamma.p, e2),
+    };
+    let t = if WITH_TAU {
+        Polarized {
+            s: A::mul(tau.s, e1),
+            p: A::mul(tau.p, e1),
+        }
+    } else {
+        tau
+    };
+    (g, t)
+}
+
+/// Born & Wolf's τ_p from the recurrence's (see [`cross`]): τ_p · ñ₀/ñ_B.
+#[inline]
+pub(crate) fn born_wolf_tau(tau_p: Complex64, n0: f64, substrate: Complex64) -> Complex64 {
+    tau_p * n0 / substrate
+}
+
+/// Reflectance and transmittance per polarization from the composite amplitudes (Eqs. 5–6):
+/// R = |γ|², T_s = Re q_B/q₀ |τ_s|², T_p = Re(q_B ε̄_B) n₀²/(q₀ |ε_B|²) |τ_p|² (the telescoped
+/// ñ₀/ñ_B of [`cross`]'s τ_p included), each clamped to [0, 1]; T = 0 at grazing (q₀ = 0). With
+/// `WITH_TAU = false` T is 0.
+#[inline(always)]
+pub(crate) fn energies<A: Arith, const WITH_TAU: bool>(
+    gamma: Polarized<Cx<A::F>>,
+    tau: Polarized<Cx<A::F>>,
+    q_sub: Cx<A::F>,
+    sub: &Medium<A::F>,
+    n0: A::F,
+    q0: A::F,
+) -> (Polarized<A::F>, Polarized<A::F>) {
+    let zero = A::F::ZERO;
+    let clamp01 = |x: A::F| {
+        let x = select(x > zero, x, zero);
+        select(x > A::F::ONE, A::F::ONE, x)
+    };
+    let r = Polarized {
+        s: clamp01(A::norm_sqr(gamma.s)),
+        p: clamp01(A::norm_sqr(gamma.p)),
+    };
+    if !WITH_TAU {
+        return (r, Polarized::both(zero));
+    }
+    let pos = q0 > zero;
+    let inv_q0 = select(pos, A::F::ONE / select(pos, q0, A::F::ONE), zero);
+    let fs = lane::max(q_sub.re, zero) * inv_q0;
+    let fp = lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * (n0 * n0)
+        / (sub.eps_abs * sub.eps_abs)
+        * inv_q0;
+    let t = Polarized {
+        s: clamp01(fs * A::norm_sqr(tau.s)),
+        p: clamp01(fp * A::norm_sqr(tau.p)),
+    };
+    (r, t)
+}
+
+/// (cos θ, sin θ) of a direction in a transparent medium of real index `n` from its q there and
+/// the Snell invariant s, or `None` if the wave is evanescent there (Im q > 0).
+#[inline]
+pub(crate) fn cos_in_medium(q: Cx<f64>, s: f64, n: f64) -> Option<(f64, f64)> {
+    if q.im > 0.0 {
+        None
+    } else {
+        Some(((q.re / n).min(1.0), (s / n).min(1.0)))
+    }
+}
+
+/// Half-width, in units of n_j, of the window around a real layer's critical point where the rough
+/// composites move the Snell invariant (see the module docs).
+pub(crate) const ROUGH_CRITICAL_WINDOW: f64 = 1e-5;
+
+/// The rough composites' singular-layer policy: if a real layer j (`pieces`, top-down, each with
+/// the index of the medium above it) that differs from the medium above has |q_j|² within
+/// (1e-5 n_j)² of 0, the invariant moves to s = n_j √(1 ∓ 1e-10) (the side it was on), when that
+/// is still a real direction in the ambient medium. Returns the (possibly moved) incidence.
+pub(crate) fn nudge_off_critical(
+    n0: f64,
+    inc: Incidence<f64>,
+    layers: impl Iterator<Item = (Complex64, Complex64)>,
+) -> Incidence<f64> {
+    let w2 = ROUGH_CRITICAL_WINDOW * ROUGH_CRITICAL_WINDOW;
+    for (n, upper) in layers {
+        if n.im != 0.0 || n == upper {
+            continue;
+        }
+        let nj = n.re;
+        let q2 = (nj - inc.s) * (nj + inc.s);
+        if q2.abs() < w2 * nj * nj {
+            let s = if q2 >= 0.0 {
+                nj * (1.0 - w2).sqrt()
+            } else {
+                nj * (1.0 + w2).sqrt()
+            };
+            if s <= n0 {
+                return Incidence::from_invariants(n0, s, ((n0 - s) * (n0 + s)).sqrt());
+            }
+            break;
+        }
+    }
+    inc
+}
