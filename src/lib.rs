@@ -17,6 +17,15 @@
 //! - p coefficients follow Born & Wolf (r_p = −r_s at normal incidence).
 //! - Unpolarized values are the mean of s and p (Eq. 5); both are always available.
 //!
+//! ## Architecture
+//! Data flows one way: [`material`] and [`library`] give ñ(λ); a validated [`Stack`] is sampled
+//! ([`SampledStack`], one wavelength) or planned ([`SpectralPlan`], a wavelength grid); every
+//! evaluator — the scalar recurrence ([`recurrence`]), the SIMD batch kernel ([`kernel`]), the
+//! rough composites ([`rough`]) and [`fresnel`] — is a loop around one private step of Eqs. 1–6,
+//! generic over the lane type; [`colour`] and [`table`] build on them. `docs/architecture.md` in
+//! the repository maps every paper equation to the function that implements it and names the owner
+//! of each edge-case policy.
+//!
 //! ## Example
 //! ```
 //! use multifilm::{Layer, Material, Stack};
