@@ -236,7 +236,7 @@ impl SampledStack {
         let inc = Incidence::new(self.n0, cos_theta);
         let (gamma, tau, q_sub) = self.run::<WITH_TAU>(&inc);
         let sub = &self.media[self.media.len() - 1];
-        step::energies::<Exact, WITH_TAU>(gamma, tau, q_sub, sub, self.n0, inc.q0)
+        step::energies::<Exact, WITH_TAU>(gamma, tau, q_sub, sub, inc.q0)
     }
 
     /// The recurrence (Eqs. 1–4), bottom-up: Γ at the top, the step's τ (see [`step::cross`]) and

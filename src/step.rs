@@ -51,8 +51,10 @@ pub(crate) trait Arith: Copy {
     type F: Real;
     /// Whether multiply-adds are fused.
     const FMA: bool;
-    /// Whether a boundary whose denominator is zero is taken as absent (else its lane becomes
-    /// non-finite and the caller recomputes it exactly).
+    /// The exact path: a boundary whose denominator is zero is taken as absent, and a medium of
+    /// the ambient's index gets q = q₀ even where q₀² underflows. (On the fast path the first
+    /// makes the lane non-finite and the second is flagged by [`fast_lane_is_exact`]; the caller
+    /// recomputes such lanes exactly.)
     const GUARD: bool;
     /// √z on the crate's branch (Im ≥ 0, Re ≥ 0 when Im = 0), and |z|.
     fn sqrt_branch(z: Cx<Self::F>) -> (Cx<Self::F>, Self::F);
@@ -206,8 +208,10 @@ pub(crate) struct Incidence<F> {
     pub q0: F,
     /// The Snell invariant s = n₀ sin θ₀.
     pub s: F,
-    a: F,
-    b: F,
+    /// a of the form of q (s or n₀).
+    pub a: F,
+    /// b of the form of q (0 or q₀²).
+    pub b: F,
 }
 
 impl<F: Real> Incidence<F> {
@@ -254,6 +258,8 @@ pub(crate) struct Medium<F> {
     pub real: bool,
     /// ñ is real and equal to n₀: q = q₀ exactly (q₀² may underflow near grazing).
     pub ambient_index: bool,
+    /// n₀²/|ε|², the p flux factor of T when this medium is the substrate ([`energies`]).
+    pub flux_p: F,
     /// Whether the recurrence crosses this medium (zero-thickness layers are absent).
     pub present: bool,
 }
@@ -277,6 +283,7 @@ impl Medium<f64> {
             pb: (eps_above * c).into(),
             real: n.im == 0.0,
             ambient_index: false,
+            flux_p: 0.0,
             present: true,
         }
     }
@@ -292,6 +299,7 @@ impl Medium<f64> {
             pb: self.pb.cast(),
             real: self.real,
             ambient_index: self.ambient_index,
+            flux_p: F::of(self.flux_p),
             present: self.present,
         }
     }
@@ -322,6 +330,7 @@ pub(crate) fn media(
     for (j, (n, k0d)) in pieces.enumerate() {
         let mut m = Medium::new(n, k0d, above);
         m.ambient_index = n.im == 0.0 && n.re == n0;
+        m.flux_p = n0 * n0 / (m.eps_abs * m.eps_abs);
         m.present = match absent {
             Absent::ZeroThickness => j == last || k0d != 0.0,
             Absent::ZeroThicknessButMediumN => j + 1 >= last || k0d != 0.0,
@@ -335,7 +344,8 @@ pub(crate) fn media(
     out
 }
 
-/// q = ñ cos θ of a medium on the crate's branch (Im q ≥ 0, Re q ≥ 0 when Im q = 0), and |q|².
+/// q = ñ cos θ of a medium on the crate's branch (Im q ≥ 0, Re q ≥ 0 when Im q = 0), and |q|²;
+/// a medium of the ambient's index has q = q₀.
 ///
 /// `real` must be `m.real` (a separate argument so that a caller that knows it at compile time
 /// gets one square root and no division for a transparent medium).
@@ -371,14 +381,19 @@ pub(crate) fn wave_number<A: Arith>(
         };
         A::sqrt_branch(z)
     };
-    let matched = m.ambient_index;
-    (
-        Cx::new(
-            select(matched, inc.q0, q.re),
-            select(matched, A::F::ZERO, q.im),
-        ),
-        select(matched, inc.q0 * inc.q0, mag),
-    )
+    if A::GUARD && m.ambient_index {
+        // Beyond 45° the form above gives √(q₀²) = q₀ exactly unless q₀² underflows.
+        return (Cx::real(inc.q0), inc.q0 * inc.q0);
+    }
+    (q, mag)
+}
+
+/// Whether the fast arithmetic is exact to rounding for an incidence: not grazing (q₀ > 0) and
+/// q₀² a normal number, so that a medium of the ambient's index gets q = q₀ from [`wave_number`]
+/// beyond 45° (and to rounding below).
+#[inline(always)]
+pub(crate) fn fast_lane_is_exact<F: Real>(inc: &Incidence<F>) -> bool {
+    inc.q0 * inc.q0 >= F::MIN_POSITIVE
 }
 
 /// |q|² < 0.01 |ñ|²: a layer this close to its critical point counts as singular.
@@ -524,7 +539,6 @@ pub(crate) fn energies<A: Arith, const WITH_TAU: bool>(
     tau: Polarized<Cx<A::F>>,
     q_sub: Cx<A::F>,
     sub: &Medium<A::F>,
-    n0: A::F,
     q0: A::F,
 ) -> (Polarized<A::F>, Polarized<A::F>) {
     let zero = A::F::ZERO;
@@ -542,9 +556,7 @@ pub(crate) fn energies<A: Arith, const WITH_TAU: bool>(
     let pos = q0 > zero;
     let inv_q0 = select(pos, A::F::ONE / select(pos, q0, A::F::ONE), zero);
     let fs = lane::max(q_sub.re, zero) * inv_q0;
-    let fp = lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * (n0 * n0)
-        / (sub.eps_abs * sub.eps_abs)
-        * inv_q0;
+    let fp = lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * sub.flux_p * inv_q0;
     let t = Polarized {
         s: clamp01(fs * A::norm_sqr(tau.s)),
         p: clamp01(fp * A::norm_sqr(tau.p)),

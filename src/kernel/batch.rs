@@ -32,7 +32,13 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bo
 ) {
     let last = media.len() - 1;
     let sub = &media[last];
-    let mut inc = [Incidence::from_invariants(F::ONE, F::ZERO, F::ONE); L];
+    // Structure of arrays: each part of the incidence in its own lane array.
+    let mut inc = IncidenceLanes {
+        q0: [F::ZERO; L],
+        s: [F::ZERO; L],
+        a: [F::ZERO; L],
+        b: [F::ZERO; L],
+    };
     let mut st = State {
         q_lo: Soa::filled(F::ZERO),
         g: Polarized::both(Soa::filled(F::ZERO)),
@@ -40,9 +46,10 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bo
     };
     for l in 0..L {
         let c = cos_theta[l];
-        inc[l] = Incidence::new(n0, c);
-        out.bad[l] = !c.finite() | (inc[l].q0 == F::ZERO);
-        let (q, _) = step::wave_number::<Fast<F, FMA>>(false, sub, &inc[l]);
+        let one = Incidence::new(n0, c);
+        inc.set(l, one);
+        out.bad[l] = !c.finite() | !step::fast_lane_is_exact(&one);
+        let (q, _) = step::wave_number::<Fast<F, FMA>>(false, sub, &one);
         st.q_lo.set(l, q);
     }
     let q_sub = st.q_lo;
@@ -58,7 +65,7 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bo
     }
     let top = &media[0];
     for l in 0..L {
-        let q0 = Cx::real(inc[l].q0);
+        let q0 = Cx::real(inc.q0[l]);
         let (gamma, tau) = step::cross::<Fast<F, FMA>, WITH_TAU>(
             q0,
             st.q_lo.get(l),
@@ -67,12 +74,36 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bo
             at(&st.t, l),
         );
         let (r, t) =
-            step::energies::<Fast<F, FMA>, WITH_TAU>(gamma, tau, q_sub.get(l), sub, n0, inc[l].q0);
+            step::energies::<Fast<F, FMA>, WITH_TAU>(gamma, tau, q_sub.get(l), sub, inc.q0[l]);
         out.bad[l] |= !(r.s + r.p + t.s + t.p).finite();
         out.rs[l] = r.s;
         out.rp[l] = r.p;
         out.ts[l] = t.s;
         out.tp[l] = t.p;
+    }
+}
+
+/// The incidence of every lane, structure-of-arrays.
+struct IncidenceLanes<F, const L: usize> {
+    q0: [F; L],
+    s: [F; L],
+    a: [F; L],
+    b: [F; L],
+}
+
+impl<F: Real, const L: usize> IncidenceLanes<F, L> {
+    #[inline(always)]
+    fn set(&mut self, l: usize, inc: Incidence<F>) {
+        (self.q0[l], self.s[l], self.a[l], self.b[l]) = (inc.q0, inc.s, inc.a, inc.b);
+    }
+    #[inline(always)]
+    fn get(&self, l: usize) -> Incidence<F> {
+        Incidence {
+            q0: self.q0[l],
+            s: self.s[l],
+            a: self.a[l],
+            b: self.b[l],
+        }
     }
 }
 
@@ -92,14 +123,14 @@ struct State<F, const L: usize> {
 fn layer<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const REAL: bool>(
     me: &Medium<F>,
     below: &Medium<F>,
-    inc: &[Incidence<F>; L],
+    inc: &IncidenceLanes<F, L>,
     st: &mut State<F, L>,
     bad: &mut [bool; L],
 ) {
     let mut q = Soa::<F, L>::filled(F::ZERO);
     let mut lossy = false;
     for l in 0..L {
-        let (ql, mag) = step::wave_number::<Fast<F, FMA>>(REAL, me, &inc[l]);
+        let (ql, mag) = step::wave_number::<Fast<F, FMA>>(REAL, me, &inc.get(l));
         let singular = step::is_singular(mag, me.eps_abs, ql.im * me.k0d);
         bad[l] |= singular | ((ql.re * me.k0d).abs() > F::PHASE_LIMIT);
         lossy |= ql.im != F::ZERO;
