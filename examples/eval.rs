@@ -201,7 +201,7 @@ fn run_colour(
     use multifilm::colour::{
         Adaptation, BandOptions, Clamping, Illuminant, Observer, Sampling, StackColour,
     };
-    let illuminant = Illuminant::by_name(illuminant).map_err(|e| format!("--colour: {e}"))?;
+    let illuminant = Illuminant::from_name(illuminant).map_err(|e| format!("--colour: {e}"))?;
     let observer = match &o.observer {
         Some(name) => Observer::from_name(name).map_err(|e| format!("--observer: {e}"))?,
         None => Observer::Cie1931,

@@ -137,7 +137,7 @@ pub fn run(args: &[String]) -> Result<(), String> {
         ),
     };
     let name = o.name.clone().unwrap_or(default_name);
-    let illuminant = Illuminant::by_name(&o.illuminant).map_err(|e| e.to_string())?;
+    let illuminant = Illuminant::from_name(&o.illuminant).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(&o.out)
         .map_err(|e| format!("cannot create '{}': {e}", o.out.display()))?;
     plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())

@@ -27,7 +27,7 @@ fn constant(n: f64, k: f64) -> Fallible<Material> {
 /// The test cases: name and stack (Si, Au and Cu from the crate's library, other indices
 /// constant; see the report).
 fn cases() -> Fallible<Vec<(String, Stack)>> {
-    let si = || -> Fallible<Material> { Ok(library::material("Si")?) };
+    let si = || -> Fallible<Material> { Ok(library::from_name("Si")?) };
     let mut out = Vec::new();
     for d in [100.0, 500.0, 1000.0, 5000.0, 20000.0] {
         let label = if d >= 1000.0 {
@@ -72,10 +72,10 @@ fn cases() -> Fallible<Vec<(String, Stack)>> {
             1.0,
             vec![
                 film(1.4, 0.0, 1000.0)?,
-                Layer::new(library::material("Au")?, 5.0),
+                Layer::new(library::from_name("Au")?, 5.0),
                 film(1.4, 0.0, 1000.0)?,
             ],
-            library::material("Cu")?,
+            library::from_name("Cu")?,
         )?,
     ));
     Ok(out)
@@ -150,7 +150,7 @@ fn main() -> Fallible<()> {
     let mut ref_eval_us = 0.0;
     let mut timed = 0usize;
     for name in ILLUMINANTS {
-        let illuminant = Illuminant::by_name(name)?;
+        let illuminant = Illuminant::from_name(name)?;
         for (ci, (case, stack)) in cases.iter().enumerate() {
             let reference = StackColour::new(
                 stack,
@@ -579,7 +579,7 @@ between them, integrated with the same exact weights: exactly N evaluations.
   paper's Table 1 stacks — Teapot: air | 1.4, 1000 nm | 0.05 + 3.3i, 5 nm | 1.4, 1000 nm |
   1.0 + 6.9i (the paper's constant indices); Cylinder: air | 2.0 | 1.4 | 2.0 | 1.4 (each
   1000 nm) | Si; Sphere: air | 1.4, 1000 nm | Au, 5 nm | 1.4, 1000 nm | Cu. Si, Au and Cu are the
-  crate's library materials (`library::material`: Si = Green 2008, Au and Cu = McPeak et al.
+  crate's library materials (`library::from_name`: Si = Green 2008, Au and Cu = McPeak et al.
   2015, tabulated n, k interpolated linearly), so the plan samples dispersive indices at every
   sub-sample.
 - Angles 0°, 45°, 75°; illuminants D65 and F8.

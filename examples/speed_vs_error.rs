@@ -73,7 +73,7 @@ struct Method {
 fn stacks() -> Fallible<Vec<(String, Stack)>> {
     Ok(multifilm::paper::table1()?
         .into_iter()
-        .map(|(name, stack)| (name.to_string(), stack))
+        .map(|t| (t.name.to_string(), t.stack))
         .collect())
 }
 

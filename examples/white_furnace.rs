@@ -172,7 +172,8 @@ fn main() {
     }
     for sigma0 in [25.0, 50.0] {
         // A perfect reflector: |F|² = 1 in both the specular and the directional-diffuse term.
-        let ht = HeTorrance::new(sigma0, TAU_NM, 1.0, Complex64::new(1.0, 6.9), WAVELENGTH_NM);
+        let ht = HeTorrance::new(sigma0, TAU_NM, 1.0, Complex64::new(1.0, 6.9), WAVELENGTH_NM)
+            .expect("valid interface");
         for th in angles {
             let cl = th.to_radians().cos();
             let kr = ht.specular_attenuation(cl).powi(2);

@@ -34,14 +34,13 @@ mod spaces;
 mod weights;
 
 pub use band::{Adaptation, BandOptions, BandPlan, Sampling, StackColour};
-pub use data::SHARMA_2005_CSV;
 pub use spaces::{
-    Clamping, GamutExcess, Lab, LinearSrgb, Srgb, Xyz, bradford_matrix, decode_channel,
-    delta_e_2000, encode_channel,
+    Chromaticity, Clamping, GamutExcess, Lab, LinearSrgb, Srgb, Xyz, bradford_matrix,
+    decode_channel, delta_e_2000, encode_channel,
 };
 pub use weights::{Bins, SpectralWeights, Spectrum};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, NameKind, Result};
 use crate::stack::Stack;
 
 /// The code in `docs/colour.md` is compiled and run as a doctest.
@@ -99,7 +98,8 @@ impl Observer {
     /// The observer named `1931`/`2` or `1964`/`10` (an optional `CIE`, `deg` or `°` is ignored).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for any other name.
+    /// [`Error::UnknownName`] (kind [`NameKind::Observer`]) for any other name, suggesting `1931`
+    /// and `1964`.
     pub fn from_name(name: &str) -> Result<Self> {
         let key: String = name
             .to_ascii_lowercase()
@@ -112,10 +112,11 @@ impl Observer {
         match key.as_str() {
             "1931" | "2" => Ok(Observer::Cie1931),
             "1964" | "10" => Ok(Observer::Cie1964),
-            _ => Err(Error::InvalidParameter {
-                what: "observer".into(),
-                reason: format!("unknown observer '{name}'; use 1931 (2°) or 1964 (10°)"),
-            }),
+            _ => Err(Error::unknown_name(
+                NameKind::Observer,
+                name,
+                [Observer::Cie1931.name(), Observer::Cie1964.name()],
+            )),
         }
     }
 }
@@ -156,31 +157,19 @@ impl Illuminant {
     /// `FL3.1` … `FL3.15` (`FL3_1` and `FL1` … `FL12` for F1 … F12 are accepted too).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the closest known illuminants.
-    pub fn by_name(name: &str) -> Result<Self> {
+    /// [`Error::UnknownName`] (kind [`NameKind::Illuminant`]) with up to four of the closest
+    /// names.
+    pub fn from_name(name: &str) -> Result<Self> {
         let key = normalise_name(name);
         let all = data::illuminants();
-        if let Some(d) = all.iter().find(|d| normalise_name(&d.name) == key) {
-            return Ok(Self { data: d });
+        match all.iter().find(|d| normalise_name(&d.name) == key) {
+            Some(d) => Ok(Self { data: d }),
+            None => Err(Error::unknown_name(
+                NameKind::Illuminant,
+                name,
+                Illuminant::names(),
+            )),
         }
-        let mut scored: Vec<(usize, &str)> = all
-            .iter()
-            .map(|d| {
-                (
-                    edit_distance(&key, &normalise_name(&d.name)),
-                    d.name.as_str(),
-                )
-            })
-            .collect();
-        scored.sort_by_key(|&(d, _)| d);
-        let suggestions: Vec<&str> = scored.iter().take(3).map(|&(_, n)| n).collect();
-        Err(Error::InvalidParameter {
-            what: "illuminant".into(),
-            reason: format!(
-                "unknown illuminant '{name}'; did you mean {}? (known: D65, A, F1…F12, FL3.1…FL3.15)",
-                suggestions.join(", ")
-            ),
-        })
     }
 
     /// CIE standard illuminant D65.
@@ -276,20 +265,6 @@ fn normalise_name(name: &str) -> String {
     key
 }
 
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, &cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
-    }
-    prev[b.len()]
-}
-
 /// XYZ of the unpolarized reflection of `stack` at incidence cos θ₀ under `illuminant`, with
 /// `bins` band-averaged bins over 360–830 nm ([`Sampling::Bands`] with default options).
 ///
@@ -313,9 +288,19 @@ pub fn reflection_xyz(
     Ok(c.reflectance_xyz(cos_theta))
 }
 
+/// The colour of a reflection in sRGB: encoded for display, and linear before clamping (so that
+/// out-of-gamut colours can be seen).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SrgbReflection {
+    /// Encoded sRGB, after the adaptation and the clamping asked for.
+    pub encoded: Srgb,
+    /// Linear sRGB after the adaptation, before clamping (components may be < 0 or > 1).
+    pub linear: LinearSrgb,
+}
+
 /// Encoded sRGB of the unpolarized reflection of `stack` at incidence cos θ₀ under `illuminant`
-/// (CIE 1931 observer, `bins` band-averaged bins), after `adaptation` and `clamping`; also returns
-/// the unclamped linear sRGB so that out-of-gamut colours can be seen.
+/// (CIE 1931 observer, `bins` band-averaged bins), after `adaptation` and `clamping`, with the
+/// unclamped linear sRGB beside it.
 ///
 /// This plans the stack on every call; to evaluate many angles keep a [`StackColour`].
 ///
@@ -328,7 +313,7 @@ pub fn reflection_srgb(
     bins: usize,
     adaptation: Adaptation,
     clamping: Clamping,
-) -> Result<(Srgb, LinearSrgb)> {
+) -> Result<SrgbReflection> {
     let c = StackColour::new(
         stack,
         illuminant,
@@ -337,5 +322,8 @@ pub fn reflection_srgb(
     )?
     .with_adaptation(adaptation);
     let linear = c.linear_srgb(c.reflectance_xyz(cos_theta));
-    Ok((linear.encode(clamping), linear))
+    Ok(SrgbReflection {
+        encoded: linear.encode(clamping),
+        linear,
+    })
 }

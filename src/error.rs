@@ -87,11 +87,15 @@ pub enum Error {
         /// The wavelength in nm.
         wavelength_nm: f64,
     },
-    /// A material name that is not in the library.
-    UnknownMaterial {
+    /// A name that names nothing of its kind: a material not in the library, an illuminant or an
+    /// observer that is not built in, a table channel or angle parameter that does not exist.
+    UnknownName {
+        /// What kind of thing was looked up.
+        kind: NameKind,
         /// The name asked for.
         name: String,
-        /// The closest names in the library.
+        /// The closest known names, best first (names containing the one asked for, then by edit
+        /// distance, case-insensitive); empty only if nothing of the kind exists.
         suggestions: Vec<String>,
     },
     /// An invalid parameter (roughness, grid, tolerance, option): the message says which and why.
@@ -201,8 +205,12 @@ impl fmt::Display for Error {
                 "{what}: the dispersion formula gives no valid index at {N_wavelength_nm} nm (n^2 <= 0 or not finite)",
                 N_wavelength_nm = Num(*wavelength_nm)
             ),
-            Error::UnknownMaterial { name, suggestions } => {
-                write!(f, "unknown material '{name}'")?;
+            Error::UnknownName {
+                kind,
+                name,
+                suggestions,
+            } => {
+                write!(f, "unknown {kind} '{name}'")?;
                 if !suggestions.is_empty() {
                     write!(f, "; did you mean {}?", suggestions.join(", "))?;
                 }
@@ -232,6 +240,93 @@ impl fmt::Display for Num {
     }
 }
 
+/// What kind of thing a name was looked up for (in [`Error::UnknownName`]).
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum NameKind {
+    /// A material of the built-in library ([`crate::library::from_name`]).
+    Material,
+    /// A CIE illuminant ([`crate::colour::Illuminant::from_name`]).
+    Illuminant,
+    /// A CIE observer ([`crate::colour::Observer::from_name`]).
+    Observer,
+    /// A table channel (`R`, `T_s`, …).
+    Channel,
+    /// A table's angle parameter (`cos_theta`, `theta`, …).
+    AngleParameter,
+}
+
+impl NameKind {
+    /// The kind in words, as error messages print it (`material`, `table channel`, …).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            NameKind::Material => "material",
+            NameKind::Illuminant => "illuminant",
+            NameKind::Observer => "observer",
+            NameKind::Channel => "table channel",
+            NameKind::AngleParameter => "angle parameter",
+        }
+    }
+}
+
+impl fmt::Display for NameKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// How many names an [`Error::UnknownName`] suggests at most.
+const MAX_SUGGESTIONS: usize = 4;
+
+impl Error {
+    /// The error for a name of `kind` that is none of `known`, with the closest known names as
+    /// suggestions: names that contain the one asked for first (for two or more characters), then
+    /// by edit distance, both case-insensitive, ties in alphabetical order; at most four.
+    pub(crate) fn unknown_name<'a>(
+        kind: NameKind,
+        name: &str,
+        known: impl IntoIterator<Item = &'a str>,
+    ) -> Self {
+        let wanted = name.trim().to_lowercase();
+        let mut scored: Vec<(bool, usize, &str)> = known
+            .into_iter()
+            .map(|candidate| {
+                let lower = candidate.to_lowercase();
+                let contains = wanted.chars().count() >= 2 && lower.contains(&wanted);
+                (!contains, edit_distance(&wanted, &lower), candidate)
+            })
+            .collect();
+        scored.sort_unstable();
+        scored.dedup_by(|a, b| a.2 == b.2);
+        Error::UnknownName {
+            kind,
+            name: name.to_string(),
+            suggestions: scored
+                .into_iter()
+                .take(MAX_SUGGESTIONS)
+                .map(|(_, _, n)| n.to_string())
+                .collect(),
+        }
+    }
+}
+
+/// The Levenshtein distance between two strings (insertions, deletions and substitutions of
+/// chars, each costing 1), in one row of memory.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let substitute = diagonal + usize::from(ca != cb);
+            diagonal = row[j + 1];
+            row[j + 1] = substitute.min(row[j] + 1).min(diagonal + 1);
+        }
+    }
+    row[b.len()]
+}
+
 /// The crate's result type.
 pub type Result<T> = std::result::Result<T, Error>;
 
@@ -244,5 +339,58 @@ pub(crate) fn finite(what: impl FnOnce() -> String, value: f64) -> Result<f64> {
             what: what(),
             value,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_counts_insertions_deletions_substitutions() {
+        assert_eq!(edit_distance("", ""), 0);
+        assert_eq!(edit_distance("ag", "ag"), 0);
+        assert_eq!(edit_distance("agg", "ag"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(edit_distance("", "abc"), 3);
+        assert_eq!(edit_distance("flaw", "lawn"), 2);
+        assert_eq!(edit_distance("fl3.10", "fl3.1"), 1);
+        // Counted in chars, not bytes.
+        assert_eq!(edit_distance("2°", "2"), 1);
+    }
+
+    #[test]
+    fn unknown_name_ranks_containing_names_then_distance() {
+        let known = [
+            "Ag_JohnsonChristy1972",
+            "Ag",
+            "Al",
+            "Au",
+            "air",
+            "H2O",
+            "Al2O3",
+        ];
+        match Error::unknown_name(NameKind::Material, "ag_johnson", known) {
+            Error::UnknownName {
+                kind,
+                name,
+                suggestions,
+            } => {
+                assert_eq!(kind, NameKind::Material);
+                assert_eq!(name, "ag_johnson");
+                assert_eq!(suggestions.len(), 4);
+                assert_eq!(suggestions[0], "Ag_JohnsonChristy1972");
+            }
+            other => panic!("{other:?}"),
+        }
+        // A one-letter name is not "contained": edit distance alone, ties alphabetical.
+        let e = Error::unknown_name(NameKind::Illuminant, "B", ["D65", "A", "F1"]);
+        assert_eq!(
+            e.to_string(),
+            "unknown illuminant 'B'; did you mean A, F1, D65?"
+        );
+        // Nothing of the kind: no suggestion, no "did you mean".
+        let e = Error::unknown_name(NameKind::Channel, "X", []);
+        assert_eq!(e.to_string(), "unknown table channel 'X'");
     }
 }

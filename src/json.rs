@@ -234,7 +234,7 @@ impl Ctx {
 
     fn material(&self, v: &Value, path: &str) -> Result<Material> {
         match v {
-            Value::String(name) => crate::library::material(name).map_err(|e| at(path, e)),
+            Value::String(name) => crate::library::from_name(name).map_err(|e| at(path, e)),
             Value::Number(n) => {
                 let n = n.as_f64().unwrap_or(f64::NAN);
                 Material::constant(n, 0.0).map_err(|e| at(path, e))
@@ -401,7 +401,7 @@ impl Ctx {
                     format!("expected a string, found {}", kind(name)),
                 )
             })?;
-            return crate::library::material(name).map_err(|e| at(path, e));
+            return crate::library::from_name(name).map_err(|e| at(path, e));
         }
         Err(parse_err(
             path,

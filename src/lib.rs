@@ -52,7 +52,7 @@ pub mod rough;
 pub mod stack;
 pub mod table;
 
-pub use error::{Error, Result};
+pub use error::{Error, NameKind, Result};
 pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 pub use num_complex::Complex64;
 pub use recurrence::{Amplitudes, Polarized, Response, SampledStack, SpectralPlan};

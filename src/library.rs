@@ -6,7 +6,7 @@
 //! (`tools/gen_formulas.py`).
 //!
 //! # Names
-//! Lookup with [`material`] is case-insensitive:
+//! Lookup with [`from_name`] is case-insensitive:
 //! - every table by its file stem, e.g. `Ag_JohnsonChristy1972`, `Si_Green2008`;
 //! - every formula by its TOML name, e.g. `SiO2_fused_Malitson1965`, `N-BK7_SCHOTT`;
 //! - `N-BK7_SCHOTT_k` (a k-only table) gives the same material as `N-BK7_SCHOTT`: the SCHOTT
@@ -31,12 +31,12 @@
 //! # Example
 //! ```
 //! use multifilm::library;
-//! let ag = library::material("ag")?; // case-insensitive short name
+//! let ag = library::from_name("ag")?; // case-insensitive short name
 //! assert_eq!(ag.name(), "Ag_McPeak2015");
 //! let n = ag.index_at(550.0)?;
 //! assert!(n.re < 0.1 && n.im > 3.5);
 //! assert!(ag.index_at(250.0).is_err()); // McPeak starts at 300 nm
-//! let err = library::material("Agg").unwrap_err().to_string();
+//! let err = library::from_name("Agg").unwrap_err().to_string();
 //! assert!(err.contains("did you mean Ag"));
 //! # Ok::<(), multifilm::Error>(())
 //! ```
@@ -45,7 +45,7 @@ use std::borrow::Cow;
 use std::fmt;
 use std::sync::OnceLock;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, NameKind, Result};
 use crate::material::{Formula, Material, NkTable};
 
 #[rustfmt::skip]
@@ -263,8 +263,8 @@ const UNIT_INDEX_NAMES: [&str; 2] = ["air", "vacuum"];
 /// a short name (see the [module docs](self)), `air` or `vacuum`.
 ///
 /// # Errors
-/// [`Error::UnknownMaterial`] with the closest names (by edit distance, case-insensitive).
-pub fn material(name: &str) -> Result<Material> {
+/// [`Error::UnknownName`] (kind [`NameKind::Material`]) with up to four of the closest names.
+pub fn from_name(name: &str) -> Result<Material> {
     let wanted = name.trim();
     if let Some(unit) = UNIT_INDEX_NAMES
         .iter()
@@ -295,10 +295,7 @@ pub fn material(name: &str) -> Result<Material> {
     {
         return formula_material(formula);
     }
-    Err(Error::UnknownMaterial {
-        name: name.to_string(),
-        suggestions: suggestions(wanted),
-    })
+    Err(Error::unknown_name(NameKind::Material, name, all_names()))
 }
 
 /// The parsed table number `i`, parsed on first use and then shared (the returned table borrows
@@ -376,30 +373,7 @@ fn formula_material(data: &FormulaData) -> Result<Material> {
     Material::from_formula(data.name, formula, Some(data.valid_nm), k_table)
 }
 
-/// Up to four library names closest to `name`: names containing it first, then by edit
-/// distance, both case-insensitive.
-fn suggestions(name: &str) -> Vec<String> {
-    let wanted = name.to_ascii_lowercase();
-    let mut scored: Vec<(usize, usize, &'static str)> = all_names()
-        .map(|candidate| {
-            let lower = candidate.to_ascii_lowercase();
-            let contains = wanted.len() >= 2 && lower.contains(&wanted);
-            (
-                usize::from(!contains),
-                edit_distance(&wanted, &lower),
-                candidate,
-            )
-        })
-        .collect();
-    scored.sort();
-    scored
-        .into_iter()
-        .take(4)
-        .map(|(_, _, n)| n.to_string())
-        .collect()
-}
-
-/// Every name [`material`] accepts, in the order of [`entries`].
+/// Every name [`from_name`] accepts, in the order of [`entries`].
 fn all_names() -> impl Iterator<Item = &'static str> {
     DEFAULTS
         .iter()
@@ -407,22 +381,6 @@ fn all_names() -> impl Iterator<Item = &'static str> {
         .chain(UNIT_INDEX_NAMES)
         .chain(TABLES.iter().map(|t| t.stem))
         .chain(FORMULAS.iter().map(|f| f.name))
-}
-
-/// The Levenshtein distance between two strings, counted in chars.
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
-            let substitute = diagonal + usize::from(ca != cb);
-            diagonal = row[j + 1];
-            row[j + 1] = substitute.min(row[j] + 1).min(diagonal + 1);
-        }
-    }
-    row[b.len()]
 }
 
 /// What kind of library name an [`Entry`] is.
@@ -469,7 +427,7 @@ pub enum EntryKind {
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct Entry {
-    /// The name [`material`] accepts (case-insensitive).
+    /// The name [`from_name`] accepts (case-insensitive).
     pub name: &'static str,
     /// What the name is.
     pub kind: EntryKind,
@@ -515,7 +473,7 @@ fn build_entries() -> Vec<Entry> {
         });
     }
     for f in &FORMULAS {
-        let range_nm = material(f.name).ok().and_then(|m| m.range_nm());
+        let range_nm = from_name(f.name).ok().and_then(|m| m.range_nm());
         datasets.push(Entry {
             name: f.name,
             kind: EntryKind::Formula {
@@ -675,16 +633,6 @@ fn parse_csv_rows<const N: usize>(what: &str, text: &str, header: &str) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn edit_distance_counts_insertions_deletions_substitutions() {
-        assert_eq!(edit_distance("", ""), 0);
-        assert_eq!(edit_distance("ag", "ag"), 0);
-        assert_eq!(edit_distance("agg", "ag"), 1);
-        assert_eq!(edit_distance("kitten", "sitting"), 3);
-        assert_eq!(edit_distance("", "abc"), 3);
-        assert_eq!(edit_distance("flaw", "lawn"), 2);
-    }
 
     #[test]
     fn names_are_unique_case_insensitively() {

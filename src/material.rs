@@ -278,22 +278,12 @@ impl Material {
     /// # Errors
     /// As [`Material::constant`].
     pub fn from_index(index: Complex64) -> Result<Self> {
-        check_index("constant material", index)?;
+        check_index(|| "constant material".to_string(), index)?;
         Ok(Self {
             name: Cow::Owned(format_index(index)),
             dispersion: Dispersion::Constant(index),
             out_of_range: OutOfRange::Error,
         })
-    }
-
-    /// A material of the built-in library by name, case-insensitive: a short name (`Ag`, `SiO2`,
-    /// `BK7`, `air`, …), a table's file stem (`Ag_JohnsonChristy1972`) or a formula's name
-    /// (`SiO2_fused_Malitson1965`). The same as [`crate::library::material`].
-    ///
-    /// # Errors
-    /// [`Error::UnknownMaterial`] with the closest names.
-    pub fn named(name: &str) -> Result<Self> {
-        crate::library::material(name)
     }
 
     /// A tabulated material from rows `[wavelength_nm, n, k]`.
@@ -458,7 +448,8 @@ impl Material {
         self.index_at_named(wavelength_nm, || self.name.to_string())
     }
 
-    /// As [`Material::index_at`], naming the material's place (`layer 2 (Ag)`) in errors.
+    /// As [`Material::index_at`], naming the material's place (`layer 2 (Ag)`) in errors; `what`
+    /// is called only to build an error, so success allocates nothing.
     pub(crate) fn index_at_named(
         &self,
         wavelength_nm: f64,
@@ -501,7 +492,7 @@ impl Material {
                 Complex64::new(n, k)
             }
         };
-        check_index(&what(), index)?;
+        check_index(what, index)?;
         Ok(index)
     }
 }
@@ -528,25 +519,26 @@ fn format_index(index: Complex64) -> String {
     }
 }
 
-/// Validates a complex index: finite, n > 0, k ≥ 0.
-pub(crate) fn check_index(what: &str, index: Complex64) -> Result<()> {
-    finite(|| format!("{what} n"), index.re)?;
-    finite(|| format!("{what} k"), index.im)?;
+/// Validates a complex index: finite, n > 0, k ≥ 0, both at most [`MAX_INDEX`]. `what` names
+/// the index in an error and is called only then.
+pub(crate) fn check_index(what: impl Fn() -> String, index: Complex64) -> Result<()> {
+    finite(|| format!("{} n", what()), index.re)?;
+    finite(|| format!("{} k", what()), index.im)?;
     if index.re <= 0.0 {
         return Err(Error::NonPositiveIndex {
-            what: what.to_string(),
+            what: what(),
             n: index.re,
         });
     }
     if index.im < 0.0 {
         return Err(Error::NegativeExtinction {
-            what: what.to_string(),
+            what: what(),
             k: index.im,
         });
     }
     if index.re > MAX_INDEX || index.im > MAX_INDEX {
         return Err(Error::InvalidParameter {
-            what: what.to_string(),
+            what: what(),
             reason: format!(
                 "refractive index {} + {}i is beyond the supported magnitude {MAX_INDEX:e} (no real medium comes near it)",
                 index.re, index.im

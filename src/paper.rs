@@ -16,7 +16,7 @@
 //! with dielectric A of n = 1.4 and dielectric B of n = 2.0. The paper gives no indices for the
 //! metals and silicon, so this module offers two kinds of stack:
 //! - measured: [`teapot`], [`cylinder`], [`sphere`] (and [`table1`]) take the library's default
-//!   datasets ([`Material::named`]: `Ag`, `Al`, `Si`, `Au`, `Cu`), dispersive over the visible;
+//!   datasets ([`library::from_name`](crate::library::from_name): `Ag`, `Al`, `Si`, `Au`, `Cu`), dispersive over the visible;
 //! - constant: [`teapot_constant`], [`teapot_constant_550nm`] and [`cylinder_constant_550nm`]
 //!   give the metals and silicon one wavelength-independent index each, for tests, benches and
 //!   examples that want a stack valid at every wavelength and numbers that do not move with the
@@ -47,6 +47,7 @@
 //! ```
 
 use crate::error::Result;
+use crate::library::from_name;
 use crate::material::Material;
 use crate::stack::{Layer, Roughness, Stack};
 
@@ -123,7 +124,7 @@ pub fn four_layer_coating(substrate: Material) -> Result<Stack> {
 /// None in practice; the `Result` is that of the library lookup and [`Stack::with_ambient_index`].
 /// Sampling it outside the datasets' ranges fails at [`Stack::sample`] as for any table.
 pub fn teapot() -> Result<Stack> {
-    three_layer_coating(Material::named("Ag")?, Material::named("Al")?)
+    three_layer_coating(from_name("Ag")?, from_name("Al")?)
 }
 
 /// Table 1, Cylinder, with the library's silicon (`Si`): air | B | A | B | A | Si, every layer
@@ -132,7 +133,7 @@ pub fn teapot() -> Result<Stack> {
 /// # Errors
 /// As [`teapot`].
 pub fn cylinder() -> Result<Stack> {
-    four_layer_coating(Material::named("Si")?)
+    four_layer_coating(from_name("Si")?)
 }
 
 /// Table 1, Sphere, with the library's gold and copper (`Au`, `Cu`): air | A, 1000 nm | Au,
@@ -141,7 +142,16 @@ pub fn cylinder() -> Result<Stack> {
 /// # Errors
 /// As [`teapot`].
 pub fn sphere() -> Result<Stack> {
-    three_layer_coating(Material::named("Au")?, Material::named("Cu")?)
+    three_layer_coating(from_name("Au")?, from_name("Cu")?)
+}
+
+/// One object of Table 1: its name and its film system.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedStack {
+    /// `teapot`, `cylinder` or `sphere`.
+    pub name: &'static str,
+    /// The stack.
+    pub stack: Stack,
 }
 
 /// The three objects of Table 1 in the table's order, named `teapot`, `cylinder`, `sphere`:
@@ -149,11 +159,12 @@ pub fn sphere() -> Result<Stack> {
 ///
 /// # Errors
 /// As [`teapot`].
-pub fn table1() -> Result<[(&'static str, Stack); 3]> {
+pub fn table1() -> Result<[NamedStack; 3]> {
+    let named = |name, stack| NamedStack { name, stack };
     Ok([
-        ("teapot", teapot()?),
-        ("cylinder", cylinder()?),
-        ("sphere", sphere()?),
+        named("teapot", teapot()?),
+        named("cylinder", cylinder()?),
+        named("sphere", sphere()?),
     ])
 }
 
@@ -233,8 +244,9 @@ mod tests {
     /// by index, metals by their default dataset).
     #[test]
     fn measured_stacks_follow_table_1() {
-        let [(t_name, teapot), (c_name, cylinder), (s_name, sphere)] = table1().unwrap();
-        assert_eq!([t_name, c_name, s_name], ["teapot", "cylinder", "sphere"]);
+        let [t, c, s] = table1().unwrap();
+        assert_eq!([t.name, c.name, s.name], ["teapot", "cylinder", "sphere"]);
+        let (teapot, cylinder, sphere) = (t.stack, c.stack, s.stack);
         let a = ("n=1.4", 1000.0);
         let b = ("n=2", 1000.0);
         assert_eq!(
@@ -342,7 +354,7 @@ mod tests {
     /// incidence, smooth and (where the medium above the substrate is transparent) rough.
     #[test]
     fn every_stack_validates_and_evaluates() {
-        let mut all: Vec<Stack> = table1().unwrap().into_iter().map(|(_, s)| s).collect();
+        let mut all: Vec<Stack> = table1().unwrap().into_iter().map(|t| t.stack).collect();
         all.extend([
             teapot_constant().unwrap(),
             teapot_constant_550nm().unwrap(),
@@ -391,7 +403,7 @@ mod tests {
                 .join(file);
             crate::json::load_stack(&path).unwrap_or_else(|e| panic!("{file}: {e}"))
         };
-        let named = |s: &str| Material::named(s).unwrap();
+        let named = |s: &str| from_name(s).unwrap();
         assert_eq!(teapot().unwrap(), load("teapot.json"));
         assert_eq!(cylinder().unwrap(), load("cylinder.json"));
         assert_eq!(sphere().unwrap(), load("sphere.json"));

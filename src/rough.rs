@@ -74,7 +74,7 @@
 
 pub mod albedo;
 pub mod he_torrance;
-pub mod special;
+mod special;
 
 use num_complex::Complex64;
 
@@ -88,15 +88,19 @@ pub use he_torrance::HeTorrance;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
 #[non_exhaustive]
 pub enum DiffuseForm {
-    /// The energy-consistent form, also divided at each boundary by the view direction's
-    /// multiple-reflection denominator |1 + r_j(θ_{i,j−1}) γ_s,below(θ_{i,j}) e^{2iφ_{i,j}}|²:
-    /// reciprocal in light and view (the default).
+    /// The reciprocal form (the default): [`DiffuseForm::EnergyConsistent`]'s radiometric factor,
+    /// and at each boundary both directions' multiple-reflection denominators — the light's
+    /// (as in Eq. 16) and also the view direction's,
+    /// |1 + r_j(θ_{i,j−1}) γ_s,below(θ_{i,j}) e^{2iφ_{i,j}}|². Swapping light and view leaves k_d
+    /// unchanged.
     #[default]
     Reciprocal,
-    /// Eq. 16's structure (light-side denominators only) with the radiometric factor
-    /// (n_{j−1}/n_j)·√(q_j(i) q_j(l) / (q_{j−1}(i) q_{j−1}(l))) in place of q_j(i)/q_{j−1}(i).
+    /// The energy-consistent form: Eq. 16's structure (light-side denominators only) with the
+    /// radiometric factor (n_{j−1}/n_j)·√(q_j(i) q_j(l) / (q_{j−1}(i) q_{j−1}(l))) in place of
+    /// q_j(i)/q_{j−1}(i). Not reciprocal.
     EnergyConsistent,
-    /// Eqs. 16–17 taken literally, with the factor q_j(i)/q_{j−1}(i) (q = ñ cos θ).
+    /// The paper's form: Eqs. 16–17 taken literally, with the factor q_j(i)/q_{j−1}(i)
+    /// (q = ñ cos θ). Neither reciprocal nor energy-conserving (docs/rough.md).
     PaperEq17,
 }
 
@@ -229,7 +233,7 @@ impl RoughSample {
                 above.re,
                 substrate,
                 wavelength_nm,
-            ),
+            )?,
             uniform_diffuse: roughness.uniform_diffuse_albedo / std::f64::consts::PI,
         })
     }
@@ -704,10 +708,26 @@ impl RoughPlan {
     }
 }
 
+/// The directional albedo A(θ_l) of a rough stack for one light direction, in its two parts.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DirectionalAlbedo {
+    /// The specular reflectance k_r(θ_l).
+    pub specular: f64,
+    /// The diffuse part ∫ k_d(θ_l, θ_i, φ) cos θ_i dω_i over the view hemisphere.
+    pub diffuse: f64,
+}
+
+impl DirectionalAlbedo {
+    /// A = k_r + ∫ k_d cos θ_i dω_i, the fraction of the light reflected (≤ 1 for an
+    /// energy-conserving model: the white furnace).
+    pub fn total(&self) -> f64 {
+        self.specular + self.diffuse
+    }
+}
+
 impl RoughSample {
     /// The directional albedo A(θ_l) = k_r(θ_l) + ∫ k_d(θ_l, θ_i, φ) cos θ_i dω_i in `form`, with the
     /// graded quadrature of [`albedo::hemisphere_cosine_integral`] (`points` nodes per panel).
-    /// Returns (k_r, the diffuse integral).
     ///
     /// # Panics
     /// If `points` is 0 or above 64.
@@ -716,11 +736,14 @@ impl RoughSample {
         cos_light: f64,
         form: DiffuseForm,
         points: usize,
-    ) -> (f64, f64) {
+    ) -> DirectionalAlbedo {
         let diffuse = albedo::hemisphere_cosine_integral(
             |cos_view, cos_azimuth| self.kd(cos_light, cos_view, cos_azimuth, form),
             points,
         );
-        (self.kr(cos_light), diffuse)
+        DirectionalAlbedo {
+            specular: self.kr(cos_light),
+            diffuse,
+        }
     }
 }

@@ -5,9 +5,15 @@
 //! Everything that can be invalid is rejected by [`Stack::new`] (and, for dispersive materials, by
 //! [`Stack::sample`] at the wavelengths asked for), so evaluation needs no checks.
 
+use num_complex::Complex64;
+
 use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};
-use crate::recurrence::{SampledStack, SpectralPlan};
+use crate::recurrence::{Polarized, SampledStack, SpectralPlan};
+
+/// Stacks of up to this many media (layers and substrate) gather their indices on the call stack
+/// in [`Stack::sample`]; longer ones in a temporary vector.
+const INLINE_MEDIA: usize = 16;
 
 /// One film: a material and its thickness in nm.
 #[derive(Debug, Clone, PartialEq)]
@@ -253,6 +259,9 @@ impl Stack {
     /// The stack at one vacuum wavelength: every index evaluated and checked, ready for
     /// infallible evaluation at any angle.
     ///
+    /// On success this allocates only the returned stack's storage, for stacks of up to 15 layers
+    /// (error messages are built on the error path only; `tests/allocation.rs` counts).
+    ///
     /// # Errors
     /// [`Error::InvalidWavelength`], [`Error::WavelengthOutOfRange`] (naming the layer, the
     /// material, its range and the wavelength), [`Error::FormulaInvalid`],
@@ -269,29 +278,50 @@ impl Stack {
                 wavelength_nm: Some(wavelength_nm),
             });
         }
-        let mut media = Vec::with_capacity(self.layers.len() + 1);
-        for (i, layer) in self.layers.iter().enumerate() {
+        let count = self.layers.len() + 1;
+        let unset = (Complex64::new(0.0, 0.0), 0.0);
+        if count <= INLINE_MEDIA {
+            let mut media = [unset; INLINE_MEDIA];
+            self.sample_media(wavelength_nm, ambient, &mut media[..count])?;
+            Ok(SampledStack::from_media(
+                wavelength_nm,
+                ambient.re,
+                &media[..count],
+            ))
+        } else {
+            let mut media = vec![unset; count];
+            self.sample_media(wavelength_nm, ambient, &mut media)?;
+            Ok(SampledStack::from_media(wavelength_nm, ambient.re, &media))
+        }
+    }
+
+    /// The index and thickness of layers 1..N and the substrate at `wavelength_nm` into `media`
+    /// (N + 1 entries), checking that the medium above a rough substrate is transparent there.
+    fn sample_media(
+        &self,
+        wavelength_nm: f64,
+        ambient: Complex64,
+        media: &mut [(Complex64, f64)],
+    ) -> Result<()> {
+        for (i, (layer, slot)) in self.layers.iter().zip(media.iter_mut()).enumerate() {
             let index = layer.material.index_at_named(wavelength_nm, || {
                 format!("layer {} ({})", i + 1, layer.material.name())
             })?;
-            media.push((index, layer.thickness_nm));
+            *slot = (index, layer.thickness_nm);
         }
         let substrate = self.substrate.index_at_named(wavelength_nm, || {
             format!("substrate ({})", self.substrate.name())
         })?;
-        media.push((substrate, 0.0));
+        let n = self.layers.len();
+        media[n] = (substrate, 0.0);
         if self.roughness.is_some() {
-            let above = if self.layers.is_empty() {
-                ambient
-            } else {
-                media[self.layers.len() - 1].0
-            };
+            let above = if n == 0 { ambient } else { media[n - 1].0 };
             if above.im != 0.0 {
                 return Err(Error::InvalidParameter {
-                    what: if self.layers.is_empty() {
+                    what: if n == 0 {
                         "ambient".to_string()
                     } else {
-                        format!("layer {}", self.layers.len())
+                        format!("layer {n}")
                     },
                     reason: format!(
                         "the medium directly above a rough substrate must be transparent, but k = {} at {wavelength_nm} nm",
@@ -300,7 +330,7 @@ impl Stack {
                 });
             }
         }
-        Ok(SampledStack::from_media(wavelength_nm, ambient.re, &media))
+        Ok(())
     }
 
     /// The stack sampled at every wavelength of a grid (plan once, evaluate many).
@@ -313,6 +343,16 @@ impl Stack {
             .map(|&w| self.sample(w))
             .collect::<Result<Vec<_>>>()?;
         Ok(SpectralPlan::new(samples))
+    }
+}
+
+// Beside `impl Polarized<f64>` in recurrence.rs once `Polarized` has its own module (this branch
+// does not edit recurrence.rs); an inherent impl may live in any module of the crate.
+impl Polarized<f32> {
+    /// The unpolarized value, the mean of s and p (paper, Eq. 5), as for `Polarized<f64>`.
+    #[inline]
+    pub fn unpolarized(&self) -> f32 {
+        0.5 * (self.s + self.p)
     }
 }
 
@@ -332,5 +372,24 @@ fn rename(e: Error, what: &str) -> Error {
             wavelength_nm: None,
         },
         other => other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f32_pairs_average_like_f64_pairs() {
+        let p32 = Polarized {
+            s: 0.25f32,
+            p: 0.75,
+        };
+        let p64 = Polarized {
+            s: 0.25f64,
+            p: 0.75,
+        };
+        assert_eq!(p32.unpolarized(), 0.5);
+        assert_eq!(f64::from(p32.unpolarized()), p64.unpolarized());
     }
 }

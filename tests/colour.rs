@@ -5,7 +5,7 @@ use multifilm::colour::{
     self, Adaptation, BandOptions, BandPlan, Bins, Clamping, Illuminant, Lab, LinearSrgb, Observer,
     Sampling, SpectralWeights, Spectrum, StackColour, Xyz, bradford_matrix, delta_e_2000,
 };
-use multifilm::{Error, Layer, Material, Stack};
+use multifilm::{Error, Layer, Material, NameKind, Stack};
 
 const CMF_1931_CSV: &str = include_str!("../data/cie/cie1931_2deg_1nm.csv");
 const D65_CSV: &str = include_str!("../data/cie/illuminant_D65_1nm.csv");
@@ -68,7 +68,7 @@ fn d65_white_point() {
         assert!((got - want).abs() < 1e-4, "{w:?}");
     }
     // A (CIE 15: xy = 0.44757, 0.40745).
-    let (x, y) = Illuminant::by_name("A")
+    let colour::Chromaticity { x, y } = Illuminant::from_name("A")
         .unwrap()
         .white(Observer::Cie1931)
         .chromaticity();
@@ -89,7 +89,7 @@ fn perfect_reflector_is_srgb_white_under_d65_and_adapted_f8() {
         assert!((v - 1.0).abs() < 1e-3, "D65 white: {rgb:?}");
     }
 
-    let f8 = Illuminant::by_name("F8").unwrap();
+    let f8 = Illuminant::from_name("F8").unwrap();
     let xyz_f8 = one.xyz(f8, Observer::Cie1931);
     let unadapted = LinearSrgb::from_xyz(xyz_f8);
     // Without adaptation the F8 white is visibly warm (not (1, 1, 1)): blue is low.
@@ -112,38 +112,6 @@ fn perfect_reflector_is_srgb_white_under_d65_and_adapted_f8() {
 }
 
 #[test]
-fn ciede2000_reproduces_the_sharma_pairs() {
-    let pairs = rows(colour::SHARMA_2005_CSV);
-    assert_eq!(pairs.len(), 34);
-    for p in &pairs {
-        let a = Lab {
-            l: p[1],
-            a: p[2],
-            b: p[3],
-        };
-        let b = Lab {
-            l: p[4],
-            a: p[5],
-            b: p[6],
-        };
-        let d = delta_e_2000(a, b);
-        // The published ΔE00 has 4 decimals: ±1e-4 (half a unit in the last place plus rounding).
-        assert!((d - p[7]).abs() <= 1e-4, "pair {}: {d} vs {}", p[0], p[7]);
-        assert!(
-            (delta_e_2000(b, a) - d).abs() < 1e-12,
-            "symmetry, pair {}",
-            p[0]
-        );
-    }
-    let lab = Lab {
-        l: 50.0,
-        a: 10.0,
-        b: -5.0,
-    };
-    assert_eq!(delta_e_2000(lab, lab), 0.0);
-}
-
-#[test]
 fn illuminant_lookup_is_case_insensitive_and_suggests() {
     for (asked, name) in [
         ("d65", "D65"),
@@ -152,21 +120,39 @@ fn illuminant_lookup_is_case_insensitive_and_suggests() {
         ("FL3_2", "FL3.2"),
         ("FL11", "F11"),
     ] {
-        assert_eq!(Illuminant::by_name(asked).unwrap().name(), name);
+        assert_eq!(Illuminant::from_name(asked).unwrap().name(), name);
     }
     assert_eq!(Illuminant::names().count(), 2 + 12 + 15);
-    match Illuminant::by_name("D56") {
-        Err(Error::InvalidParameter { what, reason }) => {
-            assert_eq!(what, "illuminant");
-            assert!(reason.contains("D65"), "{reason}");
+    match Illuminant::from_name("D56") {
+        Err(Error::UnknownName {
+            kind,
+            name,
+            suggestions,
+        }) => {
+            assert_eq!(kind, NameKind::Illuminant);
+            assert_eq!(name, "D56");
+            assert_eq!(suggestions.first().map(String::as_str), Some("D65"));
         }
         other => panic!("expected an error, got {other:?}"),
     }
+    let message = Illuminant::from_name("D56").unwrap_err().to_string();
+    assert!(
+        message.starts_with("unknown illuminant 'D56'; did you mean D65"),
+        "{message}"
+    );
     assert_eq!(Observer::from_name("10").unwrap(), Observer::Cie1964);
     assert_eq!(Observer::from_name("CIE 1931").unwrap(), Observer::Cie1931);
-    assert!(Observer::from_name("1976").is_err());
+    match Observer::from_name("1976") {
+        Err(Error::UnknownName {
+            kind, suggestions, ..
+        }) => {
+            assert_eq!(kind, NameKind::Observer);
+            assert_eq!(suggestions, ["1931", "1964"]);
+        }
+        other => panic!("expected an error, got {other:?}"),
+    }
     // F-series tables cover 380–780 nm; outside it S = 0.
-    let f1 = Illuminant::by_name("F1").unwrap();
+    let f1 = Illuminant::from_name("F1").unwrap();
     assert_eq!(f1.data_range_nm(), (380.0, 780.0));
     assert_eq!(f1.spd()[0], 0.0);
     // F1 at 382 nm lies 2/5 of the way from 380 (1.87) to 385 (2.36).
@@ -222,7 +208,7 @@ fn srgb_encoding_clamping_and_gamut() {
 
 #[test]
 fn bin_weights_sum_to_the_white() {
-    let f8 = Illuminant::by_name("F8").unwrap();
+    let f8 = Illuminant::from_name("F8").unwrap();
     for count in [1, 7, 32, 401] {
         let w = SpectralWeights::for_bins(&Bins::visible(count).unwrap(), f8, Observer::Cie1964);
         let sum = w.xyz(&vec![1.0; count]);
@@ -282,7 +268,7 @@ fn thin_film_colours_match_an_independent_sum() {
         .collect();
     assert_eq!(d65.len(), 471);
     for (name, spd) in [("D65", &d65), ("F8", &f8)] {
-        let illuminant = Illuminant::by_name(name).unwrap();
+        let illuminant = Illuminant::from_name(name).unwrap();
         for thickness in [100.0, 300.0, 500.0] {
             let stack = film_on_si(thickness);
             let colour =
@@ -381,7 +367,7 @@ fn lossless_band_means_conserve_energy() {
 fn thick_film_band_colour_is_close_to_a_fine_reference() {
     // 20 µm of n = 1.4 on Si under F8: 32 band-averaged bins against a 0.05 nm reference.
     let stack = film_on_si(20_000.0);
-    let f8 = Illuminant::by_name("F8").unwrap();
+    let f8 = Illuminant::from_name("F8").unwrap();
     let reference = StackColour::new(
         &stack,
         f8,
@@ -464,7 +450,7 @@ fn bin_means_are_worse_than_subsample_weights_under_f8() {
     // 5 µm film at normal incidence under F8 with 32 bins: holding bin means constant misses
     // where the mercury lines fall inside the bins (docs/spectral-sampling.md).
     let stack = film_on_si(5000.0);
-    let f8 = Illuminant::by_name("F8").unwrap();
+    let f8 = Illuminant::from_name("F8").unwrap();
     let make = |s| StackColour::new(&stack, f8, Observer::Cie1931, s).unwrap();
     let reference = make(Sampling::Bands(9400, BandOptions::fixed(1)));
     let bands = make(Sampling::Bands(32, BandOptions::default()));
@@ -684,10 +670,10 @@ fn convenience_functions_agree_with_stack_colour() {
     )
     .unwrap();
     assert_eq!(xyz, c.reflectance_xyz(0.9));
-    let (srgb, linear) =
+    let srgb =
         colour::reflection_srgb(&stack, 0.9, d65, 16, Adaptation::None, Clamping::Clip).unwrap();
-    assert_eq!(linear, LinearSrgb::from_xyz(xyz));
-    assert_eq!(srgb, linear.encode(Clamping::Clip));
+    assert_eq!(srgb.linear, LinearSrgb::from_xyz(xyz));
+    assert_eq!(srgb.encoded, srgb.linear.encode(Clamping::Clip));
     assert!(colour::reflection_xyz(&stack, 0.9, d65, Observer::Cie1931, 0).is_err());
 }
 

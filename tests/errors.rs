@@ -4,7 +4,7 @@
 //! `Stack::sample`, `Stack::plan`, `Stack::reversed`, `Roughness::new`, `library::parse_nk_csv`.
 //! Each checks the variant and what the message names (the place, the value, the range).
 
-use multifilm::{Complex64, Error, Layer, Material, Roughness, Stack, library};
+use multifilm::{Complex64, Error, Layer, Material, NameKind, Roughness, Stack, library};
 
 fn constant(n: f64, k: f64) -> Material {
     Material::constant(n, k).expect("valid constant index")
@@ -447,8 +447,17 @@ fn invalid_formulas() {
 
 #[test]
 fn unknown_library_material() {
-    let e = library::material("unobtainium").unwrap_err();
-    assert!(matches!(e, Error::UnknownMaterial { .. }), "{e:?}");
+    let e = library::from_name("unobtainium").unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::UnknownName {
+                kind: NameKind::Material,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
     says(&e.to_string(), &["unknown material 'unobtainium'"]);
 }
 

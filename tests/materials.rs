@@ -8,7 +8,7 @@
 //! independent Python script, `provenance/sanity.py`).
 
 use multifilm::library::{self, EntryKind};
-use multifilm::{Complex64, Dispersion, Error, Layer, Material, Stack};
+use multifilm::{Complex64, Dispersion, Error, Layer, Material, NameKind, Stack};
 
 /// Every CSV of `data/nk/`, by stem, as the test sees it (independently of the library).
 macro_rules! csv_tables {
@@ -98,7 +98,7 @@ fn every_data_file_is_in_the_library_and_in_this_test() {
         "tests/materials.rs must list every data/nk file"
     );
     for stem in &stems {
-        assert!(library::material(stem).is_ok(), "{stem}");
+        assert!(library::from_name(stem).is_ok(), "{stem}");
         assert!(
             library::entries().iter().any(|e| e.name == stem),
             "{stem} missing from entries()"
@@ -107,7 +107,7 @@ fn every_data_file_is_in_the_library_and_in_this_test() {
     let sections = toml_sections();
     assert_eq!(sections.len(), 13);
     for (name, _) in &sections {
-        let m = library::material(name).unwrap();
+        let m = library::from_name(name).unwrap();
         assert_eq!(m.name(), name);
         assert!(matches!(m.dispersion(), Dispersion::Formula { .. }));
     }
@@ -140,7 +140,7 @@ fn every_table_is_sorted_finite_and_physical() {
 fn library_tables_hold_exactly_the_csv_numbers() {
     for stem in nk_stems() {
         let rows = nk_rows(stem);
-        let m = library::material(stem).unwrap();
+        let m = library::from_name(stem).unwrap();
         assert_eq!(m.name(), stem);
         let Dispersion::Table(t) = m.dispersion() else {
             panic!("{stem} is not a table");
@@ -191,7 +191,7 @@ fn point_counts_match_the_data_readme() {
 fn interpolation_is_exact_at_data_points_and_linear_between() {
     for stem in nk_stems() {
         let rows = nk_rows(stem);
-        let m = library::material(stem).unwrap();
+        let m = library::from_name(stem).unwrap();
         for r in &rows {
             let got = m.index_at(r[0]).unwrap();
             assert_eq!((got.re, got.im), (r[1], r[2]), "{stem} at {} nm", r[0]);
@@ -228,10 +228,10 @@ fn bk7_combines_the_formula_n_with_the_k_table() {
     let (_, text) = CSV.iter().find(|(s, _)| *s == "N-BK7_SCHOTT_k").unwrap();
     let (header, rows) = columns(text);
     assert_eq!(header, ["wavelength_nm", "k"]);
-    let bk7 = library::material("BK7").unwrap();
+    let bk7 = library::from_name("BK7").unwrap();
     assert_eq!(bk7.name(), "N-BK7_SCHOTT");
-    assert_eq!(library::material("N-BK7_SCHOTT_k").unwrap(), bk7);
-    assert_eq!(library::material("n-bk7").unwrap(), bk7);
+    assert_eq!(library::from_name("N-BK7_SCHOTT_k").unwrap(), bk7);
+    assert_eq!(library::from_name("n-bk7").unwrap(), bk7);
     assert_eq!(bk7.range_nm(), Some((300.0, 2500.0)));
     for r in &rows {
         let got = bk7.index_at(r[0]).unwrap();
@@ -282,7 +282,7 @@ fn formulas_reproduce_every_check_value_to_its_digits() {
     let mut checked = 0;
     for (name, checks) in &sections {
         assert!(checks.len() >= 5, "{name}: {} checks", checks.len());
-        let m = library::material(name).unwrap();
+        let m = library::from_name(name).unwrap();
         for (w_um, n, text) in checks {
             // The provenance script wrote round(n, 7), shortest repr: at most 7 decimals.
             let decimals = text.split_once('.').map_or(0, |(_, d)| d.len());
@@ -318,7 +318,7 @@ fn formula_indices_at_the_d_line_match_the_published_values() {
         ("BK7", 1.51680), // SCHOTT n_d
     ];
     for (name, n_d) in d_line {
-        let n = library::material(name)
+        let n = library::from_name(name)
             .unwrap()
             .index_at(587.56)
             .unwrap()
@@ -332,7 +332,7 @@ fn formula_indices_at_the_d_line_match_the_published_values() {
 
 #[test]
 fn sanity_values_from_the_literature() {
-    let at = |name: &str, w: f64| library::material(name).unwrap().index_at(w).unwrap();
+    let at = |name: &str, w: f64| library::from_name(name).unwrap().index_at(w).unwrap();
     // Johnson & Christy 1972, Table I (interpolated to 550 nm: data/README.md gives 0.0596 + 3.597i).
     let ag = at("Ag_JohnsonChristy1972", 550.0);
     assert!(
@@ -391,9 +391,9 @@ fn short_names_resolve_to_the_documented_defaults() {
         ("BK7", "N-BK7_SCHOTT"),
     ];
     for (short, target) in defaults {
-        let m = library::material(short).unwrap();
+        let m = library::from_name(short).unwrap();
         assert_eq!(m.name(), target, "{short}");
-        assert_eq!(m, library::material(target).unwrap());
+        assert_eq!(m, library::from_name(target).unwrap());
         let entry = library::entries().iter().find(|e| e.name == short).unwrap();
         let EntryKind::Default { target: t, reason } = &entry.kind else {
             panic!("{short} is not a default entry");
@@ -407,7 +407,7 @@ fn short_names_resolve_to_the_documented_defaults() {
         }
     }
     for unit in ["air", "vacuum", "Air", "VACUUM"] {
-        let m = library::material(unit).unwrap();
+        let m = library::from_name(unit).unwrap();
         assert_eq!(m.index_at(550.0).unwrap(), Complex64::new(1.0, 0.0));
         assert!(m.is_constant());
     }
@@ -416,30 +416,39 @@ fn short_names_resolve_to_the_documented_defaults() {
 #[test]
 fn lookup_is_case_insensitive_and_material_named_agrees() {
     for spelling in ["Ag", "ag", "AG", " aG "] {
-        assert_eq!(library::material(spelling).unwrap().name(), "Ag_McPeak2015");
+        assert_eq!(
+            library::from_name(spelling).unwrap().name(),
+            "Ag_McPeak2015"
+        );
     }
     assert_eq!(
-        library::material("ag_johnsonchristy1972").unwrap().name(),
+        library::from_name("ag_johnsonchristy1972").unwrap().name(),
         "Ag_JohnsonChristy1972"
     );
     assert_eq!(
-        library::material("SIO2_FUSED_MALITSON1965").unwrap().name(),
+        library::from_name("SIO2_FUSED_MALITSON1965")
+            .unwrap()
+            .name(),
         "SiO2_fused_Malitson1965"
     );
     assert_eq!(
-        Material::named("si").unwrap(),
-        library::material("Si_Green2008").unwrap()
+        library::from_name("si").unwrap(),
+        library::from_name("Si_Green2008").unwrap()
     );
     assert!(matches!(
-        Material::named("nope"),
-        Err(Error::UnknownMaterial { .. })
+        library::from_name("nope"),
+        Err(Error::UnknownName {
+            kind: NameKind::Material,
+            ..
+        })
     ));
 }
 
 #[test]
 fn unknown_names_suggest_the_closest_names() {
-    let suggest = |name: &str| match library::material(name) {
-        Err(Error::UnknownMaterial {
+    let suggest = |name: &str| match library::from_name(name) {
+        Err(Error::UnknownName {
+            kind: NameKind::Material,
             name: asked,
             suggestions,
         }) => {
@@ -458,7 +467,7 @@ fn unknown_names_suggest_the_closest_names() {
     assert_eq!(suggest("vacum")[0], "vacuum");
     let mcpeak = suggest("mcpeak");
     assert!(mcpeak.iter().all(|s| s.contains("McPeak")), "{mcpeak:?}");
-    let message = library::material("Agg").unwrap_err().to_string();
+    let message = library::from_name("Agg").unwrap_err().to_string();
     assert!(
         message.starts_with("unknown material 'Agg'; did you mean Ag"),
         "{message}"
@@ -485,8 +494,8 @@ fn english_names_are_the_short_names_datasets() {
         ("water", "H2O"),
     ] {
         let (a, b) = (
-            library::material(english).unwrap(),
-            library::material(short).unwrap(),
+            library::from_name(english).unwrap(),
+            library::from_name(short).unwrap(),
         );
         assert_eq!(a.name(), b.name(), "{english}");
         for w in [360.0, 550.0, 830.0] {
@@ -497,7 +506,7 @@ fn english_names_are_the_short_names_datasets() {
             );
         }
     }
-    assert!(library::material("golde").is_err());
+    assert!(library::from_name("golde").is_err());
 }
 
 #[test]
@@ -506,7 +515,7 @@ fn entries_list_every_name_with_source_and_range() {
     // short names (14 chemical, 14 English), air/vacuum, 14 tables, 13 formulas
     assert_eq!(entries.len(), 14 + 14 + 2 + 14 + 13);
     for e in entries {
-        let m = library::material(e.name).unwrap();
+        let m = library::from_name(e.name).unwrap();
         assert_eq!(e.range_nm, m.range_nm(), "{}", e.name);
         let line = e.to_string();
         assert!(line.starts_with(e.name), "{line}");
@@ -531,7 +540,7 @@ fn entries_list_every_name_with_source_and_range() {
 
 #[test]
 fn out_of_range_is_an_error_naming_material_range_and_wavelength() {
-    let ag = library::material("Ag").unwrap();
+    let ag = library::from_name("Ag").unwrap();
     match ag.index_at(250.0) {
         Err(Error::WavelengthOutOfRange {
             what,
@@ -549,17 +558,17 @@ fn out_of_range_is_an_error_naming_material_range_and_wavelength() {
         assert!(message.contains(part), "{message}");
     }
     // A formula's range: Devore's rutile starts at 430 nm.
-    let rutile = library::material("TiO2_rutile_o_Devore1951").unwrap();
+    let rutile = library::from_name("TiO2_rutile_o_Devore1951").unwrap();
     let message = rutile.index_at(400.0).unwrap_err().to_string();
     assert!(
         message.contains("TiO2_rutile_o_Devore1951") && message.contains("430-1530 nm"),
         "{message}"
     );
     // At stack setup the error also names the layer.
-    let aspnes = library::material("Si_AspnesStudna1983").unwrap();
+    let aspnes = library::from_name("Si_AspnesStudna1983").unwrap();
     let stack = Stack::with_ambient_index(
         1.0,
-        vec![Layer::new(library::material("SiO2").unwrap(), 100.0)],
+        vec![Layer::new(library::from_name("SiO2").unwrap(), 100.0)],
         aspnes.clone(),
     )
     .unwrap();
@@ -580,7 +589,7 @@ fn clamping_only_when_asked_and_then_the_end_value() {
     let rows = nk_rows("Si_AspnesStudna1983");
     let last = rows[rows.len() - 1];
     let first = rows[0];
-    let clamped = library::material("Si_AspnesStudna1983")
+    let clamped = library::from_name("Si_AspnesStudna1983")
         .unwrap()
         .with_clamping();
     assert_eq!(
@@ -591,7 +600,7 @@ fn clamping_only_when_asked_and_then_the_end_value() {
         clamped.index_at(150.0).unwrap(),
         Complex64::new(first[1], first[2])
     );
-    let bk7 = library::material("BK7").unwrap().with_clamping();
+    let bk7 = library::from_name("BK7").unwrap().with_clamping();
     let at_2500 = bk7.index_at(2500.0).unwrap();
     assert_eq!(bk7.index_at(3000.0).unwrap(), at_2500);
 }
@@ -690,7 +699,7 @@ fn user_tables_are_validated_like_built_in_ones() {
 
 /// R(λ) for λ = from, from + step, …, to, checked against the textbook formula on the way.
 fn reflectance_curve(name: &str, from: u32, to: u32, step: u32) -> Vec<(f64, f64)> {
-    let m = library::material(name).unwrap();
+    let m = library::from_name(name).unwrap();
     (from..=to)
         .step_by(step as usize)
         .map(|w| {
@@ -790,7 +799,7 @@ fn reflectance_table() {
         println!("{line}");
     }
     for name in ["Agg", "ag_johnson", "golden", "unobtainium"] {
-        println!("{}", library::material(name).unwrap_err());
+        println!("{}", library::from_name(name).unwrap_err());
     }
 }
 
@@ -925,7 +934,7 @@ mod example_stacks {
     }
 
     fn n_at(name: &str, wavelength_nm: f64) -> Complex64 {
-        library::material(name)
+        library::from_name(name)
             .unwrap()
             .index_at(wavelength_nm)
             .unwrap()
@@ -992,7 +1001,7 @@ mod example_stacks {
     fn user_materials_from_json_match_their_sources() {
         let stack = load_stack(&path("user-materials.json")).unwrap();
         // The CSV substrate holds the Johnson & Christy gold rows: same values as the library's.
-        let jc = library::material("Au_JohnsonChristy1972").unwrap();
+        let jc = library::from_name("Au_JohnsonChristy1972").unwrap();
         assert_eq!(stack.substrate().range_nm(), Some((354.2, 892.0)));
         for row in nk_rows("Au_JohnsonChristy1972") {
             if (354.2..=892.0).contains(&row[0]) {
@@ -1002,7 +1011,7 @@ mod example_stacks {
         }
         // The inline table reproduces the Luke 2015 formula at its points (7 decimals)...
         let film = &stack.layers()[0].material;
-        let luke = library::material("Si3N4_Luke2015").unwrap();
+        let luke = library::from_name("Si3N4_Luke2015").unwrap();
         for w in [400.0, 550.0, 800.0] {
             let d = (film.index_at(w).unwrap().re - luke.index_at(w).unwrap().re).abs();
             assert!(d < 0.5e-7 + 1e-13, "{w} nm: {d}");

@@ -1,96 +1,11 @@
-//! Tests of the rough-substrate model (issue 5): special functions, the He–Torrance pieces, the
-//! reductions, reciprocity, the white furnace and robustness.
-
-use multifilm::rough::he_torrance::{self, HeTorrance, directional_diffuse_series, z0_ratio};
-use multifilm::rough::special::{
-    ERFCX_AT_ZERO_FROM_NODES, erfc, erfcx, ln_factorial, ln_poisson_weight,
-};
-
-#[path = "data/erfc_reference.rs"]
-mod erfc_reference;
-use erfc_reference::{ERFC_REF, ERFCX_REF};
-
-/// erfc against 40-digit mpmath values on [0, 26.5]: relative error ≤ 1e-15.
-#[test]
-fn erfc_matches_reference_to_1e15_relative() {
-    let mut worst: f64 = 0.0;
-    for &(x, want) in ERFC_REF {
-        let got = erfc(x);
-        let rel = ((got - want) / want).abs();
-        worst = worst.max(rel);
-        assert!(
-            rel <= 1e-15,
-            "erfc({x}) = {got:e}, want {want:e}, rel {rel:e}"
-        );
-    }
-    eprintln!("erfc worst relative error {worst:e}");
-    // Negative arguments: erfc(−x) = 2 − erfc(x).
-    for &(x, want) in ERFC_REF {
-        let got = erfc(-x);
-        assert!(
-            ((got - (2.0 - want)) / (2.0 - want)).abs() <= 1e-15,
-            "erfc(-{x})"
-        );
-    }
-    assert_eq!(erfc(f64::INFINITY), 0.0);
-    assert_eq!(erfc(f64::NEG_INFINITY), 2.0);
-    assert_eq!(erfc(40.0), 0.0);
-}
-
-/// erfcx against 40-digit values up to 1e100: relative error ≤ 1e-15.
-#[test]
-fn erfcx_matches_reference_to_1e15_relative() {
-    for &(x, want) in ERFCX_REF {
-        let got = erfcx(x);
-        let rel = ((got - want) / want).abs();
-        assert!(
-            rel <= 1e-15,
-            "erfcx({x}) = {got:e}, want {want:e}, rel {rel:e}"
-        );
-    }
-    // The compile-time node construction walks down from 4.25 to 0, where erfcx(0) = 1 exactly:
-    // it must land within 2 ulp.
-    assert!(
-        (ERFCX_AT_ZERO_FROM_NODES - 1.0).abs() <= 4.5e-16,
-        "{ERFCX_AT_ZERO_FROM_NODES}"
-    );
-}
-
-/// ln m! against a running sum of ln k (independent), relative 1e-14.
-#[test]
-fn ln_factorial_matches_running_sum() {
-    let mut sum = 0.0f64;
-    for m in 0..5000u64 {
-        if m > 0 {
-            sum += (m as f64).ln();
-        }
-        let got = ln_factorial(m);
-        let tol = 1e-14 * sum.max(1.0);
-        assert!((got - sum).abs() <= tol, "ln {m}! = {got}, sum {sum}");
-    }
-}
-
-/// ln of the Poisson weight against the direct formula where that is accurate (small values).
-#[test]
-fn ln_poisson_weight_matches_direct_formula() {
-    for &g in &[1e-6, 0.3, 1.0, 7.5, 40.0, 300.0] {
-        for m in 0..200u64 {
-            let direct = m as f64 * f64::ln(g) - g - ln_factorial(m);
-            let got = ln_poisson_weight(m, g);
-            let scale = (m as f64 * f64::ln(g)).abs() + g + ln_factorial(m) + 1.0;
-            assert!(
-                (got - direct).abs() <= 4e-16 * scale * 8.0,
-                "m={m} g={g}: {got} vs {direct}"
-            );
-        }
-    }
-}
+//! Tests of the rough-substrate model (issue 5): the He–Torrance pieces, the reductions,
+//! reciprocity, the white furnace and robustness (the special functions and the z₀ equation are
+//! checked by the unit tests of `src/rough/special.rs` and `src/rough/he_torrance.rs`).
 
 use multifilm::rough::albedo::hemisphere_cosine_integral;
-use multifilm::rough::{DiffuseForm, RoughPlan, RoughSample};
+use multifilm::rough::he_torrance::{self, HeTorrance, directional_diffuse_series};
+use multifilm::rough::{DiffuseForm, DirectionalAlbedo, RoughPlan, RoughSample};
 use multifilm::{Complex64, Layer, Material, Roughness, Stack};
-
-const SQRT_FRAC_PI_2: f64 = 1.253_314_137_315_500_3;
 
 fn mat(n: f64, k: f64) -> Material {
     Material::constant(n, k).unwrap()
@@ -133,7 +48,7 @@ fn cosines() -> Vec<f64> {
 #[test]
 fn shadowing_is_one_at_normal_and_vanishes_at_grazing() {
     for &(sigma0, tau) in &[(25.0, 300.0), (50.0, 300.0), (1e-3, 300.0), (1000.0, 10.0)] {
-        let ht = HeTorrance::new(sigma0, tau, 1.0, Complex64::new(1.0, 6.9), 550.0);
+        let ht = HeTorrance::new(sigma0, tau, 1.0, Complex64::new(1.0, 6.9), 550.0).unwrap();
         assert_eq!(ht.shadowing(1.0), 1.0);
         assert_eq!(ht.shadowing(0.0), 0.0);
         // Monotone: S1 falls toward grazing, and is below 1e-3 of its value at 45° very near grazing.
@@ -159,49 +74,6 @@ fn shadowing_is_one_at_normal_and_vanishes_at_grazing() {
     let c = 0.25 / 1.0625f64.sqrt();
     let got = he_torrance::shadowing(c, (1.0 - c * c).sqrt(), 50.0, 600.0);
     assert!((got - want).abs() <= 1e-14, "{got} vs {want}");
-}
-
-#[test]
-fn z0_root_satisfies_its_equation_to_1e12() {
-    for &(sigma0, tau) in &[
-        (25.0, 300.0),
-        (50.0, 300.0),
-        (1e-3, 300.0),
-        (1000.0, 10.0),
-        (5.0, 1e4),
-        (300.0, 300.0),
-    ] {
-        let ht = HeTorrance::new(sigma0, tau, 1.4, Complex64::new(1.0, 6.9), 550.0);
-        for &cl in &cosines() {
-            for &ci in &cosines() {
-                let z0 = ht.z0_nm(cl, ci);
-                let k = ht.k_sum(cl, ci);
-                assert!(z0.is_finite() || k.is_infinite(), "z0 = {z0} for K = {k}");
-                if !k.is_finite() || k == 0.0 {
-                    continue;
-                }
-                let lhs = SQRT_FRAC_PI_2 * z0;
-                let rhs = 0.25 * sigma0 * k * (-(z0 * z0) / (2.0 * sigma0 * sigma0)).exp();
-                assert!(
-                    (lhs - rhs).abs() <= 1e-12 * lhs,
-                    "σ0={sigma0} τ={tau} cl={cl} ci={ci}: {lhs} vs {rhs}"
-                );
-                // σ = σ₀/√(1 + (z₀/σ₀)²).
-                let sigma = ht.effective_roughness_nm(cl, ci);
-                let want = sigma0 / (1.0 + (z0 / sigma0).powi(2)).sqrt();
-                assert!((sigma - want).abs() <= 1e-13 * sigma0);
-            }
-        }
-    }
-    // The scaled root u·e^{u²/2} = b over the whole range of b.
-    for e in -300..=300 {
-        let b = 10f64.powi(e);
-        let u = z0_ratio(b);
-        let resid = (u.ln() + 0.5 * u * u - b.ln()).abs();
-        assert!(resid <= 1e-12, "b = {b:e}: u = {u}, residual {resid:e}");
-    }
-    assert_eq!(z0_ratio(0.0), 0.0);
-    assert_eq!(z0_ratio(f64::INFINITY), f64::INFINITY);
 }
 
 /// The full sum Σ_{m=1}^{M} t_m, t_m = gᵐe^{−g}/(m!·m)·e^{−A/m}, with ln t_m built up from
@@ -265,9 +137,39 @@ fn d_series_matches_brute_force_from_1e_minus6_to_1e4() {
 }
 
 #[test]
+fn he_torrance_rejects_invalid_parameters() {
+    let al = Complex64::new(1.0, 6.9);
+    assert!(HeTorrance::new(50.0, 300.0, 1.0, al, 550.0).is_ok());
+    assert!(HeTorrance::new(0.0, 300.0, 1.0, al, 550.0).is_ok());
+    for (sigma0, tau, n, sub, w) in [
+        (-1.0, 300.0, 1.0, al, 550.0),
+        (f64::NAN, 300.0, 1.0, al, 550.0),
+        (50.0, 0.0, 1.0, al, 550.0),
+        (50.0, f64::INFINITY, 1.0, al, 550.0),
+        (50.0, 300.0, 0.0, al, 550.0),
+        (50.0, 300.0, f64::NAN, al, 550.0),
+        (50.0, 300.0, 1.0, Complex64::new(1.0, -0.1), 550.0),
+        (50.0, 300.0, 1.0, Complex64::new(-1.0, 6.9), 550.0),
+        (50.0, 300.0, 1.0, al, 0.0),
+        (50.0, 300.0, 1.0, al, f64::NAN),
+    ] {
+        let e = HeTorrance::new(sigma0, tau, n, sub, w);
+        assert!(
+            e.is_err(),
+            "σ0={sigma0} τ={tau} n={n} sub={sub} λ={w}: {e:?}"
+        );
+    }
+    let e = HeTorrance::new(50.0, 300.0, 0.0, al, 550.0).unwrap_err();
+    assert!(
+        e.to_string().contains("medium above the rough interface"),
+        "{e}"
+    );
+}
+
+#[test]
 fn bare_directional_diffuse_is_reciprocal() {
     for &(n, k) in &[(1.0, 6.9), (1.5, 0.0)] {
-        let ht = HeTorrance::new(50.0, 300.0, 1.0, Complex64::new(n, k), 550.0);
+        let ht = HeTorrance::new(50.0, 300.0, 1.0, Complex64::new(n, k), 550.0).unwrap();
         for &cl in &cosines() {
             for &ci in &cosines() {
                 for &cp in &[-1.0, -0.7, 0.0, 0.5, 1.0] {
@@ -410,7 +312,7 @@ fn bare_rough_surface_reduces_to_he_torrance() {
             let st = bare(n, k).with_roughness(r).unwrap();
             let w = 550.0;
             let s = sample(&st, w);
-            let ht = HeTorrance::new(sigma0, 300.0, 1.0, Complex64::new(n, k), w);
+            let ht = HeTorrance::new(sigma0, 300.0, 1.0, Complex64::new(n, k), w).unwrap();
             for &c in &cosines() {
                 // k_r = |F(θ)|² e^{−g} S1(θ)², g = (4πσ cos θ/λ)², σ at θ_l = θ_i = θ.
                 let sigma = ht.effective_roughness_nm(c, c);
@@ -685,10 +587,16 @@ fn white_furnace() {
         for st in [bare(1.0, 6.9), bare(1.5, 0.0)] {
             let s = sample(&rough(st, sigma0, 300.0), 550.0);
             for th in angles {
-                let (kr, d) =
-                    s.directional_albedo(th.to_radians().cos(), DiffuseForm::Reciprocal, POINTS);
-                assert!(kr + d <= 0.99, "bare σ0={sigma0} θ={th}: A = {}", kr + d);
-                assert!(d > 0.0);
+                let c = th.to_radians().cos();
+                let a = s.directional_albedo(c, DiffuseForm::Reciprocal, POINTS);
+                assert_eq!(a.specular, s.kr(c));
+                assert_eq!(a.total(), a.specular + a.diffuse);
+                assert!(
+                    a.total() <= 0.99,
+                    "bare σ0={sigma0} θ={th}: A = {}",
+                    a.total()
+                );
+                assert!(a.diffuse > 0.0);
             }
         }
         let s = sample(&rough(teapot(), sigma0, 300.0), 550.0);
@@ -696,20 +604,23 @@ fn white_furnace() {
         for th in angles {
             let c = th.to_radians().cos();
             for form in [DiffuseForm::EnergyConsistent, DiffuseForm::Reciprocal] {
-                let (kr, d) = s.directional_albedo(c, form, POINTS);
+                let DirectionalAlbedo {
+                    specular: kr,
+                    diffuse: d,
+                } = s.directional_albedo(c, form, POINTS);
                 assert!(
                     kr + d <= 0.99,
                     "Teapot {form:?} σ0={sigma0} θ={th}: A = {}",
                     kr + d
                 );
             }
-            let (kr, d) = s.directional_albedo(c, DiffuseForm::PaperEq17, POINTS);
-            literal_max = literal_max.max(kr + d);
+            let literal = s.directional_albedo(c, DiffuseForm::PaperEq17, POINTS);
+            literal_max = literal_max.max(literal.total());
         }
         // The literal Eq. 17 exceeds 1 (docs/rough.md: up to 1.98 at σ0 = 50 nm).
         assert!(literal_max > 1.4, "σ0={sigma0}: literal max {literal_max}");
         // He–Torrance itself exceeds a perfect reflector's albedo of 1 by about 1% at 60°.
-        let ht = HeTorrance::new(sigma0, 300.0, 1.0, Complex64::new(1.0, 6.9), 550.0);
+        let ht = HeTorrance::new(sigma0, 300.0, 1.0, Complex64::new(1.0, 6.9), 550.0).unwrap();
         let c = 60f64.to_radians().cos();
         let a = ht.specular_attenuation(c).powi(2)
             + hemisphere_cosine_integral(
@@ -727,16 +638,14 @@ fn white_furnace() {
 fn quadrature_error_is_small() {
     // The most oscillatory integrand of the furnace: the reciprocal form on the Teapot, σ₀ = 25 nm.
     let s = sample(&rough(teapot(), 25.0, 300.0), 550.0);
-    let (_, a) = s.directional_albedo(0.866, DiffuseForm::Reciprocal, 12);
-    let (_, b) = s.directional_albedo(0.866, DiffuseForm::Reciprocal, 24);
+    let a = s
+        .directional_albedo(0.866, DiffuseForm::Reciprocal, 12)
+        .diffuse;
+    let b = s
+        .directional_albedo(0.866, DiffuseForm::Reciprocal, 24)
+        .diffuse;
     assert!((a - b).abs() < 1e-3, "{a} vs {b}");
-    // Gauss–Legendre on [−1, 1] integrates x^(2n−1) exactly and has weights summing to 2.
-    let mut x = [0.0; 9];
-    let mut w = [0.0; 9];
-    multifilm::rough::albedo::gauss_legendre(&mut x, &mut w);
-    assert!((w.iter().sum::<f64>() - 2.0).abs() < 1e-14);
-    let m16: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(16)).sum();
-    assert!((m16 - 2.0 / 17.0).abs() < 1e-14);
+    // (Gauss–Legendre's own exactness: the unit test in src/rough/albedo.rs.)
     // The hemisphere rule integrates cos θ dω to π.
     assert!((hemisphere_cosine_integral(|_, _| 1.0, 8) - std::f64::consts::PI).abs() < 1e-13);
 }

@@ -140,7 +140,9 @@ fn the_reciprocal_diffuse_term_factorises_into_light_and_view_factors() {
 
 /// The Table 1 stacks: teapot, cylinder, sphere.
 fn table1() -> [(&'static str, multifilm::Stack); 3] {
-    multifilm::paper::table1().unwrap()
+    multifilm::paper::table1()
+        .unwrap()
+        .map(|t| (t.name, t.stack))
 }
 
 #[test]

@@ -334,7 +334,7 @@ fn d65_white() -> Xyz {
 impl Colour {
     /// The conversion for the tracer's bins.
     pub fn new() -> Self {
-        let lamp = Illuminant::by_name(LAMP).expect("the CIE F8 illuminant is built in");
+        let lamp = Illuminant::from_name(LAMP).expect("the CIE F8 illuminant is built in");
         let weights = SpectralWeights::for_bins(&bins(), lamp, Observer::Cie1931);
         let adaptation = bradford_matrix(lamp.white(Observer::Cie1931), d65_white());
         Self {

@@ -160,7 +160,7 @@ pub enum Figure {
 
 /// The library material `name` (its default dataset, e.g. `Ag` → `Ag_McPeak2015`).
 fn metal(name: &str) -> Result<Material, Error> {
-    multifilm::library::material(name)
+    multifilm::library::from_name(name)
 }
 
 /// A smooth stack in air, made rough (σ0, τ = [`TAU_NM`]) when σ0 > 0, with a name listing its

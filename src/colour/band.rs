@@ -365,7 +365,7 @@ enum Evaluator {
 /// use multifilm::colour::{Illuminant, Observer, Sampling, StackColour};
 /// let film = Layer::new(Material::constant(1.4, 0.0)?, 500.0);
 /// let stack = Stack::with_ambient_index(1.0, vec![film], Material::constant(4.0, 0.03)?)?;
-/// let colour = StackColour::new(&stack, Illuminant::by_name("d65")?, Observer::Cie1931, Sampling::Cie1nm)?;
+/// let colour = StackColour::new(&stack, Illuminant::from_name("d65")?, Observer::Cie1931, Sampling::Cie1nm)?;
 /// let xyz = colour.reflectance_xyz(1.0);
 /// assert!(xyz.y > 0.0 && xyz.y < 1.0);
 /// # Ok::<(), multifilm::Error>(())

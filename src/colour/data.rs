@@ -186,6 +186,3 @@ pub(crate) fn srgb_to_xyz_iec() -> &'static [[f64; 3]; 3] {
     static M: OnceLock<[[f64; 3]; 3]> = OnceLock::new();
     M.get_or_init(|| toml_matrix("linear_srgb_to_xyz_iec"))
 }
-
-/// The 34 CIEDE2000 test pairs of Sharma, Wu & Dalal (2005), as text (for tests and docs).
-pub const SHARMA_2005_CSV: &str = include_str!("../../data/cie/ciede2000_sharma2005.csv");

@@ -16,6 +16,15 @@ pub struct Xyz {
     pub z: f64,
 }
 
+/// CIE 1931 (or 1964) chromaticity coordinates x = X/(X + Y + Z), y = Y/(X + Y + Z).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Chromaticity {
+    /// x.
+    pub x: f64,
+    /// y.
+    pub y: f64,
+}
+
 impl Xyz {
     /// XYZ from its three components.
     pub const fn new(x: f64, y: f64, z: f64) -> Self {
@@ -23,12 +32,15 @@ impl Xyz {
     }
 
     /// The chromaticity (x, y) = (X, Y)/(X + Y + Z); (0, 0) for black.
-    pub fn chromaticity(&self) -> (f64, f64) {
+    pub fn chromaticity(&self) -> Chromaticity {
         let sum = self.x + self.y + self.z;
         if sum == 0.0 {
-            (0.0, 0.0)
+            Chromaticity { x: 0.0, y: 0.0 }
         } else {
-            (self.x / sum, self.y / sum)
+            Chromaticity {
+                x: self.x / sum,
+                y: self.y / sum,
+            }
         }
     }
 
@@ -393,5 +405,51 @@ impl Srgb {
             g: decode_channel(self.g),
             b: decode_channel(self.b),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The 34 CIEDE2000 test pairs of G. Sharma, W. Wu, E. N. Dalal (2005), Table 1
+    /// (`data/cie/README.md`): pair, L*a*b* of both colours, ΔE₀₀.
+    const SHARMA_2005_CSV: &str = include_str!("../../data/cie/ciede2000_sharma2005.csv");
+
+    #[test]
+    fn ciede2000_reproduces_the_sharma_pairs() {
+        let pairs: Vec<Vec<f64>> = SHARMA_2005_CSV
+            .lines()
+            .skip(1)
+            .filter(|l| !l.trim().is_empty())
+            .map(|l| l.split(',').map(|v| v.trim().parse().unwrap()).collect())
+            .collect();
+        assert_eq!(pairs.len(), 34);
+        for p in &pairs {
+            let a = Lab {
+                l: p[1],
+                a: p[2],
+                b: p[3],
+            };
+            let b = Lab {
+                l: p[4],
+                a: p[5],
+                b: p[6],
+            };
+            let d = delta_e_2000(a, b);
+            // The published ΔE00 has 4 decimals: ±1e-4 (half a unit in the last place plus rounding).
+            assert!((d - p[7]).abs() <= 1e-4, "pair {}: {d} vs {}", p[0], p[7]);
+            assert!(
+                (delta_e_2000(b, a) - d).abs() < 1e-12,
+                "symmetry, pair {}",
+                p[0]
+            );
+        }
+        let lab = Lab {
+            l: 50.0,
+            a: 10.0,
+            b: -5.0,
+        };
+        assert_eq!(delta_e_2000(lab, lab), 0.0);
     }
 }

@@ -24,7 +24,7 @@ const AZIMUTH_PANELS: usize = 6;
 ///
 /// # Panics
 /// If the slices differ in length.
-pub fn gauss_legendre(nodes: &mut [f64], weights: &mut [f64]) {
+pub(crate) fn gauss_legendre(nodes: &mut [f64], weights: &mut [f64]) {
     assert_eq!(
         nodes.len(),
         weights.len(),
@@ -113,4 +113,20 @@ pub fn hemisphere_cosine_integral(mut f: impl FnMut(f64, f64) -> f64, points: us
         }
     }
     total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gauss_legendre_integrates_polynomials_of_degree_2n_minus_1() {
+        // Gauss–Legendre on [−1, 1] integrates x^(2n−1) exactly and has weights summing to 2.
+        let mut x = [0.0; 9];
+        let mut w = [0.0; 9];
+        gauss_legendre(&mut x, &mut w);
+        assert!((w.iter().sum::<f64>() - 2.0).abs() < 1e-14);
+        let m16: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(16)).sum();
+        assert!((m16 - 2.0 / 17.0).abs() < 1e-14);
+    }
 }

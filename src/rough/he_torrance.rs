@@ -11,7 +11,10 @@ use std::f64::consts::PI;
 use num_complex::Complex64;
 
 use super::special::{erfc, erfcx, ln_poisson_weight};
+use crate::error::{Error, Result};
 use crate::fresnel;
+use crate::material::check_index;
+use crate::stack::Roughness;
 
 /// √(π/2).
 const SQRT_FRAC_PI_2: f64 = 1.253_314_137_315_500_3;
@@ -162,26 +165,37 @@ impl HeTorrance {
     /// The interface with rms height σ₀ and correlation length τ (nm) between a transparent medium
     /// of index `n_above` and a substrate of index `n_substrate`, at vacuum wavelength λ (nm).
     ///
-    /// Arguments are expected validated (σ₀ ≥ 0, τ > 0, n_above > 0, λ > 0), as
-    /// [`crate::Roughness`] and [`crate::Stack::sample`] guarantee.
+    /// # Errors
+    /// As [`Roughness::new`] for σ₀ and τ; [`Error::NonFinite`] or [`Error::NonPositiveIndex`]
+    /// for `n_above`; the index checks of [`crate::Material::from_index`] for `n_substrate`;
+    /// [`Error::InvalidWavelength`] for a wavelength that is not finite and > 0.
     pub fn new(
         rms_height_nm: f64,
         correlation_length_nm: f64,
         n_above: f64,
         n_substrate: Complex64,
         wavelength_nm: f64,
-    ) -> Self {
+    ) -> Result<Self> {
+        Roughness::new(rms_height_nm, correlation_length_nm)?;
+        check_index(
+            || "medium above the rough interface".to_string(),
+            Complex64::new(n_above, 0.0),
+        )?;
+        check_index(|| "rough substrate".to_string(), n_substrate)?;
+        if !(wavelength_nm.is_finite() && wavelength_nm > 0.0) {
+            return Err(Error::InvalidWavelength { wavelength_nm });
+        }
         let lambda_n = wavelength_nm / n_above;
         let k = 2.0 * PI / lambda_n;
         let tau = correlation_length_nm;
-        Self {
+        Ok(Self {
             sigma0: rms_height_nm,
             tau,
             n_above,
             n_substrate,
             k,
             d_prefactor: PI * PI * tau * tau / (4.0 * lambda_n * lambda_n),
-        }
+        })
     }
 
     /// rms height σ₀ in nm.
@@ -223,7 +237,8 @@ impl HeTorrance {
     }
 
     /// The sum K_l + K_i of the z₀ equation for the pair of directions (for checks).
-    pub fn k_sum(&self, cos_light: f64, cos_view: f64) -> f64 {
+    #[cfg(test)]
+    fn k_sum(&self, cos_light: f64, cos_view: f64) -> f64 {
         let (cl, ci) = (unit_cos(cos_light), unit_cos(cos_view));
         self.terms(cl, sin_of(cl)).k + self.terms(ci, sin_of(ci)).k
     }
@@ -296,7 +311,9 @@ impl HeTorrance {
     }
 
     /// ρ_dd/|F(θ_b)|²: the directional-diffuse BRDF of a perfect reflector (|F|² = 1) with this
-    /// roughness (for white-furnace checks of He–Torrance itself).
+    /// roughness, for white-furnace checks of He–Torrance itself and for renderers that apply the
+    /// Fresnel factor at θ_b (cos θ_b = |ω_l + ω_i|/2 in medium N) themselves, as
+    /// `examples/tracer` does.
     pub fn directional_diffuse_perfect_reflector(
         &self,
         cos_light: f64,
@@ -509,4 +526,61 @@ pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
         }
     }
     ln_peak.exp() * sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Cosines from 0 to 1 leaning toward grazing (as in tests/rough.rs).
+    fn cosines() -> Vec<f64> {
+        let mut v: Vec<f64> = (0..=18)
+            .map(|i| (i as f64 * 5.0f64).to_radians().cos())
+            .collect();
+        v.extend([0.0, 1e-300, 1e-12, 1e-6, 1e-3, 0.02, 0.999_999]);
+        v
+    }
+
+    #[test]
+    fn z0_root_satisfies_its_equation_to_1e12() {
+        for &(sigma0, tau) in &[
+            (25.0, 300.0),
+            (50.0, 300.0),
+            (1e-3, 300.0),
+            (1000.0, 10.0),
+            (5.0, 1e4),
+            (300.0, 300.0),
+        ] {
+            let ht = HeTorrance::new(sigma0, tau, 1.4, Complex64::new(1.0, 6.9), 550.0).unwrap();
+            for &cl in &cosines() {
+                for &ci in &cosines() {
+                    let z0 = ht.z0_nm(cl, ci);
+                    let k = ht.k_sum(cl, ci);
+                    assert!(z0.is_finite() || k.is_infinite(), "z0 = {z0} for K = {k}");
+                    if !k.is_finite() || k == 0.0 {
+                        continue;
+                    }
+                    let lhs = SQRT_FRAC_PI_2 * z0;
+                    let rhs = 0.25 * sigma0 * k * (-(z0 * z0) / (2.0 * sigma0 * sigma0)).exp();
+                    assert!(
+                        (lhs - rhs).abs() <= 1e-12 * lhs,
+                        "σ0={sigma0} τ={tau} cl={cl} ci={ci}: {lhs} vs {rhs}"
+                    );
+                    // σ = σ₀/√(1 + (z₀/σ₀)²).
+                    let sigma = ht.effective_roughness_nm(cl, ci);
+                    let want = sigma0 / (1.0 + (z0 / sigma0).powi(2)).sqrt();
+                    assert!((sigma - want).abs() <= 1e-13 * sigma0);
+                }
+            }
+        }
+        // The scaled root u·e^{u²/2} = b over the whole range of b.
+        for e in -300..=300 {
+            let b = 10f64.powi(e);
+            let u = z0_ratio(b);
+            let resid = (u.ln() + 0.5 * u * u - b.ln()).abs();
+            assert!(resid <= 1e-12, "b = {b:e}: u = {u}, residual {resid:e}");
+        }
+        assert_eq!(z0_ratio(0.0), 0.0);
+        assert_eq!(z0_ratio(f64::INFINITY), f64::INFINITY);
+    }
 }

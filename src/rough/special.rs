@@ -14,7 +14,8 @@
 //! - erfc(x) = e^{−x²} erfcx(x), with x² split exactly into a 26-bit square and a small remainder so
 //!   that e^{−x²} keeps full relative accuracy for large x (x² up to ~730 before underflow).
 //!
-//! Measured accuracy (tests/rough.rs, against 40-digit mpmath references): erfc within 8.5e-16
+//! Measured accuracy (the unit tests below, against the 40-digit mpmath references of
+//! `tests/data/erfc_reference.rs`): erfc within 8.5e-16
 //! relative on [0, 26.5] (112 points), erfcx within 1e-15 relative from 0 to 1e100.
 
 use std::f64::consts::{FRAC_2_SQRT_PI, PI};
@@ -76,15 +77,12 @@ const NODE_VALUES: [f64; NODES] = {
     v
 };
 
-/// erfcx(0) as produced by the compile-time node construction (1 up to rounding; a self-check).
-pub const ERFCX_AT_ZERO_FROM_NODES: f64 = NODE_VALUES[0];
-
 /// The scaled complementary error function erfcx(x) = e^{x²} erfc(x).
 ///
 /// # Edge cases
 /// erfcx(+∞) = 0, erfcx(NaN) = NaN. For x < 0, erfcx(x) = 2e^{x²} − erfcx(−x), which overflows to
 /// +∞ below about −26.6.
-pub fn erfcx(x: f64) -> f64 {
+pub(crate) fn erfcx(x: f64) -> f64 {
     if x.is_nan() {
         return f64::NAN;
     }
@@ -112,7 +110,7 @@ pub fn erfcx(x: f64) -> f64 {
 ///
 /// # Edge cases
 /// erfc(+∞) = 0, erfc(−∞) = 2, erfc(NaN) = NaN.
-pub fn erfc(x: f64) -> f64 {
+pub(crate) fn erfc(x: f64) -> f64 {
     if x.is_nan() {
         return f64::NAN;
     }
@@ -171,8 +169,10 @@ fn stirling_remainder(m: f64) -> f64 {
     r * (1.0 / 12.0 - r2 * (1.0 / 360.0 - r2 * (1.0 / 1260.0 - r2 * (1.0 / 1680.0 - r2 / 1188.0))))
 }
 
-/// ln m! (m = 0, 1, 2, …), to about 1e-16 relative.
-pub fn ln_factorial(m: u64) -> f64 {
+/// ln m! (m = 0, 1, 2, …), to about 1e-16 relative (the tests' reference for
+/// [`ln_poisson_weight`]).
+#[cfg(test)]
+fn ln_factorial(m: u64) -> f64 {
     if m < EXACT_FACTORIAL_BELOW {
         small_factorial(m).ln()
     } else {
@@ -185,7 +185,7 @@ pub fn ln_factorial(m: u64) -> f64 {
 /// m ln g − g − ln m! near its peak m ≈ g: for m ≥ 16 it is written as
 /// m(ln(g/m) − (g−m)/m) − ½ ln 2πm − (Stirling remainder), with ln(g/m) taken as ln_1p((g−m)/m)
 /// when g ≥ m/2. The absolute error is a few ulp of max(1, |g − m|, ln m).
-pub fn ln_poisson_weight(m: u64, g: f64) -> f64 {
+pub(crate) fn ln_poisson_weight(m: u64, g: f64) -> f64 {
     if m == 0 {
         return -g;
     }
@@ -200,4 +200,88 @@ pub fn ln_poisson_weight(m: u64, g: f64) -> f64 {
         mf * (g / mf).ln() + (mf - g)
     };
     main - 0.5 * (2.0 * PI * mf).ln() - stirling_remainder(mf)
+}
+
+#[cfg(test)]
+#[path = "../../tests/data/erfc_reference.rs"]
+mod erfc_reference;
+
+#[cfg(test)]
+mod tests {
+    use super::erfc_reference::{ERFC_REF, ERFCX_REF};
+    use super::*;
+
+    /// erfc against 40-digit mpmath values on [0, 26.5]: relative error ≤ 1e-15.
+    #[test]
+    fn erfc_matches_reference_to_1e15_relative() {
+        let mut worst: f64 = 0.0;
+        for &(x, want) in ERFC_REF {
+            let got = erfc(x);
+            let rel = ((got - want) / want).abs();
+            worst = worst.max(rel);
+            assert!(
+                rel <= 1e-15,
+                "erfc({x}) = {got:e}, want {want:e}, rel {rel:e}"
+            );
+        }
+        eprintln!("erfc worst relative error {worst:e}");
+        // Negative arguments: erfc(−x) = 2 − erfc(x).
+        for &(x, want) in ERFC_REF {
+            let got = erfc(-x);
+            assert!(
+                ((got - (2.0 - want)) / (2.0 - want)).abs() <= 1e-15,
+                "erfc(-{x})"
+            );
+        }
+        assert_eq!(erfc(f64::INFINITY), 0.0);
+        assert_eq!(erfc(f64::NEG_INFINITY), 2.0);
+        assert_eq!(erfc(40.0), 0.0);
+    }
+
+    /// erfcx against 40-digit values up to 1e100: relative error ≤ 1e-15.
+    #[test]
+    fn erfcx_matches_reference_to_1e15_relative() {
+        for &(x, want) in ERFCX_REF {
+            let got = erfcx(x);
+            let rel = ((got - want) / want).abs();
+            assert!(
+                rel <= 1e-15,
+                "erfcx({x}) = {got:e}, want {want:e}, rel {rel:e}"
+            );
+        }
+        // The compile-time node construction walks down from 4.25 to 0, where erfcx(0) = 1
+        // exactly: it must land within 2 ulp.
+        let at_zero = NODE_VALUES[0];
+        assert!((at_zero - 1.0).abs() <= 4.5e-16, "{at_zero}");
+    }
+
+    /// ln m! against a running sum of ln k (independent), relative 1e-14.
+    #[test]
+    fn ln_factorial_matches_running_sum() {
+        let mut sum = 0.0f64;
+        for m in 0..5000u64 {
+            if m > 0 {
+                sum += (m as f64).ln();
+            }
+            let got = ln_factorial(m);
+            let tol = 1e-14 * sum.max(1.0);
+            assert!((got - sum).abs() <= tol, "ln {m}! = {got}, sum {sum}");
+        }
+    }
+
+    /// ln of the Poisson weight against the direct formula where that is accurate (small values).
+    #[test]
+    fn ln_poisson_weight_matches_direct_formula() {
+        for &g in &[1e-6, 0.3, 1.0, 7.5, 40.0, 300.0] {
+            for m in 0..200u64 {
+                let direct = m as f64 * f64::ln(g) - g - ln_factorial(m);
+                let got = ln_poisson_weight(m, g);
+                let scale = (m as f64 * f64::ln(g)).abs() + g + ln_factorial(m) + 1.0;
+                assert!(
+                    (got - direct).abs() <= 4e-16 * scale * 8.0,
+                    "m={m} g={g}: {got} vs {direct}"
+                );
+            }
+        }
+    }
 }
