@@ -410,7 +410,7 @@ const STRIDE_FROM_WIDTH: f64 = 48.0;
 /// g·m/(m+1)²·e^{A/(m(m+1))}, falls with m), so the peak is found by bisection on the ratio and
 /// the sum runs outward in both directions until a geometric bound on everything left is below
 /// 1e-15 of the sum. Terms are formed relative to the peak in log space (ln of the Poisson weight
-/// without cancellation, [`ln_poisson_weight`]), so nothing overflows or underflows before the
+/// without cancellation, `special::ln_poisson_weight`), so nothing overflows or underflows before the
 /// final scaling. When the peak is wider than 48 terms (g ≳ 2000), every h-th term is taken with
 /// weight h, h = ⌊w/6⌋ (w the peak's width from the log-curvature): the terms are samples of a
 /// smooth, analytic bell, for which this trapezoidal sum equals the full sum to far below rounding
