@@ -2,7 +2,7 @@
 //! test data, and independent sums computed here from the data files.
 
 use multifilm::colour::{
-    self, Adaptation, BandOptions, BandPlan, Bins, Clamping, Illuminant, Lab, LinearSrgb, Observer,
+    self, Adaptation, BandOptions, BandPlan, Bins, Clamping, Illuminant, LinearSrgb, Observer,
     Sampling, SpectralWeights, Spectrum, StackColour, Xyz, bradford_matrix, delta_e_2000,
 };
 use multifilm::{Error, Layer, Material, NameKind, Stack};
@@ -544,7 +544,7 @@ fn eval_colour_prints_the_colour_csv() {
     ])
     .unwrap();
     for (a, b) in table.iter().zip(csv_rows(&banded)) {
-        let lab = |r: &[f64]| Lab {
+        let lab = |r: &[f64]| colour::Lab {
             l: r[4],
             a: r[5],
             b: r[6],
