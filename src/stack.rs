@@ -7,9 +7,10 @@
 
 use num_complex::Complex64;
 
+use crate::SpectralPlan;
 use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};
-use crate::recurrence::{Polarized, SampledStack, SpectralPlan};
+use crate::recurrence::SampledStack;
 
 /// Stacks of up to this many media (layers and substrate) gather their indices on the call stack
 /// in [`Stack::sample`]; longer ones in a temporary vector.
@@ -346,16 +347,6 @@ impl Stack {
     }
 }
 
-// Beside `impl Polarized<f64>` in recurrence.rs once `Polarized` has its own module (this branch
-// does not edit recurrence.rs); an inherent impl may live in any module of the crate.
-impl Polarized<f32> {
-    /// The unpolarized value, the mean of s and p (paper, Eq. 5), as for `Polarized<f64>`.
-    #[inline]
-    pub fn unpolarized(&self) -> f32 {
-        0.5 * (self.s + self.p)
-    }
-}
-
 fn rename(e: Error, what: &str) -> Error {
     match e {
         Error::NonFinite { value, .. } => Error::NonFinite {
@@ -372,24 +363,5 @@ fn rename(e: Error, what: &str) -> Error {
             wavelength_nm: None,
         },
         other => other,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn f32_pairs_average_like_f64_pairs() {
-        let p32 = Polarized {
-            s: 0.25f32,
-            p: 0.75,
-        };
-        let p64 = Polarized {
-            s: 0.25f64,
-            p: 0.75,
-        };
-        assert_eq!(p32.unpolarized(), 0.5);
-        assert_eq!(f64::from(p32.unpolarized()), p64.unpolarized());
     }
 }
