@@ -64,7 +64,7 @@ pub mod stack;
 mod step;
 pub mod table;
 
-pub use error::{Error, Result};
+pub use error::{Error, NameKind, Result};
 pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 pub use num_complex::Complex64;
 pub use plan::{KernelOptions, SpectralPlan};
