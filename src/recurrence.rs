@@ -148,14 +148,20 @@ struct Fields {
 }
 
 impl SampledStack {
-    pub(crate) fn from_media(wavelength_nm: f64, n0: f64, media: &[(Complex64, f64)]) -> Self {
+    /// The stack at `wavelength_nm` from the (ñ, d in nm) of layers 1..N then the substrate,
+    /// each looked up fallibly: the first error is returned. Allocates the media only.
+    pub(crate) fn try_from_media<E>(
+        wavelength_nm: f64,
+        n0: f64,
+        media: impl ExactSizeIterator<Item = core::result::Result<(Complex64, f64), E>>,
+    ) -> core::result::Result<Self, E> {
         let k0 = 2.0 * core::f64::consts::PI / wavelength_nm;
-        let pieces = media.iter().map(|&(n, d)| (n, k0 * d));
-        Self {
+        let pieces = media.map(|m| m.map(|(n, d)| (n, k0 * d)));
+        Ok(Self {
             wavelength_nm,
             n0,
-            media: step::media(n0, pieces, Absent::ZeroThickness),
-        }
+            media: step::try_media(n0, pieces, Absent::ZeroThickness)?,
+        })
     }
 
     /// The vacuum wavelength in nm.

@@ -5,16 +5,11 @@
 //! Everything that can be invalid is rejected by [`Stack::new`] (and, for dispersive materials, by
 //! [`Stack::sample`] at the wavelengths asked for), so evaluation needs no checks.
 
-use num_complex::Complex64;
 
 use crate::SpectralPlan;
 use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};
 use crate::recurrence::SampledStack;
-
-/// Stacks of up to this many media (layers and substrate) gather their indices on the call stack
-/// in [`Stack::sample`]; longer ones in a temporary vector.
-const INLINE_MEDIA: usize = 16;
 
 /// One film: a material and its thickness in nm.
 #[derive(Debug, Clone, PartialEq)]
@@ -260,7 +255,7 @@ impl Stack {
     /// The stack at one vacuum wavelength: every index evaluated and checked, ready for
     /// infallible evaluation at any angle.
     ///
-    /// On success this allocates only the returned stack's storage, for stacks of up to 15 layers
+    /// On success this allocates only the returned stack's storage, one vector of the media
     /// (error messages are built on the error path only; `tests/allocation.rs` counts).
     ///
     /// # Errors
@@ -279,59 +274,39 @@ impl Stack {
                 wavelength_nm: Some(wavelength_nm),
             });
         }
-        let count = self.layers.len() + 1;
-        let unset = (Complex64::new(0.0, 0.0), 0.0);
-        if count <= INLINE_MEDIA {
-            let mut media = [unset; INLINE_MEDIA];
-            self.sample_media(wavelength_nm, ambient, &mut media[..count])?;
-            Ok(SampledStack::from_media(
-                wavelength_nm,
-                ambient.re,
-                &media[..count],
-            ))
-        } else {
-            let mut media = vec![unset; count];
-            self.sample_media(wavelength_nm, ambient, &mut media)?;
-            Ok(SampledStack::from_media(wavelength_nm, ambient.re, &media))
-        }
-    }
-
-    /// The index and thickness of layers 1..N and the substrate at `wavelength_nm` into `media`
-    /// (N + 1 entries), checking that the medium above a rough substrate is transparent there.
-    fn sample_media(
-        &self,
-        wavelength_nm: f64,
-        ambient: Complex64,
-        media: &mut [(Complex64, f64)],
-    ) -> Result<()> {
-        for (i, (layer, slot)) in self.layers.iter().zip(media.iter_mut()).enumerate() {
+        let layers = self.layers.iter().enumerate().map(|(i, layer)| {
             let index = layer.material.index_at_named(wavelength_nm, || {
                 format!("layer {} ({})", i + 1, layer.material.name())
             })?;
-            *slot = (index, layer.thickness_nm);
-        }
-        let substrate = self.substrate.index_at_named(wavelength_nm, || {
-            format!("substrate ({})", self.substrate.name())
-        })?;
+            Ok((index, layer.thickness_nm))
+        });
+        let substrate = core::iter::once_with(|| {
+            let index = self.substrate.index_at_named(wavelength_nm, || {
+                format!("substrate ({})", self.substrate.name())
+            })?;
+            Ok((index, 0.0))
+        });
+        let sampled = SampledStack::try_from_media(
+            wavelength_nm,
+            ambient.re,
+            ExactLen(layers.chain(substrate), self.layers.len() + 1),
+        )?;
         let n = self.layers.len();
-        media[n] = (substrate, 0.0);
-        if self.roughness.is_some() {
-            let above = if n == 0 { ambient } else { media[n - 1].0 };
-            if above.im != 0.0 {
-                return Err(Error::InvalidParameter {
-                    what: if n == 0 {
-                        "ambient".to_string()
-                    } else {
-                        format!("layer {n}")
-                    },
-                    reason: format!(
-                        "the medium directly above a rough substrate must be transparent, but k = {} at {wavelength_nm} nm",
-                        above.im
-                    ),
-                });
-            }
+        let above = if n == 0 { ambient } else { sampled.index(n) };
+        if self.roughness.is_some() && above.im != 0.0 {
+            return Err(Error::InvalidParameter {
+                what: if n == 0 {
+                    "ambient".to_string()
+                } else {
+                    format!("layer {n}")
+                },
+                reason: format!(
+                    "the medium directly above a rough substrate must be transparent, but k = {} at {wavelength_nm} nm",
+                    above.im
+                ),
+            });
         }
-        Ok(())
+        Ok(sampled)
     }
 
     /// The stack sampled at every wavelength of a grid (plan once, evaluate many).
@@ -346,6 +321,25 @@ impl Stack {
         Ok(SpectralPlan::new(samples))
     }
 }
+
+/// An iterator of known length (`Chain` does not implement `ExactSizeIterator`).
+struct ExactLen<I>(I, usize);
+
+impl<I: Iterator> Iterator for ExactLen<I> {
+    type Item = I::Item;
+    fn next(&mut self) -> Option<I::Item> {
+        let item = self.0.next();
+        if item.is_some() {
+            self.1 -= 1;
+        }
+        item
+    }
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        (self.1, Some(self.1))
+    }
+}
+
+impl<I: Iterator> ExactSizeIterator for ExactLen<I> {}
 
 fn rename(e: Error, what: &str) -> Error {
     match e {

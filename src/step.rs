@@ -324,10 +324,23 @@ pub(crate) fn media(
     pieces: impl ExactSizeIterator<Item = (Complex64, f64)>,
     absent: Absent,
 ) -> Vec<Medium<f64>> {
+    let infallible = pieces.map(Ok::<_, core::convert::Infallible>);
+    match try_media(n0, infallible, absent) {
+        Ok(media) => media,
+    }
+}
+
+/// [`media`] from fallible pieces (an index looked up per medium): the first error is returned.
+pub(crate) fn try_media<E>(
+    n0: f64,
+    pieces: impl ExactSizeIterator<Item = core::result::Result<(Complex64, f64), E>>,
+    absent: Absent,
+) -> core::result::Result<Vec<Medium<f64>>, E> {
     let last = pieces.len() - 1;
     let mut above = Complex64::new(n0, 0.0);
     let mut out = Vec::with_capacity(pieces.len());
-    for (j, (n, k0d)) in pieces.enumerate() {
+    for (j, piece) in pieces.enumerate() {
+        let (n, k0d) = piece?;
         let mut m = Medium::new(n, k0d, above);
         m.ambient_index = n.im == 0.0 && n.re == n0;
         m.flux_p = n0 * n0 / (m.eps_abs * m.eps_abs);
@@ -341,7 +354,7 @@ pub(crate) fn media(
         }
         out.push(m);
     }
-    out
+    Ok(out)
 }
 
 /// q = ñ cos θ of a medium on the crate's branch (Im q ≥ 0, Re q ≥ 0 when Im q = 0), and |q|²;

@@ -119,15 +119,15 @@ fn sample_allocates_only_the_returned_stack() {
     }
 }
 
-/// Beyond 15 layers the indices are gathered in one temporary vector (documented on
-/// `Stack::sample`): one allocation more than the result holds, whatever the layer count.
+/// Long stacks too: the media go straight into the returned stack, whatever the layer count.
 #[test]
-fn long_stacks_allocate_one_temporary() {
-    for pairs in [8, 40] {
+fn long_stacks_allocate_only_the_returned_stack() {
+    for pairs in [8, 40, 500] {
         let stack = quarter_wave(pairs);
         let (sampled, during_sample) = counted(|| stack.sample(550.0).unwrap());
         let (_, during_clone) = counted(|| sampled.clone());
-        assert_eq!(during_sample, during_clone + 1, "{} layers", 2 * pairs);
+        assert_eq!(during_sample, during_clone, "{} layers", 2 * pairs);
+        assert_eq!(during_sample, 1, "{} layers", 2 * pairs);
     }
 }
 
