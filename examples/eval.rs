@@ -272,7 +272,7 @@ fn run_grid(
                 r.r(),
                 r.transmittance.s,
                 r.transmittance.p,
-                r.t(),
+                r.t_into_substrate(),
                 r.a()
             );
         }
@@ -377,7 +377,7 @@ fn case(line: &str, base: Option<&Path>, amplitudes: bool) -> Result<String, Str
         ("Ts", r.transmittance.s),
         ("Tp", r.transmittance.p),
         ("R", r.r()),
-        ("T", r.t()),
+        ("T", r.t_into_substrate()),
         ("A", r.a()),
     ];
     if amplitudes {

@@ -365,7 +365,7 @@ mod tests {
             for sample in plan.samples() {
                 for cos in [1.0, 0.5, 0.0] {
                     let r = sample.evaluate(cos);
-                    let (rr, t) = (r.r(), r.t());
+                    let (rr, t) = (r.r(), r.t_into_substrate());
                     assert!(
                         (0.0..=1.0).contains(&rr) && (0.0..=1.0).contains(&t),
                         "{r:?}"

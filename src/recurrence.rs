@@ -40,9 +40,11 @@ impl Response {
         self.reflectance.unpolarized()
     }
 
-    /// Unpolarized transmittance into the substrate.
+    /// Unpolarized flux into the substrate / incident flux — also when the substrate absorbs,
+    /// where that light never comes out again. A renderer wants [`Response::kt`] (the paper's
+    /// k_t, 0 on an absorbing substrate); energy balances (R + T + A = 1) want this.
     #[inline]
-    pub fn t(&self) -> f64 {
+    pub fn t_into_substrate(&self) -> f64 {
         self.transmittance.unpolarized()
     }
 
@@ -61,14 +63,15 @@ impl Response {
         self.absorptance().unpolarized()
     }
 
-    /// The paper's k_t (Eq. 6): the unpolarized transmittance for a transparent substrate, and 0
-    /// for an absorbing one (a renderer never sees light inside a metal).
+    /// The paper's k_t (Eq. 6), what a renderer transmits: the unpolarized transmittance for a
+    /// transparent substrate, and 0 for an absorbing one (a renderer never sees light inside a
+    /// metal). [`Response::t_into_substrate`] is the flux that enters either kind.
     #[inline]
     pub fn kt(&self) -> f64 {
         if self.substrate_absorbs {
             0.0
         } else {
-            self.t()
+            self.t_into_substrate()
         }
     }
 }
@@ -91,9 +94,10 @@ impl Response32 {
         self.reflectance.unpolarized()
     }
 
-    /// Unpolarized transmittance into the substrate.
+    /// Unpolarized flux into the substrate, also an absorbing one (as
+    /// [`Response::t_into_substrate`]; a renderer wants [`Response32::kt`]).
     #[inline]
-    pub fn t(&self) -> f32 {
+    pub fn t_into_substrate(&self) -> f32 {
         self.transmittance.unpolarized()
     }
 
@@ -119,7 +123,7 @@ impl Response32 {
         if self.substrate_absorbs {
             0.0
         } else {
-            self.t()
+            self.t_into_substrate()
         }
     }
 }

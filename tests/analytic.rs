@@ -135,14 +135,19 @@ fn bare_interface_at_normal_incidence() {
         close_f(r.reflectance.s, expected_rr, 1e-15, &format!("{what} Rs"));
         close_f(r.reflectance.p, expected_rr, 1e-15, &format!("{what} Rp"));
         close_f(r.r(), expected_rr, 1e-15, &format!("{what} R"));
-        close_f(r.r() + r.t(), 1.0, 1e-15, &format!("{what} R + T"));
+        close_f(
+            r.r() + r.t_into_substrate(),
+            1.0,
+            1e-15,
+            &format!("{what} R + T"),
+        );
         if n2.im == 0.0 {
             let expected_t = 4.0 * n1 * n2.re / (n1 + n2.re).powi(2);
             close_f(r.transmittance.s, expected_t, 1e-15, &format!("{what} Ts"));
             close_f(r.transmittance.p, expected_t, 1e-15, &format!("{what} Tp"));
             assert_eq!(
                 r.kt(),
-                r.t(),
+                r.t_into_substrate(),
                 "{what}: k_t is T for a transparent substrate"
             );
         } else {
@@ -338,7 +343,7 @@ fn total_internal_reflection() {
     let r = stack.evaluate(cos_from_degrees(60.0));
     close_f(r.reflectance.s, 1.0, 1e-14, "TIR under a film, Rs");
     close_f(r.reflectance.p, 1.0, 1e-14, "TIR under a film, Rp");
-    assert_eq!(r.t(), 0.0, "TIR under a film, T");
+    assert_eq!(r.t_into_substrate(), 0.0, "TIR under a film, T");
 }
 
 /// Quarter-wave anti-reflection coating [M Ch. 3; BW §1.6.4]: a layer of optical thickness λ/4
@@ -363,7 +368,7 @@ fn quarter_wave_anti_reflection_coating() {
                 "{what}: R = {:?}",
                 r.reflectance
             );
-            close_f(r.t(), 1.0, 1e-15, &format!("{what} T"));
+            close_f(r.t_into_substrate(), 1.0, 1e-15, &format!("{what} T"));
         }
     }
     // MgF₂-like (1.38) on glass (1.52): the residual reflectance of [M Ch. 3].
@@ -407,7 +412,12 @@ fn half_wave_layer_is_absent_at_normal_incidence() {
                 );
                 let r = stack.evaluate(1.0);
                 close_f(r.r(), bare_r.r(), 1e-14, &format!("{what} R"));
-                close_f(r.t(), bare_r.t(), 1e-14, &format!("{what} T"));
+                close_f(
+                    r.t_into_substrate(),
+                    bare_r.t_into_substrate(),
+                    1e-14,
+                    &format!("{what} T"),
+                );
             }
         }
     }

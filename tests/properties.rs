@@ -227,7 +227,7 @@ proptest! {
         let r = stack.evaluate(c);
         let a = r.absorptance();
         for x in [r.reflectance.s, r.reflectance.p, r.transmittance.s, r.transmittance.p,
-                  a.s, a.p, r.r(), r.t(), r.a(), r.kt()] {
+                  a.s, a.p, r.r(), r.t_into_substrate(), r.a(), r.kt()] {
             prop_assert!(x.is_finite() && (0.0..=1.0).contains(&x), "{x} in {r:?}");
         }
         prop_assert!(r.reflectance.s + r.transmittance.s <= 1.0 + 1e-12, "{r:?}");

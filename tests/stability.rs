@@ -254,7 +254,7 @@ fn no_nan_or_infinity_anywhere() {
                 assert_sane(&r, &what);
                 for x in [
                     r.r(),
-                    r.t(),
+                    r.t_into_substrate(),
                     r.a(),
                     r.kt(),
                     r.absorptance().s,
@@ -312,7 +312,7 @@ fn grazing_incidence_up_to_exactly_ninety_degrees() {
             "{name}: Rp = {} at grazing",
             r.reflectance.p
         );
-        assert_eq!(r.t(), 0.0, "{name}: T at grazing");
+        assert_eq!(r.t_into_substrate(), 0.0, "{name}: T at grazing");
         let r90 = stack.evaluate(cos_from_degrees(90.0));
         assert!(1.0 - r90.r() <= 1e-12, "{name}: R = {} at 90°", r90.r());
     }
@@ -436,9 +436,9 @@ fn opaque_10_um_metal_layer() {
             let q = ((metal - 1.0) * (metal + 1.0) + c * c).sqrt();
             let im_beta = q.im.abs() * 2.0 * std::f64::consts::PI * 10_000.0 / wavelength_nm;
             assert!(
-                r.t() <= 100.0 * (-2.0 * im_beta).exp(),
+                r.t_into_substrate() <= 100.0 * (-2.0 * im_beta).exp(),
                 "{what}: T = {:e}",
-                r.t()
+                r.t_into_substrate()
             );
         }
     }
@@ -687,7 +687,7 @@ fn sub_angstrom_layers() {
         for (x, y) in [
             (a.reflectance.s, b.reflectance.s),
             (a.reflectance.p, b.reflectance.p),
-            (a.t(), b.t()),
+            (a.t_into_substrate(), b.t_into_substrate()),
         ] {
             assert!(
                 (x - y).abs() <= 1e-12,
@@ -744,10 +744,10 @@ fn extreme_extinction() {
             clear.r()
         );
         assert!(
-            (lossy.t() - clear.t()).abs() <= 1e-10,
+            (lossy.t_into_substrate() - clear.t_into_substrate()).abs() <= 1e-10,
             "{angle}°: T {} vs {}",
-            lossy.t(),
-            clear.t()
+            lossy.t_into_substrate(),
+            clear.t_into_substrate()
         );
         for (rr, tt) in [
             (lossy.reflectance.s, lossy.transmittance.s),

@@ -140,7 +140,7 @@ fn subsample_count(periods: f64, options: &BandOptions) -> usize {
 /// assert!(plan.subsample_count(0) > 8); // a thick film needs many sub-samples per bin
 /// let means = plan.evaluate(1.0);
 /// // Lossless: mean R + mean T = 1 in every bin.
-/// assert!(means.iter().all(|m| (m.r() + m.t() - 1.0).abs() < 1e-12));
+/// assert!(means.iter().all(|m| (m.r() + m.t_into_substrate() - 1.0).abs() < 1e-12));
 /// # Ok::<(), multifilm::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -494,7 +494,7 @@ impl StackColour {
 
     /// XYZ of the unpolarized transmission into the substrate at incidence cos θ₀.
     pub fn transmittance_xyz(&self, cos_theta: f64) -> Xyz {
-        self.xyz_of(cos_theta, Response::t)
+        self.xyz_of(cos_theta, Response::t_into_substrate)
     }
 
     /// CIELAB of `xyz` relative to the illuminant's white.
