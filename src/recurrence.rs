@@ -33,48 +33,58 @@ pub struct Response {
     pub substrate_absorbs: bool,
 }
 
-impl Response {
-    /// Unpolarized reflectance k_r (Eq. 5).
-    #[inline]
-    pub fn r(&self) -> f64 {
-        self.reflectance.unpolarized()
-    }
+/// The unpolarized and derived quantities of a response type in precision `$f`.
+macro_rules! response_methods {
+    ($name:ident, $f:ty) => {
+        impl $name {
+            /// Unpolarized reflectance k_r (Eq. 5).
+            #[inline]
+            pub fn r(&self) -> $f {
+                self.reflectance.unpolarized()
+            }
 
-    /// Unpolarized flux into the substrate / incident flux — also when the substrate absorbs,
-    /// where that light never comes out again. A renderer wants [`Response::kt`] (the paper's
-    /// k_t, 0 on an absorbing substrate); energy balances (R + T + A = 1) want this.
-    #[inline]
-    pub fn t_into_substrate(&self) -> f64 {
-        self.transmittance.unpolarized()
-    }
+            /// Unpolarized flux into the substrate / incident flux — also when the substrate
+            /// absorbs, where that light never comes out again. A renderer wants `kt()` (the
+            /// paper's k_t, 0 on an absorbing substrate); energy balances (R + T + A = 1) want
+            /// this.
+            #[inline]
+            pub fn t_into_substrate(&self) -> $f {
+                self.transmittance.unpolarized()
+            }
 
-    /// Absorptance in the layers, A = 1 − R − T, per polarization (clamped at 0 against rounding).
-    #[inline]
-    pub fn absorptance(&self) -> Polarized<f64> {
-        Polarized {
-            s: (1.0 - self.reflectance.s - self.transmittance.s).max(0.0),
-            p: (1.0 - self.reflectance.p - self.transmittance.p).max(0.0),
+            /// Absorptance in the layers, A = 1 − R − T, per polarization (clamped at 0 against
+            /// rounding).
+            #[inline]
+            pub fn absorptance(&self) -> Polarized<$f> {
+                Polarized {
+                    s: (1.0 - self.reflectance.s - self.transmittance.s).max(0.0),
+                    p: (1.0 - self.reflectance.p - self.transmittance.p).max(0.0),
+                }
+            }
+
+            /// Unpolarized absorptance in the layers.
+            #[inline]
+            pub fn a(&self) -> $f {
+                self.absorptance().unpolarized()
+            }
+
+            /// The paper's k_t (Eq. 6), what a renderer transmits: the unpolarized transmittance
+            /// for a transparent substrate, and 0 for an absorbing one (a renderer never sees
+            /// light inside a metal). `t_into_substrate()` is the flux that enters either kind.
+            #[inline]
+            pub fn kt(&self) -> $f {
+                if self.substrate_absorbs {
+                    0.0
+                } else {
+                    self.t_into_substrate()
+                }
+            }
         }
-    }
-
-    /// Unpolarized absorptance in the layers.
-    #[inline]
-    pub fn a(&self) -> f64 {
-        self.absorptance().unpolarized()
-    }
-
-    /// The paper's k_t (Eq. 6), what a renderer transmits: the unpolarized transmittance for a
-    /// transparent substrate, and 0 for an absorbing one (a renderer never sees light inside a
-    /// metal). [`Response::t_into_substrate`] is the flux that enters either kind.
-    #[inline]
-    pub fn kt(&self) -> f64 {
-        if self.substrate_absorbs {
-            0.0
-        } else {
-            self.t_into_substrate()
-        }
-    }
+    };
 }
+
+response_methods!(Response, f64);
+response_methods!(Response32, f32);
 
 /// Reflectance and transmittance in f32, for renderers (`SpectralPlan::evaluate_f32_into`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -85,47 +95,6 @@ pub struct Response32 {
     pub transmittance: Polarized<f32>,
     /// Whether the substrate absorbs at this wavelength.
     pub substrate_absorbs: bool,
-}
-
-impl Response32 {
-    /// Unpolarized reflectance (Eq. 5).
-    #[inline]
-    pub fn r(&self) -> f32 {
-        self.reflectance.unpolarized()
-    }
-
-    /// Unpolarized flux into the substrate, also an absorbing one (as
-    /// [`Response::t_into_substrate`]; a renderer wants [`Response32::kt`]).
-    #[inline]
-    pub fn t_into_substrate(&self) -> f32 {
-        self.transmittance.unpolarized()
-    }
-
-    /// Absorptance in the layers, A = 1 − R − T, per polarization (clamped at 0 against rounding).
-    #[inline]
-    pub fn absorptance(&self) -> Polarized<f32> {
-        Polarized {
-            s: (1.0 - self.reflectance.s - self.transmittance.s).max(0.0),
-            p: (1.0 - self.reflectance.p - self.transmittance.p).max(0.0),
-        }
-    }
-
-    /// Unpolarized absorptance in the layers.
-    #[inline]
-    pub fn a(&self) -> f32 {
-        self.absorptance().unpolarized()
-    }
-
-    /// The paper's k_t (Eq. 6): the unpolarized transmittance for a transparent substrate, and 0
-    /// for an absorbing one (as [`Response::kt`]).
-    #[inline]
-    pub fn kt(&self) -> f32 {
-        if self.substrate_absorbs {
-            0.0
-        } else {
-            self.t_into_substrate()
-        }
-    }
 }
 
 /// A stack sampled at one vacuum wavelength: evaluation at any cos θ₀ is infallible and does not
@@ -198,6 +167,34 @@ impl SampledStack {
     pub fn thickness_nm(&self, j: usize) -> f64 {
         assert!(j >= 1 && j < self.media.len(), "layer {j} out of range");
         self.media[j - 1].k0d * self.wavelength_nm / (2.0 * core::f64::consts::PI)
+    }
+
+    /// The real index of the medium directly above the substrate (layer N, or the ambient when
+    /// N = 0), which a rough substrate's He–Torrance interface needs transparent.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParameter`] naming that medium if it absorbs at this wavelength.
+    pub(crate) fn index_above_rough_substrate(&self) -> crate::Result<f64> {
+        let n = self.layer_count();
+        let above = if n == 0 {
+            Complex64::new(self.n0, 0.0)
+        } else {
+            self.index(n)
+        };
+        if above.im == 0.0 {
+            return Ok(above.re);
+        }
+        Err(crate::Error::InvalidParameter {
+            what: if n == 0 {
+                "ambient".to_string()
+            } else {
+                format!("layer {n}")
+            },
+            reason: format!(
+                "the medium directly above a rough substrate must be transparent, but k = {} at {} nm",
+                above.im, self.wavelength_nm
+            ),
+        })
     }
 
     /// (ñ, k₀d) of layers 1..N then the substrate, as given (zero-thickness layers included).

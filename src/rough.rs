@@ -78,7 +78,7 @@ mod special;
 
 use num_complex::Complex64;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::step::{self, Absent, Arith, Cx, Exact, Incidence, Medium};
 use crate::{Polarized, Roughness, SampledStack, Stack};
 pub use he_torrance::HeTorrance;
@@ -159,7 +159,7 @@ impl RoughSample {
     /// A sampled stack with a roughness of its substrate interface.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] if the medium directly above the substrate (layer N, or the
+    /// [`crate::Error::InvalidParameter`] if the medium directly above the substrate (layer N, or the
     /// ambient medium when N = 0) absorbs at this wavelength, or if the roughness is invalid.
     pub fn new(sampled: &SampledStack, roughness: &Roughness) -> Result<Self> {
         let roughness = Roughness::new(roughness.rms_height_nm, roughness.correlation_length_nm)?
@@ -171,34 +171,17 @@ impl RoughSample {
             sampled.pieces(),
             Absent::ZeroThicknessButMediumN,
         );
-        let above = if n_layers == 0 {
-            Complex64::new(sampled.ambient_index(), 0.0)
-        } else {
-            sampled.index(n_layers)
-        };
-        if above.im != 0.0 {
-            return Err(Error::InvalidParameter {
-                what: if n_layers == 0 {
-                    "ambient".to_string()
-                } else {
-                    format!("layer {n_layers}")
-                },
-                reason: format!(
-                    "the medium directly above a rough substrate must be transparent, but k = {} at {wavelength_nm} nm",
-                    above.im
-                ),
-            });
-        }
+        let n_above = sampled.index_above_rough_substrate()?;
         let substrate = sampled.index(n_layers + 1);
         Ok(Self {
             wavelength_nm,
             n0: sampled.ambient_index(),
             media,
-            n_above: above.re,
+            n_above,
             interface: HeTorrance::new(
                 roughness.rms_height_nm,
                 roughness.correlation_length_nm,
-                above.re,
+                n_above,
                 substrate,
                 wavelength_nm,
             )?,

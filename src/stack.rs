@@ -290,20 +290,8 @@ impl Stack {
             ambient.re,
             ExactLen(layers.chain(substrate), self.layers.len() + 1),
         )?;
-        let n = self.layers.len();
-        let above = if n == 0 { ambient } else { sampled.index(n) };
-        if self.roughness.is_some() && above.im != 0.0 {
-            return Err(Error::InvalidParameter {
-                what: if n == 0 {
-                    "ambient".to_string()
-                } else {
-                    format!("layer {n}")
-                },
-                reason: format!(
-                    "the medium directly above a rough substrate must be transparent, but k = {} at {wavelength_nm} nm",
-                    above.im
-                ),
-            });
+        if self.roughness.is_some() {
+            sampled.index_above_rough_substrate()?;
         }
         Ok(sampled)
     }
