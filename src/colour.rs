@@ -33,6 +33,9 @@ mod data;
 mod spaces;
 mod weights;
 
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
 pub use band::{Adaptation, BandOptions, BandPlan, Sampling, StackColour};
 pub use data::SHARMA_2005_CSV;
 pub use spaces::{
@@ -147,7 +150,7 @@ pub struct Illuminant {
 
 impl PartialEq for Illuminant {
     fn eq(&self, other: &Self) -> bool {
-        std::ptr::eq(self.data, other.data)
+        core::ptr::eq(self.data, other.data)
     }
 }
 

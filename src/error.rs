@@ -1,6 +1,7 @@
 //! The crate's error type: every invalid input is reported here, at construction.
 
-use std::fmt;
+use crate::prelude::*;
+use core::fmt;
 
 /// Everything that can be wrong with a material, a stack, a grid or an input file.
 ///
@@ -215,7 +216,7 @@ impl fmt::Display for Error {
     }
 }
 
-impl std::error::Error for Error {}
+impl core::error::Error for Error {}
 
 /// A number in a message: plain decimal for ordinary magnitudes, exponent form for extreme ones
 /// (so 1e-300 nm does not print three hundred zeros).
@@ -233,7 +234,7 @@ impl fmt::Display for Num {
 }
 
 /// The crate's result type.
-pub type Result<T> = std::result::Result<T, Error>;
+pub type Result<T> = core::result::Result<T, Error>;
 
 /// Checks that `value` is finite, naming it in the error.
 pub(crate) fn finite(what: impl FnOnce() -> String, value: f64) -> Result<f64> {

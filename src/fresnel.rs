@@ -6,6 +6,8 @@
 //! decaying. The p coefficients follow Born & Wolf, so r_p = −r_s at normal incidence.
 //! Both polarizations satisfy the paper's Eq. 22, r² + (q_j/q_{j−1})·t² = 1, exactly.
 
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
 use num_complex::Complex64;
 
 use crate::Polarized;

@@ -87,7 +87,7 @@ struct Ctx {
     base_dir: Option<PathBuf>,
 }
 
-fn parse_err(path: &str, what: impl std::fmt::Display) -> Error {
+fn parse_err(path: &str, what: impl core::fmt::Display) -> Error {
     Error::Parse {
         message: format!("{path}: {what}"),
     }

@@ -36,7 +36,10 @@
 mod batch;
 mod lanes;
 
-use std::sync::OnceLock;
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::once::Once;
+use crate::prelude::*;
 
 use batch::{MediumK, Sink, WavePlan};
 use lanes::Cx;
@@ -62,7 +65,7 @@ impl Isa {
 
     /// The fastest instruction set this CPU supports (detected once, then cached).
     pub fn detect() -> Isa {
-        static BEST: OnceLock<Isa> = OnceLock::new();
+        static BEST: Once<Isa> = Once::new();
         *BEST.get_or_init(|| {
             Isa::ALL
                 .iter()
@@ -77,15 +80,15 @@ impl Isa {
     pub fn is_available(self) -> bool {
         match self {
             Isa::Portable => true,
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Isa::Avx2Fma => is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"),
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Isa::Avx512 => {
                 is_x86_feature_detected!("avx512f")
                     && is_x86_feature_detected!("avx2")
                     && is_x86_feature_detected!("fma")
             }
-            #[cfg(not(target_arch = "x86_64"))]
+            #[cfg(not(all(target_arch = "x86_64", feature = "std")))]
             _ => false,
         }
     }
@@ -400,7 +403,7 @@ trait Precision: lanes::Real {
 macro_rules! dispatch {
     ($isa:expr, $portable:ident, $avx2:ident, $avx512:ident, $($arg:expr),*) => {
         match $isa {
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Isa::Avx512 => {
                 debug_assert!(Isa::Avx512.is_available());
                 // SAFETY: this copy is compiled with `avx512f,avx2,fma` enabled; it is only
@@ -411,7 +414,7 @@ macro_rules! dispatch {
                     batch::$avx512($($arg),*)
                 }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Isa::Avx2Fma => {
                 debug_assert!(Isa::Avx2Fma.is_available());
                 // SAFETY: compiled with `avx2,fma`; only called when the CPU has both (as above).
@@ -570,7 +573,13 @@ fn run_par<F: Precision, O: Sink<F>>(plan: &SpectralPlan, cos: &[F], out: &mut [
                 row.par_chunks_mut(block)
                     .zip(cos.par_chunks(block))
                     .for_each(|(o, c)| {
-                        F::run(isa, std::slice::from_ref(p), std::slice::from_ref(s), c, o)
+                        F::run(
+                            isa,
+                            core::slice::from_ref(p),
+                            core::slice::from_ref(s),
+                            c,
+                            o,
+                        )
                     });
             });
     }

@@ -37,20 +37,45 @@
 //! assert_eq!(r.kt(), 0.0); // the paper's k_t is 0 on an absorbing substrate
 //! # Ok::<(), multifilm::Error>(())
 //! ```
+//!
+//! ## Features
+//! - `std` (default): SIMD dispatch, file I/O and the maths of the standard library. Without it
+//!   the crate is `#![no_std]` with `alloc` and needs `libm`: `cargo build --no-default-features
+//!   --features libm` (see `docs/no-std.md` for what is left out and why).
+//! - `libm`: the maths of a no_std build from the `libm` crate.
+//! - `serde` (implies `std`): JSON stacks and table files.
+//! - `rayon` (implies `std`): the kernel on all cores.
+
+#![cfg_attr(not(feature = "std"), no_std)]
+
+extern crate alloc;
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!(
+    "multifilm needs its maths from `std` or `libm`: without the default `std` feature, enable \
+     `libm` (cargo build --no-default-features --features libm)"
+);
 
 pub mod colour;
 mod error;
+#[cfg(not(feature = "std"))]
+mod float;
 pub mod fresnel;
 #[cfg(feature = "serde")]
 pub mod json;
 pub mod kernel;
 pub mod library;
 pub mod material;
+mod once;
 pub mod paper;
+mod prelude;
 pub mod recurrence;
 pub mod rough;
 pub mod stack;
 pub mod table;
+
+#[cfg(not(feature = "std"))]
+use float::FloatFuncs;
 
 pub use error::{Error, Result};
 pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};

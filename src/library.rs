@@ -41,9 +41,10 @@
 //! # Ok::<(), multifilm::Error>(())
 //! ```
 
-use std::borrow::Cow;
-use std::fmt;
-use std::sync::OnceLock;
+use crate::once::Once;
+use crate::prelude::*;
+use alloc::borrow::Cow;
+use core::fmt;
 
 use crate::error::{Error, Result};
 use crate::material::{Formula, Material, NkTable};
@@ -304,8 +305,7 @@ pub fn material(name: &str) -> Result<Material> {
 /// The parsed table number `i`, parsed on first use and then shared (the returned table borrows
 /// the cached columns, no copy).
 fn table(i: usize) -> Result<NkTable> {
-    static CACHE: [OnceLock<Result<NkTable>>; TABLE_COUNT] =
-        [const { OnceLock::new() }; TABLE_COUNT];
+    static CACHE: [Once<Result<NkTable>>; TABLE_COUNT] = [const { Once::new() }; TABLE_COUNT];
     let data = &TABLES[i];
     let cached: &'static Result<NkTable> = CACHE[i].get_or_init(|| {
         if is_k_only(data.csv) {
@@ -488,7 +488,7 @@ pub struct Entry {
 /// Every name of the library: the short names first, then `air`/`vacuum`, every table by file
 /// stem and every formula by its TOML name, each with its source, licence and range.
 pub fn entries() -> &'static [Entry] {
-    static ENTRIES: OnceLock<Vec<Entry>> = OnceLock::new();
+    static ENTRIES: Once<Vec<Entry>> = Once::new();
     ENTRIES.get_or_init(build_entries)
 }
 

@@ -6,8 +6,11 @@
 //! extrapolate unless [`Material::with_clamping`] asks for it. Formulas use λ in µm internally, as
 //! their published coefficients do.
 
-use std::borrow::Cow;
-use std::sync::Arc;
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
+use alloc::borrow::Cow;
+use alloc::sync::Arc;
 
 use num_complex::Complex64;
 

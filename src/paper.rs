@@ -48,6 +48,7 @@
 
 use crate::error::Result;
 use crate::material::Material;
+use crate::prelude::*;
 use crate::stack::{Layer, Roughness, Stack};
 
 /// Refractive index of the paper's dielectric A (Table 1).

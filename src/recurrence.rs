@@ -9,6 +9,9 @@
 
 mod step;
 
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
 use num_complex::Complex64;
 
 pub(crate) use step::{
@@ -145,7 +148,7 @@ struct Fields {
 
 impl SampledStack {
     pub(crate) fn from_media(wavelength_nm: f64, n0: f64, media: &[(Complex64, f64)]) -> Self {
-        let k0 = 2.0 * std::f64::consts::PI / wavelength_nm;
+        let k0 = 2.0 * core::f64::consts::PI / wavelength_nm;
         let media = media.iter().map(|&(n, d)| Medium::new(n, k0 * d)).collect();
         Self {
             wavelength_nm,
@@ -183,7 +186,7 @@ impl SampledStack {
     /// If `j` is 0 or greater than N.
     pub fn thickness_nm(&self, j: usize) -> f64 {
         assert!(j >= 1 && j < self.media.len(), "layer {j} out of range");
-        self.media[j - 1].k0d * self.wavelength_nm / (2.0 * std::f64::consts::PI)
+        self.media[j - 1].k0d * self.wavelength_nm / (2.0 * core::f64::consts::PI)
     }
 
     /// k₀·d_j = 2π d_j/λ of layer `j` (1..=N) exactly as the recurrence uses it (0 for j = N + 1).

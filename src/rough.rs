@@ -76,6 +76,9 @@ pub mod albedo;
 pub mod he_torrance;
 pub mod special;
 
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
 use num_complex::Complex64;
 
 use crate::error::{Error, Result};
@@ -230,7 +233,7 @@ impl RoughSample {
                 substrate,
                 wavelength_nm,
             ),
-            uniform_diffuse: roughness.uniform_diffuse_albedo / std::f64::consts::PI,
+            uniform_diffuse: roughness.uniform_diffuse_albedo / core::f64::consts::PI,
         })
     }
 

@@ -7,6 +7,7 @@
 
 use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};
+use crate::prelude::*;
 use crate::recurrence::{SampledStack, SpectralPlan};
 
 /// One film: a material and its thickness in nm.

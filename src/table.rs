@@ -37,6 +37,9 @@
 //! ```
 
 mod adaptive;
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
 pub use adaptive::SAFETY;
 
 /// The code in `docs/tables.md` is compiled and run as a doctest.
@@ -46,7 +49,7 @@ pub struct TablesDocTests;
 mod axis;
 mod band;
 mod colour;
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
 mod gather;
 #[cfg(feature = "serde")]
 mod io;
@@ -449,7 +452,7 @@ pub struct BuildReport {
 
 /// The storage precision of a table's values (f32 or f64), sealed.
 pub trait TableValue:
-    Copy + PartialEq + std::fmt::Debug + Default + Send + Sync + 'static + sealed::Sealed
+    Copy + PartialEq + core::fmt::Debug + Default + Send + Sync + 'static + sealed::Sealed
 {
     /// `f32` or `f64`.
     const NAME: &'static str;
@@ -482,9 +485,9 @@ pub(crate) fn lerp_rows<T: TableValue>(values: &[T], i: usize, t: f64, out: &mut
 }
 
 mod sealed {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     pub trait Sealed: super::gather::Gather {}
-    #[cfg(not(target_arch = "x86_64"))]
+    #[cfg(not(all(target_arch = "x86_64", feature = "std")))]
     pub trait Sealed {}
     impl Sealed for f32 {}
     impl Sealed for f64 {}

@@ -15,7 +15,10 @@ use super::{
     SpectralWeights, Xyz, bradford_matrix, cie_node_nm,
 };
 use crate::error::{Error, Result};
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
 use crate::fresnel::normal_wavenumber;
+use crate::prelude::*;
 use crate::recurrence::{Response, SampledStack, SpectralPlan};
 use crate::stack::Stack;
 
@@ -80,7 +83,7 @@ impl BandOptions {
 /// first layer below which the stack is opaque. At s = 0 it is the largest over all angles
 /// (Re q_j = Re √(ñ_j² − s²) decreases as s grows).
 fn optical_path_nm(sample: &SampledStack, s: f64) -> f64 {
-    let k0 = 2.0 * std::f64::consts::PI / sample.wavelength_nm();
+    let k0 = 2.0 * core::f64::consts::PI / sample.wavelength_nm();
     let mut opd = 0.0;
     let mut attenuation = 0.0;
     for j in 1..=sample.layer_count() {

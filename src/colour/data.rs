@@ -5,7 +5,8 @@
 //! (F1–F12, FL3.x, 380–780 nm) are interpolated linearly onto 1 nm and are zero outside their
 //! published range. Nothing is read from the file system at run time.
 
-use std::sync::OnceLock;
+use crate::once::Once;
+use crate::prelude::*;
 
 use super::{CIE_MIN_NM, CIE_NODES};
 
@@ -105,19 +106,19 @@ fn cmf_rows(text: &str) -> Vec<[f64; 3]> {
 
 /// x̄, ȳ, z̄ of the CIE 1931 2° observer at 360…830 nm.
 pub(crate) fn cie1931() -> &'static [[f64; 3]] {
-    static T: OnceLock<Vec<[f64; 3]>> = OnceLock::new();
+    static T: Once<Vec<[f64; 3]>> = Once::new();
     T.get_or_init(|| cmf_rows(CIE1931))
 }
 
 /// x̄₁₀, ȳ₁₀, z̄₁₀ of the CIE 1964 10° observer at 360…830 nm.
 pub(crate) fn cie1964() -> &'static [[f64; 3]] {
-    static T: OnceLock<Vec<[f64; 3]>> = OnceLock::new();
+    static T: Once<Vec<[f64; 3]>> = Once::new();
     T.get_or_init(|| cmf_rows(CIE1964))
 }
 
 /// Every embedded illuminant, in the order D65, A, F1…F12, FL3.1…FL3.15.
 pub(crate) fn illuminants() -> &'static [IlluminantData] {
-    static T: OnceLock<Vec<IlluminantData>> = OnceLock::new();
+    static T: Once<Vec<IlluminantData>> = Once::new();
     T.get_or_init(|| {
         let mut out = Vec::new();
         for (name, text) in [("D65", D65), ("A", A)] {
@@ -177,13 +178,13 @@ fn toml_matrix(name: &str) -> [[f64; 3]; 3] {
 
 /// The XYZ → linear sRGB matrix as printed in IEC 61966-2-1 (4 decimals).
 pub(crate) fn xyz_to_srgb_iec() -> &'static [[f64; 3]; 3] {
-    static M: OnceLock<[[f64; 3]; 3]> = OnceLock::new();
+    static M: Once<[[f64; 3]; 3]> = Once::new();
     M.get_or_init(|| toml_matrix("xyz_to_linear_srgb_iec"))
 }
 
 /// The linear sRGB → XYZ matrix as printed in IEC 61966-2-1 (4 decimals).
 pub(crate) fn srgb_to_xyz_iec() -> &'static [[f64; 3]; 3] {
-    static M: OnceLock<[[f64; 3]; 3]> = OnceLock::new();
+    static M: Once<[[f64; 3]; 3]> = Once::new();
     M.get_or_init(|| toml_matrix("linear_srgb_to_xyz_iec"))
 }
 

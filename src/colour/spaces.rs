@@ -2,6 +2,8 @@
 //! adaptation, and the CIEDE2000 colour difference.
 
 use super::data;
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
 
 /// CIE XYZ tristimulus values, scaled so that the perfect reflector under the illuminant in use
 /// has Y = 1.

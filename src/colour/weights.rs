@@ -5,6 +5,9 @@ use super::{
     trapezoid_weight,
 };
 use crate::error::{Error, Result, finite};
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
 
 /// Checks a wavelength grid: non-empty, finite, > 0, strictly increasing.
 fn check_grid(what: &str, wavelengths_nm: &[f64], min_len: usize) -> Result<()> {

@@ -16,6 +16,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::lanes::{Cx, Real, exp_nonpositive, mad, max, select, sin_cos, sqrt_branch};
+use crate::prelude::*;
 use crate::recurrence::SampledStack;
 
 /// One medium below the ambient, as the kernel sees it (all in the lane precision).
@@ -412,18 +413,18 @@ pub(crate) mod width {
     /// f64, portable (SSE2: 2 per register).
     pub const F64_PORTABLE: usize = 4;
     /// f64, AVX2 (4 per register).
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     pub const F64_AVX2: usize = 8;
     /// f64, AVX-512 (8 per register).
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     pub const F64_AVX512: usize = 8;
     /// f32, portable.
     pub const F32_PORTABLE: usize = 8;
     /// f32, AVX2.
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     pub const F32_AVX2: usize = 16;
     /// f32, AVX-512.
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     pub const F32_AVX512: usize = 16;
 }
 
@@ -463,25 +464,25 @@ rows_copy!(
 );
 rows_copy!(
     /// f64 rows compiled for AVX2 + FMA.
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     #[target_feature(enable = "avx2,fma")]
     rows_avx2_f64, f64, width::F64_AVX2, true
 );
 rows_copy!(
     /// f32 rows compiled for AVX2 + FMA.
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     #[target_feature(enable = "avx2,fma")]
     rows_avx2_f32, f32, width::F32_AVX2, true
 );
 rows_copy!(
     /// f64 rows compiled for AVX-512F (+ AVX2, FMA).
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     #[target_feature(enable = "avx512f,avx2,fma")]
     rows_avx512_f64, f64, width::F64_AVX512, true
 );
 rows_copy!(
     /// f32 rows compiled for AVX-512F (+ AVX2, FMA).
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     #[target_feature(enable = "avx512f,avx2,fma")]
     rows_avx512_f32, f32, width::F32_AVX512, true
 );

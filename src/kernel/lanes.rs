@@ -6,7 +6,9 @@
 //! every multiply-add is fused (`mul_add`), which is only fast inside a function compiled with the
 //! `fma` target feature; the portable copy uses separate multiplies and adds.
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// 1/k! for k = 0..20, computed at compile time (each entry within a few ulp of 1/k!).
 const INV_FACT: [f64; 20] = {
@@ -30,7 +32,7 @@ pub(crate) trait Real:
     + Neg<Output = Self>
     + Send
     + Sync
-    + std::fmt::Debug
+    + core::fmt::Debug
     + 'static
 {
     /// 0.
@@ -109,9 +111,15 @@ impl Real for f64 {
     fn to_f64(self) -> f64 {
         self
     }
+    #[cfg(feature = "std")]
     #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        FloatFuncs::sqrt(self)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -163,9 +171,15 @@ impl Real for f32 {
     fn to_f64(self) -> f64 {
         self as f64
     }
+    #[cfg(feature = "std")]
     #[inline(always)]
     fn sqrt(self) -> Self {
         f32::sqrt(self)
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        FloatFuncs::sqrt(self)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -293,7 +307,7 @@ pub(crate) fn sqrt_branch<F: Real, const FMA: bool>(x: F, y: F) -> (Cx<F>, F) {
 #[inline(always)]
 pub(crate) fn exp_nonpositive<F: Real, const FMA: bool>(x: F) -> F {
     let x = max(x, F::EXP_MIN);
-    let t = mad::<F, FMA>(x, F::of(std::f64::consts::LOG2_E), F::ROUND_MAGIC);
+    let t = mad::<F, FMA>(x, F::of(core::f64::consts::LOG2_E), F::ROUND_MAGIC);
     let n = t - F::ROUND_MAGIC;
     let r = mad::<F, FMA>(-n, F::LN2_HI, x);
     let r = mad::<F, FMA>(-n, F::LN2_LO, r);
@@ -311,7 +325,7 @@ pub(crate) fn exp_nonpositive<F: Real, const FMA: bool>(x: F) -> F {
 /// selects. Outside the limit the result is finite but inaccurate (callers mask those lanes).
 #[inline(always)]
 pub(crate) fn sin_cos<F: Real, const FMA: bool>(x: F) -> (F, F) {
-    let t = mad::<F, FMA>(x, F::of(std::f64::consts::FRAC_2_PI), F::ROUND_MAGIC);
+    let t = mad::<F, FMA>(x, F::of(core::f64::consts::FRAC_2_PI), F::ROUND_MAGIC);
     let k = t - F::ROUND_MAGIC;
     let r = mad::<F, FMA>(-k, F::PIO2_1, x);
     let r = mad::<F, FMA>(-k, F::PIO2_2, r);

@@ -10,6 +10,8 @@
 //! part of a crossing is the same arithmetic whether τ is wanted or not, so an R-only evaluation
 //! gives the R of a full one bit for bit.
 
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
 use num_complex::Complex64;
 
 use crate::Polarized;

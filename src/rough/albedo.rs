@@ -12,7 +12,9 @@
 //! (`examples/white_furnace.rs` reports it); with 16 points per panel it is below 1e-6 for every
 //! case of docs/rough.md.
 
-use std::f64::consts::PI;
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use core::f64::consts::PI;
 
 /// Polar panels toward grazing.
 const POLAR_PANELS: usize = 10;

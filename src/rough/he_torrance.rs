@@ -6,7 +6,9 @@
 //! n = n_N (real), λ_N = λ/n, k = 2π/λ_N, and directions are given by their cosines there.
 //! Heights are Gaussian with rms σ₀ and a Gaussian autocorrelation of length τ.
 
-use std::f64::consts::PI;
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use core::f64::consts::PI;
 
 use num_complex::Complex64;
 
@@ -16,7 +18,7 @@ use crate::fresnel;
 /// √(π/2).
 const SQRT_FRAC_PI_2: f64 = 1.253_314_137_315_500_3;
 /// 1/√π.
-const FRAC_1_SQRT_PI: f64 = 0.5 * std::f64::consts::FRAC_2_SQRT_PI;
+const FRAC_1_SQRT_PI: f64 = 0.5 * core::f64::consts::FRAC_2_SQRT_PI;
 
 /// Smith's shadowing function of a Gaussian surface for one direction (He et al. 1991):
 /// S1(θ) = [1 − ½ erfc(a)] / [Λ(a) + 1], a = τ cot θ / (2σ₀),

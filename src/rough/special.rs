@@ -17,7 +17,9 @@
 //! Measured accuracy (tests/rough.rs, against 40-digit mpmath references): erfc within 8.5e-16
 //! relative on [0, 26.5] (112 points), erfcx within 1e-15 relative from 0 to 1e100.
 
-use std::f64::consts::{FRAC_2_SQRT_PI, PI};
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use core::f64::consts::{FRAC_2_SQRT_PI, PI};
 
 /// 1/√π.
 const FRAC_1_SQRT_PI: f64 = 0.5 * FRAC_2_SQRT_PI;

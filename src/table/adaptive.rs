@@ -22,6 +22,7 @@
 use super::axis::{Axis, MAX_MAP};
 use super::{MAX_NODES, MAX_VALUES, SpectralSource, SpectralTable, TableSpec, TableValue};
 use crate::error::{Error, Result};
+use crate::prelude::*;
 
 /// The refinement aims at this fraction of the tolerance at its check points.
 pub const SAFETY: f64 = 0.8;

@@ -15,6 +15,8 @@
 //! exactly 0 (or 1 at the last node) and the lookup returns the node's value exactly. A lookup
 //! never panics and never returns a NaN fraction.
 
+use crate::prelude::*;
+
 /// One axis: nodes in increasing order with a constant-time cell search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axis {
@@ -137,7 +139,7 @@ impl Axis {
 
     /// Rebuilds an axis from a recipe read from a file, checking it first.
     #[cfg_attr(not(feature = "serde"), allow(dead_code))]
-    pub(crate) fn from_recipe(recipe: Recipe) -> std::result::Result<Self, String> {
+    pub(crate) fn from_recipe(recipe: Recipe) -> core::result::Result<Self, String> {
         match recipe {
             Recipe::Uniform { start, end, count } => {
                 if !(start.is_finite() && end.is_finite() && start < end) || count < 2 {

@@ -18,6 +18,7 @@ use super::colour::{check_angles, cos_of};
 use super::{Channel, MAX_VALUES};
 use crate::colour::{BandPlan, Bins};
 use crate::error::{Error, Result};
+use crate::prelude::*;
 use crate::recurrence::Response;
 
 /// What a band table covers and how finely.

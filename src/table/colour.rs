@@ -17,6 +17,7 @@ use super::{Quantity, TableValue};
 use crate::colour::{StackColour, Xyz, delta_e_2000};
 use crate::error::{Error, Result};
 use crate::kernel::Isa;
+use crate::prelude::*;
 
 /// What a colour table covers and how finely.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -246,7 +247,7 @@ impl ColourTable {
     /// queries they did (0 where there is no such kernel).
     #[allow(unused_variables)]
     fn gather(&self, isa: Isa, cos_theta: &[f64], out: &mut [[f32; 3]]) -> usize {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", feature = "std"))]
         if isa != Isa::Portable && isa.is_available() {
             if let Some(line) = super::gather::ColourLine::new(self.locator(), &self.values) {
                 return if isa == Isa::Avx512 {

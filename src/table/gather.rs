@@ -15,7 +15,7 @@
 //! value slice, with offsets below `i32::MAX`.
 #![allow(unsafe_code)]
 
-use std::arch::x86_64::*;
+use core::arch::x86_64::*;
 
 use super::axis::Locator;
 
@@ -449,7 +449,7 @@ const INTERLEAVE: [__m512i; 2] = {
         pos += 1;
     }
     // SAFETY: [i32; 16] and __m512i have the same size and any bit pattern is valid for both.
-    unsafe { std::mem::transmute::<[[i32; 16]; 2], [__m512i; 2]>(idx) }
+    unsafe { core::mem::transmute::<[[i32; 16]; 2], [__m512i; 2]>(idx) }
 };
 
 /// `ColourTable::lookup_linear_srgb` for the leading queries of `out`, 8 at a time; returns how

@@ -37,11 +37,11 @@ pub(crate) struct Exact(#[serde(with = "exact")] pub f64);
 mod exact {
     use serde::{Deserialize, Deserializer, Serializer};
 
-    pub fn serialize<S: Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> core::result::Result<S::Ok, S::Error> {
         s.serialize_str(&format!("{x:?}"))
     }
 
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> core::result::Result<f64, D::Error> {
         let text = String::deserialize(d)?;
         text.parse::<f64>()
             .map_err(|_| serde::de::Error::custom(format!("'{text}' is not a number")))

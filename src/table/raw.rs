@@ -30,6 +30,7 @@
 //! `x = (cos θ₀ − first)/(last − first)·(N − 1)`.
 
 use super::{AngleParam, ColourTable, Polarization, Quantity, SpectralTable, TableValue};
+use crate::prelude::*;
 
 /// The first 8 bytes of a raw spectral-table export.
 pub const RAW_MAGIC: [u8; 8] = *b"MFTABLE\0";

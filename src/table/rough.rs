@@ -31,7 +31,10 @@ use super::{
 };
 use crate::Polarized;
 use crate::error::{Error, Result};
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
 use crate::material::Dispersion;
+use crate::prelude::*;
 use crate::rough::{DiffuseForm, HeTorrance, RoughSample};
 use crate::stack::Stack;
 
@@ -114,7 +117,7 @@ impl Seed {
             n0,
             uniform_diffuse: stack
                 .roughness()
-                .map_or(0.0, |r| r.uniform_diffuse_albedo / std::f64::consts::PI),
+                .map_or(0.0, |r| r.uniform_diffuse_albedo / core::f64::consts::PI),
         })
     }
 

@@ -1,11 +1,12 @@
 //! The spectral table: channels of R and T on a (angle, wavelength) grid, bilinear lookups.
 
 use super::axis::{Axis, Locator, clamp_fast};
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
 use super::gather::{self, Grid};
 use super::{AngleParam, BuildReport, Channel, ErrorCheck, Quantity, TableSpec, TableValue};
 use crate::error::{Error, Result};
 use crate::kernel::Isa;
+use crate::prelude::*;
 use crate::recurrence::SampledStack;
 use crate::stack::Stack;
 
@@ -228,7 +229,7 @@ impl<T: TableValue> Plane<'_, T> {
     /// returns how many leading queries they did (0 where there is no such kernel).
     #[allow(unused_variables)]
     fn gather(&self, isa: Isa, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) -> usize {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", feature = "std"))]
         if let Some(grid) = Grid::new(self.angle, self.wavelength, self.stride, self.values) {
             if isa == Isa::Avx512 && isa.is_available() {
                 // SAFETY: this CPU has AVX-512F, AVX2 and FMA (checked just above).
