@@ -31,7 +31,8 @@
 //! # Instruction sets
 //! [`Isa::detect`] picks AVX-512F, else AVX2 + FMA, else the portable copy, once per process with
 //! `is_x86_feature_detected!`; no `-C target-cpu` flag is needed. All copies are the same generic
-//! code compiled with different target features.
+//! code compiled with different target features. Without the `std` feature only the portable copy
+//! is compiled (`docs/no-std.md`).
 
 mod batch;
 mod lanes;
@@ -63,7 +64,8 @@ impl Isa {
     /// Every instruction set, from the most portable.
     pub const ALL: [Isa; 3] = [Isa::Portable, Isa::Avx2Fma, Isa::Avx512];
 
-    /// The fastest instruction set this CPU supports (detected once, then cached).
+    /// The fastest instruction set this CPU supports (detected once, then cached). Without the
+    /// `std` feature there is no run-time detection and this is [`Isa::Portable`].
     pub fn detect() -> Isa {
         static BEST: Once<Isa> = Once::new();
         *BEST.get_or_init(|| {
@@ -489,7 +491,14 @@ pub(crate) fn checked_isa(isa: Isa) -> Result<Isa> {
     } else {
         Err(Error::InvalidParameter {
             what: "kernel instruction set".to_string(),
-            reason: format!("this CPU does not support {}", isa.name()),
+            reason: if cfg!(feature = "std") {
+                format!("this CPU does not support {}", isa.name())
+            } else {
+                format!(
+                    "{} needs the `std` feature (run-time detection)",
+                    isa.name()
+                )
+            },
         })
     }
 }

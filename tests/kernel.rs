@@ -536,7 +536,8 @@ fn teapot_grid_f64_agrees_with_the_scalar_path() {
 
 #[test]
 fn a_default_build_uses_the_widest_instruction_set_of_this_cpu() {
-    #[cfg(target_arch = "x86_64")]
+    // Without std there is no feature detection and the portable copy runs (docs/no-std.md).
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     {
         let want = if is_x86_feature_detected!("avx512f") {
             Isa::Avx512
@@ -547,7 +548,7 @@ fn a_default_build_uses_the_widest_instruction_set_of_this_cpu() {
         };
         assert_eq!(Isa::detect(), want);
     }
-    #[cfg(not(target_arch = "x86_64"))]
+    #[cfg(not(all(target_arch = "x86_64", feature = "std")))]
     assert_eq!(Isa::detect(), Isa::Portable);
 }
 
