@@ -117,111 +117,208 @@ impl Row {
     }
 }
 
-fn main() -> Fallible<()> {
-    let mut md_path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/spectral-sampling.md").to_string();
-    let mut png_path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/docs/images/spectral-sampling.png"
-    )
-    .to_string();
+/// Where the report and the plot go (`None` from [`parse_args`]: `--help` was printed).
+struct Paths {
+    md: String,
+    png: String,
+}
+
+fn parse_args() -> Fallible<Option<Paths>> {
+    let mut paths = Paths {
+        md: concat!(env!("CARGO_MANIFEST_DIR"), "/docs/spectral-sampling.md").to_string(),
+        png: concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/docs/images/spectral-sampling.png"
+        )
+        .to_string(),
+    };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
-            "--out-md" => md_path = args.next().ok_or("--out-md needs a file")?,
-            "--out-png" => png_path = args.next().ok_or("--out-png needs a file")?,
+            "--out-md" => paths.md = args.next().ok_or("--out-md needs a file")?,
+            "--out-png" => paths.png = args.next().ok_or("--out-png needs a file")?,
             "--help" | "-h" => {
                 println!(
                     "spectral_sampling: measures ΔE2000 of point and band-averaged sampling\n\
                      usage: cargo run --release --example spectral_sampling [--out-md FILE] [--out-png FILE]"
                 );
-                return Ok(());
+                return Ok(None);
             }
             other => return Err(format!("unknown argument '{other}' (try --help)").into()),
         }
     }
+    Ok(Some(paths))
+}
 
-    let cases = cases()?;
-    let observer = Observer::Cie1931;
-    let mut rows = Vec::new();
-    // Sum of evaluation times and plan times per (method, bins), and costs per (case, method, bins).
-    let mut eval_us = [[0.0f64; BIN_COUNTS.len()]; 2];
-    let mut plan_us = [[0.0f64; BIN_COUNTS.len()]; 2];
-    let mut cost = vec![[[0usize; BIN_COUNTS.len()]; 2]; cases.len()];
-    let mut ref_eval_us = 0.0;
-    let mut timed = 0usize;
-    for name in ILLUMINANTS {
-        let illuminant = Illuminant::by_name(name)?;
-        for (ci, (case, stack)) in cases.iter().enumerate() {
-            let reference = StackColour::new(
-                stack,
-                illuminant,
-                observer,
-                Sampling::Bands(REFERENCE_BINS, BandOptions::fixed(1)),
-            )?;
-            let mut evaluators: Vec<[StackColour; 3]> = Vec::new();
-            for (bi, &n) in BIN_COUNTS.iter().enumerate() {
-                let t0 = Instant::now();
-                let point = StackColour::new(stack, illuminant, observer, Sampling::Points(n))?;
-                let t1 = Instant::now();
-                let band = StackColour::new(
-                    stack,
-                    illuminant,
-                    observer,
-                    Sampling::Bands(n, BandOptions::default()),
-                )?;
-                let t2 = Instant::now();
-                let means = StackColour::new(
-                    stack,
-                    illuminant,
-                    observer,
-                    Sampling::BinMeans(n, BandOptions::default()),
-                )?;
-                plan_us[0][bi] += (t1 - t0).as_secs_f64() * 1e6;
-                plan_us[1][bi] += (t2 - t1).as_secs_f64() * 1e6;
-                eval_us[0][bi] += time_per_colour_us(&point);
-                eval_us[1][bi] += time_per_colour_us(&band);
-                cost[ci][0][bi] = point.cost();
-                cost[ci][1][bi] = band.cost();
-                evaluators.push([point, band, means]);
-            }
-            ref_eval_us += time_per_colour_us(&reference);
-            timed += 1;
-            for &angle in &ANGLES_DEG {
-                let c = angle.to_radians().cos();
-                let lab = |e: &StackColour| -> Lab { e.lab(e.reflectance_xyz(c)) };
-                let truth = lab(&reference);
-                let measure = |e: &StackColour| truth.delta_e_2000(&lab(e));
-                let method = |m: usize| evaluators.iter().map(|e| measure(&e[m])).collect();
-                rows.push(Row {
-                    case: case.clone(),
-                    illuminant: name.to_string(),
-                    angle_deg: angle,
-                    point: method(0),
-                    band: method(1),
-                    means: method(2),
-                });
-            }
-        }
+/// Everything the report shows: ΔE₀₀ per case, times and costs.
+struct Measured {
+    rows: Vec<Row>,
+    /// Sums of evaluation times (µs per colour) per (method, bins): point, band.
+    eval_us: [[f64; BIN_COUNTS.len()]; 2],
+    /// Sums of plan times (µs) per (method, bins).
+    plan_us: [[f64; BIN_COUNTS.len()]; 2],
+    /// Stack evaluations per colour per (case, method, bins).
+    cost: Vec<[[usize; BIN_COUNTS.len()]; 2]>,
+    /// Sum of the reference's evaluation times (µs per colour).
+    ref_eval_us: f64,
+    /// How many (stack, illuminant) pairs the sums run over.
+    timed: usize,
+}
+
+impl Measured {
+    /// Worst case per method and bin count.
+    fn worst(&self, m: usize, bi: usize) -> f64 {
+        self.rows
+            .iter()
+            .map(|r| r.method(m)[bi])
+            .fold(0.0f64, f64::max)
     }
-    let timed_f = timed as f64;
 
-    // Worst case per method and bin count.
-    let worst = |m: usize, bi: usize| rows.iter().map(|r| r.method(m)[bi]).fold(0.0f64, f64::max);
-    let median = |m: usize, bi: usize| {
-        let mut v: Vec<f64> = rows.iter().map(|r| r.method(m)[bi]).collect();
+    fn median(&self, m: usize, bi: usize) -> f64 {
+        let mut v: Vec<f64> = self.rows.iter().map(|r| r.method(m)[bi]).collect();
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
-    };
+    }
 
-    let first_below = |m: usize| {
+    /// The smallest bin count from which on every case of method `m` is under ΔE₀₀ = 1.
+    fn first_below(&self, m: usize) -> String {
         (0..BIN_COUNTS.len())
-            .find(|&bi| (bi..BIN_COUNTS.len()).all(|j| worst(m, j) <= 1.0))
+            .find(|&bi| (bi..BIN_COUNTS.len()).all(|j| self.worst(m, j) <= 1.0))
             .map_or("none of those tried".to_string(), |bi| {
                 BIN_COUNTS[bi].to_string()
             })
+    }
+
+    /// A time sum as a mean over the timed (stack, illuminant) pairs.
+    fn mean(&self, sum_us: f64) -> f64 {
+        sum_us / self.timed as f64
+    }
+}
+
+/// Measures every case under every illuminant.
+fn measure(cases: &[(String, Stack)]) -> Fallible<Measured> {
+    let mut m = Measured {
+        rows: Vec::new(),
+        eval_us: [[0.0; BIN_COUNTS.len()]; 2],
+        plan_us: [[0.0; BIN_COUNTS.len()]; 2],
+        cost: vec![[[0; BIN_COUNTS.len()]; 2]; cases.len()],
+        ref_eval_us: 0.0,
+        timed: 0,
     };
+    for name in ILLUMINANTS {
+        let illuminant = Illuminant::by_name(name)?;
+        for (ci, (case, stack)) in cases.iter().enumerate() {
+            measure_case(&mut m, ci, case, stack, name, illuminant)?;
+        }
+    }
+    Ok(m)
+}
+
+/// One stack under one illuminant: the evaluators at every bin count (timed), then ΔE₀₀ of each
+/// against the reference at every angle.
+fn measure_case(
+    m: &mut Measured,
+    ci: usize,
+    case: &str,
+    stack: &Stack,
+    name: &str,
+    illuminant: Illuminant,
+) -> Fallible<()> {
+    let observer = Observer::Cie1931;
+    let reference = StackColour::new(
+        stack,
+        illuminant,
+        observer,
+        Sampling::Bands(REFERENCE_BINS, BandOptions::fixed(1)),
+    )?;
+    let mut evaluators: Vec<[StackColour; 3]> = Vec::new();
+    for (bi, &n) in BIN_COUNTS.iter().enumerate() {
+        evaluators.push(timed_evaluators(m, ci, bi, n, stack, illuminant, observer)?);
+    }
+    m.ref_eval_us += time_per_colour_us(&reference);
+    m.timed += 1;
+    for &angle in &ANGLES_DEG {
+        let c = angle.to_radians().cos();
+        let lab = |e: &StackColour| -> Lab { e.lab(e.reflectance_xyz(c)) };
+        let truth = lab(&reference);
+        let measure = |e: &StackColour| truth.delta_e_2000(&lab(e));
+        let method = |k: usize| evaluators.iter().map(|e| measure(&e[k])).collect();
+        m.rows.push(Row {
+            case: case.to_string(),
+            illuminant: name.to_string(),
+            angle_deg: angle,
+            point: method(0),
+            band: method(1),
+            means: method(2),
+        });
+    }
+    Ok(())
+}
+
+/// The point, band and bin-mean evaluators with `n` bins (bin count number `bi`); adds their plan
+/// and evaluation times and costs to `m`.
+fn timed_evaluators(
+    m: &mut Measured,
+    ci: usize,
+    bi: usize,
+    n: usize,
+    stack: &Stack,
+    illuminant: Illuminant,
+    observer: Observer,
+) -> Fallible<[StackColour; 3]> {
+    let t0 = Instant::now();
+    let point = StackColour::new(stack, illuminant, observer, Sampling::Points(n))?;
+    let t1 = Instant::now();
+    let band = StackColour::new(
+        stack,
+        illuminant,
+        observer,
+        Sampling::Bands(n, BandOptions::default()),
+    )?;
+    let t2 = Instant::now();
+    let means = StackColour::new(
+        stack,
+        illuminant,
+        observer,
+        Sampling::BinMeans(n, BandOptions::default()),
+    )?;
+    m.plan_us[0][bi] += (t1 - t0).as_secs_f64() * 1e6;
+    m.plan_us[1][bi] += (t2 - t1).as_secs_f64() * 1e6;
+    m.eval_us[0][bi] += time_per_colour_us(&point);
+    m.eval_us[1][bi] += time_per_colour_us(&band);
+    m.cost[ci][0][bi] = point.cost();
+    m.cost[ci][1][bi] = band.cost();
+    Ok([point, band, means])
+}
+
+fn main() -> Fallible<()> {
+    let Some(paths) = parse_args()? else {
+        return Ok(());
+    };
+    let cases = cases()?;
+    let m = measure(&cases)?;
     let mut md = String::new();
     write_doc_head(&mut md);
+    write_summary(&mut md, &cases, &m)?;
+    write_costs(&mut md, &cases, &m)?;
+    write_incoherent_section(&mut md)?;
+    write_every_case(&mut md, &m)?;
+    write_file(&paths.md, &md)?;
+    plot(&paths.png, &cases, &m.rows)?;
+    println!("wrote {} and {}", paths.md, paths.png);
+    for (bi, n) in BIN_COUNTS.iter().enumerate() {
+        println!(
+            "{n:>4} bins: point max ΔE00 {:8.3}   band max ΔE00 {:8.3}   bin-means max ΔE00 {:8.3}",
+            m.worst(0, bi),
+            m.worst(1, bi),
+            m.worst(2, bi)
+        );
+    }
+    Ok(())
+}
+
+/// The summary table, the reference's time and the result.
+fn write_summary(md: &mut String, cases: &[(String, Stack)], m: &Measured) -> Fallible<()> {
     writeln!(md, "## Summary\n")?;
     writeln!(
         md,
@@ -229,7 +326,7 @@ fn main() -> Fallible<()> {
          Times are per colour (one stack at one angle), averaged over the cases, on the machine that \
          ran the example (release build; the machine is shared, and times vary by up to 3× between \
          runs); the plan time is paid once per stack and illuminant.\n",
-        rows.len(),
+        m.rows.len(),
         cases.len(),
         ANGLES_DEG.len(),
         ILLUMINANTS.len()
@@ -240,29 +337,30 @@ fn main() -> Fallible<()> {
     )?;
     writeln!(md, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")?;
     for (bi, &n) in BIN_COUNTS.iter().enumerate() {
-        let (cmin, cmax) = cost
+        let (cmin, cmax) = m
+            .cost
             .iter()
             .map(|c| c[1][bi])
             .fold((usize::MAX, 0), |(a, b), c| (a.min(c), b.max(c)));
         writeln!(
             md,
             "| {n} | {:.3} | {:.3} | {:.1} | {:.3} | {:.3} | {:.1} | {:.0} | {cmin}–{cmax} | {:.3} |",
-            worst(0, bi),
-            median(0, bi),
-            eval_us[0][bi] / timed_f,
-            worst(1, bi),
-            median(1, bi),
-            eval_us[1][bi] / timed_f,
-            plan_us[1][bi] / timed_f,
-            worst(2, bi),
+            m.worst(0, bi),
+            m.median(0, bi),
+            m.mean(m.eval_us[0][bi]),
+            m.worst(1, bi),
+            m.median(1, bi),
+            m.mean(m.eval_us[1][bi]),
+            m.mean(m.plan_us[1][bi]),
+            m.worst(2, bi),
         )?;
     }
     writeln!(
         md,
         "\nThe reference ({REFERENCE_BINS} evaluations) takes {:.0} µs per colour.\n",
-        ref_eval_us / timed_f
+        m.mean(m.ref_eval_us)
     )?;
-    let band32 = worst(1, 2);
+    let band32 = m.worst(1, 2);
     writeln!(
         md,
         "**Result:** with 32 bins the band-averaged method's worst ΔE₀₀ over all cases is {band32:.3} \
@@ -272,7 +370,7 @@ fn main() -> Fallible<()> {
         } else {
             "ABOVE the target of 1"
         },
-        worst(0, 2)
+        m.worst(0, 2)
     )?;
     writeln!(
         md,
@@ -280,13 +378,18 @@ fn main() -> Fallible<()> {
          The band-averaged cost follows the stack rather than N: the number of evaluations grows \
          with the optical thickness (table below), so thin films stay cheap and thick films get \
          what they need.\n",
-        first_below(0),
-        first_below(1)
+        m.first_below(0),
+        m.first_below(1)
     )?;
     writeln!(
         md,
         "![ΔE2000 against the number of bins](images/spectral-sampling.png)\n"
     )?;
+    Ok(())
+}
+
+/// Stack evaluations per colour of the band-averaged method, per stack and bin count.
+fn write_costs(md: &mut String, cases: &[(String, Stack)], m: &Measured) -> Fallible<()> {
     writeln!(md, "## Sub-samples per stack\n")?;
     writeln!(
         md,
@@ -300,13 +403,17 @@ fn main() -> Fallible<()> {
     writeln!(md, "|---|{}", "---:|".repeat(BIN_COUNTS.len()))?;
     for (ci, (case, _)) in cases.iter().enumerate() {
         write!(md, "| {case} |")?;
-        for c in &cost[ci][1] {
+        for c in &m.cost[ci][1] {
             write!(md, " {c} |")?;
         }
         writeln!(md)?;
     }
     writeln!(md)?;
-    write_incoherent_section(&mut md)?;
+    Ok(())
+}
+
+/// ΔE₀₀ of every case, and how to reproduce the file.
+fn write_every_case(md: &mut String, m: &Measured) -> Fallible<()> {
     writeln!(md, "\n## Every case\n")?;
     writeln!(
         md,
@@ -321,7 +428,7 @@ fn main() -> Fallible<()> {
     }
     writeln!(md)?;
     writeln!(md, "|---|---|---:|{}", "---:|".repeat(2 * BIN_COUNTS.len()))?;
-    for r in &rows {
+    for r in &m.rows {
         write!(md, "| {} | {} | {}° |", r.case, r.illuminant, r.angle_deg)?;
         for v in r.point.iter().chain(&r.band) {
             write!(md, " {v:.3} |")?;
@@ -332,21 +439,15 @@ fn main() -> Fallible<()> {
         md,
         "\nReproduce with `cargo run --release --example spectral_sampling` (writes this file and the plot)."
     )?;
-    if let Some(dir) = std::path::Path::new(&md_path).parent() {
+    Ok(())
+}
+
+/// Writes `text` to `path`, creating its directory.
+fn write_file(path: &str, text: &str) -> Fallible<()> {
+    if let Some(dir) = std::path::Path::new(path).parent() {
         std::fs::create_dir_all(dir)?;
     }
-    std::fs::write(&md_path, md).map_err(|e| format!("{md_path}: {e}"))?;
-
-    plot(&png_path, &cases, &rows)?;
-    println!("wrote {md_path} and {png_path}");
-    for (bi, n) in BIN_COUNTS.iter().enumerate() {
-        println!(
-            "{n:>4} bins: point max ΔE00 {:8.3}   band max ΔE00 {:8.3}   bin-means max ΔE00 {:8.3}",
-            worst(0, bi),
-            worst(1, bi),
-            worst(2, bi)
-        );
-    }
+    std::fs::write(path, text).map_err(|e| format!("{path}: {e}"))?;
     Ok(())
 }
 
@@ -452,41 +553,7 @@ fn plot(path: &str, cases: &[(String, Stack)], rows: &[Row]) -> Fallible<()> {
         .label("ΔE2000 = 1")
         .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(1)));
     for (ci, (case, _)) in cases.iter().enumerate() {
-        let colour = Palette99::pick(ci).to_rgba();
-        let series = |method: usize| -> Vec<(f64, f64)> {
-            BIN_COUNTS
-                .iter()
-                .enumerate()
-                .map(|(bi, &n)| {
-                    let w = rows
-                        .iter()
-                        .filter(|r| &r.case == case)
-                        .map(|r| r.method(method)[bi])
-                        .fold(0.0f64, f64::max);
-                    (n as f64, w.clamp(lo, hi))
-                })
-                .collect()
-        };
-        chart
-            .draw_series(LineSeries::new(series(1), colour.stroke_width(3)))?
-            .label(case.as_str())
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
-        chart.draw_series(
-            series(1)
-                .into_iter()
-                .map(|p| Circle::new(p, 4, colour.filled())),
-        )?;
-        chart.draw_series(DashedLineSeries::new(
-            series(0),
-            8,
-            5,
-            colour.stroke_width(2),
-        ))?;
-        chart.draw_series(
-            series(0)
-                .into_iter()
-                .map(|p| Cross::new(p, 4, colour.stroke_width(2))),
-        )?;
+        draw_case(&mut chart, ci, case, rows, (lo, hi))?;
     }
     chart
         .configure_series_labels()
@@ -496,6 +563,56 @@ fn plot(path: &str, cases: &[(String, Stack)], rows: &[Row]) -> Fallible<()> {
         .label_font(("sans-serif", 15))
         .draw()?;
     root.present()?;
+    Ok(())
+}
+
+/// The plot's chart: log bins against log ΔE₀₀.
+type Chart<'a, 'b> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+
+/// One stack's worst ΔE₀₀ per bin count: solid with dots for band-averaged, dashed with crosses
+/// for point samples; values clamped to the plot's range `lo..hi`.
+fn draw_case(
+    chart: &mut Chart<'_, '_>,
+    ci: usize,
+    case: &str,
+    rows: &[Row],
+    (lo, hi): (f64, f64),
+) -> Fallible<()> {
+    let colour = Palette99::pick(ci).to_rgba();
+    let series = |method: usize| -> Vec<(f64, f64)> {
+        BIN_COUNTS
+            .iter()
+            .enumerate()
+            .map(|(bi, &n)| {
+                let w = rows
+                    .iter()
+                    .filter(|r| r.case == case)
+                    .map(|r| r.method(method)[bi])
+                    .fold(0.0f64, f64::max);
+                (n as f64, w.clamp(lo, hi))
+            })
+            .collect()
+    };
+    chart
+        .draw_series(LineSeries::new(series(1), colour.stroke_width(3)))?
+        .label(case)
+        .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(3)));
+    chart.draw_series(
+        series(1)
+            .into_iter()
+            .map(|p| Circle::new(p, 4, colour.filled())),
+    )?;
+    chart.draw_series(DashedLineSeries::new(
+        series(0),
+        8,
+        5,
+        colour.stroke_width(2),
+    ))?;
+    chart.draw_series(
+        series(0)
+            .into_iter()
+            .map(|p| Cross::new(p, 4, colour.stroke_width(2))),
+    )?;
     Ok(())
 }
 
