@@ -1,12 +1,19 @@
 //! The float functions of `std` for a `#![no_std]` build, from `libm`.
 //!
-//! Imported only without `std` (`#[cfg(not(feature = "std"))] use crate::float::FloatFuncs;`):
+//! Imported only without `std` (`#[cfg(not(feature = "std"))] use crate::float::FloatFuncs;`,
+//! and [`Sqrt`] likewise):
 //! the methods have the names of the inherent `f64`/`f32` methods, so `x.sqrt()` reads the same
 //! in both builds and the std build keeps calling std's own (vectorisable) functions.
 
-/// The `std` float methods the crate calls, under their `std` names, computed by `libm`.
-pub(crate) trait FloatFuncs: Sized {
+/// `sqrt` under its `std` name, computed by `libm`. Apart from [`FloatFuncs`] because modules
+/// with the lane trait `step::lane::Real` in scope take `sqrt` from that (two traits with a
+/// `sqrt` for `f64` would make `x.sqrt()` ambiguous there).
+pub(crate) trait Sqrt {
     fn sqrt(self) -> Self;
+}
+
+/// The other `std` float methods the crate calls, under their `std` names, computed by `libm`.
+pub(crate) trait FloatFuncs: Sized {
     fn cbrt(self) -> Self;
     fn hypot(self, other: Self) -> Self;
     fn exp(self) -> Self;
@@ -35,11 +42,14 @@ macro_rules! float_funcs {
     ($t:ty, $sqrt:ident, $cbrt:ident, $hypot:ident, $exp:ident, $exp2:ident, $log:ident, $log1p:ident,
      $log2:ident, $pow:ident, $cos:ident, $sin:ident, $sincos:ident, $acos:ident, $atan2:ident,
      $floor:ident, $ceil:ident, $round:ident, $trunc:ident, $fma:ident) => {
-        impl FloatFuncs for $t {
+        impl Sqrt for $t {
             #[inline]
             fn sqrt(self) -> $t {
                 libm::$sqrt(self)
             }
+        }
+
+        impl FloatFuncs for $t {
             #[inline]
             fn cbrt(self) -> $t {
                 libm::$cbrt(self)

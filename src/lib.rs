@@ -17,6 +17,15 @@
 //! - p coefficients follow Born & Wolf (r_p = −r_s at normal incidence).
 //! - Unpolarized values are the mean of s and p (Eq. 5); both are always available.
 //!
+//! ## Architecture
+//! Data flows one way: [`material`] and [`library`] give ñ(λ); a validated [`Stack`] is sampled
+//! ([`SampledStack`], one wavelength) or planned ([`SpectralPlan`], a wavelength grid); every
+//! evaluator — the scalar recurrence ([`recurrence`]), the SIMD batch kernel ([`kernel`]), the
+//! rough composites ([`rough`]) and [`fresnel`] — is a loop around one private step of Eqs. 1–6,
+//! generic over the lane type; [`colour`] and [`table`] build on them. `docs/architecture.md` in
+//! the repository maps every paper equation to the function that implements it and names the owner
+//! of each edge-case policy.
+//!
 //! ## Example
 //! ```
 //! use multifilm::{Layer, Material, Stack};
@@ -68,10 +77,13 @@ pub mod library;
 pub mod material;
 mod once;
 pub mod paper;
+mod plan;
+mod polarized;
 mod prelude;
 pub mod recurrence;
 pub mod rough;
 pub mod stack;
+mod step;
 pub mod table;
 
 #[cfg(not(feature = "std"))]
@@ -80,7 +92,9 @@ use float::FloatFuncs;
 pub use error::{Error, Result};
 pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 pub use num_complex::Complex64;
-pub use recurrence::{Amplitudes, Polarized, Response, SampledStack, SpectralPlan};
+pub use plan::{KernelOptions, SpectralPlan};
+pub use polarized::Polarized;
+pub use recurrence::{Amplitudes, Response, Response32, SampledStack};
 pub use stack::{Layer, Roughness, Stack};
 
 /// cos θ from an angle in degrees (a helper for the edges of a program; hot code takes cos θ).

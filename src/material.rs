@@ -7,7 +7,7 @@
 //! their published coefficients do.
 
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::{FloatFuncs, Sqrt};
 use crate::prelude::*;
 use alloc::borrow::Cow;
 use alloc::sync::Arc;

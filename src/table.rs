@@ -38,7 +38,7 @@
 
 mod adaptive;
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::{FloatFuncs, Sqrt};
 use crate::prelude::*;
 pub use adaptive::SAFETY;
 

@@ -14,12 +14,13 @@ use super::{
     Bins, CIE_MAX_NM, CIE_MIN_NM, CIE_NODES, Illuminant, Lab, LinearSrgb, Observer,
     SpectralWeights, Xyz, bradford_matrix, cie_node_nm,
 };
+use crate::SpectralPlan;
 use crate::error::{Error, Result};
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::{FloatFuncs, Sqrt};
 use crate::fresnel::normal_wavenumber;
 use crate::prelude::*;
-use crate::recurrence::{Response, SampledStack, SpectralPlan};
+use crate::recurrence::{Response, SampledStack};
 use crate::stack::Stack;
 
 /// Layers below a cumulative double-pass attenuation e^{−CUT} do not show in the oscillations.

@@ -3,7 +3,7 @@
 
 use super::data;
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::{FloatFuncs, Sqrt};
 
 /// CIE XYZ tristimulus values, scaled so that the perfect reflector under the illuminant in use
 /// has Y = 1.

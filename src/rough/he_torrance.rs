@@ -7,7 +7,7 @@
 //! Heights are Gaussian with rms σ₀ and a Gaussian autocorrelation of length τ.
 
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::{FloatFuncs, Sqrt};
 use core::f64::consts::PI;
 
 use num_complex::Complex64;

@@ -32,7 +32,7 @@ use super::{
 use crate::Polarized;
 use crate::error::{Error, Result};
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::Sqrt;
 use crate::material::Dispersion;
 use crate::prelude::*;
 use crate::rough::{DiffuseForm, HeTorrance, RoughSample};
