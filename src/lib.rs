@@ -89,7 +89,7 @@ pub mod table;
 #[cfg(not(feature = "std"))]
 use float::FloatFuncs;
 
-pub use error::{Error, Result};
+pub use error::{Error, NameKind, Result};
 pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 pub use num_complex::Complex64;
 pub use plan::{KernelOptions, SpectralPlan};
