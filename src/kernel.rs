@@ -31,11 +31,15 @@
 //! # Instruction sets
 //! [`Isa::detect`] picks AVX-512F, else AVX2 + FMA, else the portable copy, once per process with
 //! `is_x86_feature_detected!`; no `-C target-cpu` flag is needed. All copies are the same generic
-//! code compiled with different target features.
+//! code compiled with different target features. Without the `std` feature only the portable copy
+//! is compiled (`docs/no-std.md`).
 
 mod batch;
 
-use std::sync::OnceLock;
+#[cfg(not(feature = "std"))]
+use crate::float::{FloatFuncs, Sqrt};
+use crate::once::Once;
+use crate::prelude::*;
 
 pub(crate) use batch::Sink;
 use batch::WavePlan;
@@ -61,9 +65,10 @@ impl Isa {
     /// Every instruction set, from the most portable.
     pub const ALL: [Isa; 3] = [Isa::Portable, Isa::Avx2Fma, Isa::Avx512];
 
-    /// The fastest instruction set this CPU supports (detected once, then cached).
+    /// The fastest instruction set this CPU supports (detected once, then cached). Without the
+    /// `std` feature there is no run-time detection and this is [`Isa::Portable`].
     pub fn detect() -> Isa {
-        static BEST: OnceLock<Isa> = OnceLock::new();
+        static BEST: Once<Isa> = Once::new();
         *BEST.get_or_init(|| {
             Isa::ALL
                 .iter()
@@ -78,15 +83,15 @@ impl Isa {
     pub fn is_available(self) -> bool {
         match self {
             Isa::Portable => true,
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Isa::Avx2Fma => is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma"),
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Isa::Avx512 => {
                 is_x86_feature_detected!("avx512f")
                     && is_x86_feature_detected!("avx2")
                     && is_x86_feature_detected!("fma")
             }
-            #[cfg(not(target_arch = "x86_64"))]
+            #[cfg(not(all(target_arch = "x86_64", feature = "std")))]
             _ => false,
         }
     }
@@ -344,7 +349,7 @@ pub(crate) trait Precision: step::Real {
 macro_rules! dispatch {
     ($isa:expr, $portable:ident, $avx2:ident, $avx512:ident, $($arg:expr),*) => {
         match $isa {
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Isa::Avx512 => {
                 debug_assert!(Isa::Avx512.is_available());
                 // SAFETY: this copy is compiled with `avx512f,avx2,fma` enabled; it is only
@@ -355,7 +360,7 @@ macro_rules! dispatch {
                     batch::$avx512($($arg),*)
                 }
             }
-            #[cfg(target_arch = "x86_64")]
+            #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Isa::Avx2Fma => {
                 debug_assert!(Isa::Avx2Fma.is_available());
                 // SAFETY: compiled with `avx2,fma`; only called when the CPU has both (as above).
@@ -430,7 +435,14 @@ pub(crate) fn checked_isa(isa: Isa) -> Result<Isa> {
     } else {
         Err(Error::InvalidParameter {
             what: "kernel instruction set".to_string(),
-            reason: format!("this CPU does not support {}", isa.name()),
+            reason: if cfg!(feature = "std") {
+                format!("this CPU does not support {}", isa.name())
+            } else {
+                format!(
+                    "{} needs the `std` feature (run-time detection)",
+                    isa.name()
+                )
+            },
         })
     }
 }
@@ -496,7 +508,13 @@ pub(crate) fn run_par<F: Precision, O: Sink<F>>(
                 row.par_chunks_mut(block)
                     .zip(cos.par_chunks(block))
                     .for_each(|(o, c)| {
-                        F::run(isa, std::slice::from_ref(p), std::slice::from_ref(s), c, o)
+                        F::run(
+                            isa,
+                            core::slice::from_ref(p),
+                            core::slice::from_ref(s),
+                            c,
+                            o,
+                        )
                     });
             });
     }

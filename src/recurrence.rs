@@ -7,6 +7,9 @@
 //! layer*) makes Eqs. 3–4 a 0/0 form; it is evaluated instead by its characteristic matrix, which
 //! is regular there (see [`SampledStack`] and `docs/conventions.md`).
 
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
 use num_complex::Complex64;
 
 use crate::Polarized;

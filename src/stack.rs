@@ -8,6 +8,7 @@
 use crate::SpectralPlan;
 use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};
+use crate::prelude::*;
 use crate::recurrence::SampledStack;
 
 /// One film: a material and its thickness in nm.

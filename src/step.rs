@@ -35,6 +35,9 @@
 
 pub(crate) mod lane;
 
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
 use core::marker::PhantomData;
 
 use num_complex::Complex64;
