@@ -65,6 +65,7 @@ compile_error!(
      `libm` (cargo build --no-default-features --features libm)"
 );
 
+pub mod coating;
 pub mod colour;
 mod error;
 #[cfg(not(feature = "std"))]
@@ -89,6 +90,7 @@ pub mod table;
 #[cfg(not(feature = "std"))]
 use float::FloatFuncs;
 
+pub use coating::Coating;
 pub use error::{Error, NameKind, Result};
 pub use material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 pub use num_complex::Complex64;

@@ -142,6 +142,11 @@ impl NkTable {
         )
     }
 
+    /// The wavelength, n and k columns.
+    pub(crate) fn columns(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.wavelength_nm, &self.n, &self.k)
+    }
+
     /// Linear interpolation of n and k at `wavelength_nm`, clamped to the end rows outside the range.
     pub fn interpolate_clamped(&self, wavelength_nm: f64) -> Complex64 {
         let w = &self.wavelength_nm;

@@ -249,62 +249,76 @@ impl SampledStack {
         step::energies::<Exact, WITH_TAU>(gamma, tau, q_sub, sub, inc.q0)
     }
 
-    /// The recurrence (Eqs. 1–4), bottom-up: Γ at the top, the step's τ (see [`step::cross`]) and
-    /// q of the substrate. With `WITH_TAU = false` τ is not formed and is left at one.
-    ///
-    /// A run of singular layers ([`step::is_singular`]) is carried by its characteristic matrix
-    /// in B-form (tangential fields), entered from the medium below the run and left into the
-    /// medium above it.
+    /// The recurrence (Eqs. 1–4) over this stack's media: see [`run_exact`].
     #[inline]
     #[allow(clippy::type_complexity)]
     fn run<const WITH_TAU: bool>(
         &self,
         inc: &Incidence<f64>,
     ) -> (Polarized<Cx<f64>>, Polarized<Cx<f64>>, Cx<f64>) {
-        let (zero, one) = (Cx::new(0.0, 0.0), Cx::new(1.0, 0.0));
-        let last = self.media.len() - 1;
-        let mut lo = &self.media[last];
-        let (q_sub, _) = step::wave_number::<Exact>(lo.real, lo, inc);
-        let mut q_lo = q_sub;
-        // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
-        let mut g = Polarized::both(zero);
-        let mut t = Polarized::both(one);
-        // B-form state while inside a run of singular layers: the fields and T where they began.
-        let mut fields: Option<(Polarized<Fields>, Polarized<Cx<f64>>)> = None;
-        for m in self.media[..last].iter().rev().filter(|m| m.present) {
-            let (q, q_mag2) = step::wave_number::<Exact>(m.real, m, inc);
-            let beta = q.scale(m.k0d);
-            if step::is_singular(q_mag2, m.eps_abs, beta.im) {
-                let (mut f, t_entry) = fields
-                    .take()
-                    .unwrap_or_else(|| (enter_fields(g, q_lo, lo.eps), t));
-                apply_layer_matrix(&mut f, q.into(), m.eps.into(), m.k0d, beta.into());
-                let t_entry = rescale::<WITH_TAU>(&mut f, t_entry);
-                fields = Some((f, t_entry));
-            } else {
-                let (gamma, tau) = match fields.take() {
-                    Some((f, t_entry)) => exit_fields::<WITH_TAU>(f, t_entry, q, m.eps),
-                    None => step::cross::<Exact, WITH_TAU>(q, q_lo, lo, g, t),
-                };
-                let lossy = !m.real || q.im != 0.0;
-                (g, t) = step::propagate::<Exact, WITH_TAU>(
-                    gamma,
-                    tau,
-                    step::phase::<Exact>(lossy, beta),
-                );
-            }
-            lo = m;
-            q_lo = q;
-        }
-        let q0 = Cx::new(inc.q0, 0.0);
-        let (gamma, tau) = match fields {
-            Some((f, t_entry)) => {
-                exit_fields::<WITH_TAU>(f, t_entry, q0, Cx::new(self.n0 * self.n0, 0.0))
-            }
-            None => step::cross::<Exact, WITH_TAU>(q0, q_lo, lo, g, t),
-        };
+        let media = self.media.iter().rev().filter(|m| m.present).copied();
+        let (gamma, tau, q_sub, _) = run_exact::<WITH_TAU>(self.n0, inc, media);
         (gamma, tau, q_sub)
     }
+}
+
+/// The exact recurrence (Eqs. 1–4), bottom-up, over the present media given substrate first, each
+/// with the boundary data of the medium above it ([`step::media`]): Γ at the top, the step's τ
+/// (see [`step::cross`]), q of the substrate and the substrate. With `WITH_TAU = false` τ is not
+/// formed and is left at one. Allocation-free: any caller that can produce the media one by one
+/// (a prepared coating at one wavelength) runs it.
+///
+/// A run of singular layers ([`step::is_singular`]) is carried by its characteristic matrix in
+/// B-form (tangential fields), entered from the medium below the run and left into the medium
+/// above it.
+///
+/// # Panics
+/// If `media` is empty (there is always a substrate).
+#[inline]
+#[allow(clippy::type_complexity)]
+pub(crate) fn run_exact<const WITH_TAU: bool>(
+    n0: f64,
+    inc: &Incidence<f64>,
+    mut media: impl Iterator<Item = Medium<f64>>,
+) -> (Polarized<Cx<f64>>, Polarized<Cx<f64>>, Cx<f64>, Medium<f64>) {
+    let (zero, one) = (Cx::new(0.0, 0.0), Cx::new(1.0, 0.0));
+    let sub = media.next().expect("a substrate");
+    let mut lo = sub;
+    let (q_sub, _) = step::wave_number::<Exact>(lo.real, &lo, inc);
+    let mut q_lo = q_sub;
+    // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
+    let mut g = Polarized::both(zero);
+    let mut t = Polarized::both(one);
+    // B-form state while inside a run of singular layers: the fields and T where they began.
+    let mut fields: Option<(Polarized<Fields>, Polarized<Cx<f64>>)> = None;
+    for m in media {
+        let (q, q_mag2) = step::wave_number::<Exact>(m.real, &m, inc);
+        let beta = q.scale(m.k0d);
+        if step::is_singular(q_mag2, m.eps_abs, beta.im) {
+            let (mut f, t_entry) = fields
+                .take()
+                .unwrap_or_else(|| (enter_fields(g, q_lo, lo.eps), t));
+            apply_layer_matrix(&mut f, q.into(), m.eps.into(), m.k0d, beta.into());
+            let t_entry = rescale::<WITH_TAU>(&mut f, t_entry);
+            fields = Some((f, t_entry));
+        } else {
+            let (gamma, tau) = match fields.take() {
+                Some((f, t_entry)) => exit_fields::<WITH_TAU>(f, t_entry, q, m.eps),
+                None => step::cross::<Exact, WITH_TAU>(q, q_lo, &lo, g, t),
+            };
+            let lossy = !m.real || q.im != 0.0;
+            (g, t) =
+                step::propagate::<Exact, WITH_TAU>(gamma, tau, step::phase::<Exact>(lossy, beta));
+        }
+        lo = m;
+        q_lo = q;
+    }
+    let q0 = Cx::new(inc.q0, 0.0);
+    let (gamma, tau) = match fields {
+        Some((f, t_entry)) => exit_fields::<WITH_TAU>(f, t_entry, q0, Cx::new(n0 * n0, 0.0)),
+        None => step::cross::<Exact, WITH_TAU>(q0, q_lo, &lo, g, t),
+    };
+    (gamma, tau, q_sub, sub)
 }
 
 /// The admittance-like quantity a with r = (a₁ − a₂)/(a₁ + a₂): q for s, q/ñ² for p.
