@@ -21,8 +21,8 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use multifilm::kernel::{Isa, Model};
+use multifilm::{Coating, Layer, Material, Response, Stack};
 use multifilm::{KernelOptions, Response32};
-use multifilm::{Layer, Material, Response, Stack};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -327,5 +327,123 @@ fn main() {
                 );
             }
         }
+    }
+    per_hit(only.as_deref(), runs, min_s);
+}
+
+/// 10⁶ random hits on the Teapot (measured Ag and Al): each a random cos θ and a hero set of 4
+/// (λ₀ uniform in 360–830 nm, then λ₀ + k·117.5 nm wrapped), or 10⁶ random (cos θ, λ) pairs.
+const HITS: usize = 1_000_000;
+
+fn hit_line(name: &str, precision: &str, quantity: &str, field: &str, per: f64, t: Timing) {
+    let (value, cpu) = if field == "ns_per_hit" {
+        (1e9 * t.wall.0 / per, t.cpu.map(|c| 1e9 * c / per))
+    } else {
+        (per / t.wall.0, t.cpu.map(|c| per / c))
+    };
+    let cpu = cpu.map_or(String::new(), |c| format!(",\"cpu_{field}\":{c:.1}"));
+    println!(
+        "{{\"workload\":\"{name}\",\"precision\":\"{precision}\",\"threads\":1,\"quantity\":\"{quantity}\",\"{field}\":{value:.1}{cpu}}}"
+    );
+}
+
+fn per_hit(only: Option<&str>, runs: usize, min_s: f64) {
+    let wanted = |name: &str| only.is_none_or(|o| name.starts_with(o));
+    let coating = Coating::new(&multifilm::paper::teapot().unwrap()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    let cos: Vec<f64> = (0..HITS).map(|_| rng.gen_range(0.0..1.0)).collect();
+    let hero: Vec<[f64; 4]> = (0..HITS)
+        .map(|_| {
+            let l0 = rng.gen_range(360.0..830.0);
+            core::array::from_fn(|k| 360.0 + (l0 - 360.0 + k as f64 * 117.5) % 470.0)
+        })
+        .collect();
+    let (runs, min_s) = (runs.min(5), min_s.min(0.05));
+    if wanted("teapot-hero4-random") {
+        let name = "teapot-hero4-random";
+        let mut r = [0.0; 4];
+        let t = time(
+            || {
+                for (c, w) in cos.iter().zip(&hero) {
+                    coating.reflectance(black_box(*c), w, &mut r);
+                    black_box(&r);
+                }
+            },
+            runs,
+            min_s,
+        );
+        hit_line(name, "f64", "R", "ns_per_hit", HITS as f64, t);
+        let mut full = [Response::default(); 4];
+        let t = time(
+            || {
+                for (c, w) in cos.iter().zip(&hero) {
+                    coating.evaluate(black_box(*c), w, &mut full);
+                    black_box(&full);
+                }
+            },
+            runs,
+            min_s,
+        );
+        hit_line(name, "f64", "full", "ns_per_hit", HITS as f64, t);
+        let cos32: Vec<f32> = cos.iter().map(|&c| c as f32).collect();
+        let hero32: Vec<[f32; 4]> = hero.iter().map(|h| h.map(|w| w as f32)).collect();
+        let mut r32 = [0.0f32; 4];
+        let t = time(
+            || {
+                for (c, w) in cos32.iter().zip(&hero32) {
+                    coating.reflectance_f32(black_box(*c), w, &mut r32);
+                    black_box(&r32);
+                }
+            },
+            runs,
+            min_s,
+        );
+        hit_line(name, "f32", "R", "ns_per_hit", HITS as f64, t);
+        let mut full32 = [Response32::default(); 4];
+        let t = time(
+            || {
+                for (c, w) in cos32.iter().zip(&hero32) {
+                    coating.evaluate_f32(black_box(*c), w, &mut full32);
+                    black_box(&full32);
+                }
+            },
+            runs,
+            min_s,
+        );
+        hit_line(name, "f32", "full", "ns_per_hit", HITS as f64, t);
+    }
+    if wanted("pairs-random") {
+        let name = "pairs-random";
+        let wl: Vec<f64> = hero.iter().map(|h| h[0]).collect();
+        let mut r = vec![0.0; HITS];
+        let t = time(
+            || coating.reflectance_pairs(black_box(&cos), &wl, &mut r),
+            runs,
+            min_s,
+        );
+        hit_line(name, "f64", "R", "samples_per_s", HITS as f64, t);
+        let mut full = vec![Response::default(); HITS];
+        let t = time(
+            || coating.evaluate_pairs(black_box(&cos), &wl, &mut full),
+            runs,
+            min_s,
+        );
+        hit_line(name, "f64", "full", "samples_per_s", HITS as f64, t);
+        let cos32: Vec<f32> = cos.iter().map(|&c| c as f32).collect();
+        let wl32: Vec<f32> = wl.iter().map(|&w| w as f32).collect();
+        let mut r32 = vec![0.0f32; HITS];
+        let t = time(
+            || coating.reflectance_pairs_f32(black_box(&cos32), &wl32, &mut r32),
+            runs,
+            min_s,
+        );
+        hit_line(name, "f32", "R", "samples_per_s", HITS as f64, t);
+        let mut full32 = vec![Response32::default(); HITS];
+        let t = time(
+            || coating.evaluate_pairs_f32(black_box(&cos32), &wl32, &mut full32),
+            runs,
+            min_s,
+        );
+        hit_line(name, "f32", "full", "samples_per_s", HITS as f64, t);
     }
 }

@@ -19,6 +19,9 @@
 //!   instead (for a renderer's debug build: a back-facing cos θ < 0 rendered as a mirror is a
 //!   bug worth catching).
 
+// Lane loops index several lane arrays in lockstep by design (that is what vectorises).
+#![allow(clippy::needless_range_loop)]
+
 #[cfg(not(feature = "std"))]
 use crate::float::FloatFuncs;
 use crate::prelude::*;
@@ -29,7 +32,7 @@ use num_complex::Complex64;
 use crate::error::{Error, Result};
 use crate::material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 use crate::recurrence::{Response, Response32, run_exact};
-use crate::step::{self, Cx, Exact, Fast, Incidence, Medium, Real};
+use crate::step::{self, Cx, Exact, Fast, Incidence, IncidenceLanes, Medium, Real, Soa, at};
 use crate::{Polarized, Stack};
 
 /// The default prepared range, 360–830 nm (the CIE observers' range, and what hero-wavelength
@@ -131,7 +134,7 @@ impl MappedTable {
 
     /// n + ik at λ, exactly as [`NkTable::interpolate_clamped`] (the same interval, the same
     /// arithmetic).
-    #[inline]
+    #[inline(always)]
     fn at(&self, wavelength_nm: f64) -> Complex64 {
         let (w, n, k) = self.table.columns();
         let last = w.len() - 1;
@@ -195,7 +198,7 @@ impl Index {
     }
 
     /// ñ at a wavelength inside the prepared range: bit for bit [`Material::index_at`] there.
-    #[inline]
+    #[inline(always)]
     fn at(&self, wavelength_nm: f64) -> Complex64 {
         let w = match self.clamp_nm {
             Some((lo, hi)) => wavelength_nm.clamp(lo, hi),
@@ -378,6 +381,85 @@ impl Coating {
         self.pairs::<true, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
+    /// [`Coating::reflectance_pairs`] in f32 arithmetic.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn reflectance_pairs_f32(
+        &self,
+        cos_theta: &[f32],
+        wavelengths_nm: &[f32],
+        out: &mut [f32],
+    ) {
+        self.pairs_f32::<false, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+    }
+
+    /// [`Coating::evaluate_pairs`] in f32 arithmetic.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn evaluate_pairs_f32(
+        &self,
+        cos_theta: &[f32],
+        wavelengths_nm: &[f32],
+        out: &mut [Response32],
+    ) {
+        self.pairs_f32::<true, _>(cos_theta, wavelengths_nm, out, |r| r)
+    }
+
+    /// [`Coating::reflectance_pairs`] on all of rayon's threads (blocks of pairs per task);
+    /// results identical to the single-threaded call.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    #[cfg(feature = "rayon")]
+    pub fn par_reflectance_pairs(
+        &self,
+        cos_theta: &[f64],
+        wavelengths_nm: &[f64],
+        out: &mut [f64],
+    ) {
+        use rayon::prelude::*;
+        assert!(
+            cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
+            "one cos θ and one output per wavelength"
+        );
+        const BLOCK: usize = 1024;
+        out.par_chunks_mut(BLOCK)
+            .zip(
+                cos_theta
+                    .par_chunks(BLOCK)
+                    .zip(wavelengths_nm.par_chunks(BLOCK)),
+            )
+            .for_each(|(o, (c, w))| self.reflectance_pairs(c, w, o));
+    }
+
+    /// [`Coating::evaluate_pairs`] on all of rayon's threads.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    #[cfg(feature = "rayon")]
+    pub fn par_evaluate_pairs(
+        &self,
+        cos_theta: &[f64],
+        wavelengths_nm: &[f64],
+        out: &mut [Response],
+    ) {
+        use rayon::prelude::*;
+        assert!(
+            cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
+            "one cos θ and one output per wavelength"
+        );
+        const BLOCK: usize = 1024;
+        out.par_chunks_mut(BLOCK)
+            .zip(
+                cos_theta
+                    .par_chunks(BLOCK)
+                    .zip(wavelengths_nm.par_chunks(BLOCK)),
+            )
+            .for_each(|(o, (c, w))| self.evaluate_pairs(c, w, o));
+    }
+
     /// [`Coating::reflectance`], but input outside the per-hit policy (cos θ₀ outside [0, 1] or
     /// NaN, a wavelength outside the prepared range or not finite) is an error instead of being
     /// clamped. The check costs a comparison per value.
@@ -539,6 +621,30 @@ impl Coating {
         }
     }
 
+    fn pairs_f32<const WITH_TAU: bool, O>(
+        &self,
+        cos_theta: &[f32],
+        wavelengths_nm: &[f32],
+        out: &mut [O],
+        pick: impl Fn(Response32) -> O,
+    ) {
+        assert!(
+            cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
+            "one cos θ and one output per wavelength"
+        );
+        let chunks = cos_theta.chunks(LANES).zip(wavelengths_nm.chunks(LANES));
+        for ((c, w), o) in chunks.zip(out.chunks_mut(LANES)) {
+            let lanes: [Lane; LANES] = core::array::from_fn(|l| {
+                let l = l.min(c.len() - 1);
+                self.lane(c[l] as f64, w[l] as f64, 1.0)
+            });
+            let results = <f32 as Lanes>::run::<WITH_TAU>(self, &lanes);
+            for (o, r) in o.iter_mut().zip(results) {
+                *o = pick(r);
+            }
+        }
+    }
+
     /// The exact scalar recurrence for one lane (the fallback of the vectorised lanes).
     fn exact<const WITH_TAU: bool>(&self, lane: &Lane) -> Response {
         let w = lane.wavelength_nm;
@@ -635,6 +741,79 @@ impl Lanes for f32 {
     }
 }
 
+/// One medium of one lane at its wavelength.
+#[derive(Clone, Copy)]
+struct LaneMedium<F> {
+    n: Cx<F>,
+    eps: Cx<F>,
+    eps_abs: F,
+    k0d: F,
+}
+
+/// One prepared medium at every lane's wavelength, structure of arrays: ñ, ε = ñ², |ε| = |ñ|²
+/// and k₀d (k₀ with the lane's thickness scale).
+#[derive(Clone, Copy)]
+struct MediaLanes<F> {
+    n: Soa<F, LANES>,
+    eps: Soa<F, LANES>,
+    eps_abs: [F; LANES],
+    k0d: [F; LANES],
+}
+
+impl<F: Real> MediaLanes<F> {
+    #[inline(always)]
+    fn of<const FMA: bool>(m: &PreparedMedium, lanes: &[Lane; LANES], k0: &[f64; LANES]) -> Self {
+        let mut n = Soa::filled(F::ZERO);
+        let mut k0d = [F::ZERO; LANES];
+        for l in 0..LANES {
+            let x = m.index.at(lanes[l].wavelength_nm);
+            n.set(l, Cx::new(F::of(x.re), F::of(x.im)));
+            k0d[l] = F::of(k0[l] * m.thickness_nm);
+        }
+        let mut eps = Soa::filled(F::ZERO);
+        let mut eps_abs = [F::ZERO; LANES];
+        for l in 0..LANES {
+            let x = n.get(l);
+            eps.set(l, x.mul::<FMA>(x));
+            eps_abs[l] = x.norm_sqr::<FMA>();
+        }
+        Self {
+            n,
+            eps,
+            eps_abs,
+            k0d,
+        }
+    }
+
+    #[inline(always)]
+    fn get(&self, l: usize) -> LaneMedium<F> {
+        LaneMedium {
+            n: self.n.get(l),
+            eps: self.eps.get(l),
+            eps_abs: self.eps_abs[l],
+            k0d: self.k0d[l],
+        }
+    }
+}
+
+/// The boundary data of `lo` under a medium of ε = `hi_eps` (the p scale c = 1: it cancels, and
+/// the grid kernel's power-of-two scale changes no rounding).
+#[inline(always)]
+fn boundary<F: Real>(lo: &LaneMedium<F>, hi_eps: Cx<F>) -> Medium<F> {
+    Medium {
+        n: lo.n,
+        eps: lo.eps,
+        eps_abs: lo.eps_abs,
+        k0d: lo.k0d,
+        pa: lo.eps,
+        pb: hi_eps,
+        real: false,
+        ambient_index: false,
+        flux_p: F::ZERO,
+        present: true,
+    }
+}
+
 /// The results of one group of lanes.
 struct LaneResults<F> {
     r: [Polarized<F>; LANES],
@@ -676,59 +855,52 @@ fn lanes_generic<F: Real, const FMA: bool, const WITH_TAU: bool>(
     lanes: &[Lane; LANES],
 ) -> LaneResults<F> {
     type A<F, const FMA: bool> = Fast<F, FMA>;
-    let zero = Cx::new(F::ZERO, F::ZERO);
-    let one = Cx::new(F::ONE, F::ZERO);
     let last = c.media.len() - 1;
     let mut bad = [false; LANES];
     let mut k0 = [0.0f64; LANES];
     let mut n0 = [0.0f64; LANES];
-    let mut inc = [Incidence::from_invariants(F::ONE, F::ZERO, F::ONE); LANES];
+    let mut inc = IncidenceLanes::<F, LANES>::unset();
     for l in 0..LANES {
         let w = lanes[l].wavelength_nm;
         k0[l] = 2.0 * core::f64::consts::PI / w * lanes[l].thickness_scale;
         n0[l] = c.ambient.at(w).re;
-        inc[l] = Incidence::new(F::of(n0[l]), F::of(lanes[l].cos_theta));
+        let one_inc = Incidence::new(F::of(n0[l]), F::of(lanes[l].cos_theta));
+        inc.set(l, one_inc);
         // A zero thickness scale removes the layers: the exact path leaves them out.
-        bad[l] = !step::fast_lane_is_exact(&inc[l]) | (lanes[l].thickness_scale == 0.0);
+        bad[l] = !step::fast_lane_is_exact(&one_inc) | (lanes[l].thickness_scale == 0.0);
     }
-    let medium = |j: usize, l: usize, above: Complex64| -> Medium<f64> {
-        let w = lanes[l].wavelength_nm;
-        let n = c.media[j].index.at(w);
-        let mut m = Medium::new(n, k0[l] * c.media[j].thickness_nm, above);
-        // c = 1 for the p admittances (ε of this medium and of the one above, unscaled).
-        m.pa = (n * n).into();
-        m.pb = (above * above).into();
-        m
-    };
-    let index = |j: usize, l: usize| c.media[j].index.at(lanes[l].wavelength_nm);
-    let above_of = |j: usize, l: usize| {
-        if j == 0 {
-            Complex64::new(n0[l], 0.0)
-        } else {
-            index(j - 1, l)
-        }
-    };
     // The substrate of every lane.
-    let mut lo: [Medium<F>; LANES] =
-        core::array::from_fn(|l| medium(last, l, above_of(last, l)).cast());
-    let mut q_lo: [Cx<F>; LANES] =
-        core::array::from_fn(|l| step::wave_number::<A<F, FMA>>(false, &lo[l], &inc[l]).0);
+    let sub = MediaLanes::<F>::of::<FMA>(&c.media[last], lanes, &k0);
+    let mut lo = sub;
+    let mut q_lo = Soa::<F, LANES>::filled(F::ZERO);
+    for l in 0..LANES {
+        let m = boundary(&sub.get(l), sub.get(l).eps);
+        q_lo.set(l, step::wave_number::<A<F, FMA>>(false, &m, &inc.get(l)).0);
+    }
     let q_sub = q_lo;
-    let sub = lo;
-    let mut g = [Polarized::both(zero); LANES];
-    let mut t = [Polarized::both(one); LANES];
+    let mut g = Polarized::both(Soa::<F, LANES>::filled(F::ZERO));
+    let mut t = Polarized::both(Soa::<F, LANES>::new([F::ONE; LANES], [F::ZERO; LANES]));
     for j in (0..last).rev() {
-        let hi: [Medium<F>; LANES] = core::array::from_fn(|l| medium(j, l, above_of(j, l)).cast());
+        let hi = MediaLanes::<F>::of::<FMA>(&c.media[j], lanes, &k0);
         for l in 0..LANES {
-            let m = &hi[l];
-            let (q, mag) = step::wave_number::<A<F, FMA>>(false, m, &inc[l]);
+            let (h, below) = (hi.get(l), lo.get(l));
+            let m = boundary(&h, h.eps);
+            let (q, mag) = step::wave_number::<A<F, FMA>>(false, &m, &inc.get(l));
             let beta = q.scale(m.k0d);
             bad[l] |= step::is_singular(mag, m.eps_abs, beta.im)
                 | ((q.re * m.k0d).abs() > F::PHASE_LIMIT);
-            let (gamma, tau) = step::cross::<A<F, FMA>, WITH_TAU>(q, q_lo[l], &lo[l], g[l], t[l]);
+            let below = boundary(&below, h.eps);
+            let (gamma, tau) =
+                step::cross::<A<F, FMA>, WITH_TAU>(q, q_lo.get(l), &below, at(&g, l), at(&t, l));
             let phase = step::phase::<A<F, FMA>>(true, beta);
-            (g[l], t[l]) = step::propagate::<A<F, FMA>, WITH_TAU>(gamma, tau, phase);
-            q_lo[l] = q;
+            let (gl, tl) = step::propagate::<A<F, FMA>, WITH_TAU>(gamma, tau, phase);
+            g.s.set(l, gl.s);
+            g.p.set(l, gl.p);
+            if WITH_TAU {
+                t.s.set(l, tl.s);
+                t.p.set(l, tl.p);
+            }
+            q_lo.set(l, q);
         }
         lo = hi;
     }
@@ -736,12 +908,15 @@ fn lanes_generic<F: Real, const FMA: bool, const WITH_TAU: bool>(
     let mut tt = [Polarized::both(F::ZERO); LANES];
     let mut absorbs = [false; LANES];
     for l in 0..LANES {
-        let q0 = Cx::real(inc[l].q0);
-        let (gamma, tau) = step::cross::<A<F, FMA>, WITH_TAU>(q0, q_lo[l], &lo[l], g[l], t[l]);
-        let mut s = sub[l];
+        let q0 = Cx::real(inc.q0[l]);
         let n0 = F::of(n0[l]);
+        let top = boundary(&lo.get(l), Cx::real(n0 * n0));
+        let (gamma, tau) =
+            step::cross::<A<F, FMA>, WITH_TAU>(q0, q_lo.get(l), &top, at(&g, l), at(&t, l));
+        let mut s = boundary(&sub.get(l), sub.get(l).eps);
         s.flux_p = n0 * n0 / (s.eps_abs * s.eps_abs);
-        (r[l], tt[l]) = step::energies::<A<F, FMA>, WITH_TAU>(gamma, tau, q_sub[l], &s, inc[l].q0);
+        (r[l], tt[l]) =
+            step::energies::<A<F, FMA>, WITH_TAU>(gamma, tau, q_sub.get(l), &s, inc.q0[l]);
         absorbs[l] = s.n.im > F::ZERO;
         bad[l] |= !(r[l].s + r[l].p + tt[l].s + tt[l].p).finite();
     }

@@ -196,6 +196,79 @@ pub(crate) fn clamp_cos<F: Real>(c: F) -> F {
     select(c > F::ONE, F::ONE, c)
 }
 
+// Lane arrays: what a loop over a fixed number of lanes reads and writes (structure of arrays,
+// so that it vectorises).
+
+/// The incidence of every lane, structure-of-arrays.
+pub(crate) struct IncidenceLanes<F, const L: usize> {
+    pub q0: [F; L],
+    pub s: [F; L],
+    pub a: [F; L],
+    pub b: [F; L],
+}
+
+impl<F: Real, const L: usize> IncidenceLanes<F, L> {
+    /// All lanes at normal incidence under n₀ = 1 (a placeholder to be set).
+    #[inline(always)]
+    pub(crate) fn unset() -> Self {
+        Self {
+            q0: [F::ONE; L],
+            s: [F::ZERO; L],
+            a: [F::ZERO; L],
+            b: [F::ZERO; L],
+        }
+    }
+    #[inline(always)]
+    pub(crate) fn set(&mut self, l: usize, inc: Incidence<F>) {
+        (self.q0[l], self.s[l], self.a[l], self.b[l]) = (inc.q0, inc.s, inc.a, inc.b);
+    }
+    #[inline(always)]
+    pub(crate) fn get(&self, l: usize) -> Incidence<F> {
+        Incidence {
+            q0: self.q0[l],
+            s: self.s[l],
+            a: self.a[l],
+            b: self.b[l],
+        }
+    }
+}
+
+/// Lane `l` of both polarizations.
+#[inline(always)]
+pub(crate) fn at<F: Real, const L: usize>(p: &Polarized<Soa<F, L>>, l: usize) -> Polarized<Cx<F>> {
+    Polarized {
+        s: p.s.get(l),
+        p: p.p.get(l),
+    }
+}
+
+/// L complex numbers as two lane arrays.
+#[derive(Clone, Copy)]
+pub(crate) struct Soa<F, const L: usize> {
+    pub re: [F; L],
+    pub im: [F; L],
+}
+
+impl<F: Real, const L: usize> Soa<F, L> {
+    #[inline(always)]
+    pub(crate) fn new(re: [F; L], im: [F; L]) -> Self {
+        Self { re, im }
+    }
+    #[inline(always)]
+    pub(crate) fn filled(v: F) -> Self {
+        Self::new([v; L], [v; L])
+    }
+    #[inline(always)]
+    pub(crate) fn get(&self, l: usize) -> Cx<F> {
+        Cx::new(self.re[l], self.im[l])
+    }
+    #[inline(always)]
+    pub(crate) fn set(&mut self, l: usize, v: Cx<F>) {
+        self.re[l] = v.re;
+        self.im[l] = v.im;
+    }
+}
+
 /// One direction of incidence as every medium sees it: q₀ = n₀ cos θ₀ and the form
 /// q_j = √((ñ_j − a)(ñ_j + a) + b) of its normal wave numbers.
 ///

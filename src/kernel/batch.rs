@@ -10,7 +10,7 @@
 use crate::Polarized;
 use crate::prelude::*;
 use crate::recurrence::SampledStack;
-use crate::step::{self, Cx, Fast, Incidence, Medium, Real};
+use crate::step::{self, Cx, Fast, Incidence, IncidenceLanes, Medium, Real, Soa, at};
 
 /// The results of one chunk of lanes.
 pub(crate) struct Lanes<F, const L: usize> {
@@ -84,30 +84,6 @@ pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bo
     }
 }
 
-/// The incidence of every lane, structure-of-arrays.
-struct IncidenceLanes<F, const L: usize> {
-    q0: [F; L],
-    s: [F; L],
-    a: [F; L],
-    b: [F; L],
-}
-
-impl<F: Real, const L: usize> IncidenceLanes<F, L> {
-    #[inline(always)]
-    fn set(&mut self, l: usize, inc: Incidence<F>) {
-        (self.q0[l], self.s[l], self.a[l], self.b[l]) = (inc.q0, inc.s, inc.a, inc.b);
-    }
-    #[inline(always)]
-    fn get(&self, l: usize) -> Incidence<F> {
-        Incidence {
-            q0: self.q0[l],
-            s: self.s[l],
-            a: self.a[l],
-            b: self.b[l],
-        }
-    }
-}
-
 /// The recurrence state of a chunk: q of the medium below the next boundary, G and T there.
 struct State<F, const L: usize> {
     q_lo: Soa<F, L>,
@@ -170,42 +146,6 @@ fn layer_tail<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, co
             st.t.p.set(l, t.p);
         }
         st.q_lo.set(l, ql);
-    }
-}
-
-/// Lane `l` of both polarizations.
-#[inline(always)]
-fn at<F: Real, const L: usize>(p: &Polarized<Soa<F, L>>, l: usize) -> Polarized<Cx<F>> {
-    Polarized {
-        s: p.s.get(l),
-        p: p.p.get(l),
-    }
-}
-
-/// L complex numbers as two lane arrays.
-#[derive(Clone, Copy)]
-struct Soa<F, const L: usize> {
-    re: [F; L],
-    im: [F; L],
-}
-
-impl<F: Real, const L: usize> Soa<F, L> {
-    #[inline(always)]
-    fn new(re: [F; L], im: [F; L]) -> Self {
-        Self { re, im }
-    }
-    #[inline(always)]
-    fn filled(v: F) -> Self {
-        Self::new([v; L], [v; L])
-    }
-    #[inline(always)]
-    fn get(&self, l: usize) -> Cx<F> {
-        Cx::new(self.re[l], self.im[l])
-    }
-    #[inline(always)]
-    fn set(&mut self, l: usize, v: Cx<F>) {
-        self.re[l] = v.re;
-        self.im[l] = v.im;
     }
 }
 

@@ -224,7 +224,7 @@ pub(crate) fn max<F: Real>(a: F, b: F) -> F {
 }
 
 /// A complex number of one lane.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Cx<F> {
     pub re: F,
     pub im: F,
