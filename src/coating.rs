@@ -370,7 +370,7 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn reflectance_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [f64]) {
-        self.pairs::<false, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f64, false, f64, _>(cos_theta, wavelengths_nm, out, |r| r.r())
     }
 
     /// The full [`Response`] for a batch of (cos θᵢ, λᵢ) pairs.
@@ -378,7 +378,7 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn evaluate_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [Response]) {
-        self.pairs::<true, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f64, true, f64, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
     /// [`Coating::reflectance_pairs`] in f32 arithmetic.
@@ -391,7 +391,7 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [f32],
     ) {
-        self.pairs_f32::<false, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f32, false, f32, _>(cos_theta, wavelengths_nm, out, |r| r.r())
     }
 
     /// [`Coating::evaluate_pairs`] in f32 arithmetic.
@@ -404,7 +404,7 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [Response32],
     ) {
-        self.pairs_f32::<true, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f32, true, f32, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
     /// [`Coating::reflectance_pairs`] on all of rayon's threads (blocks of pairs per task);
@@ -554,6 +554,24 @@ impl Coating {
         }
     }
 
+    /// Runs `out.len()` lanes in groups of [`LANES`] in precision `F`: lane `i` is `lane_of(i)`
+    /// (a group's tail repeats its last lane), and `pick` takes what the caller wants.
+    fn groups<F: Lanes, const WITH_TAU: bool, O>(
+        &self,
+        out: &mut [O],
+        lane_of: impl Fn(usize) -> Lane,
+        pick: impl Fn(F::Out) -> O,
+    ) {
+        let n = out.len();
+        for (g, o) in out.chunks_mut(LANES).enumerate() {
+            let lanes: [Lane; LANES] =
+                core::array::from_fn(|l| lane_of((g * LANES + l).min(n - 1)));
+            for (o, r) in o.iter_mut().zip(F::run::<WITH_TAU>(self, &lanes)) {
+                *o = pick(r);
+            }
+        }
+    }
+
     fn hero<F: Lanes, const WITH_TAU: bool, O>(
         &self,
         cos_theta: f64,
@@ -562,19 +580,8 @@ impl Coating {
         out: &mut [O],
         pick: impl Fn(F::Out) -> O,
     ) {
-        for (w, o) in wavelengths_nm.chunks(LANES).zip(out.chunks_mut(LANES)) {
-            let lanes: [Lane; LANES] = core::array::from_fn(|l| {
-                self.lane(
-                    cos_theta,
-                    w.get(l).copied().unwrap_or(w[0]),
-                    thickness_scale,
-                )
-            });
-            let results = F::run::<WITH_TAU>(self, &lanes);
-            for (o, r) in o.iter_mut().zip(results) {
-                *o = pick(r);
-            }
-        }
+        let lane = |i: usize| self.lane(cos_theta, wavelengths_nm[i], thickness_scale);
+        self.groups::<F, WITH_TAU, O>(out, lane, pick)
     }
 
     fn hero_f32<const WITH_TAU: bool, O>(
@@ -585,64 +592,24 @@ impl Coating {
         out: &mut [O],
         pick: impl Fn(Response32) -> O,
     ) {
-        for (w, o) in wavelengths_nm.chunks(LANES).zip(out.chunks_mut(LANES)) {
-            let lanes: [Lane; LANES] = core::array::from_fn(|l| {
-                let wl = w.get(l).copied().unwrap_or(w[0]);
-                self.lane(cos_theta as f64, wl as f64, thickness_scale)
-            });
-            let results = <f32 as Lanes>::run::<WITH_TAU>(self, &lanes);
-            for (o, r) in o.iter_mut().zip(results) {
-                *o = pick(r);
-            }
-        }
+        let lane =
+            |i: usize| self.lane(cos_theta as f64, wavelengths_nm[i] as f64, thickness_scale);
+        self.groups::<f32, WITH_TAU, O>(out, lane, pick)
     }
 
-    fn pairs<const WITH_TAU: bool, O>(
+    fn pairs<F: Lanes, const WITH_TAU: bool, T: Copy + Into<f64>, O>(
         &self,
-        cos_theta: &[f64],
-        wavelengths_nm: &[f64],
+        cos_theta: &[T],
+        wavelengths_nm: &[T],
         out: &mut [O],
-        pick: impl Fn(Response) -> O,
+        pick: impl Fn(F::Out) -> O,
     ) {
         assert!(
             cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
             "one cos θ and one output per wavelength"
         );
-        let chunks = cos_theta.chunks(LANES).zip(wavelengths_nm.chunks(LANES));
-        for ((c, w), o) in chunks.zip(out.chunks_mut(LANES)) {
-            let lanes: [Lane; LANES] = core::array::from_fn(|l| {
-                let l = l.min(c.len() - 1);
-                self.lane(c[l], w[l], 1.0)
-            });
-            let results = <f64 as Lanes>::run::<WITH_TAU>(self, &lanes);
-            for (o, r) in o.iter_mut().zip(results) {
-                *o = pick(r);
-            }
-        }
-    }
-
-    fn pairs_f32<const WITH_TAU: bool, O>(
-        &self,
-        cos_theta: &[f32],
-        wavelengths_nm: &[f32],
-        out: &mut [O],
-        pick: impl Fn(Response32) -> O,
-    ) {
-        assert!(
-            cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
-            "one cos θ and one output per wavelength"
-        );
-        let chunks = cos_theta.chunks(LANES).zip(wavelengths_nm.chunks(LANES));
-        for ((c, w), o) in chunks.zip(out.chunks_mut(LANES)) {
-            let lanes: [Lane; LANES] = core::array::from_fn(|l| {
-                let l = l.min(c.len() - 1);
-                self.lane(c[l] as f64, w[l] as f64, 1.0)
-            });
-            let results = <f32 as Lanes>::run::<WITH_TAU>(self, &lanes);
-            for (o, r) in o.iter_mut().zip(results) {
-                *o = pick(r);
-            }
-        }
+        let lane = |i: usize| self.lane(cos_theta[i].into(), wavelengths_nm[i].into(), 1.0);
+        self.groups::<F, WITH_TAU, O>(out, lane, pick)
     }
 
     /// The exact scalar recurrence for one lane (the fallback of the vectorised lanes).

@@ -2,50 +2,12 @@
 //! `SampledStack::evaluate`): hero wavelengths, (cos θ, λ) pairs, f32, thickness per hit, the
 //! per-hit edge-case policy and the checked variants.
 
+mod common;
+
+use common::{mat, random_stack};
 use multifilm::{Coating, Error, Layer, Material, Response, Stack, paper};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-fn mat(n: f64, k: f64) -> Material {
-    Material::constant(n, k).unwrap()
-}
-
-/// A random layer leaning towards hard cases (as tests/kernel.rs): thin and opaque metals,
-/// absorbers, dielectrics below the ambient's index, zero thickness.
-fn random_layer(rng: &mut ChaCha8Rng) -> Layer {
-    match rng.gen_range(0..9) {
-        0..=3 => Layer::new(
-            mat(rng.gen_range(1.05..2.6), 0.0),
-            rng.gen_range(0.0..2000.0),
-        ),
-        4 => Layer::new(
-            mat(rng.gen_range(1.1..2.4), rng.gen_range(0.0..0.3)),
-            rng.gen_range(0.0..800.0),
-        ),
-        5 | 6 => Layer::new(
-            mat(rng.gen_range(0.03..2.0), rng.gen_range(1.0..8.0)),
-            rng.gen_range(0.5..60.0),
-        ),
-        7 => Layer::new(mat(rng.gen_range(1.0..1.6), 0.0), 0.0),
-        _ => Layer::new(
-            mat(rng.gen_range(1.0..1.5), rng.gen_range(0.0..1e-3)),
-            rng.gen_range(1.0..400.0),
-        ),
-    }
-}
-
-fn random_stack(rng: &mut ChaCha8Rng) -> Stack {
-    let n0 = [1.0, 1.33, 1.5][rng.gen_range(0..3)];
-    let layers = (0..rng.gen_range(1..=8))
-        .map(|_| random_layer(rng))
-        .collect();
-    let substrate = if rng.gen_bool(0.5) {
-        mat(rng.gen_range(1.2..2.2), 0.0)
-    } else {
-        mat(rng.gen_range(0.05..2.5), rng.gen_range(0.5..7.0))
-    };
-    Stack::with_ambient_index(n0, layers, substrate).unwrap()
-}
 
 /// A hero set as pbrt-v4 draws it: λ₀ uniform in 360–830 nm, then λ₀ + k·117.5 nm wrapped
 /// into the range (k·470/n for n ≠ 4).
