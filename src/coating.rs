@@ -708,6 +708,66 @@ impl Lanes for f32 {
     }
 }
 
+/// One layer `hi` above the medium `lo` for every lane: q, the lanes to recompute, the boundary
+/// below the layer and the phase through it (as the grid kernel's `layer`). Returns q.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn layer_lanes<F: Real, const FMA: bool, const WITH_TAU: bool, const REAL: bool>(
+    hi: &MediaLanes<F>,
+    lo: &MediaLanes<F>,
+    inc: &IncidenceLanes<F, LANES>,
+    q_lo: &Soa<F, LANES>,
+    g: &mut Polarized<Soa<F, LANES>>,
+    t: &mut Polarized<Soa<F, LANES>>,
+    bad: &mut [bool; LANES],
+) -> Soa<F, LANES> {
+    type A<F, const FMA: bool> = Fast<F, FMA>;
+    let mut q = Soa::<F, LANES>::filled(F::ZERO);
+    let mut lossy = false;
+    for l in 0..LANES {
+        let h = hi.get(l);
+        let (ql, mag) = step::wave_number::<A<F, FMA>>(REAL, &boundary(&h, h.eps), &inc.get(l));
+        bad[l] |= step::is_singular(mag, h.eps_abs, ql.im * h.k0d)
+            | ((ql.re * h.k0d).abs() > F::PHASE_LIMIT);
+        lossy |= ql.im != F::ZERO;
+        q.set(l, ql);
+    }
+    if !REAL || lossy {
+        layer_tail::<F, FMA, WITH_TAU, true>(hi, lo, &q, q_lo, g, t);
+    } else {
+        layer_tail::<F, FMA, WITH_TAU, false>(hi, lo, &q, q_lo, g, t);
+    }
+    q
+}
+
+/// The boundary below the layer and the phase through it, given q of every lane (`LOSSY =
+/// false`: Im q = 0 in every lane, the phase is a rotation).
+#[inline(always)]
+fn layer_tail<F: Real, const FMA: bool, const WITH_TAU: bool, const LOSSY: bool>(
+    hi: &MediaLanes<F>,
+    lo: &MediaLanes<F>,
+    q: &Soa<F, LANES>,
+    q_lo: &Soa<F, LANES>,
+    g: &mut Polarized<Soa<F, LANES>>,
+    t: &mut Polarized<Soa<F, LANES>>,
+) {
+    type A<F, const FMA: bool> = Fast<F, FMA>;
+    for l in 0..LANES {
+        let (h, ql) = (hi.get(l), q.get(l));
+        let below = boundary(&lo.get(l), h.eps);
+        let (gamma, tau) =
+            step::cross::<A<F, FMA>, WITH_TAU>(ql, q_lo.get(l), &below, at(g, l), at(t, l));
+        let phase = step::phase::<A<F, FMA>>(LOSSY, ql.scale(h.k0d));
+        let (gl, tl) = step::propagate::<A<F, FMA>, WITH_TAU>(gamma, tau, phase);
+        g.s.set(l, gl.s);
+        g.p.set(l, gl.p);
+        if WITH_TAU {
+            t.s.set(l, tl.s);
+            t.p.set(l, tl.p);
+        }
+    }
+}
+
 /// One medium of one lane at its wavelength.
 #[derive(Clone, Copy)]
 struct LaneMedium<F> {
@@ -849,26 +909,15 @@ fn lanes_generic<F: Real, const FMA: bool, const WITH_TAU: bool>(
     let mut t = Polarized::both(Soa::<F, LANES>::new([F::ONE; LANES], [F::ZERO; LANES]));
     for j in (0..last).rev() {
         let hi = MediaLanes::<F>::of::<FMA>(&c.media[j], lanes, &k0);
-        for l in 0..LANES {
-            let (h, below) = (hi.get(l), lo.get(l));
-            let m = boundary(&h, h.eps);
-            let (q, mag) = step::wave_number::<A<F, FMA>>(false, &m, &inc.get(l));
-            let beta = q.scale(m.k0d);
-            bad[l] |= step::is_singular(mag, m.eps_abs, beta.im)
-                | ((q.re * m.k0d).abs() > F::PHASE_LIMIT);
-            let below = boundary(&below, h.eps);
-            let (gamma, tau) =
-                step::cross::<A<F, FMA>, WITH_TAU>(q, q_lo.get(l), &below, at(&g, l), at(&t, l));
-            let phase = step::phase::<A<F, FMA>>(true, beta);
-            let (gl, tl) = step::propagate::<A<F, FMA>, WITH_TAU>(gamma, tau, phase);
-            g.s.set(l, gl.s);
-            g.p.set(l, gl.p);
-            if WITH_TAU {
-                t.s.set(l, tl.s);
-                t.p.set(l, tl.p);
-            }
-            q_lo.set(l, q);
-        }
+        // A layer transparent at every lane's wavelength (the common case) takes the real
+        // square root and, below its critical angle everywhere, a pure rotation for the phase.
+        let real = (0..LANES).all(|l| hi.n.im[l] == F::ZERO);
+        let q = if real {
+            layer_lanes::<F, FMA, WITH_TAU, true>(&hi, &lo, &inc, &q_lo, &mut g, &mut t, &mut bad)
+        } else {
+            layer_lanes::<F, FMA, WITH_TAU, false>(&hi, &lo, &inc, &q_lo, &mut g, &mut t, &mut bad)
+        };
+        q_lo = q;
         lo = hi;
     }
     let mut r = [Polarized::both(F::ZERO); LANES];
