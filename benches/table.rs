@@ -15,7 +15,7 @@ use multifilm::kernel::Isa;
 use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{
     AngleParam, BandTable, BandTableSpec, Channel, ColourTable, ColourTableSpec, DiffuseFactors,
-    Polarization, Quantity, RoughSpecular, Seed, SpectralTable, TableSpec,
+    LinearSrgb32, Polarization, Quantity, RoughSpecular, Seed, SpectralTable, TableSpec,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -34,7 +34,7 @@ fn rough_teapot() -> Stack {
 
 fn rough(c: &mut Criterion) {
     let stack = rough_teapot();
-    let spec = TableSpec::reflectance().with_nodes(90, 81);
+    let spec = TableSpec::reflectance().with_uniform_nodes(90, 81);
     let mut group = c.benchmark_group("rough_table");
     group.sample_size(10);
     group.bench_function("build k_r 90x81", |b| {
@@ -44,10 +44,12 @@ fn rough(c: &mut Criterion) {
     });
     group.bench_function("build k_d factors 90x81 (two tables)", |b| {
         b.iter(|| {
-            DiffuseFactors::<f32>::build(&stack, DiffuseForm::Reciprocal, black_box(&spec)).unwrap()
+            DiffuseFactors::<f32>::build(&stack, DiffuseForm::Reciprocal, black_box(&spec.grid))
+                .unwrap()
         })
     });
-    let factors = DiffuseFactors::<f32>::build(&stack, DiffuseForm::Reciprocal, &spec).unwrap();
+    let factors =
+        DiffuseFactors::<f32>::build(&stack, DiffuseForm::Reciprocal, &spec.grid).unwrap();
     let seed = Seed::new(&stack, 550.0).unwrap();
     let direct = RoughSample::from_stack(&stack, 550.0).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -107,24 +109,31 @@ fn build(c: &mut Criterion) {
     let stack = teapot();
     let mut group = c.benchmark_group("table_build");
     group.sample_size(10);
-    let r_90x81 = TableSpec::reflectance().with_nodes(90, 81);
+    let r_90x81 = TableSpec::reflectance().with_uniform_nodes(90, 81);
     group.bench_function("spectral R 90x81", |b| {
         b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&r_90x81)).unwrap())
     });
     let all = TableSpec::reflectance()
-        .with_nodes(90, 81)
+        .with_uniform_nodes(90, 81)
         .with_channels(&all_channels());
     group.bench_function("spectral R,T s,p,unpol 90x81", |b| {
         b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&all)).unwrap())
     });
     for tol in [1e-2, 3e-3] {
         let spec = TableSpec::reflectance()
-            .with_nodes(17, 17)
+            .with_wavelength_range_nm(380.0, 780.0)
+            .with_start_nodes(17, 17)
             .with_tolerance(tol);
         group.bench_function(format!("error-controlled R tol {tol:e}"), |b| {
             b.iter(|| SpectralTable::<f32>::build(&stack, black_box(&spec)).unwrap())
         });
     }
+    let measured = multifilm::paper::teapot().unwrap();
+    group.bench_function("default table (measured Teapot)", |b| {
+        b.iter(|| {
+            SpectralTable::<f32>::build(&measured, black_box(&TableSpec::reflectance())).unwrap()
+        })
+    });
     let colour = teapot_colour();
     group.bench_function("colour table 256 nodes (Bands 32)", |b| {
         b.iter(|| {
@@ -153,7 +162,7 @@ fn lookup(c: &mut Criterion) {
     let mut group = c.benchmark_group("table_lookup");
     group.throughput(Throughput::Elements(QUERIES as u64));
 
-    let spec = TableSpec::reflectance().with_nodes(90, 81);
+    let spec = TableSpec::reflectance().with_uniform_nodes(90, 81);
     let t32 = SpectralTable::<f32>::build(&stack, &spec).unwrap();
     let p32 = t32.plane(Channel::R).unwrap();
     group.bench_function("bilinear f32 cos_theta 90x81", |b| {
@@ -216,8 +225,11 @@ fn lookup(c: &mut Criterion) {
     group.bench_function("bilinear f64 cos_theta 90x81", |b| {
         b.iter(|| p64.lookup_into(black_box(&cos), black_box(&wl), &mut out64))
     });
-    let big = SpectralTable::<f32>::build(&stack, &TableSpec::reflectance().with_nodes(512, 801))
-        .unwrap();
+    let big = SpectralTable::<f32>::build(
+        &stack,
+        &TableSpec::reflectance().with_uniform_nodes(512, 801),
+    )
+    .unwrap();
     let pbig = big.plane(Channel::R).unwrap();
     group.bench_function("bilinear f32 cos_theta 512x801", |b| {
         b.iter(|| pbig.lookup_into(black_box(&cos), black_box(&wl), &mut out32))
@@ -232,7 +244,8 @@ fn lookup(c: &mut Criterion) {
     let adaptive = SpectralTable::<f32>::build(
         &stack,
         &TableSpec::reflectance()
-            .with_nodes(17, 17)
+            .with_wavelength_range_nm(380.0, 780.0)
+            .with_start_nodes(17, 17)
             .with_tolerance(3e-3),
     )
     .unwrap();
@@ -264,12 +277,12 @@ fn lookup(c: &mut Criterion) {
         b.iter(|| {
             let mut acc = 0f32;
             for &c in black_box(&cos) {
-                acc += colour.lookup_linear_srgb(c)[1];
+                acc += colour.lookup_linear_srgb(c).g;
             }
             acc
         })
     });
-    let mut rgb = vec![[0f32; 3]; QUERIES];
+    let mut rgb = vec![LinearSrgb32::default(); QUERIES];
     group.bench_function("colour table 256 linear sRGB, batch", |b| {
         b.iter(|| colour.lookup_linear_srgb_into(black_box(&cos), &mut rgb))
     });
@@ -295,6 +308,70 @@ fn lookup(c: &mut Criterion) {
     group.finish();
 }
 
+/// 4096 hits of a spectral path tracer: a random cos θ₀ and a random λ₀ in 360–830 nm each, the
+/// hero set λ₀ + k·(470/N) nm wrapped into the range (pbrt-v4's rotation).
+fn hero_hits<const N: usize>() -> Vec<(f64, [f64; N])> {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    (0..QUERIES)
+        .map(|_| {
+            let c: f64 = rng.gen_range(0.0..1.0);
+            let l0: f64 = rng.gen_range(360.0..830.0);
+            let set =
+                std::array::from_fn(|k| 360.0 + (l0 - 360.0 + k as f64 * 470.0 / N as f64) % 470.0);
+            (c, set)
+        })
+        .collect()
+}
+
+/// One `lookup_hero` call per hit (the way a path tracer shades), N wavelengths each.
+fn hero_bench<const N: usize>(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    plane: &multifilm::table::Plane<'_>,
+) {
+    let hits = hero_hits::<N>();
+    group.bench_function(format!("{name}, {N} wavelengths per hit"), |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for (c, set) in black_box(&hits) {
+                acc += plane.lookup_hero(*c, *set).iter().sum::<f32>();
+            }
+            acc
+        })
+    });
+}
+
+/// Hero-set lookups (one cos θ₀, N wavelengths per call) on a small uniform table and on the
+/// default tables of the measured Teapot (fits in L2) and Cylinder (does not).
+fn hero(c: &mut Criterion) {
+    let mut group = c.benchmark_group("table_hero");
+    group.throughput(Throughput::Elements(QUERIES as u64));
+    let uniform = TableSpec::reflectance().with_uniform_nodes(90, 81);
+    let small = SpectralTable::<f32>::build(&teapot(), &uniform).unwrap();
+    let p = small.plane(Channel::R).unwrap();
+    hero_bench::<1>(&mut group, "uniform 90x81", &p);
+    hero_bench::<4>(&mut group, "uniform 90x81", &p);
+    hero_bench::<8>(&mut group, "uniform 90x81", &p);
+    hero_bench::<16>(&mut group, "uniform 90x81", &p);
+    for (name, stack) in [
+        ("teapot", multifilm::paper::teapot().unwrap()),
+        ("cylinder", multifilm::paper::cylinder().unwrap()),
+    ] {
+        let table = SpectralTable::<f32>::build(&stack, &TableSpec::reflectance()).unwrap();
+        let p = table.plane(Channel::R).unwrap();
+        let label = format!(
+            "default {name} {}x{} ({} kB)",
+            table.angle_axis().len(),
+            table.wavelength_axis().len(),
+            table.bytes() / 1000
+        );
+        hero_bench::<1>(&mut group, &label, &p);
+        hero_bench::<4>(&mut group, &label, &p);
+        hero_bench::<16>(&mut group, &label, &p);
+    }
+    group.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .warm_up_time(std::time::Duration::from_millis(500))
@@ -304,6 +381,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = lookup, build, rough
+    targets = lookup, hero, build, rough
 }
 criterion_main!(benches);

@@ -22,7 +22,8 @@ use multifilm::colour::{
 };
 use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{
-    AngleParam, Channel, ColourTable, ColourTableSpec, Plane, SpectralTable, TableSpec,
+    AngleParam, Channel, ColourTable, ColourTableSpec, LinearSrgb32, Plane, SpectralTable,
+    TableSpec,
 };
 use multifilm::table::{DiffuseFactors, RoughSpecular, Seed};
 use multifilm::{Polarized, SampledStack, Stack};
@@ -224,7 +225,7 @@ fn build_timed<T, E: std::error::Error + 'static>(
 fn grid_spec(na: usize, nw: usize) -> TableSpec {
     TableSpec::reflectance()
         .with_wavelength_range_nm(W_MIN, W_MAX)
-        .with_nodes(na, nw)
+        .with_uniform_nodes(na, nw)
 }
 
 /// An error-controlled reflectance table: 17 × 33 nodes refined to max |ΔR| ≤ `tolerance`.
@@ -234,7 +235,7 @@ fn tolerance_spec(tolerance: f64) -> TableSpec {
 
 /// The report family of a table built from `spec`.
 fn table_family(spec: &TableSpec) -> &'static str {
-    if spec.tolerance.is_some() {
+    if spec.grid.tolerance.is_some() {
         "error-controlled table"
     } else {
         "spectral table"
@@ -436,7 +437,9 @@ fn main() -> Fallible<()> {
                 }
             });
             let (na, nw) = node_counts(&table);
-            let label = sized_label(label, spec.tolerance.is_some(), || format!("{na}x{nw}"));
+            let label = sized_label(label, spec.grid.tolerance.is_some(), || {
+                format!("{na}x{nw}")
+            });
             methods.push(Method {
                 ns_batch: Some(ns_batch),
                 ns_per_colour: Some(ns_colour),
@@ -473,21 +476,20 @@ fn main() -> Fallible<()> {
             let n = table.axis().len();
             let (mean_de, max_de) = de_stats(
                 &reference,
-                angles.iter().map(|&c| {
-                    let x = table.lookup_xyz(c);
-                    Xyz::new(x[0] as f64, x[1] as f64, x[2] as f64).to_lab(white)
-                }),
+                angles
+                    .iter()
+                    .map(|&c| Xyz::from(table.lookup_xyz(c)).to_lab(white)),
             );
             let ns = median_ns(angles.len() * 64, || {
                 let mut acc = 0.0f32;
                 for _ in 0..64 {
                     for &c in &angles {
-                        acc += table.lookup_linear_srgb(black_box(c))[1];
+                        acc += table.lookup_linear_srgb(black_box(c)).g;
                     }
                 }
                 black_box(acc);
             });
-            let mut rgb = vec![[0f32; 3]; angles.len()];
+            let mut rgb = vec![LinearSrgb32::default(); angles.len()];
             let ns_batch = median_ns(angles.len() * 64, || {
                 for _ in 0..64 {
                     table.lookup_linear_srgb_into(black_box(&angles), &mut rgb);
@@ -659,7 +661,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
         let (max_err, _, _) = worst_lookup(&plane, &kr.points);
         let ns = lookup_ns(&plane, &kr.points);
         let (na, nw) = node_counts(&table);
-        let label = sized_label(label.into(), spec.tolerance.is_some(), || {
+        let label = sized_label(label.into(), spec.grid.tolerance.is_some(), || {
             format!("{na}x{nw}")
         });
         methods.push(Method {
@@ -706,7 +708,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
     ];
     for (label, spec) in specs {
         eprintln!("{rname}: {label}");
-        let (tables, build_ms) = build_timed(|| DiffuseFactors::build(&stack, form, &spec))?;
+        let (tables, build_ms) = build_timed(|| DiffuseFactors::build(&stack, form, &spec.grid))?;
         let max_err = kd_points
             .iter()
             .map(|&(i, cl, cv, ca, w, kd)| (tables.kd(&kd_samples[i].1, cl, cv, ca, w) - kd).abs())
@@ -718,7 +720,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
             }
             black_box(acc);
         });
-        let label = sized_label(label.into(), spec.tolerance.is_some(), || {
+        let label = sized_label(label.into(), spec.grid.tolerance.is_some(), || {
             let (l, v) = (node_counts(tables.light()), node_counts(tables.view()));
             format!("{}x{} + {}x{}", l.0, l.1, v.0, v.1)
         });

@@ -7,12 +7,24 @@
 //!
 //! - [`SpectralTable`]: R and T (s, p, unpolarized, only the channels a [`TableSpec`] asks for)
 //!   on a grid over incidence and wavelength, bilinear interpolation, lookups that clamp and never
-//!   fail;
-//! - error-controlled builds ([`TableSpec::tolerance`]): the grid is refined per axis, by
-//!   bisection where the interpolation error at points between the nodes exceeds the tolerance,
-//!   and the chosen grid and the error checked are reported in a [`BuildReport`];
+//!   fail, one wavelength at a time or a hero set of wavelengths at one angle
+//!   ([`Plane::lookup_hero`]);
+//! - error-controlled builds ([`TableGrid::tolerance`], the default): the grid is refined per
+//!   axis, by bisection where the interpolation error at points between the nodes exceeds the
+//!   tolerance, and the chosen grid and the error checked are reported in a [`BuildReport`];
+//! - colour tables for RGB renderers: against cos θ₀ ([`ColourTable`]), and against cos θ₀ and a
+//!   scale of the film's thickness ([`ThicknessColourTable`]);
 //! - save and load (feature `serde`) and a raw little-endian f32 export for GPU textures
 //!   (`docs/tables.md` documents the layout).
+//!
+//! # The default table
+//! [`TableSpec::reflectance`] on the default grid ([`TableGrid::default`]) tabulates R over
+//! 0–90° and 360–830 nm (narrowed to the materials' range where that is narrower, stated in
+//! [`BuildReport::range_note`]) with max |ΔR| ≤ 10⁻² at every point, grazing incidence included,
+//! outside [`BuildReport::unresolved`]. That region is `None` unless R itself is discontinuous:
+//! for a lossless free-standing film (a soap film) R dips to 0 in bands whose width shrinks with
+//! cos θ₀ while R = 1 at cos θ₀ = 0, so no interpolating table can follow it at the very last
+//! angles (`docs/tables.md` has the numbers).
 //!
 //! The angular coordinate of the grid is cos θ₀ by default ([`AngleParam::CosTheta`]); the choice
 //! was made by measurement on the paper's Table 1 stacks (see `docs/tables.md`): at equal node
@@ -28,16 +40,18 @@
 //!     vec![Layer::new(Material::constant(1.4, 0.0)?, 300.0)],
 //!     Material::constant(1.5, 0.0)?,
 //! )?;
-//! let spec = TableSpec::reflectance().with_nodes(64, 161);
-//! let table: SpectralTable = SpectralTable::build(&stack, &spec)?;
+//! let table: SpectralTable = SpectralTable::build(&stack, &TableSpec::reflectance())?;
+//! assert!(table.report().max_error_checked.unwrap() <= 1e-2);
 //! let r = table.plane(Channel::R)?;
 //! let direct = stack.sample(550.0)?.evaluate(0.8).r();
-//! assert!((r.lookup(0.8, 550.0) as f64 - direct).abs() < 2e-3);
+//! assert!((r.lookup(0.8, 550.0) as f64 - direct).abs() <= 1e-2);
+//! // A hero set: four wavelengths at one angle in one call.
+//! let hero = r.lookup_hero(0.8, [400.0, 517.5, 635.0, 752.5]);
+//! assert_eq!(hero[1], r.lookup(0.8, 517.5));
 //! # Ok::<(), multifilm::Error>(())
 //! ```
 
 mod adaptive;
-pub use adaptive::SAFETY;
 
 /// The code in `docs/tables.md` is compiled and run as a doctest.
 #[cfg(doctest)]
@@ -52,16 +66,29 @@ mod gather;
 mod io;
 mod raw;
 mod rough;
+mod spec;
 mod spectral;
+mod thickness;
 
-pub use axis::Axis;
+pub use axis::{Axis, AxisRange, Cell};
 pub use band::{BandReport, BandTable, BandTableSpec};
-pub use colour::{ColourReport, ColourSample, ColourTable, ColourTableSpec};
+pub use colour::{
+    ColourReport, ColourSample, ColourTable, ColourTableSpec, LinearSrgb32, RECOMMENDED_DE2000,
+    Xyz32,
+};
 #[cfg(feature = "serde")]
 pub use io::{FORMAT_NAME, FORMAT_VERSION};
 pub use raw::{RAW_COLOUR_MAGIC, RAW_MAGIC};
-pub use rough::{DiffuseFactor, DiffuseFactors, FactorSample, RoughSpecular, Seed, Side};
-pub use spectral::{Plane, SpectralSource, SpectralTable};
+pub use rough::{
+    DiffuseFactor, DiffuseFactors, FactorDirection, FactorSample, RoughSpecular, Seed,
+};
+pub use spec::{
+    BuildReport, DEFAULT_MAX_BISECTIONS, DEFAULT_START_NODES, DEFAULT_TOLERANCE,
+    DEFAULT_WAVELENGTH_RANGE_NM, ErrorCheck, MAX_NODES, MAX_VALUES, MIN_TOLERANCE, TableGrid,
+    TableSpec, UniformAxes, UnresolvedCells, UnresolvedRegion,
+};
+pub use spectral::{DefinedRange, Plane, SpectralSource, SpectralTable};
+pub use thickness::{ThicknessColourReport, ThicknessColourTable, ThicknessColourTableSpec};
 
 use crate::error::{Error, Result};
 use crate::recurrence::Response;
@@ -247,204 +274,6 @@ impl AngleParam {
     pub(crate) fn decreasing_in_angle(self) -> bool {
         matches!(self, AngleParam::CosTheta)
     }
-}
-
-/// What a scene needs from a table: which channels, over which ranges, how finely.
-///
-/// "Only what a scene needs": the table holds exactly [`TableSpec::channels`] over the given
-/// ranges, nothing else.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TableSpec {
-    /// The tabulated channels (at least one, no duplicates).
-    pub channels: Vec<Channel>,
-    /// Vacuum wavelength range in nm, `(min, max)` with min < max.
-    pub wavelength_range_nm: (f64, f64),
-    /// Wavelength nodes (≥ 2): the grid for a fixed build, the starting grid of an
-    /// error-controlled one.
-    pub wavelength_nodes: usize,
-    /// Incidence angle range in degrees in the ambient medium, within [0, 90], min < max.
-    pub angle_range_deg: (f64, f64),
-    /// Angle nodes (≥ 2), as for wavelengths.
-    pub angle_nodes: usize,
-    /// The angular coordinate the nodes are spaced in.
-    pub angle_param: AngleParam,
-    /// `Some(tol)`: refine until the interpolation error of every channel, checked between the
-    /// nodes, is at most `tol` (an absolute error in R or T). `None`: a fixed uniform grid.
-    pub tolerance: Option<f64>,
-    /// Whether a fixed build also measures its interpolation error (error-controlled builds
-    /// always do).
-    pub error_check: ErrorCheck,
-}
-
-/// Whether a fixed-grid build measures its own interpolation error.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ErrorCheck {
-    /// No check (the fastest build; [`BuildReport::max_error_checked`] is `None`).
-    #[default]
-    Skip,
-    /// Evaluate the stack at every cell's edge midpoints, centre and one pseudo-random point and
-    /// report the largest |table − direct| over all channels.
-    BetweenNodes,
-}
-
-impl TableSpec {
-    /// Unpolarized reflectance over 380–780 nm (81 nodes) and 0–90° (91 nodes, cos θ₀ spacing),
-    /// a fixed grid.
-    pub fn reflectance() -> Self {
-        Self {
-            channels: vec![Channel::R],
-            wavelength_range_nm: (380.0, 780.0),
-            wavelength_nodes: 81,
-            angle_range_deg: (0.0, 90.0),
-            angle_nodes: 91,
-            angle_param: AngleParam::CosTheta,
-            tolerance: None,
-            error_check: ErrorCheck::Skip,
-        }
-    }
-
-    /// The same spec with other channels.
-    pub fn with_channels(mut self, channels: &[Channel]) -> Self {
-        self.channels = channels.to_vec();
-        self
-    }
-
-    /// The same spec with `angle_nodes` × `wavelength_nodes` nodes.
-    pub fn with_nodes(mut self, angle_nodes: usize, wavelength_nodes: usize) -> Self {
-        self.angle_nodes = angle_nodes;
-        self.wavelength_nodes = wavelength_nodes;
-        self
-    }
-
-    /// The same spec over another wavelength range.
-    pub fn with_wavelength_range_nm(mut self, min_nm: f64, max_nm: f64) -> Self {
-        self.wavelength_range_nm = (min_nm, max_nm);
-        self
-    }
-
-    /// The same spec over another angle range (degrees).
-    pub fn with_angle_range_deg(mut self, min_deg: f64, max_deg: f64) -> Self {
-        self.angle_range_deg = (min_deg, max_deg);
-        self
-    }
-
-    /// The same spec with another angular coordinate.
-    pub fn with_angle_param(mut self, param: AngleParam) -> Self {
-        self.angle_param = param;
-        self
-    }
-
-    /// The same spec as an error-controlled build meeting `tolerance` (max |ΔR|, |ΔT|).
-    pub fn with_tolerance(mut self, tolerance: f64) -> Self {
-        self.tolerance = Some(tolerance);
-        self
-    }
-
-    /// The same spec with a fixed build that measures its error.
-    pub fn with_error_check(mut self, check: ErrorCheck) -> Self {
-        self.error_check = check;
-        self
-    }
-
-    /// Checks every field.
-    ///
-    /// # Errors
-    /// [`Error::InvalidParameter`] naming the field and the value.
-    pub fn validate(&self) -> Result<()> {
-        let bad = |what: &str, reason: String| {
-            Err(Error::InvalidParameter {
-                what: format!("table spec {what}"),
-                reason,
-            })
-        };
-        if self.channels.is_empty() {
-            return bad("channels", "at least one channel is needed".into());
-        }
-        for (i, c) in self.channels.iter().enumerate() {
-            if self.channels[..i].contains(c) {
-                return bad("channels", format!("{} is listed twice", c.name()));
-            }
-        }
-        let (w0, w1) = self.wavelength_range_nm;
-        if !(w0.is_finite() && w1.is_finite() && w0 > 0.0 && w0 < w1) {
-            return bad(
-                "wavelength_range_nm",
-                format!("({w0}, {w1}) must be finite with 0 < min < max"),
-            );
-        }
-        let (a0, a1) = self.angle_range_deg;
-        if !(a0.is_finite() && a1.is_finite() && a0 >= 0.0 && a1 <= 90.0 && a0 < a1) {
-            return bad(
-                "angle_range_deg",
-                format!("({a0}, {a1}) must satisfy 0 <= min < max <= 90"),
-            );
-        }
-        for (what, n) in [
-            ("wavelength_nodes", self.wavelength_nodes),
-            ("angle_nodes", self.angle_nodes),
-        ] {
-            if !(2..=MAX_NODES).contains(&n) {
-                return bad(what, format!("{n} must be in 2..={MAX_NODES}"));
-            }
-        }
-        if self.angle_nodes * self.wavelength_nodes > MAX_VALUES {
-            return bad(
-                "nodes",
-                format!(
-                    "{} × {} exceeds {MAX_VALUES} nodes",
-                    self.angle_nodes, self.wavelength_nodes
-                ),
-            );
-        }
-        if let Some(t) = self.tolerance {
-            if !(t.is_finite() && t >= MIN_TOLERANCE) {
-                return bad(
-                    "tolerance",
-                    format!("{t} must be finite and >= {MIN_TOLERANCE}"),
-                );
-            }
-        }
-        Ok(())
-    }
-
-    /// The angle range as an increasing coordinate range.
-    pub(crate) fn angle_coordinate_range(&self) -> (f64, f64) {
-        let a = self.angle_param.from_degrees(self.angle_range_deg.0);
-        let b = self.angle_param.from_degrees(self.angle_range_deg.1);
-        if self.angle_param.decreasing_in_angle() {
-            (b, a)
-        } else {
-            (a, b)
-        }
-    }
-}
-
-/// The most nodes on one axis.
-pub const MAX_NODES: usize = 1 << 16;
-/// The most nodes in one table (per channel).
-pub const MAX_VALUES: usize = 1 << 24;
-/// The smallest tolerance an error-controlled build accepts (f32 storage resolves ~6e-8).
-pub const MIN_TOLERANCE: f64 = 1e-6;
-
-/// What a build did: the grid it chose and the error it measured.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct BuildReport {
-    /// Nodes on the angle axis.
-    pub angle_nodes: usize,
-    /// Nodes on the wavelength axis.
-    pub wavelength_nodes: usize,
-    /// Whether each axis ended up uniform.
-    pub uniform_axes: (bool, bool),
-    /// The tolerance asked for, if any.
-    pub tolerance: Option<f64>,
-    /// The largest |table − direct| over all channels at the check points, if checked.
-    pub max_error_checked: Option<f64>,
-    /// How many points between nodes were checked.
-    pub check_points: usize,
-    /// Direct evaluations of the stack the build made (nodes and checks).
-    pub evaluations: usize,
-    /// Refinement passes (1 for a fixed build).
-    pub passes: usize,
 }
 
 /// The storage precision of a table's values (f32 or f64), sealed.

@@ -4,6 +4,7 @@
 use multifilm::kernel::Isa;
 use multifilm::table::{
     AngleParam, Channel, ErrorCheck, Polarization, Quantity, SpectralTable, TableSpec, TableValue,
+    UnresolvedCells,
 };
 use multifilm::{Error, Layer, Material, Stack};
 use proptest::prelude::*;
@@ -48,7 +49,8 @@ fn random_error(stack: &Stack, table: &SpectralTable, points: usize, seed: u64) 
         cos.iter().copied().fold(f64::INFINITY, f64::min),
         cos.iter().copied().fold(0.0, f64::max),
     );
-    let (w_lo, w_hi) = table.wavelength_axis().range();
+    let range = table.wavelength_axis().range();
+    let (w_lo, w_hi) = (range.first, range.last);
     let mut out = vec![0f32; table.channels().len()];
     let mut worst = 0.0f64;
     // Group by wavelength so each sample serves several angles.
@@ -91,7 +93,7 @@ fn lookups_at_nodes_reproduce_direct_evaluation_exactly() {
     let stack = teapot();
     let spec = TableSpec::reflectance()
         .with_channels(&all_channels())
-        .with_nodes(33, 41);
+        .with_uniform_nodes(33, 41);
     // f64 storage, cos θ₀ axis: bit-exact against the f64 evaluation.
     let t64 = SpectralTable::<f64>::build(&stack, &spec).unwrap();
     at_every_node(&stack, &t64, |ch, c, w, v, direct| {
@@ -106,7 +108,7 @@ fn lookups_at_nodes_reproduce_direct_evaluation_exactly() {
     let theta = spec.clone().with_angle_param(AngleParam::Theta);
     let dyadic = TableSpec::reflectance()
         .with_channels(&all_channels())
-        .with_nodes(5, 9)
+        .with_start_nodes(5, 9)
         .with_wavelength_range_nm(450.0, 650.0)
         .with_tolerance(2e-2);
     // f64 storage on a refined (dyadic) axis: bit-exact as well.
@@ -133,7 +135,7 @@ fn refined_axes_are_non_uniform_and_smaller_than_the_uniform_equivalent() {
     let table: SpectralTable = SpectralTable::build(
         &teapot(),
         &TableSpec::reflectance()
-            .with_nodes(9, 9)
+            .with_start_nodes(9, 9)
             .with_wavelength_range_nm(450.0, 650.0)
             .with_tolerance(1e-2),
     )
@@ -161,7 +163,7 @@ fn error_controlled_builds_meet_their_tolerance_on_independent_points() {
     for (i, (stack, channels, tol, (w0, w1))) in cases.into_iter().enumerate() {
         let spec = TableSpec::reflectance()
             .with_channels(&channels)
-            .with_nodes(9, 9)
+            .with_start_nodes(9, 9)
             .with_wavelength_range_nm(w0, w1)
             .with_tolerance(tol);
         let table: SpectralTable = SpectralTable::build(&stack, &spec).unwrap();
@@ -189,7 +191,7 @@ fn fixed_build_reports_the_error_between_nodes() {
     let stack = coated_glass();
     let spec = TableSpec::reflectance()
         .with_channels(&[Channel::R, Channel::T])
-        .with_nodes(64, 101)
+        .with_uniform_nodes(64, 101)
         .with_error_check(ErrorCheck::BetweenNodes);
     let table: SpectralTable = SpectralTable::build(&stack, &spec).unwrap();
     let reported = table.report().max_error_checked.unwrap();
@@ -222,7 +224,7 @@ fn cos_theta_axis_beats_theta_at_equal_nodes() {
         .enumerate()
     {
         let spec = TableSpec::reflectance()
-            .with_nodes(128, 21)
+            .with_uniform_nodes(128, 21)
             .with_angle_param(param);
         let table: SpectralTable<f64> = SpectralTable::build(&stack, &spec).unwrap();
         let plane = table.plane(Channel::R).unwrap();
@@ -249,7 +251,7 @@ fn the_table_holds_only_the_channels_asked_for() {
     let table: SpectralTable = SpectralTable::build(
         &stack,
         &TableSpec::reflectance()
-            .with_nodes(10, 20)
+            .with_uniform_nodes(10, 20)
             .with_angle_range_deg(0.0, 60.0)
             .with_wavelength_range_nm(400.0, 700.0),
     )
@@ -259,8 +261,8 @@ fn the_table_holds_only_the_channels_asked_for() {
     assert_eq!(table.bytes(), 10 * 20 * 4 + 10 * 8 + 20 * 8);
     let err = table.plane(Channel::T).unwrap_err();
     assert!(err.to_string().contains("T is not in this table"), "{err}");
-    let (w0, w1) = table.wavelength_axis().range();
-    assert_eq!((w0, w1), (400.0, 700.0));
+    let range = table.wavelength_axis().range();
+    assert_eq!((range.first, range.last), (400.0, 700.0));
     let cos = table.angle_nodes_cos_theta();
     let lo = cos.iter().copied().fold(1.0, f64::min);
     assert!((lo - 60f64.to_radians().cos()).abs() < 1e-12);
@@ -273,8 +275,8 @@ fn invalid_specs_and_stacks_are_errors() {
     let bad = [
         base.clone().with_channels(&[]),
         base.clone().with_channels(&[Channel::R, Channel::R]),
-        base.clone().with_nodes(1, 10),
-        base.clone().with_nodes(10, 0),
+        base.clone().with_uniform_nodes(1, 10),
+        base.clone().with_uniform_nodes(10, 0),
         base.clone().with_wavelength_range_nm(700.0, 400.0),
         base.clone().with_wavelength_range_nm(f64::NAN, 400.0),
         base.clone().with_angle_range_deg(0.0, 95.0),
@@ -282,6 +284,7 @@ fn invalid_specs_and_stacks_are_errors() {
         base.clone().with_tolerance(0.0),
         base.clone().with_tolerance(f64::NAN),
         base.clone().with_tolerance(1e-9),
+        base.clone().with_max_bisections(31),
     ];
     for spec in bad {
         match SpectralTable::<f32>::build(&stack, &spec) {
@@ -292,8 +295,19 @@ fn invalid_specs_and_stacks_are_errors() {
     // A material without data over the range is reported, not extrapolated.
     let limited = Material::table("limited", &[[400.0, 1.5, 0.0], [700.0, 1.5, 0.0]]).unwrap();
     let stack = Stack::with_ambient_index(1.0, vec![], limited).unwrap();
-    let err = SpectralTable::<f32>::build(&stack, &base).unwrap_err();
+    let explicit = base.clone().with_wavelength_range_nm(380.0, 780.0);
+    let err = SpectralTable::<f32>::build(&stack, &explicit).unwrap_err();
     assert!(matches!(err, Error::WavelengthOutOfRange { .. }), "{err:?}");
+    // A default range that misses the material's data entirely names the material.
+    let far = Material::table("far-ir", &[[2000.0, 1.5, 0.0], [3000.0, 1.5, 0.0]]).unwrap();
+    let stack = Stack::with_ambient_index(1.0, vec![], far).unwrap();
+    match SpectralTable::<f32>::build(&stack, &base) {
+        Err(Error::InvalidParameter { what, reason }) => {
+            assert_eq!(what, "table spec wavelength_range_nm");
+            assert!(reason.contains("far-ir (2000–3000 nm)"), "{reason}");
+        }
+        other => panic!("expected an error, got {other:?}"),
+    }
 }
 
 #[test]
@@ -301,7 +315,7 @@ fn lookups_clamp_to_the_documented_ends() {
     let table: SpectralTable = SpectralTable::build(
         &teapot(),
         &TableSpec::reflectance()
-            .with_nodes(16, 16)
+            .with_uniform_nodes(16, 16)
             .with_angle_range_deg(10.0, 70.0)
             .with_wavelength_range_nm(450.0, 650.0),
     )
@@ -349,10 +363,10 @@ proptest! {
                     .with_channels(&[Channel::R, Channel::T])
                     .with_wavelength_range_nm(480.0, 620.0);
                 vec![
-                    SpectralTable::build(&stack, &base.clone().with_nodes(8, 8)).unwrap(),
-                    SpectralTable::build(&stack, &base.clone().with_nodes(8, 8).with_angle_param(AngleParam::Theta)).unwrap(),
-                    SpectralTable::build(&stack, &base.clone().with_nodes(8, 8).with_angle_param(AngleParam::SinSquared)).unwrap(),
-                    SpectralTable::build(&stack, &base.clone().with_nodes(5, 5).with_tolerance(5e-2)).unwrap(),
+                    SpectralTable::build(&stack, &base.clone().with_uniform_nodes(8, 8)).unwrap(),
+                    SpectralTable::build(&stack, &base.clone().with_uniform_nodes(8, 8).with_angle_param(AngleParam::Theta)).unwrap(),
+                    SpectralTable::build(&stack, &base.clone().with_uniform_nodes(8, 8).with_angle_param(AngleParam::SinSquared)).unwrap(),
+                    SpectralTable::build(&stack, &base.clone().with_start_nodes(5, 5).with_tolerance(5e-2)).unwrap(),
                 ]
             };
         }
@@ -380,7 +394,7 @@ fn raw_export_has_the_documented_layout() {
                 Channel::R,
                 Channel::new(Quantity::Transmittance, Polarization::P),
             ])
-            .with_nodes(4, 6),
+            .with_uniform_nodes(4, 6),
     )
     .unwrap();
     let raw = table.to_raw_f32();
@@ -418,10 +432,10 @@ mod files {
         let stack = teapot();
         let spec = TableSpec::reflectance()
             .with_channels(&all_channels())
-            .with_nodes(12, 17)
+            .with_uniform_nodes(12, 17)
             .with_error_check(ErrorCheck::BetweenNodes);
         let refined = TableSpec::reflectance()
-            .with_nodes(5, 5)
+            .with_start_nodes(5, 5)
             .with_wavelength_range_nm(500.0, 600.0)
             .with_angle_param(AngleParam::Theta)
             .with_tolerance(2e-2);
@@ -532,19 +546,56 @@ mod files {
 #[test]
 fn an_unreachable_tolerance_is_a_clear_error() {
     // In sin θ₀ the reflectance has an infinite slope at grazing incidence (cos θ₀ = √(1 − u²)),
-    // so bisection gains only √2 per level there and runs into the index-map limit.
+    // so bisection gains only √2 per level there and cells at the finest width still miss.
     let spec = TableSpec::reflectance()
-        .with_nodes(5, 5)
+        .with_start_nodes(5, 5)
         .with_wavelength_range_nm(500.0, 600.0)
         .with_angle_param(AngleParam::SinTheta)
-        .with_tolerance(2e-2);
+        .with_tolerance(2e-2)
+        .with_unresolved(UnresolvedCells::Fail);
     match SpectralTable::<f32>::build(&teapot(), &spec) {
         Err(Error::InvalidParameter { what, reason }) => {
             assert_eq!(what, "table spec tolerance");
             assert!(reason.contains("could not be met"), "{reason}");
+            assert!(
+                reason.contains("cells of the angle axis at the finest width allowed")
+                    && reason.contains("max_bisections = 10"),
+                "the error names the limit: {reason}"
+            );
         }
         other => panic!("expected an error, got {other:?}"),
     }
+    // The index map's limit, with bisections allowed up to 30.
+    match SpectralTable::<f32>::build(&teapot(), &spec.clone().with_max_bisections(30)) {
+        Err(Error::InvalidParameter { reason, .. }) => assert!(
+            reason.contains("at the finest width its index map allows (1048576 entries)"),
+            "{reason}"
+        ),
+        other => panic!("expected an error, got {other:?}"),
+    }
+    // Reported instead: the region is the grazing end, and everywhere else holds.
+    let spec = spec_sin_theta_reported();
+    let table: SpectralTable = SpectralTable::build(&teapot(), &spec).unwrap();
+    let region = table
+        .report()
+        .unresolved
+        .expect("grazing cannot be resolved in sin θ₀");
+    assert!(
+        region.cos_theta_min < 1e-6 && region.cos_theta_max < 0.05,
+        "{region:?}"
+    );
+    assert!(
+        region.max_error > 0.8 * 2e-2 && region.points > 0,
+        "{region:?}"
+    );
+}
+
+fn spec_sin_theta_reported() -> TableSpec {
+    TableSpec::reflectance()
+        .with_start_nodes(5, 5)
+        .with_wavelength_range_nm(500.0, 600.0)
+        .with_angle_param(AngleParam::SinTheta)
+        .with_tolerance(2e-2)
 }
 
 mod colour_tables {
@@ -552,7 +603,7 @@ mod colour_tables {
     use multifilm::colour::{
         Adaptation, BandOptions, Illuminant, Observer, Sampling, StackColour, Xyz,
     };
-    use multifilm::table::{ColourTable, ColourTableSpec};
+    use multifilm::table::{ColourTable, ColourTableSpec, LinearSrgb32};
 
     pub(super) fn teapot_colour() -> StackColour {
         StackColour::new(
@@ -584,12 +635,12 @@ mod colour_tables {
             .into_iter()
             .flat_map(|t| Isa::available().into_iter().map(move |isa| (t, isa)))
         {
-            let mut out = vec![[0f32; 3]; cos.len()];
+            let mut out = vec![LinearSrgb32::default(); cos.len()];
             table
                 .lookup_linear_srgb_into_with(isa, &cos, &mut out)
                 .unwrap();
             for (i, (&c, o)) in cos.iter().zip(&out).enumerate() {
-                let single = table.lookup_linear_srgb(c);
+                let (o, single) = (o.to_array(), table.lookup_linear_srgb(c).to_array());
                 for ch in 0..3 {
                     assert!(o[ch].is_finite(), "{isa:?} query {i}");
                     assert_eq!(
@@ -623,7 +674,10 @@ mod colour_tables {
             worst = worst.max(table.delta_e_2000(&s, xyz));
             // XYZ and RGB agree with the direct values to the interpolation error.
             for (k, v) in [rgb.r, rgb.g, rgb.b].into_iter().enumerate() {
-                assert!((s.linear_srgb[k] as f64 - v).abs() < 0.05, "rgb {k} at {c}");
+                assert!(
+                    (s.linear_srgb.to_array()[k] as f64 - v).abs() < 0.05,
+                    "rgb {k} at {c}"
+                );
             }
             assert_eq!(table.lookup_linear_srgb(c), s.linear_srgb);
             assert_eq!(table.lookup_xyz(c), s.xyz);
@@ -644,8 +698,11 @@ mod colour_tables {
             let xyz = colour.reflectance_xyz(c);
             let rgb = colour.linear_srgb(xyz);
             let s = table.lookup(c);
-            assert_eq!(s.xyz, [xyz.x as f32, xyz.y as f32, xyz.z as f32]);
-            assert_eq!(s.linear_srgb, [rgb.r as f32, rgb.g as f32, rgb.b as f32]);
+            assert_eq!(s.xyz.to_array(), [xyz.x as f32, xyz.y as f32, xyz.z as f32]);
+            assert_eq!(
+                s.linear_srgb.to_array(),
+                [rgb.r as f32, rgb.g as f32, rgb.b as f32]
+            );
         }
         let grazing = table.lookup(0.0);
         assert_eq!(table.lookup(f64::NAN), grazing);
@@ -699,8 +756,9 @@ mod colour_tables {
             }
             TABLE.with(|t| {
                 let s = t.lookup(c);
-                prop_assert!(s.xyz.iter().chain(&s.linear_srgb).all(|v| v.is_finite()), "{s:?} at {c}");
-                prop_assert!(s.xyz[1] >= 0.0 && s.xyz[1] <= 1.0);
+                let all = s.xyz.to_array().into_iter().chain(s.linear_srgb.to_array());
+                prop_assert!(all.into_iter().all(|v| v.is_finite()), "{s:?} at {c}");
+                prop_assert!(s.xyz.y >= 0.0 && s.xyz.y <= 1.0);
                 Ok(())
             })?;
         }
@@ -731,7 +789,7 @@ mod rough_tables {
     use multifilm::Roughness;
     use multifilm::rough::{DiffuseForm, RoughSample};
     use multifilm::table::{
-        DiffuseFactor, DiffuseFactors, RoughSpecular, Seed, Side, SpectralSource,
+        DiffuseFactor, DiffuseFactors, FactorDirection, RoughSpecular, Seed, SpectralSource,
     };
 
     /// The Teapot with the rough substrate of Fig. 9(b) (σ₀ = 50 nm, τ = 300 nm).
@@ -768,14 +826,14 @@ mod rough_tables {
                     let light = DiffuseFactor {
                         stack: &stack,
                         form,
-                        side: Side::Light,
+                        direction: FactorDirection::Light,
                     }
                     .sample(w)
                     .unwrap();
                     let view = DiffuseFactor {
                         stack: &stack,
                         form,
-                        side: Side::View,
+                        direction: FactorDirection::View,
                     }
                     .sample(w)
                     .unwrap();
@@ -806,7 +864,7 @@ mod rough_tables {
         let stack = rough_teapot();
         let source = RoughSpecular(&stack);
         let spec = TableSpec::reflectance()
-            .with_nodes(9, 9)
+            .with_start_nodes(9, 9)
             .with_wavelength_range_nm(450.0, 650.0)
             .with_tolerance(5e-3);
         let table: SpectralTable = SpectralTable::build_from(&source, &spec).unwrap();
@@ -842,19 +900,19 @@ mod rough_tables {
         let form = DiffuseForm::Reciprocal;
         let tol = 2e-3;
         let spec = TableSpec::reflectance()
-            .with_nodes(9, 9)
+            .with_start_nodes(9, 9)
             .with_wavelength_range_nm(500.0, 600.0)
             .with_tolerance(tol);
-        let tables: DiffuseFactors = DiffuseFactors::build(&stack, form, &spec).unwrap();
+        let tables: DiffuseFactors = DiffuseFactors::build(&stack, form, &spec.grid).unwrap();
         let light = DiffuseFactor {
             stack: &stack,
             form,
-            side: Side::Light,
+            direction: FactorDirection::Light,
         };
         let view = DiffuseFactor {
             stack: &stack,
             form,
-            side: Side::View,
+            direction: FactorDirection::View,
         };
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let mut worst_ratio = 0.0f64;
@@ -903,7 +961,7 @@ mod rough_tables {
 #[test]
 fn batch_lookup_equals_single_lookups_bit_for_bit() {
     let stack = teapot();
-    let spec = TableSpec::reflectance().with_nodes(90, 81);
+    let spec = TableSpec::reflectance().with_uniform_nodes(90, 81);
     let mut rng = ChaCha8Rng::seed_from_u64(77);
     let specials = [
         f64::NAN,
@@ -939,7 +997,7 @@ fn batch_lookup_equals_single_lookups_bit_for_bit() {
         (
             "error-controlled (dyadic)",
             TableSpec::reflectance()
-                .with_nodes(17, 17)
+                .with_start_nodes(17, 17)
                 .with_tolerance(3e-3),
         ),
         (
@@ -1007,19 +1065,19 @@ fn spectrum_lookup_equals_single_lookups_at_the_wavelength_nodes() {
         (
             "uniform cos θ",
             TableSpec::reflectance()
-                .with_nodes(31, 41)
+                .with_uniform_nodes(31, 41)
                 .with_channels(&all_channels()),
         ),
         (
             "error-controlled",
             TableSpec::reflectance()
-                .with_nodes(17, 17)
+                .with_start_nodes(17, 17)
                 .with_tolerance(3e-3),
         ),
         (
             "uniform θ",
             TableSpec::reflectance()
-                .with_nodes(31, 41)
+                .with_uniform_nodes(31, 41)
                 .with_angle_param(AngleParam::Theta),
         ),
     ];
@@ -1114,7 +1172,7 @@ mod band_tables {
             &stack,
             &TableSpec::reflectance()
                 .with_wavelength_range_nm(405.0, 695.0)
-                .with_nodes(31, 30),
+                .with_uniform_nodes(31, 30),
         )
         .unwrap();
         let (mut band_err, mut point_err) = (0.0f64, 0.0f64);

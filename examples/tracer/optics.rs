@@ -262,7 +262,7 @@ impl BinnedTable {
         let spec = TableSpec::reflectance()
             .with_channels(channels)
             .with_wavelength_range_nm(FIRST_NM, LAST_NM)
-            .with_nodes(TABLE_ANGLE_NODES, TABLE_WAVELENGTH_NODES)
+            .with_uniform_nodes(TABLE_ANGLE_NODES, TABLE_WAVELENGTH_NODES)
             .with_error_check(ErrorCheck::BetweenNodes);
         let table: SpectralTable = SpectralTable::build(stack, &spec)?;
         if let Some(e) = table.report().max_error_checked {
@@ -398,10 +398,11 @@ impl TableRough {
     fn new(stack: &Stack, band: &BandPlan) -> Result<Self, Error> {
         let spec = TableSpec::reflectance()
             .with_wavelength_range_nm(FIRST_NM, LAST_NM)
-            .with_nodes(TABLE_ANGLE_NODES, ROUGH_WAVELENGTH_NODES);
+            .with_uniform_nodes(TABLE_ANGLE_NODES, ROUGH_WAVELENGTH_NODES);
         let kr_table: SpectralTable = SpectralTable::build_from(&RoughSpecular(stack), &spec)?;
         let kr = binned_planes(&kr_table, &[Channel::R], band)?.remove(0);
-        let factors: DiffuseFactors = DiffuseFactors::build(stack, DiffuseForm::Reciprocal, &spec)?;
+        let factors: DiffuseFactors =
+            DiffuseFactors::build(stack, DiffuseForm::Reciprocal, &spec.grid)?;
         let s_and_p = [
             Channel::new(Quantity::Reflectance, Polarization::S),
             Channel::new(Quantity::Reflectance, Polarization::P),

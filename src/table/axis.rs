@@ -37,6 +37,24 @@ pub struct Axis {
     last: usize,
 }
 
+/// The first and last node of an [`Axis`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxisRange {
+    /// The first (smallest) node.
+    pub first: f64,
+    /// The last (largest) node.
+    pub last: f64,
+}
+
+/// Where a coordinate lies on an [`Axis`]: between nodes `index` and `index + 1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// The cell, 0 ≤ index ≤ len − 2.
+    pub index: usize,
+    /// The fraction t ∈ [0, 1] within it (the weight of node `index + 1`).
+    pub fraction: f64,
+}
+
 /// The construction of an axis, enough to rebuild it bit for bit.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Recipe {
@@ -197,8 +215,11 @@ impl Axis {
     }
 
     /// The first and last node.
-    pub fn range(&self) -> (f64, f64) {
-        (self.nodes[0], self.nodes[self.nodes.len() - 1])
+    pub fn range(&self) -> AxisRange {
+        AxisRange {
+            first: self.nodes[0],
+            last: self.nodes[self.nodes.len() - 1],
+        }
     }
 
     /// Entries in the index map (0 for a uniform axis).
@@ -213,11 +234,12 @@ impl Axis {
             + self.map.len() * 4
     }
 
-    /// The cell `i` (0 ≤ i ≤ len − 2) containing `u` and the fraction t ∈ [0, 1] within it,
-    /// clamped to the axis (see the module's edge cases).
+    /// The cell containing `u` and the fraction within it, clamped to the axis (see the
+    /// module's edge cases).
     #[inline(always)]
-    pub fn locate(&self, u: f64) -> (usize, f64) {
-        self.locator().locate(u)
+    pub fn locate(&self, u: f64) -> Cell {
+        let (index, fraction) = self.locator().locate(u);
+        Cell { index, fraction }
     }
 
     /// The axis's hot-path view (scalars copied out, slices borrowed).
@@ -316,10 +338,14 @@ mod tests {
     #[test]
     fn uniform_locate_clamps_and_finds_cells() {
         let a = Axis::uniform(0.0, 1.0, 11);
-        assert_eq!(a.locate(-5.0), (0, 0.0));
-        assert_eq!(a.locate(f64::NAN), (0, 0.0));
-        assert_eq!(a.locate(f64::INFINITY), (9, 1.0));
-        let (i, t) = a.locate(0.35);
+        let at = |u: f64| {
+            let c = a.locate(u);
+            (c.index, c.fraction)
+        };
+        assert_eq!(at(-5.0), (0, 0.0));
+        assert_eq!(at(f64::NAN), (0, 0.0));
+        assert_eq!(at(f64::INFINITY), (9, 1.0));
+        let (i, t) = at(0.35);
         assert_eq!(i, 3);
         assert!((t - 0.5).abs() < 1e-12);
     }
@@ -330,13 +356,17 @@ mod tests {
         let a = Axis::dyadic(0.0, 0.5, 1, &[0, 2, 3, 4]);
         assert!(!a.is_uniform());
         assert_eq!(a.nodes(), &[0.0, 0.5, 0.75, 1.0]);
-        let (i, t) = a.locate(0.25);
+        let at = |u: f64| {
+            let c = a.locate(u);
+            (c.index, c.fraction)
+        };
+        let (i, t) = at(0.25);
         assert_eq!(i, 0);
         assert!((t - 0.5).abs() < 1e-12);
-        let (i, t) = a.locate(0.8);
+        let (i, t) = at(0.8);
         assert_eq!(i, 2);
         assert!((t - 0.2).abs() < 1e-12);
-        assert_eq!(a.locate(f64::NAN), (0, 0.0));
-        assert_eq!(a.locate(7.0), (2, 1.0));
+        assert_eq!(at(f64::NAN), (0, 0.0));
+        assert_eq!(at(7.0), (2, 1.0));
     }
 }

@@ -10,11 +10,15 @@
 //! The build measures its error at every cell midpoint against the direct colour: the largest
 //! |Δ| of any linear sRGB component and the largest CIEDE2000 ΔE₀₀ (CIELAB against the
 //! illuminant's white); with a ΔE₀₀ tolerance it doubles the node count until that is at most
-//! [`super::SAFETY`] × the tolerance, so that angles between the midpoints stay within it.
+//! 0.8 × the tolerance, so that angles between the midpoints stay within it.
+//!
+//! The lookups return f32 colours as [`LinearSrgb32`] and [`Xyz32`] (the colour module's
+//! [`LinearSrgb`] and [`Xyz`] are f64; these are their f32 twins, converted by `From`).
 
+use super::adaptive::SAFETY;
 use super::axis::{Axis, Locator};
 use super::{Quantity, TableValue};
-use crate::colour::{StackColour, Xyz, delta_e_2000};
+use crate::colour::{LinearSrgb, StackColour, Xyz, delta_e_2000};
 use crate::error::{Error, Result};
 use crate::kernel::Isa;
 
@@ -31,6 +35,9 @@ pub struct ColourTableSpec {
     pub tolerance_de2000: Option<f64>,
 }
 
+/// The ΔE₀₀ tolerance of [`ColourTableSpec::recommended`].
+pub const RECOMMENDED_DE2000: f64 = 1.0;
+
 impl ColourTableSpec {
     /// Reflected colour over 0–90° with `angle_nodes` nodes, a fixed build.
     pub fn reflectance(angle_nodes: usize) -> Self {
@@ -40,6 +47,21 @@ impl ColourTableSpec {
             angle_nodes,
             tolerance_de2000: None,
         }
+    }
+
+    /// Transmitted colour over 0–90° with `angle_nodes` nodes, a fixed build.
+    pub fn transmittance(angle_nodes: usize) -> Self {
+        Self {
+            quantity: Quantity::Transmittance,
+            ..Self::reflectance(angle_nodes)
+        }
+    }
+
+    /// The recommended reflected-colour table (`docs/speed-vs-error.md`): error-controlled to
+    /// ΔE₀₀ ≤ [`RECOMMENDED_DE2000`] at the cell midpoints' margin (0.8 × tolerance), starting
+    /// from 33 nodes and doubling the cells until it holds.
+    pub fn recommended() -> Self {
+        Self::reflectance(33).with_tolerance_de2000(RECOMMENDED_DE2000)
     }
 
     /// The same spec, error-controlled to `tolerance` in ΔE₀₀.
@@ -104,9 +126,87 @@ pub struct ColourTable {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ColourSample {
     /// CIE XYZ (Y = 1 for the perfect reflector under the table's illuminant).
-    pub xyz: [f32; 3],
+    pub xyz: Xyz32,
     /// Linear sRGB, unclamped (after the adaptation of the `StackColour` the table was built from).
-    pub linear_srgb: [f32; 3],
+    pub linear_srgb: LinearSrgb32,
+}
+
+/// Linear sRGB in f32: the f32 twin of [`LinearSrgb`] that colour-table lookups return
+/// (unclamped). Three f32 in order r, g, b, without padding (`#[repr(C)]`), so a slice of them is
+/// an interleaved RGB buffer.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
+pub struct LinearSrgb32 {
+    /// Red.
+    pub r: f32,
+    /// Green.
+    pub g: f32,
+    /// Blue.
+    pub b: f32,
+}
+
+/// CIE XYZ in f32: the f32 twin of [`Xyz`] that colour-table lookups return.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(C)]
+pub struct Xyz32 {
+    /// X.
+    pub x: f32,
+    /// Y (luminance).
+    pub y: f32,
+    /// Z.
+    pub z: f32,
+}
+
+impl LinearSrgb32 {
+    /// The components as `[r, g, b]`.
+    pub fn to_array(self) -> [f32; 3] {
+        [self.r, self.g, self.b]
+    }
+}
+
+impl Xyz32 {
+    /// The components as `[x, y, z]`.
+    pub fn to_array(self) -> [f32; 3] {
+        [self.x, self.y, self.z]
+    }
+}
+
+impl From<LinearSrgb32> for LinearSrgb {
+    fn from(c: LinearSrgb32) -> Self {
+        LinearSrgb {
+            r: c.r as f64,
+            g: c.g as f64,
+            b: c.b as f64,
+        }
+    }
+}
+
+impl From<LinearSrgb> for LinearSrgb32 {
+    /// Rounded to the nearest f32.
+    fn from(c: LinearSrgb) -> Self {
+        LinearSrgb32 {
+            r: c.r as f32,
+            g: c.g as f32,
+            b: c.b as f32,
+        }
+    }
+}
+
+impl From<Xyz32> for Xyz {
+    fn from(c: Xyz32) -> Self {
+        Xyz::new(c.x as f64, c.y as f64, c.z as f64)
+    }
+}
+
+impl From<Xyz> for Xyz32 {
+    /// Rounded to the nearest f32.
+    fn from(c: Xyz) -> Self {
+        Xyz32 {
+            x: c.x as f32,
+            y: c.y as f32,
+            z: c.z as f32,
+        }
+    }
 }
 
 impl ColourTable {
@@ -148,7 +248,7 @@ impl ColourTable {
                 let de = table.delta_e_2000(&s, Xyz::new(xyz[0], xyz[1], xyz[2]));
                 max_de = max_de.max(de);
                 sum_de += de;
-                for (&l, &d) in s.linear_srgb.iter().zip(&rgb) {
+                for (&l, &d) in s.linear_srgb.to_array().iter().zip(&rgb) {
                     max_rgb = max_rgb.max((l as f64 - d).abs());
                 }
             }
@@ -162,7 +262,7 @@ impl ColourTable {
                 evaluations,
             };
             match spec.tolerance_de2000 {
-                Some(tol) if max_de > super::adaptive::SAFETY * tol => {
+                Some(tol) if max_de > SAFETY * tol => {
                     let next = 2 * nodes - 1;
                     if next > super::MAX_NODES {
                         return Err(Error::InvalidParameter {
@@ -187,21 +287,29 @@ impl ColourTable {
         let v = &self.values[6 * i..6 * i + 12];
         let f = |k: usize| f32::lerp(v[k], v[k + 6], t);
         ColourSample {
-            xyz: [f(0), f(1), f(2)],
-            linear_srgb: [f(3), f(4), f(5)],
+            xyz: Xyz32 {
+                x: f(0),
+                y: f(1),
+                z: f(2),
+            },
+            linear_srgb: LinearSrgb32 {
+                r: f(3),
+                g: f(4),
+                b: f(5),
+            },
         }
     }
 
     /// Linear sRGB only (three interpolations).
     #[inline]
-    pub fn lookup_linear_srgb(&self, cos_theta: f64) -> [f32; 3] {
+    pub fn lookup_linear_srgb(&self, cos_theta: f64) -> LinearSrgb32 {
         let (i, t) = self.locator().locate_uniform(cos_theta);
         let v = &self.values[6 * i + 3..6 * i + 12];
-        [
-            f32::lerp(v[0], v[6], t),
-            f32::lerp(v[1], v[7], t),
-            f32::lerp(v[2], v[8], t),
-        ]
+        LinearSrgb32 {
+            r: f32::lerp(v[0], v[6], t),
+            g: f32::lerp(v[1], v[7], t),
+            b: f32::lerp(v[2], v[8], t),
+        }
     }
 
     /// [`ColourTable::lookup_linear_srgb`] for many angles: `out[i]` at `cos_theta[i]`, exactly the
@@ -209,7 +317,7 @@ impl ColourTable {
     ///
     /// # Panics
     /// If the slices differ in length.
-    pub fn lookup_linear_srgb_into(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
+    pub fn lookup_linear_srgb_into(&self, cos_theta: &[f64], out: &mut [LinearSrgb32]) {
         self.srgb_into_isa(Isa::detect(), cos_theta, out);
     }
 
@@ -225,14 +333,14 @@ impl ColourTable {
         &self,
         isa: Isa,
         cos_theta: &[f64],
-        out: &mut [[f32; 3]],
+        out: &mut [LinearSrgb32],
     ) -> Result<()> {
         let isa = crate::kernel::checked_isa(isa)?;
         self.srgb_into_isa(isa, cos_theta, out);
         Ok(())
     }
 
-    fn srgb_into_isa(&self, isa: Isa, cos_theta: &[f64], out: &mut [[f32; 3]]) {
+    fn srgb_into_isa(&self, isa: Isa, cos_theta: &[f64], out: &mut [LinearSrgb32]) {
         assert_eq!(
             cos_theta.len(),
             out.len(),
@@ -245,7 +353,7 @@ impl ColourTable {
     /// The explicit gather kernels for `isa` on x86_64 (`gather.rs`); returns how many leading
     /// queries they did (0 where there is no such kernel).
     #[allow(unused_variables)]
-    fn gather(&self, isa: Isa, cos_theta: &[f64], out: &mut [[f32; 3]]) -> usize {
+    fn gather(&self, isa: Isa, cos_theta: &[f64], out: &mut [LinearSrgb32]) -> usize {
         #[cfg(target_arch = "x86_64")]
         if isa != Isa::Portable && isa.is_available() {
             if let Some(line) = super::gather::ColourLine::new(self.locator(), &self.values) {
@@ -269,7 +377,7 @@ impl ColourTable {
 
     /// Cells and fractions for a block first (a vectorisable loop), then loads and lerps.
     #[inline]
-    fn srgb_batch(&self, cos_theta: &[f64], out: &mut [[f32; 3]]) {
+    fn srgb_batch(&self, cos_theta: &[f64], out: &mut [LinearSrgb32]) {
         const L: usize = 16;
         let locator = self.locator();
         let mut chunks = out.chunks_exact_mut(L);
@@ -292,11 +400,11 @@ impl ColourTable {
             }
             for l in 0..L {
                 let (a, b) = (1.0 - t[l], t[l]);
-                o[l] = [
-                    lo[l][0] * a + hi[l][0] * b,
-                    lo[l][1] * a + hi[l][1] * b,
-                    lo[l][2] * a + hi[l][2] * b,
-                ];
+                o[l] = LinearSrgb32 {
+                    r: lo[l][0] * a + hi[l][0] * b,
+                    g: lo[l][1] * a + hi[l][1] * b,
+                    b: lo[l][2] * a + hi[l][2] * b,
+                };
             }
             base += L;
         }
@@ -307,14 +415,14 @@ impl ColourTable {
 
     /// XYZ only (three interpolations).
     #[inline]
-    pub fn lookup_xyz(&self, cos_theta: f64) -> [f32; 3] {
+    pub fn lookup_xyz(&self, cos_theta: f64) -> Xyz32 {
         let (i, t) = self.locator().locate_uniform(cos_theta);
         let v = &self.values[6 * i..6 * i + 9];
-        [
-            f32::lerp(v[0], v[6], t),
-            f32::lerp(v[1], v[7], t),
-            f32::lerp(v[2], v[8], t),
-        ]
+        Xyz32 {
+            x: f32::lerp(v[0], v[6], t),
+            y: f32::lerp(v[1], v[7], t),
+            z: f32::lerp(v[2], v[8], t),
+        }
     }
 
     #[inline(always)]
@@ -324,11 +432,7 @@ impl ColourTable {
 
     /// CIEDE2000 between a looked-up colour and an XYZ, both against the table's white.
     pub fn delta_e_2000(&self, sample: &ColourSample, xyz: Xyz) -> f64 {
-        let s = Xyz::new(
-            sample.xyz[0] as f64,
-            sample.xyz[1] as f64,
-            sample.xyz[2] as f64,
-        );
+        let s = Xyz::from(sample.xyz);
         delta_e_2000(s.to_lab(self.white), xyz.to_lab(self.white))
     }
 

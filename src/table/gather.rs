@@ -458,7 +458,7 @@ const INTERLEAVE: [__m512i; 2] = {
 /// # Safety
 /// The CPU must support AVX-512F, AVX2 and FMA.
 #[target_feature(enable = "avx512f,avx2,fma")]
-pub unsafe fn srgb8(line: &ColourLine<'_>, cos: &[f64], out: &mut [[f32; 3]]) -> usize {
+pub unsafe fn srgb8(line: &ColourLine<'_>, cos: &[f64], out: &mut [super::LinearSrgb32]) -> usize {
     assert!(cos.len() >= out.len());
     let n = out.len() / 8 * 8;
     let p = line.values.as_ptr();
@@ -491,7 +491,8 @@ pub unsafe fn srgb8(line: &ColourLine<'_>, cos: &[f64], out: &mut [[f32; 3]]) ->
         let b = _mm512_castps256_ps512(rgb[2]);
         let first = _mm512_permutex2var_ps(rg, INTERLEAVE[0], b);
         let second = _mm512_permutex2var_ps(rg, INTERLEAVE[1], b);
-        // SAFETY: out[i..i + 8] is 24 contiguous f32 ([f32; 3] has no padding).
+        // SAFETY: out[i..i + 8] is 24 contiguous f32 (LinearSrgb32 is #[repr(C)] of three f32, no
+        // padding).
         unsafe {
             let o = out.as_mut_ptr().add(i).cast::<f32>();
             _mm512_storeu_ps(o, first);
@@ -506,7 +507,7 @@ pub unsafe fn srgb8(line: &ColourLine<'_>, cos: &[f64], out: &mut [[f32; 3]]) ->
 /// # Safety
 /// The CPU must support AVX2 and FMA.
 #[target_feature(enable = "avx2,fma")]
-pub unsafe fn srgb4(line: &ColourLine<'_>, cos: &[f64], out: &mut [[f32; 3]]) -> usize {
+pub unsafe fn srgb4(line: &ColourLine<'_>, cos: &[f64], out: &mut [super::LinearSrgb32]) -> usize {
     assert!(cos.len() >= out.len());
     let n = out.len() / 4 * 4;
     let p = line.values.as_ptr();
@@ -534,7 +535,11 @@ pub unsafe fn srgb4(line: &ColourLine<'_>, cos: &[f64], out: &mut [[f32; 3]]) ->
             unsafe { _mm_storeu_ps(channel.as_mut_ptr(), v) };
         }
         for (l, o) in out[i..i + 4].iter_mut().enumerate() {
-            *o = [rgb[0][l], rgb[1][l], rgb[2][l]];
+            *o = super::LinearSrgb32 {
+                r: rgb[0][l],
+                g: rgb[1][l],
+                b: rgb[2][l],
+            };
         }
     }
     n

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::axis::{Axis, Recipe};
 use super::{
     AngleParam, BandReport, BandTable, BuildReport, Channel, ColourReport, ColourTable, Quantity,
-    SpectralTable, TableValue,
+    SpectralTable, TableValue, UniformAxes, UnresolvedRegion,
 };
 use crate::colour::{Bins, Xyz};
 use crate::error::{Error, Result};
@@ -89,7 +89,7 @@ impl AxisFile {
     /// The `cos_theta_axis` of a 1-D table: uniform within [0, 1].
     fn uniform_cos_axis(self) -> Result<Axis> {
         let axis = self.axis("cos_theta_axis")?;
-        if !axis.is_uniform() || axis.range().0 < 0.0 || axis.range().1 > 1.0 {
+        if !axis.is_uniform() || axis.range().first < 0.0 || axis.range().last > 1.0 {
             return Err(parse_err(
                 "table file cos_theta_axis must be uniform within [0, 1]",
             ));
@@ -131,6 +131,41 @@ struct ReportFile {
     check_points: usize,
     evaluations: usize,
     passes: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    range_note: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    unresolved: Option<UnresolvedFile>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct UnresolvedFile {
+    points: usize,
+    max_error: Exact,
+    cos_theta: [Exact; 2],
+    wavelength_nm: [Exact; 2],
+}
+
+impl UnresolvedFile {
+    fn of(u: &UnresolvedRegion) -> Self {
+        Self {
+            points: u.points,
+            max_error: Exact(u.max_error),
+            cos_theta: [Exact(u.cos_theta_min), Exact(u.cos_theta_max)],
+            wavelength_nm: [Exact(u.wavelength_min_nm), Exact(u.wavelength_max_nm)],
+        }
+    }
+
+    fn region(&self) -> UnresolvedRegion {
+        UnresolvedRegion {
+            points: self.points,
+            max_error: self.max_error.0,
+            cos_theta_min: self.cos_theta[0].0,
+            cos_theta_max: self.cos_theta[1].0,
+            wavelength_min_nm: self.wavelength_nm[0].0,
+            wavelength_max_nm: self.wavelength_nm[1].0,
+        }
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -294,12 +329,14 @@ impl<T: TableValue> SpectralTable<T> {
             report: ReportFile {
                 angle_nodes: r.angle_nodes,
                 wavelength_nodes: r.wavelength_nodes,
-                uniform_axes: r.uniform_axes,
+                uniform_axes: (r.uniform_axes.angle, r.uniform_axes.wavelength),
                 tolerance: r.tolerance.map(Exact),
                 max_error_checked: r.max_error_checked.map(Exact),
                 check_points: r.check_points,
                 evaluations: r.evaluations,
                 passes: r.passes,
+                range_note: r.range_note.clone(),
+                unresolved: r.unresolved.as_ref().map(UnresolvedFile::of),
             },
         };
         serde_json::to_string(&file).expect("a table always serializes")
@@ -333,12 +370,17 @@ impl<T: TableValue> SpectralTable<T> {
         let report = BuildReport {
             angle_nodes: r.angle_nodes,
             wavelength_nodes: r.wavelength_nodes,
-            uniform_axes: r.uniform_axes,
+            uniform_axes: UniformAxes {
+                angle: r.uniform_axes.0,
+                wavelength: r.uniform_axes.1,
+            },
             tolerance: r.tolerance.map(|x| x.0),
             max_error_checked: r.max_error_checked.map(|x| x.0),
             check_points: r.check_points,
             evaluations: r.evaluations,
             passes: r.passes,
+            range_note: r.range_note,
+            unresolved: r.unresolved.as_ref().map(UnresolvedFile::region),
         };
         Ok(Self::from_parts(
             channels,

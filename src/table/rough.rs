@@ -26,8 +26,8 @@
 //! ([`Seed`]), which is where the dependence on the azimuth lives.
 
 use super::{
-    AngleParam, Channel, Polarization, Quantity, SpectralSource, SpectralTable, TableSpec,
-    TableValue,
+    AngleParam, Channel, DefinedRange, Polarization, Quantity, SpectralSource, SpectralTable,
+    TableGrid, TableValue,
 };
 use crate::Polarized;
 use crate::error::{Error, Result};
@@ -78,11 +78,15 @@ impl SpectralSource for RoughSpecular<'_> {
     fn supports(&self, channels: &[Channel]) -> Result<()> {
         reflectance_only(channels, "rough specular")
     }
+
+    fn defined_range_nm(&self) -> Option<DefinedRange> {
+        DefinedRange::of_stack(self.0)
+    }
 }
 
-/// Which direction a factor table depends on.
+/// Which of the two directions a factor table of k_d depends on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Side {
+pub enum FactorDirection {
     /// F(l): the light direction.
     Light,
     /// G(v): the view direction.
@@ -157,7 +161,7 @@ pub struct DiffuseFactor<'a> {
     /// The diffuse form.
     pub form: DiffuseForm,
     /// Light or view.
-    pub side: Side,
+    pub direction: FactorDirection,
 }
 
 /// A [`DiffuseFactor`] at one wavelength.
@@ -166,7 +170,7 @@ pub struct FactorSample {
     rough: RoughSample,
     seed: Seed,
     form: DiffuseForm,
-    side: Side,
+    direction: FactorDirection,
     /// H(l₀, v₀) per polarization.
     reference: Polarized<f64>,
 }
@@ -185,9 +189,9 @@ fn ratio(rough: &RoughSample, seed: &Seed, form: DiffuseForm, cl: f64, cv: f64) 
 impl FactorSample {
     /// The factor at incidence cos θ (in the ambient medium) per polarization.
     pub fn factor(&self, cos_theta: f64) -> Polarized<f64> {
-        match self.side {
-            Side::Light => ratio(&self.rough, &self.seed, self.form, cos_theta, 1.0),
-            Side::View => {
+        match self.direction {
+            FactorDirection::Light => ratio(&self.rough, &self.seed, self.form, cos_theta, 1.0),
+            FactorDirection::View => {
                 let h = ratio(&self.rough, &self.seed, self.form, 1.0, cos_theta);
                 Polarized {
                     s: if self.reference.s > 0.0 {
@@ -217,7 +221,7 @@ impl SpectralSource for DiffuseFactor<'_> {
             rough,
             seed,
             form: self.form,
-            side: self.side,
+            direction: self.direction,
             reference,
         })
     }
@@ -231,6 +235,10 @@ impl SpectralSource for DiffuseFactor<'_> {
 
     fn supports(&self, channels: &[Channel]) -> Result<()> {
         reflectance_only(channels, "diffuse factor")
+    }
+
+    fn defined_range_nm(&self) -> Option<DefinedRange> {
+        DefinedRange::of_stack(self.stack)
     }
 }
 
@@ -249,29 +257,19 @@ const S_AND_P: [Channel; 2] = [
 ];
 
 impl<T: TableValue> DiffuseFactors<T> {
-    /// Builds F and G on the grid of `spec` (its channels are replaced by the factors' s and p; a
-    /// tolerance applies to each factor's absolute error).
+    /// Builds F and G on `grid` (each with the factor's s and p channels; a tolerance applies to
+    /// each factor's absolute error).
     ///
     /// # Errors
     /// As [`SpectralTable::build_from`].
-    pub fn build(stack: &Stack, form: DiffuseForm, spec: &TableSpec) -> Result<Self> {
-        let spec = spec.clone().with_channels(&S_AND_P);
-        let light = SpectralTable::build_from(
-            &DiffuseFactor {
-                stack,
-                form,
-                side: Side::Light,
-            },
-            &spec,
-        )?;
-        let view = SpectralTable::build_from(
-            &DiffuseFactor {
-                stack,
-                form,
-                side: Side::View,
-            },
-            &spec,
-        )?;
+    pub fn build(stack: &Stack, form: DiffuseForm, grid: &TableGrid) -> Result<Self> {
+        let factor = |direction| DiffuseFactor {
+            stack,
+            form,
+            direction,
+        };
+        let light = SpectralTable::build_on(&factor(FactorDirection::Light), &S_AND_P, grid)?;
+        let view = SpectralTable::build_on(&factor(FactorDirection::View), &S_AND_P, grid)?;
         Ok(Self { form, light, view })
     }
 

@@ -3,7 +3,10 @@
 use super::axis::{Axis, Locator, clamp_fast};
 #[cfg(target_arch = "x86_64")]
 use super::gather::{self, Grid};
-use super::{AngleParam, BuildReport, Channel, ErrorCheck, Quantity, TableSpec, TableValue};
+use super::{
+    AngleParam, BuildReport, Channel, DEFAULT_WAVELENGTH_RANGE_NM, ErrorCheck, Quantity, TableGrid,
+    TableSpec, TableValue, UniformAxes,
+};
 use crate::error::{Error, Result};
 use crate::kernel::Isa;
 use crate::recurrence::SampledStack;
@@ -160,6 +163,63 @@ impl<T: TableValue> Plane<'_, T> {
         super::lerp_rows(self.values, ia, ta, out);
     }
 
+    /// The channel at one incidence and a hero set of wavelengths (a spectral path tracer's N
+    /// wavelengths of one hit): `out[k]` is [`Plane::lookup`]`(cos_theta, wavelengths_nm[k])`, bit
+    /// for bit, with one angle search for all. Never fails, for any N (see the table's edge
+    /// cases); does not allocate.
+    ///
+    /// ```
+    /// # use multifilm::{Layer, Material, Stack};
+    /// # use multifilm::table::{Channel, SpectralTable, TableSpec};
+    /// let film = Layer::new(Material::constant(1.38, 0.0)?, 100.0);
+    /// let stack = Stack::with_ambient_index(1.0, vec![film], Material::constant(1.52, 0.0)?)?;
+    /// let table: SpectralTable = SpectralTable::build(&stack, &TableSpec::reflectance())?;
+    /// let r = table.plane(Channel::R)?;
+    /// // λ₀ = 420 nm and its three rotations by 117.5 nm.
+    /// let hero = r.lookup_hero(0.6, [420.0, 537.5, 655.0, 772.5]);
+    /// assert_eq!(hero[2], r.lookup(0.6, 655.0));
+    /// # Ok::<(), multifilm::Error>(())
+    /// ```
+    #[inline]
+    pub fn lookup_hero<const N: usize>(&self, cos_theta: f64, wavelengths_nm: [f64; N]) -> [T; N] {
+        let mut out = [T::default(); N];
+        self.hero(cos_theta, &wavelengths_nm, &mut out);
+        out
+    }
+
+    /// [`Plane::lookup_hero`] for a hero set whose size is known at run time only.
+    ///
+    /// # Panics
+    /// If `out.len() != wavelengths_nm.len()`.
+    #[inline]
+    pub fn lookup_hero_into(&self, cos_theta: f64, wavelengths_nm: &[f64], out: &mut [T]) {
+        assert_eq!(out.len(), wavelengths_nm.len(), "one output per wavelength");
+        self.hero(cos_theta, wavelengths_nm, out);
+    }
+
+    /// The hero lookup: the angle's row pair once, then a lerp in wavelength per lane, in the
+    /// operations (and order) of [`Plane::lookup`].
+    #[inline(always)]
+    fn hero(&self, cos_theta: f64, wavelengths_nm: &[f64], out: &mut [T]) {
+        let (ia, ta) = if self.fast {
+            self.angle.locate_uniform(cos_theta)
+        } else {
+            self.angle.locate(self.coordinate(cos_theta))
+        };
+        let stride = self.stride;
+        let rows = &self.values[ia * stride..(ia + 2) * stride];
+        let (lo, hi) = rows.split_at(stride);
+        for (o, &w) in out.iter_mut().zip(wavelengths_nm) {
+            let (iw, tw) = if self.fast {
+                self.wavelength.locate_uniform(w)
+            } else {
+                self.wavelength.locate(w)
+            };
+            let (a, b) = (&lo[iw..iw + 2], &hi[iw..iw + 2]);
+            *o = T::bilerp([a[0], a[1], b[0], b[1]], ta, tw);
+        }
+    }
+
     /// The lookup at angle coordinate `u` (in [`SpectralTable::angle_param`]; clamped).
     #[inline(always)]
     pub fn lookup_coordinate(&self, u: f64, wavelength_nm: f64) -> T {
@@ -257,9 +317,10 @@ impl<T: TableValue> SpectralTable<T> {
     /// error-controlled refinement (see the module docs and [`BuildReport`]).
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for an invalid spec (see [`TableSpec::validate`]) or a
-    /// tolerance that cannot be met within [`super::MAX_NODES`] nodes per axis; any error of
-    /// [`Stack::sample`] at a wavelength of the range (e.g. a material without data there).
+    /// [`Error::InvalidParameter`] for an invalid spec (see [`TableSpec::validate`]), a default
+    /// wavelength range outside the materials' common range, or a tolerance that cannot be met
+    /// (the message names the limit reached); any error of [`Stack::sample`] at a wavelength of
+    /// the range (e.g. a material without data there).
     pub fn build(stack: &Stack, spec: &TableSpec) -> Result<Self> {
         Self::build_from(stack, spec)
     }
@@ -272,17 +333,39 @@ impl<T: TableValue> SpectralTable<T> {
     pub fn build_from<S: SpectralSource>(source: &S, spec: &TableSpec) -> Result<Self> {
         spec.validate()?;
         source.supports(&spec.channels)?;
-        if spec.tolerance.is_some() {
-            return super::adaptive::build(source, spec);
-        }
-        let (u0, u1) = spec.angle_coordinate_range();
-        let angle = Axis::uniform(u0, u1, spec.angle_nodes);
-        let (w0, w1) = spec.wavelength_range_nm;
-        let wavelength = Axis::uniform(w0, w1, spec.wavelength_nodes);
+        Self::build_on(source, &spec.channels, &spec.grid)
+    }
+
+    /// The build of validated `channels` on `grid` (validated here).
+    pub(crate) fn build_on<S: SpectralSource>(
+        source: &S,
+        channels: &[Channel],
+        grid: &TableGrid,
+    ) -> Result<Self> {
+        grid.validate("table spec")?;
+        let (range, note) = wavelength_range(source, grid)?;
+        let mut table = if grid.tolerance.is_some() {
+            super::adaptive::build(source, channels, grid, range)?
+        } else {
+            Self::build_fixed(source, channels, grid, range)?
+        };
+        table.report.range_note = note;
+        Ok(table)
+    }
+
+    fn build_fixed<S: SpectralSource>(
+        source: &S,
+        channels: &[Channel],
+        grid: &TableGrid,
+        (w0, w1): (f64, f64),
+    ) -> Result<Self> {
+        let (u0, u1) = grid.angle_coordinate_range();
+        let angle = Axis::uniform(u0, u1, grid.angle_nodes);
+        let wavelength = Axis::uniform(w0, w1, grid.wavelength_nodes);
         let (mut table, evaluations) =
-            Self::evaluate(source, &spec.channels, spec.angle_param, angle, wavelength)?;
+            Self::evaluate(source, channels, grid.angle_param, angle, wavelength)?;
         table.report.evaluations = evaluations;
-        if spec.error_check == ErrorCheck::BetweenNodes {
+        if grid.error_check == ErrorCheck::BetweenNodes {
             let check = super::adaptive::check(source, &table, 0x5eed)?;
             table.report.max_error_checked = Some(check.max_error);
             table.report.check_points = check.points;
@@ -321,7 +404,10 @@ impl<T: TableValue> SpectralTable<T> {
         let report = BuildReport {
             angle_nodes: na,
             wavelength_nodes: nw,
-            uniform_axes: (angle.is_uniform(), wavelength.is_uniform()),
+            uniform_axes: UniformAxes {
+                angle: angle.is_uniform(),
+                wavelength: wavelength.is_uniform(),
+            },
             passes: 1,
             ..BuildReport::default()
         };
@@ -452,8 +538,8 @@ impl<T: TableValue> SpectralTable<T> {
     pub fn lookup_all(&self, cos_theta: f64, wavelength_nm: f64, out: &mut [T]) {
         assert_eq!(out.len(), self.channels.len(), "one output per channel");
         let u = self.angle_param.from_cos(clamp_fast(cos_theta, 1.0));
-        let (ia, ta) = self.angle.locate(u);
-        let (iw, tw) = self.wavelength.locate(wavelength_nm);
+        let (ia, ta) = self.angle.locator().locate(u);
+        let (iw, tw) = self.wavelength.locator().locate(wavelength_nm);
         let stride = self.wavelength.len();
         let plane = self.angle.len() * stride;
         let k = ia * stride + iw;
@@ -485,6 +571,91 @@ pub trait SpectralSource {
         let _ = channels;
         Ok(())
     }
+    /// The wavelengths where the source is defined, if limited (the default: unlimited). A grid
+    /// without a wavelength range covers [`DEFAULT_WAVELENGTH_RANGE_NM`] narrowed to this.
+    fn defined_range_nm(&self) -> Option<DefinedRange> {
+        None
+    }
+}
+
+/// Where a [`SpectralSource`] is defined: the common wavelength range of a stack's materials.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DefinedRange {
+    /// The shortest wavelength, nm.
+    pub min_nm: f64,
+    /// The longest wavelength, nm.
+    pub max_nm: f64,
+    /// What sets each end, e.g. `Si_Green2008 (250–1450 nm)`.
+    pub limited_by: String,
+}
+
+impl DefinedRange {
+    /// The common range of `stack`'s materials that fail outside their data (materials that
+    /// clamp, and constants, do not limit it); `None` if no material limits it.
+    pub fn of_stack(stack: &Stack) -> Option<Self> {
+        let materials = std::iter::once(stack.ambient())
+            .chain(stack.layers().iter().map(|l| &l.material))
+            .chain(std::iter::once(stack.substrate()));
+        let mut found: Option<(f64, f64, String, String)> = None;
+        for m in materials {
+            if m.out_of_range() != crate::material::OutOfRange::Error {
+                continue;
+            }
+            let Some((a, b)) = m.range_nm() else { continue };
+            let what = || format!("{} ({a}–{b} nm)", m.name());
+            let (lo, hi, lo_by, hi_by) =
+                found.get_or_insert_with(|| (f64::NEG_INFINITY, f64::INFINITY, what(), what()));
+            if a > *lo {
+                *lo = a;
+                *lo_by = what();
+            }
+            if b < *hi {
+                *hi = b;
+                *hi_by = what();
+            }
+        }
+        found.map(|(min_nm, max_nm, lo_by, hi_by)| Self {
+            min_nm,
+            max_nm,
+            limited_by: if lo_by == hi_by {
+                lo_by
+            } else {
+                format!("{lo_by} and {hi_by}")
+            },
+        })
+    }
+}
+
+/// The wavelength range a build covers: the grid's, or the default narrowed to the source's
+/// defined range (with a note saying so).
+fn wavelength_range<S: SpectralSource>(
+    source: &S,
+    grid: &TableGrid,
+) -> Result<((f64, f64), Option<String>)> {
+    if let Some(range) = grid.wavelength_range_nm {
+        return Ok((range, None));
+    }
+    let (d0, d1) = DEFAULT_WAVELENGTH_RANGE_NM;
+    let Some(defined) = source.defined_range_nm() else {
+        return Ok(((d0, d1), None));
+    };
+    let (w0, w1) = (d0.max(defined.min_nm), d1.min(defined.max_nm));
+    if w0 >= w1 {
+        return Err(Error::InvalidParameter {
+            what: "table spec wavelength_range_nm".into(),
+            reason: format!(
+                "the default {d0}–{d1} nm lies outside the materials' common range {}–{} nm, set by {}",
+                defined.min_nm, defined.max_nm, defined.limited_by
+            ),
+        });
+    }
+    let note = (w0 > d0 || w1 < d1).then(|| {
+        format!(
+            "the default {d0}–{d1} nm narrowed to {w0}–{w1} nm, the range of {}",
+            defined.limited_by
+        )
+    });
+    Ok(((w0, w1), note))
 }
 
 impl SpectralSource for Stack {
@@ -496,6 +667,10 @@ impl SpectralSource for Stack {
 
     fn values(sample: &SampledStack, cos_theta: f64, channels: &[Channel], out: &mut [f64]) {
         channel_values(sample, cos_theta, channels, out);
+    }
+
+    fn defined_range_nm(&self) -> Option<DefinedRange> {
+        DefinedRange::of_stack(self)
     }
 }
 
