@@ -540,6 +540,439 @@ mod files {
         assert_eq!(r.tolerance, Some(2e-2));
         assert_eq!(r.max_error_checked, c.report().max_error_checked);
         assert!(a.report().max_error_checked.is_some());
+        // An unresolved region and a narrowed range survive too.
+        let reported: SpectralTable =
+            SpectralTable::build(&teapot(), &super::spec_sin_theta_reported()).unwrap();
+        assert!(reported.report().unresolved.is_some());
+        let back = SpectralTable::<f32>::from_json(&reported.to_json()).unwrap();
+        assert_eq!(back.report(), reported.report());
+        let narrow = SpectralTable::<f32>::build(
+            &super::limited_stack(),
+            &TableSpec::reflectance().with_uniform_nodes(5, 5),
+        )
+        .unwrap();
+        assert!(narrow.report().range_note.is_some());
+        let back = SpectralTable::<f32>::from_json(&narrow.to_json()).unwrap();
+        assert_eq!(back.report(), narrow.report());
+    }
+}
+
+/// A 500 nm water film in air (a soap film): lossless and symmetric, so R dips to 0 in bands
+/// whose width shrinks with cos θ₀, while R = 1 at cos θ₀ = 0.
+fn soap_film() -> Stack {
+    let water = multifilm::library::material("water").unwrap();
+    Stack::with_ambient_index(1.0, vec![Layer::new(water, 500.0)], constant(1.0, 0.0)).unwrap()
+}
+
+/// A glass substrate whose data cover 400–700 nm only.
+fn limited_stack() -> Stack {
+    let limited = Material::table("limited", &[[400.0, 1.5, 0.0], [700.0, 1.5, 0.0]]).unwrap();
+    Stack::with_ambient_index(1.0, vec![Layer::new(constant(2.0, 0.0), 300.0)], limited).unwrap()
+}
+
+/// The largest |R_table − R| at `points` random queries from `seed`: λ uniform over the table's
+/// range, cos θ₀ uniform over `cos_range`, skipping the box `skip` (cos θ₀ and λ ranges).
+fn r_error_in(
+    stack: &Stack,
+    table: &SpectralTable,
+    cos_range: (f64, f64),
+    skip: Option<((f64, f64), (f64, f64))>,
+    points: usize,
+    seed: u64,
+) -> (f64, f64, f64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let plane = table.plane(Channel::R).unwrap();
+    let range = table.wavelength_axis().range();
+    let mut worst = (0.0f64, 0.0, 0.0);
+    for _ in 0..points / 16 {
+        let w = rng.gen_range(range.first..range.last);
+        let sample = stack.sample(w).unwrap();
+        for _ in 0..16 {
+            let c = rng.gen_range(cos_range.0..cos_range.1);
+            let inside = skip.is_some_and(|((c0, c1), (w0, w1))| {
+                (c0..=c1).contains(&c) && (w0..=w1).contains(&w)
+            });
+            let e = (plane.lookup(c, w) as f64 - sample.reflectance(c).unpolarized()).abs();
+            if !inside && e > worst.0 {
+                worst = (e, c, w);
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn the_default_table_holds_its_tolerance_everywhere_on_the_table1_stacks() {
+    for (name, stack) in multifilm::paper::table1().unwrap() {
+        let table: SpectralTable = SpectralTable::build(&stack, &TableSpec::reflectance()).unwrap();
+        let report = table.report();
+        let range = table.wavelength_axis().range();
+        assert_eq!((range.first, range.last), (360.0, 830.0), "{name}");
+        assert_eq!(report.range_note, None, "{name}");
+        assert_eq!(report.tolerance, Some(1e-2), "{name}");
+        assert_eq!(report.unresolved, None, "{name}: {:?}", report.unresolved);
+        assert!(report.max_error_checked.unwrap() <= 0.8e-2, "{name}");
+        // Independent points everywhere, and as many again within 1.2° of grazing.
+        for (i, cos_range) in [(0.0, 1.0), (0.0, 0.02)].into_iter().enumerate() {
+            let (e, c, w) = r_error_in(&stack, &table, cos_range, None, 20_000, 77 + i as u64);
+            assert!(
+                e <= 1e-2,
+                "{name}: |ΔR| {e:.3e} at cos θ₀ {c:.3e}, {w:.2} nm"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_default_table_of_a_soap_film_reports_the_grazing_discontinuity() {
+    let stack = soap_film();
+    let table: SpectralTable = SpectralTable::build(&stack, &TableSpec::reflectance()).unwrap();
+    let region = table
+        .report()
+        .unresolved
+        .expect("R is discontinuous at grazing");
+    // The region is a sliver at grazing incidence, around one wavelength.
+    assert!(
+        region.cos_theta_min < 1e-12 && region.cos_theta_max < 1e-3,
+        "{region:?}"
+    );
+    assert!(
+        region.wavelength_max_nm - region.wavelength_min_nm < 1.0,
+        "{region:?}"
+    );
+    // Outside it the tolerance holds, grazing included.
+    let skip = Some((
+        (region.cos_theta_min, region.cos_theta_max),
+        (region.wavelength_min_nm, region.wavelength_max_nm),
+    ));
+    for (i, cos_range) in [(0.0, 1.0), (0.0, 0.02), (0.0, 1e-3)]
+        .into_iter()
+        .enumerate()
+    {
+        let (e, c, w) = r_error_in(&stack, &table, cos_range, skip, 20_000, 91 + i as u64);
+        assert!(e <= 1e-2, "|ΔR| {e:.3e} at cos θ₀ {c:.3e}, {w:.3} nm");
+    }
+    // Inside it no interpolation can hold: at cos θ₀ = 10⁻⁵ R dips to ~0 within the box while
+    // R(0, λ) = 1, and the table is off by more than 0.5 there.
+    let plane = table.plane(Channel::R).unwrap();
+    let c = 1e-5;
+    let (dip_r, dip_w) = (0..4000)
+        .map(|k| {
+            let w = region.wavelength_min_nm
+                + (region.wavelength_max_nm - region.wavelength_min_nm) * k as f64 / 3999.0;
+            (stack.sample(w).unwrap().reflectance(c).unpolarized(), w)
+        })
+        .fold((2.0, 0.0), |a, b| if b.0 < a.0 { b } else { a });
+    assert!(dip_r < 0.1, "R at the dip {dip_r}");
+    assert!((plane.lookup(c, dip_w) as f64 - dip_r).abs() > 0.5);
+    assert_eq!(
+        stack.sample(dip_w).unwrap().reflectance(0.0).unpolarized(),
+        1.0
+    );
+    // Asked to fail instead, the build names the limit.
+    let strict = TableSpec::reflectance().with_unresolved(UnresolvedCells::Fail);
+    let err = SpectralTable::<f32>::build(&stack, &strict)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("could not be met") && err.contains("max_bisections = 10"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_default_range_is_narrowed_to_the_materials_and_says_so() {
+    let table: SpectralTable =
+        SpectralTable::build(&limited_stack(), &TableSpec::reflectance()).unwrap();
+    let range = table.wavelength_axis().range();
+    assert_eq!((range.first, range.last), (400.0, 700.0));
+    let note = table.report().range_note.clone().unwrap();
+    assert!(
+        note.contains("narrowed to 400–700 nm") && note.contains("limited (400–700 nm)"),
+        "{note}"
+    );
+    // Constants do not limit it; a clamping material does not either.
+    let clamped = Material::table("clamped", &[[400.0, 1.5, 0.0], [700.0, 1.5, 0.0]])
+        .unwrap()
+        .with_clamping();
+    let stack = Stack::with_ambient_index(1.0, vec![], clamped).unwrap();
+    let table: SpectralTable = SpectralTable::build(&stack, &TableSpec::reflectance()).unwrap();
+    let range = table.wavelength_axis().range();
+    assert_eq!((range.first, range.last), (360.0, 830.0));
+    assert_eq!(table.report().range_note, None);
+}
+
+#[test]
+fn table_spec_constructors_name_their_quantity() {
+    let stack = coated_glass();
+    let grid = |s: TableSpec| s.with_uniform_nodes(6, 7);
+    let cases = [
+        (TableSpec::reflectance(), vec![Channel::R]),
+        (TableSpec::transmittance(), vec![Channel::T]),
+        (
+            TableSpec::reflectance_and_transmittance(),
+            vec![Channel::R, Channel::T],
+        ),
+        (TableSpec::new(&all_channels()), all_channels()),
+    ];
+    for (spec, channels) in cases {
+        assert_eq!(spec.grid, multifilm::table::TableGrid::default());
+        let table: SpectralTable = SpectralTable::build(&stack, &grid(spec)).unwrap();
+        assert_eq!(table.channels(), channels.as_slice());
+        assert_eq!(table.values().len(), channels.len() * 6 * 7);
+        let uniform = table.report().uniform_axes;
+        assert!(uniform.angle && uniform.wavelength);
+    }
+    // The default grid is the error-controlled one.
+    let default = multifilm::table::TableGrid::default();
+    assert_eq!(default.tolerance, Some(1e-2));
+    assert_eq!(default.wavelength_range_nm, None);
+    assert_eq!(grid(TableSpec::reflectance()).grid.tolerance, None);
+}
+
+#[test]
+fn hero_lookups_equal_single_lookups_bit_for_bit() {
+    let stack = teapot();
+    let specs = [
+        TableSpec::reflectance().with_uniform_nodes(31, 41),
+        TableSpec::reflectance(),
+        TableSpec::reflectance()
+            .with_uniform_nodes(31, 41)
+            .with_angle_param(AngleParam::Theta),
+        TableSpec::reflectance()
+            .with_start_nodes(9, 9)
+            .with_angle_param(AngleParam::SinSquared)
+            .with_tolerance(3e-2),
+    ];
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let odd = [
+        f64::NAN,
+        f64::INFINITY,
+        -f64::INFINITY,
+        -0.5,
+        1.5,
+        0.0,
+        1.0,
+        1e300,
+    ];
+    for spec in &specs {
+        let t32: SpectralTable<f32> = SpectralTable::build(&stack, spec).unwrap();
+        let t64: SpectralTable<f64> = SpectralTable::build(&stack, spec).unwrap();
+        let (p32, p64) = (
+            t32.plane(Channel::R).unwrap(),
+            t64.plane(Channel::R).unwrap(),
+        );
+        for hit in 0..300 {
+            let c = if hit < odd.len() {
+                odd[hit]
+            } else {
+                rng.gen_range(-0.1..1.1)
+            };
+            let n = 1 + hit % 16;
+            let mut w: Vec<f64> = (0..n).map(|_| rng.gen_range(300.0..900.0)).collect();
+            w[0] = odd[hit % odd.len()];
+            let mut out32 = vec![0f32; n];
+            let mut out64 = vec![0f64; n];
+            p32.lookup_hero_into(c, &w, &mut out32);
+            p64.lookup_hero_into(c, &w, &mut out64);
+            for k in 0..n {
+                assert_eq!(
+                    out32[k].to_bits(),
+                    p32.lookup(c, w[k]).to_bits(),
+                    "{c} {}",
+                    w[k]
+                );
+                assert_eq!(
+                    out64[k].to_bits(),
+                    p64.lookup(c, w[k]).to_bits(),
+                    "{c} {}",
+                    w[k]
+                );
+                assert!(out32[k].is_finite());
+            }
+            let four = [w[0], 400.0, 517.5, 635.0];
+            let hero = p32.lookup_hero(c, four);
+            for k in 0..4 {
+                assert_eq!(hero[k].to_bits(), p32.lookup(c, four[k]).to_bits());
+            }
+            assert_eq!(
+                p32.lookup_hero(c, [w[0]])[0].to_bits(),
+                p32.lookup(c, w[0]).to_bits()
+            );
+        }
+    }
+}
+
+mod thickness_colour {
+    use super::*;
+    use multifilm::colour::{
+        Adaptation, BandOptions, Illuminant, Observer, Sampling, StackColour, Xyz,
+    };
+    use multifilm::table::{ThicknessColourTable, ThicknessColourTableSpec};
+
+    fn bands() -> Sampling {
+        Sampling::Bands(32, BandOptions::default())
+    }
+
+    /// The table's colour of `stack`: D65, CIE 1931, Bands(32) with `fixed` sub-samples per bin,
+    /// adapted to D65 (a no-op under D65).
+    fn colour_of(stack: &Stack, fixed: Option<usize>) -> StackColour {
+        let sampling = match fixed {
+            Some(m) => Sampling::Bands(32, BandOptions::fixed(m)),
+            None => bands(),
+        };
+        StackColour::new(stack, Illuminant::d65(), Observer::Cie1931, sampling)
+            .unwrap()
+            .with_adaptation(Adaptation::BradfordToD65)
+    }
+
+    fn build(
+        stack: &Stack,
+        spec: &ThicknessColourTableSpec,
+    ) -> multifilm::Result<ThicknessColourTable> {
+        ThicknessColourTable::build(
+            stack,
+            Illuminant::d65(),
+            Observer::Cie1931,
+            bands(),
+            Adaptation::BradfordToD65,
+            spec,
+        )
+    }
+
+    /// `stack` with every layer `s` times as thick, built by hand.
+    fn rebuilt(stack: &Stack, s: f64) -> Stack {
+        let layers = stack
+            .layers()
+            .iter()
+            .map(|l| Layer::new(l.material.clone(), l.thickness_nm * s))
+            .collect();
+        Stack::new(stack.ambient().clone(), layers, stack.substrate().clone()).unwrap()
+    }
+
+    #[test]
+    fn thickness_colour_tables_are_exact_at_nodes_and_within_tolerance_between() {
+        let stack = soap_film();
+        let tol = 1.0;
+        let spec = ThicknessColourTableSpec::reflectance(17, (0.5, 1.5), 17)
+            .with_angle_range_deg(0.0, 85.0)
+            .with_tolerance_de2000(tol);
+        let table = build(&stack, &spec).unwrap();
+        let report = *table.report();
+        assert!(report.max_de2000 <= 0.8 * tol, "{report:?}");
+        assert!(report.passes > 1 && report.scale_nodes > 17, "{report:?}");
+        // The sub-samples of the thickest film's own plan, used at every scale.
+        let fixed = report.subsamples_per_bin;
+        let thickest = multifilm::colour::BandPlan::new(
+            &rebuilt(&stack, 1.5),
+            multifilm::colour::Bins::visible(32).unwrap(),
+            BandOptions::default(),
+        )
+        .unwrap();
+        let most = (0..32).map(|b| thickest.subsample_count(b)).max();
+        assert_eq!(fixed, most);
+        // At the nodes: the colour of the stack rebuilt at that thickness, to f32 rounding.
+        let (cos, scales) = (table.angle_axis().nodes(), table.scale_axis().nodes());
+        for &s in scales.iter().step_by(7) {
+            let direct = colour_of(&rebuilt(&stack, s), fixed);
+            for &c in cos.iter().step_by(3) {
+                let xyz = direct.reflectance_xyz(c);
+                let rgb = direct.linear_srgb(xyz);
+                let got = table.lookup(c, s);
+                assert_eq!(
+                    got.xyz.to_array(),
+                    [xyz.x as f32, xyz.y as f32, xyz.z as f32]
+                );
+                assert_eq!(
+                    got.linear_srgb.to_array(),
+                    [rgb.r as f32, rgb.g as f32, rgb.b as f32]
+                );
+                assert_eq!(table.lookup_linear_srgb(c, s), got.linear_srgb);
+            }
+        }
+        // Between them: random (cos θ₀, scale) against the rebuilt stack's direct colour.
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let mut worst = 0.0f64;
+        for _ in 0..60 {
+            let s = rng.gen_range(0.5..1.5);
+            let direct = colour_of(&rebuilt(&stack, s), fixed);
+            let own = colour_of(&rebuilt(&stack, s), None);
+            for _ in 0..5 {
+                let c = rng.gen_range(85f64.to_radians().cos()..1.0);
+                let got = table.lookup(c, s);
+                worst = worst.max(table.delta_e_2000(&got, direct.reflectance_xyz(c)));
+                // The fixed sampling agrees with the thinner film's own plan.
+                let xyz = direct.reflectance_xyz(c);
+                let own_xyz = own.reflectance_xyz(c);
+                let white = table.white();
+                let de = own_xyz.to_lab(white).delta_e_2000(&xyz.to_lab(white));
+                assert!(
+                    de < 0.5,
+                    "fixed vs own sampling ΔE00 {de:.3} at s {s}, cos {c}"
+                );
+            }
+        }
+        assert!(worst <= tol, "random-point ΔE00 {worst:.3} > {tol}");
+        // At scale 1 it is the plain colour table of the stack.
+        let plain = multifilm::table::ColourTable::build(
+            &colour_of(&stack, fixed),
+            &multifilm::table::ColourTableSpec::reflectance(cos.len())
+                .with_angle_range_deg(0.0, 85.0),
+        )
+        .unwrap();
+        assert!(scales.contains(&1.0));
+        for &c in cos {
+            assert_eq!(table.lookup(c, 1.0), plain.lookup(c));
+        }
+    }
+
+    #[test]
+    fn thickness_colour_tables_clamp_validate_and_never_fail() {
+        let stack = soap_film();
+        let spec = ThicknessColourTableSpec::reflectance(5, (0.5, 1.5), 4);
+        let table = build(&stack, &spec).unwrap();
+        assert_eq!(table.values().len(), 6 * 5 * 4);
+        assert_eq!(table.report().max_de2000, table.report().max_de2000.abs());
+        let edge = table.lookup(0.0, 0.5);
+        assert_eq!(table.lookup(f64::NAN, f64::NAN), edge);
+        assert_eq!(table.lookup(-2.0, -1.0), edge);
+        assert_eq!(table.lookup(f64::INFINITY, 9.0), table.lookup(1.0, 1.5));
+        for c in [f64::NAN, -1.0, 0.3, 2.0, f64::NEG_INFINITY] {
+            for s in [f64::NAN, -1.0, 0.7, 1e9, f64::INFINITY] {
+                let v = table.lookup(c, s);
+                let all = v.xyz.to_array().into_iter().chain(v.linear_srgb.to_array());
+                assert!(all.into_iter().all(f32::is_finite), "{c} {s}");
+            }
+        }
+        let w: Xyz = table.white();
+        assert!((w.y - 1.0).abs() < 1e-12);
+        let bad = [
+            ThicknessColourTableSpec::reflectance(1, (0.5, 1.5), 4),
+            ThicknessColourTableSpec::reflectance(5, (0.5, 1.5), 1),
+            ThicknessColourTableSpec::reflectance(5, (-0.5, 1.5), 4),
+            ThicknessColourTableSpec::reflectance(5, (1.5, 1.5), 4),
+            ThicknessColourTableSpec::reflectance(5, (0.5, f64::NAN), 4),
+            ThicknessColourTableSpec::reflectance(5, (0.5, 1.5), 4).with_tolerance_de2000(0.0),
+            ThicknessColourTableSpec::reflectance(5, (0.5, 1.5), 4).with_angle_range_deg(0.0, 91.0),
+        ];
+        for spec in bad {
+            match build(&stack, &spec) {
+                Err(Error::InvalidParameter { what, .. }) => {
+                    assert!(what.starts_with("thickness colour table spec"), "{what}")
+                }
+                other => panic!("{spec:?} gave {other:?}"),
+            }
+        }
+        // The colour module's errors come through (0 bins).
+        let zero = ThicknessColourTable::build(
+            &stack,
+            Illuminant::d65(),
+            Observer::Cie1931,
+            Sampling::Bands(0, BandOptions::default()),
+            Adaptation::None,
+            &spec,
+        );
+        assert!(zero.is_err());
     }
 }
 
@@ -686,6 +1119,56 @@ mod colour_tables {
             worst <= tol,
             "random-angle ΔE00 {worst:.3} > tolerance {tol}"
         );
+    }
+
+    /// The recommended colour table meets ΔE₀₀ ≤ 1 with the 32-band sampling the docs show, on
+    /// the Teapot (measured metals) and on a soap film, where 32 fixed nodes do not.
+    #[test]
+    fn the_recommended_colour_table_meets_de2000_1_with_32_bands() {
+        for stack in [multifilm::paper::teapot().unwrap(), super::soap_film()] {
+            let colour = StackColour::new(
+                &stack,
+                Illuminant::d65(),
+                Observer::Cie1931,
+                Sampling::Bands(32, BandOptions::default()),
+            )
+            .unwrap()
+            .with_adaptation(Adaptation::BradfordToD65);
+            let spec = ColourTableSpec::recommended();
+            assert_eq!(
+                spec.tolerance_de2000,
+                Some(multifilm::table::RECOMMENDED_DE2000)
+            );
+            let table = ColourTable::build(&colour, &spec).unwrap();
+            assert!(table.report().max_de2000 <= 0.8, "{:?}", table.report());
+            let mut rng = ChaCha8Rng::seed_from_u64(12);
+            let worst = (0..400)
+                .map(|_| {
+                    let c: f64 = rng.gen_range(0.0..1.0);
+                    table.delta_e_2000(&table.lookup(c), colour.reflectance_xyz(c))
+                })
+                .fold(0.0, f64::max);
+            assert!(worst <= 1.0, "random-angle ΔE00 {worst:.3}");
+        }
+    }
+
+    #[test]
+    fn f32_colours_convert_to_and_from_the_colour_module() {
+        let rgb = multifilm::colour::LinearSrgb {
+            r: 0.25,
+            g: -0.5,
+            b: 1.5,
+        };
+        let small = LinearSrgb32::from(rgb);
+        assert_eq!(small.to_array(), [0.25, -0.5, 1.5]);
+        assert_eq!(multifilm::colour::LinearSrgb::from(small), rgb);
+        let xyz = Xyz::new(0.1, 0.2, 0.3);
+        let x32 = multifilm::table::Xyz32::from(xyz);
+        assert_eq!(x32.to_array(), [0.1f32, 0.2, 0.3]);
+        let back = Xyz::from(x32);
+        assert!((back.y - 0.2).abs() < 1e-8);
+        // Interleaved: a slice of them is r, g, b, r, g, b, ...
+        assert_eq!(std::mem::size_of::<LinearSrgb32>(), 12);
     }
 
     #[test]

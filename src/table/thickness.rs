@@ -3,23 +3,36 @@
 //! RGB renderer that drives the film's thickness from a texture (glTF's iridescence thickness,
 //! soap bubbles, oil on water).
 //!
-//! At each scale node the stack with every thickness multiplied by s is planned for its colour by
-//! a caller-given function (which fixes illuminant, observer, spectral sampling and adaptation:
-//! with [`crate::colour::Sampling::Bands`] each scale gets the sub-samples its own film needs).
-//! The table stores `[X, Y, Z, R, G, B]` (linear sRGB) as f32 per node on uniform cos θ₀ and s
-//! axes and interpolates bilinearly.
+//! At each scale node the stack with every thickness multiplied by s is evaluated for its colour
+//! ([`StackColour`]) under one illuminant, observer, spectral sampling and adaptation. The
+//! spectral sampling is the same at every scale: band-averaged sampling
+//! ([`Sampling::Bands`], [`Sampling::BinMeans`]) is planned once for the thickest film (the one
+//! with the most sub-samples per bin) and that many sub-samples are used in every bin at every
+//! scale ([`BandOptions::fixed`]), so the colour does not jump where a thinner film's own plan
+//! would have changed its sub-sample count, and no scale aliases. The table stores
+//! `[X, Y, Z, R, G, B]` (linear sRGB) as f32 per node on uniform cos θ₀ and s axes and
+//! interpolates bilinearly.
 //!
 //! The build measures its error against the direct colour, as the 1-D colour table does, at the
 //! midpoints: the angle midpoint of every cell edge at a scale node, the scale midpoint of every
-//! edge at an angle node, and every cell centre. With a ΔE₀₀ tolerance it doubles the cells of
-//! the axis whose midpoints miss 0.8 × the tolerance (a centre counts for the axis whose
-//! midpoints are worse) until none does.
+//! edge at an angle node, and every cell centre ([`ThicknessColourReport`], with the place of the
+//! worst). With a ΔE₀₀ tolerance it doubles the cells of the axis whose midpoints miss 0.8 × the
+//! tolerance (a centre counts for the axis whose midpoints are worse) until none does.
+//!
+//! The worst midpoints lie at grazing incidence, in the first cell of the cos θ₀ axis, where the
+//! colour changes fastest and a film's fringes sharpen beyond what a fixed sub-sampling
+//! resolves; on a lossless film (a soap film) the tabulated colour is then not smooth enough for
+//! a ΔE₀₀ ≤ 1 build to converge over 0–90° (measured in `docs/tables.md`). Limit the angle range
+//! (0–85° converges there) or build a fixed grid and read its report.
 
 use super::adaptive::SAFETY;
 use super::axis::Axis;
-use super::colour::{LinearSrgb32, RECOMMENDED_DE2000, Xyz32, check_angles, cos_of, direct};
+use super::colour::{LinearSrgb32, Xyz32, check_angles, cos_of, direct};
 use super::{ColourSample, MAX_NODES, MAX_VALUES, Quantity, TableValue};
-use crate::colour::{StackColour, Xyz, delta_e_2000};
+use crate::colour::{
+    Adaptation, BandOptions, BandPlan, Bins, Illuminant, Observer, Sampling, StackColour, Xyz,
+    delta_e_2000,
+};
 use crate::error::{Error, Result};
 use crate::stack::{Layer, Stack};
 
@@ -56,12 +69,6 @@ impl ThicknessColourTableSpec {
             scale_nodes,
             tolerance_de2000: None,
         }
-    }
-
-    /// Reflected colour over `min_scale`–`max_scale`, error-controlled to ΔE₀₀ ≤
-    /// [`RECOMMENDED_DE2000`] from 17 angle × 17 scale nodes.
-    pub fn recommended(min_scale: f64, max_scale: f64) -> Self {
-        Self::reflectance(17, (min_scale, max_scale), 17).with_tolerance_de2000(RECOMMENDED_DE2000)
     }
 
     /// The same spec for the transmitted colour.
@@ -132,6 +139,13 @@ pub struct ThicknessColourReport {
     pub evaluations: usize,
     /// Build passes (1 for a fixed build).
     pub passes: usize,
+    /// Band-averaged sampling: the sub-samples per bin used at every scale (those of the
+    /// thickest film's plan).
+    pub subsamples_per_bin: Option<usize>,
+    /// The cos θ₀ of the midpoint with the largest ΔE₀₀.
+    pub worst_cos_theta: f64,
+    /// The thickness scale of that midpoint.
+    pub worst_scale: f64,
 }
 
 /// The colour of a stack against incidence cos θ₀ and a thickness scale (see the module docs).
@@ -153,18 +167,28 @@ pub struct ThicknessColourTable {
     report: ThicknessColourReport,
 }
 
-/// The colour evaluators of one build, one per scale it has needed.
-struct Colours<'a, F> {
+/// How one build makes the colour of the stack at a scale.
+struct Colours<'a> {
     stack: &'a Stack,
-    colour_of: F,
+    illuminant: Illuminant,
+    observer: Observer,
+    /// The sampling used at every scale (band sub-samples fixed).
+    sampling: Sampling,
+    adaptation: Adaptation,
     quantity: Quantity,
     evaluations: usize,
 }
 
-impl<F: Fn(&Stack) -> Result<StackColour>> Colours<'_, F> {
+impl Colours<'_> {
     /// The evaluator of the stack at thickness scale `s`.
     fn at_scale(&self, s: f64) -> Result<StackColour> {
-        (self.colour_of)(&scaled(self.stack, s)?)
+        let colour = StackColour::new(
+            &scaled(self.stack, s)?,
+            self.illuminant,
+            self.observer,
+            self.sampling,
+        )?;
+        Ok(colour.with_adaptation(self.adaptation))
     }
 
     /// (XYZ, linear sRGB) of `colour` at cos θ₀.
@@ -172,6 +196,29 @@ impl<F: Fn(&Stack) -> Result<StackColour>> Colours<'_, F> {
         self.evaluations += 1;
         direct(colour, self.quantity, cos_theta)
     }
+}
+
+/// `sampling` with band sub-samples fixed at the most the plan of `thickest` uses in a bin (and
+/// that count), or `sampling` itself when it is not band-averaged.
+fn fixed_sampling(thickest: &Stack, sampling: Sampling) -> Result<(Sampling, Option<usize>)> {
+    let most = |count: usize, options: BandOptions| -> Result<usize> {
+        let plan = BandPlan::new(thickest, Bins::visible(count)?, options)?;
+        Ok((0..plan.len())
+            .map(|b| plan.subsample_count(b))
+            .max()
+            .unwrap_or(1))
+    };
+    Ok(match sampling {
+        Sampling::Bands(count, options) => {
+            let m = most(count, options)?;
+            (Sampling::Bands(count, BandOptions::fixed(m)), Some(m))
+        }
+        Sampling::BinMeans(count, options) => {
+            let m = most(count, options)?;
+            (Sampling::BinMeans(count, BandOptions::fixed(m)), Some(m))
+        }
+        other => (other, None),
+    })
 }
 
 /// `stack` with every layer's thickness multiplied by `s` (roughness kept).
@@ -198,6 +245,8 @@ struct Midpoints {
     sum: f64,
     count: usize,
     max_rgb: f64,
+    /// Where the largest ΔE₀₀ was: (ΔE₀₀, cos θ₀, scale).
+    worst: (f64, f64, f64),
 }
 
 impl Midpoints {
@@ -207,24 +256,26 @@ impl Midpoints {
 }
 
 impl ThicknessColourTable {
-    /// Tabulates the colour of `stack` with its layers scaled: `colour_of(scaled_stack)` plans
-    /// the colour at each scale (it fixes illuminant, observer, sampling and adaptation, and is
-    /// called once per scale node and scale midpoint of each pass).
+    /// Tabulates the colour of `stack` with its layers scaled, under `illuminant` and `observer`
+    /// with `sampling` (band sub-samples fixed from the thickest film: module docs) and
+    /// `adaptation` for the sRGB values.
     ///
     /// ```
-    /// use multifilm::colour::{Adaptation, BandOptions, Illuminant, Observer, Sampling, StackColour};
+    /// use multifilm::colour::{Adaptation, BandOptions, Illuminant, Observer, Sampling};
     /// use multifilm::table::{ThicknessColourTable, ThicknessColourTableSpec};
     /// use multifilm::{Layer, Material, Stack};
     /// let film = Layer::new(Material::constant(1.33, 0.0)?, 500.0);
     /// let soap = Stack::with_ambient_index(1.0, vec![film], Material::constant(1.0, 0.0)?)?;
-    /// let colour_of = |s: &Stack| {
-    ///     let sampling = Sampling::Bands(32, BandOptions::default());
-    ///     Ok(StackColour::new(s, Illuminant::d65(), Observer::Cie1931, sampling)?
-    ///         .with_adaptation(Adaptation::BradfordToD65))
-    /// };
     /// // Thickness 100-500 nm: scale 0.2-1.0 of the 500 nm film.
     /// let spec = ThicknessColourTableSpec::reflectance(9, (0.2, 1.0), 9);
-    /// let table = ThicknessColourTable::build(&soap, colour_of, &spec)?;
+    /// let table = ThicknessColourTable::build(
+    ///     &soap,
+    ///     Illuminant::d65(),
+    ///     Observer::Cie1931,
+    ///     Sampling::Bands(32, BandOptions::default()),
+    ///     Adaptation::BradfordToD65,
+    ///     &spec,
+    /// )?;
     /// let rgb = table.lookup_linear_srgb(0.9, 0.6); // cos θ₀ = 0.9, 300 nm
     /// assert!(rgb.g.is_finite());
     /// println!("max ΔE00 at the midpoints: {:.2}", table.report().max_de2000);
@@ -233,22 +284,28 @@ impl ThicknessColourTable {
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for an invalid spec, or when the tolerance is not met within
-    /// [`MAX_NODES`] nodes per axis or [`MAX_VALUES`] nodes in all; the errors of `colour_of`
-    /// and of [`Stack::new`] for a scaled stack.
+    /// [`MAX_NODES`] nodes per axis or [`MAX_VALUES`] nodes in all; the errors of
+    /// [`StackColour::new`] and [`BandPlan::new`] for the scaled stacks.
     pub fn build(
         stack: &Stack,
-        colour_of: impl Fn(&Stack) -> Result<StackColour>,
+        illuminant: Illuminant,
+        observer: Observer,
+        sampling: Sampling,
+        adaptation: Adaptation,
         spec: &ThicknessColourTableSpec,
     ) -> Result<Self> {
         spec.validate()?;
+        let (sampling, subsamples) = fixed_sampling(&scaled(stack, spec.scale_range.1)?, sampling)?;
         let mut colours = Colours {
             stack,
-            colour_of,
+            illuminant,
+            observer,
+            sampling,
+            adaptation,
             quantity: spec.quantity,
             evaluations: 0,
         };
-        let (na, ns) = (spec.angle_nodes, spec.scale_nodes);
-        let (mut na, mut ns) = (na, ns);
+        let (mut na, mut ns) = (spec.angle_nodes, spec.scale_nodes);
         let mut passes = 0;
         loop {
             passes += 1;
@@ -263,6 +320,9 @@ impl ThicknessColourTable {
                 max_abs_rgb: m.max_rgb,
                 evaluations: colours.evaluations,
                 passes,
+                subsamples_per_bin: subsamples,
+                worst_cos_theta: m.worst.1,
+                worst_scale: m.worst.2,
             };
             let Some(tol) = spec.tolerance_de2000 else {
                 return Ok(table);
@@ -297,8 +357,8 @@ impl ThicknessColourTable {
     }
 
     /// The colours at every node of an `na` × `ns` grid.
-    fn tabulate<F: Fn(&Stack) -> Result<StackColour>>(
-        colours: &mut Colours<'_, F>,
+    fn tabulate(
+        colours: &mut Colours<'_>,
         spec: &ThicknessColourTableSpec,
         na: usize,
         ns: usize,
@@ -330,18 +390,18 @@ impl ThicknessColourTable {
     }
 
     /// ΔE₀₀ and |Δ linear sRGB| against the direct colour at every midpoint (module docs).
-    fn midpoints<F: Fn(&Stack) -> Result<StackColour>>(
-        &self,
-        colours: &mut Colours<'_, F>,
-    ) -> Result<Midpoints> {
+    fn midpoints(&self, colours: &mut Colours<'_>) -> Result<Midpoints> {
         let mids =
             |a: &Axis| -> Vec<f64> { a.nodes().windows(2).map(|w| 0.5 * (w[0] + w[1])).collect() };
         let (angle_mids, scale_mids) = (mids(&self.angle), mids(&self.scale));
         let mut m = Midpoints::default();
-        let mut measure = |colours: &mut Colours<'_, F>, colour: &StackColour, c: f64, s: f64| {
+        let mut measure = |colours: &mut Colours<'_>, colour: &StackColour, c: f64, s: f64| {
             let (xyz, rgb) = colours.direct(colour, c);
             let got = self.lookup(c, s);
             let de = self.delta_e_2000(&got, Xyz::new(xyz[0], xyz[1], xyz[2]));
+            if de > m.worst.0 {
+                m.worst = (de, c, s);
+            }
             m.sum += de;
             m.count += 1;
             for (&l, &d) in got.linear_srgb.to_array().iter().zip(&rgb) {
