@@ -5,9 +5,11 @@
 //! Everything that can be invalid is rejected by [`Stack::new`] (and, for dispersive materials, by
 //! [`Stack::sample`] at the wavelengths asked for), so evaluation needs no checks.
 
+
+use crate::SpectralPlan;
 use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};
-use crate::recurrence::{SampledStack, SpectralPlan};
+use crate::recurrence::SampledStack;
 
 /// One film: a material and its thickness in nm.
 #[derive(Debug, Clone, PartialEq)]
@@ -253,6 +255,9 @@ impl Stack {
     /// The stack at one vacuum wavelength: every index evaluated and checked, ready for
     /// infallible evaluation at any angle.
     ///
+    /// On success this allocates only the returned stack's storage, one vector of the media
+    /// (error messages are built on the error path only; `tests/allocation.rs` counts).
+    ///
     /// # Errors
     /// [`Error::InvalidWavelength`], [`Error::WavelengthOutOfRange`] (naming the layer, the
     /// material, its range and the wavelength), [`Error::FormulaInvalid`],
@@ -269,38 +274,39 @@ impl Stack {
                 wavelength_nm: Some(wavelength_nm),
             });
         }
-        let mut media = Vec::with_capacity(self.layers.len() + 1);
-        for (i, layer) in self.layers.iter().enumerate() {
+        let layers = self.layers.iter().enumerate().map(|(i, layer)| {
             let index = layer.material.index_at_named(wavelength_nm, || {
                 format!("layer {} ({})", i + 1, layer.material.name())
             })?;
-            media.push((index, layer.thickness_nm));
+            Ok((index, layer.thickness_nm))
+        });
+        let substrate = core::iter::once_with(|| {
+            let index = self.substrate.index_at_named(wavelength_nm, || {
+                format!("substrate ({})", self.substrate.name())
+            })?;
+            Ok((index, 0.0))
+        });
+        let sampled = SampledStack::try_from_media(
+            wavelength_nm,
+            ambient.re,
+            ExactLen(layers.chain(substrate), self.layers.len() + 1),
+        )?;
+        let n = self.layers.len();
+        let above = if n == 0 { ambient } else { sampled.index(n) };
+        if self.roughness.is_some() && above.im != 0.0 {
+            return Err(Error::InvalidParameter {
+                what: if n == 0 {
+                    "ambient".to_string()
+                } else {
+                    format!("layer {n}")
+                },
+                reason: format!(
+                    "the medium directly above a rough substrate must be transparent, but k = {} at {wavelength_nm} nm",
+                    above.im
+                ),
+            });
         }
-        let substrate = self.substrate.index_at_named(wavelength_nm, || {
-            format!("substrate ({})", self.substrate.name())
-        })?;
-        media.push((substrate, 0.0));
-        if self.roughness.is_some() {
-            let above = if self.layers.is_empty() {
-                ambient
-            } else {
-                media[self.layers.len() - 1].0
-            };
-            if above.im != 0.0 {
-                return Err(Error::InvalidParameter {
-                    what: if self.layers.is_empty() {
-                        "ambient".to_string()
-                    } else {
-                        format!("layer {}", self.layers.len())
-                    },
-                    reason: format!(
-                        "the medium directly above a rough substrate must be transparent, but k = {} at {wavelength_nm} nm",
-                        above.im
-                    ),
-                });
-            }
-        }
-        Ok(SampledStack::from_media(wavelength_nm, ambient.re, &media))
+        Ok(sampled)
     }
 
     /// The stack sampled at every wavelength of a grid (plan once, evaluate many).
@@ -315,6 +321,25 @@ impl Stack {
         Ok(SpectralPlan::new(samples))
     }
 }
+
+/// An iterator of known length (`Chain` does not implement `ExactSizeIterator`).
+struct ExactLen<I>(I, usize);
+
+impl<I: Iterator> Iterator for ExactLen<I> {
+    type Item = I::Item;
+    fn next(&mut self) -> Option<I::Item> {
+        let item = self.0.next();
+        if item.is_some() {
+            self.1 -= 1;
+        }
+        item
+    }
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        (self.1, Some(self.1))
+    }
+}
+
+impl<I: Iterator> ExactSizeIterator for ExactLen<I> {}
 
 fn rename(e: Error, what: &str) -> Error {
     match e {
