@@ -5,7 +5,6 @@
 //! Everything that can be invalid is rejected by [`Stack::new`] (and, for dispersive materials, by
 //! [`Stack::sample`] at the wavelengths asked for), so evaluation needs no checks.
 
-
 use crate::SpectralPlan;
 use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};

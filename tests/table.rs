@@ -560,7 +560,7 @@ mod files {
 /// A 500 nm water film in air (a soap film): lossless and symmetric, so R dips to 0 in bands
 /// whose width shrinks with cos θ₀, while R = 1 at cos θ₀ = 0.
 fn soap_film() -> Stack {
-    let water = multifilm::library::material("water").unwrap();
+    let water = multifilm::library::from_name("water").unwrap();
     Stack::with_ambient_index(1.0, vec![Layer::new(water, 500.0)], constant(1.0, 0.0)).unwrap()
 }
 
@@ -603,7 +603,7 @@ fn r_error_in(
 
 #[test]
 fn the_default_table_holds_its_tolerance_everywhere_on_the_table1_stacks() {
-    for (name, stack) in multifilm::paper::table1().unwrap() {
+    for multifilm::paper::NamedStack { name, stack } in multifilm::paper::table1().unwrap() {
         let table: SpectralTable = SpectralTable::build(&stack, &TableSpec::reflectance()).unwrap();
         let report = table.report();
         let range = table.wavelength_axis().range();
