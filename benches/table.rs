@@ -339,6 +339,17 @@ fn hero_bench<const N: usize>(
             acc
         })
     });
+    if N == 4 {
+        group.bench_function(format!("{name}, {N} separate lookups per hit"), |b| {
+            b.iter(|| {
+                let mut acc = 0f32;
+                for (c, set) in black_box(&hits) {
+                    acc += set.iter().map(|&w| plane.lookup(*c, w)).sum::<f32>();
+                }
+                acc
+            })
+        });
+    }
 }
 
 /// Hero-set lookups (one cos θ₀, N wavelengths per call) on a small uniform table and on the

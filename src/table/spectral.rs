@@ -197,18 +197,14 @@ impl<T: TableValue> Plane<'_, T> {
         self.hero(cos_theta, wavelengths_nm, out);
     }
 
-    /// The hero lookup: the angle's row pair once, then a lerp in wavelength per lane, in the
-    /// operations (and order) of [`Plane::lookup`].
+    /// The hero lookup: the angle's two rows once, then a lerp in wavelength per lane, in the
+    /// operations of [`Plane::lookup`] (so bit for bit its values). Measured on one hit at a
+    /// time (`benches/table.rs`): as fast as separate lookups on a uniform table and about half
+    /// their time on a refined one; an AVX2 copy of the per-lane work (4 wavelengths per vector,
+    /// scalar loads) was slower still on this machine and is not kept.
     #[inline(always)]
     fn hero(&self, cos_theta: f64, wavelengths_nm: &[f64], out: &mut [T]) {
-        let (ia, ta) = if self.fast {
-            self.angle.locate_uniform(cos_theta)
-        } else {
-            self.angle.locate(self.coordinate(cos_theta))
-        };
-        let stride = self.stride;
-        let rows = &self.values[ia * stride..(ia + 2) * stride];
-        let (lo, hi) = rows.split_at(stride);
+        let (lo, hi, ta) = self.rows(cos_theta);
         for (o, &w) in out.iter_mut().zip(wavelengths_nm) {
             let (iw, tw) = if self.fast {
                 self.wavelength.locate_uniform(w)
@@ -218,6 +214,19 @@ impl<T: TableValue> Plane<'_, T> {
             let (a, b) = (&lo[iw..iw + 2], &hi[iw..iw + 2]);
             *o = T::bilerp([a[0], a[1], b[0], b[1]], ta, tw);
         }
+    }
+
+    /// The two rows of the angle cell of `cos_theta` and the fraction between them.
+    #[inline(always)]
+    fn rows(&self, cos_theta: f64) -> (&[T], &[T], f64) {
+        let (ia, ta) = if self.fast {
+            self.angle.locate_uniform(cos_theta)
+        } else {
+            self.angle.locate(self.coordinate(cos_theta))
+        };
+        let stride = self.stride;
+        let (lo, hi) = self.values[ia * stride..(ia + 2) * stride].split_at(stride);
+        (lo, hi, ta)
     }
 
     /// The lookup at angle coordinate `u` (in [`SpectralTable::angle_param`]; clamped).
@@ -267,9 +276,15 @@ impl<T: TableValue> Plane<'_, T> {
             cos_theta.len() == out.len() && wavelength_nm.len() == out.len(),
             "query and output slices must have the same length"
         );
+        #[cfg(target_arch = "x86_64")]
         let done = if self.param == AngleParam::CosTheta {
             self.gather(isa, cos_theta, wavelength_nm, out)
         } else {
+            0
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let done = {
+            let _ = isa;
             0
         };
         let (cos_theta, wavelength_nm) = (&cos_theta[done..], &wavelength_nm[done..]);
@@ -286,9 +301,8 @@ impl<T: TableValue> Plane<'_, T> {
 
     /// The explicit gather kernels for `isa` on x86_64 (`gather.rs`), for u = cos θ₀ tables;
     /// returns how many leading queries they did (0 where there is no such kernel).
-    #[allow(unused_variables)]
+    #[cfg(target_arch = "x86_64")]
     fn gather(&self, isa: Isa, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) -> usize {
-        #[cfg(target_arch = "x86_64")]
         if let Some(grid) = Grid::new(self.angle, self.wavelength, self.stride, self.values) {
             if isa == Isa::Avx512 && isa.is_available() {
                 // SAFETY: this CPU has AVX-512F, AVX2 and FMA (checked just above).
