@@ -23,10 +23,11 @@ use multifilm::colour::{
 use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{
     AngleParam, Channel, ColourTable, ColourTableSpec, LinearSrgb32, Plane, SpectralTable,
-    TableSpec,
+    DEFAULT_START_NODES, DEFAULT_WAVELENGTH_RANGE_NM, TableSpec, ThicknessColourTable,
+    ThicknessColourTableSpec,
 };
 use multifilm::table::{DiffuseFactors, RoughSpecular, Seed};
-use multifilm::{Polarized, SampledStack, Stack};
+use multifilm::{Layer, Polarized, SampledStack, Stack};
 use plotters::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -67,15 +68,35 @@ struct Method {
     mean_de: Option<f64>,
     max_de: Option<f64>,
     bytes: usize,
+    /// Colour tables: the build's own midpoint check (max ΔE₀₀).
+    own_check_de: Option<f64>,
     note: String,
 }
 
-/// The paper's Table 1 stacks with the library's metals and silicon.
+/// The section of the soap film (smooth only).
+const SOAP: &str = "soap-film";
+/// The label of the recommended colour table.
+const RECOMMENDED: &str = "colour-table-recommended";
+
+/// The paper's Table 1 stacks with the library's metals and silicon, and a 500 nm water film in
+/// air (a soap film: lossless, the hardest case at grazing incidence).
 fn stacks() -> Fallible<Vec<(String, Stack)>> {
-    Ok(multifilm::paper::table1()?
+    let mut stacks: Vec<(String, Stack)> = multifilm::paper::table1()?
         .into_iter()
         .map(|t| (t.name.to_string(), t.stack))
-        .collect())
+        .collect();
+    let water = Layer::new(multifilm::library::from_name("water")?, 500.0);
+    let air = multifilm::Material::constant(1.0, 0.0)?;
+    stacks.push((
+        SOAP.to_string(),
+        Stack::with_ambient_index(1.0, vec![water], air)?,
+    ));
+    Ok(stacks)
+}
+
+/// The 32-band sampling the docs show (`docs/tables.md`).
+fn bands32() -> Sampling {
+    Sampling::Bands(32, BandOptions::default())
 }
 
 /// The converged colour: 94 band-averaged bins of 5 nm, 32 sub-samples per fringe period.
@@ -228,9 +249,12 @@ fn grid_spec(na: usize, nw: usize) -> TableSpec {
         .with_uniform_nodes(na, nw)
 }
 
-/// An error-controlled reflectance table: 17 × 33 nodes refined to max |ΔR| ≤ `tolerance`.
+/// An error-controlled reflectance table over [W_MIN, W_MAX] (the default range): 17 × 33 nodes
+/// refined to max |ΔR| ≤ `tolerance` (at 1e-2 the default `TableSpec::reflectance()`).
 fn tolerance_spec(tolerance: f64) -> TableSpec {
-    grid_spec(17, 33).with_tolerance(tolerance)
+    assert_eq!(DEFAULT_WAVELENGTH_RANGE_NM, (W_MIN, W_MAX));
+    assert_eq!(DEFAULT_START_NODES, (17, 33));
+    TableSpec::reflectance().with_tolerance(tolerance)
 }
 
 /// The report family of a table built from `spec`.
@@ -325,17 +349,53 @@ impl Method {
             mean_de: None,
             max_de: None,
             bytes: 0,
+            own_check_de: None,
             note: String::new(),
         }
     }
 }
 
+/// The colour conditions of every colour measurement: D65, CIE 1931.
+const ILLUMINANT: fn() -> Illuminant = Illuminant::d65;
+const OBSERVER: Observer = Observer::Cie1931;
+
 fn main() -> Fallible<()> {
     let started = Instant::now();
-    let illuminant = Illuminant::d65();
-    let observer = Observer::Cie1931;
     let mut methods: Vec<Method> = Vec::new();
     let mut notes = String::new();
+    let mut study = study_header()?;
+    for (si, (name, stack)) in stacks()?.into_iter().enumerate() {
+        eprintln!("{name}: angle study");
+        study_rows(&name, &stack, &mut study)?;
+        eprintln!("{name}: queries");
+        let reference = ColourReference::new(&stack, si)?;
+        writeln!(notes, "{}", reference.note(&name))?;
+        direct_method(&name, &stack, &reference, si, &mut methods)?;
+        simd_methods(
+            &name,
+            &stack,
+            &r_queries(&stack, 10 + si as u64)?,
+            si,
+            &mut methods,
+        )?;
+        spectral_table_methods(&name, &stack, &reference, si, &mut methods)?;
+        colour_table_methods(&name, &stack, &reference, &mut methods)?;
+        thickness_colour_methods(&name, &stack, &mut methods)?;
+        bin_methods(&name, &stack, &reference, &mut methods)?;
+        if name != SOAP {
+            rough_methods(&name, &stack, si, &mut methods)?;
+        }
+    }
+    let recommended = recommend(&methods);
+    let seconds = started.elapsed().as_secs_f64();
+    write_report(&methods, &recommended, &notes, &study, seconds)?;
+    plot("docs/images/speed-vs-error.png", &methods)?;
+    println!("{}", json_summary(&methods, &recommended));
+    Ok(())
+}
+
+/// The header of the angular-coordinate study's table.
+fn study_header() -> Fallible<String> {
     let mut study = String::new();
     writeln!(
         study,
@@ -343,214 +403,407 @@ fn main() -> Fallible<()> {
         STUDY_NODES.map(|n| format!("{n} nodes")).join(" | ")
     )?;
     writeln!(study, "|---|---|{}", "---:|".repeat(STUDY_NODES.len()))?;
-    for (si, (name, stack)) in stacks()?.into_iter().enumerate() {
-        eprintln!("{name}: angle study");
-        for (p, errs) in angle_study(&stack)? {
-            writeln!(
-                study,
-                "| {name} | {} | {} |",
-                p.name(),
-                errs.iter()
-                    .map(|e| format!("{e:.2e}"))
-                    .collect::<Vec<_>>()
-                    .join(" | ")
-            )?;
-        }
-        eprintln!("{name}: queries");
-        let rq = r_queries(&stack, 10 + si as u64)?;
+    Ok(study)
+}
+
+/// The study's rows for one stack.
+fn study_rows(name: &str, stack: &Stack, study: &mut String) -> Fallible<()> {
+    for (p, errs) in angle_study(stack)? {
+        let errs: Vec<String> = errs.iter().map(|e| format!("{e:.2e}")).collect();
+        writeln!(study, "| {name} | {} | {} |", p.name(), errs.join(" | "))?;
+    }
+    Ok(())
+}
+
+/// The colour query set of one stack and its converged colour there.
+struct ColourReference {
+    angles: Vec<f64>,
+    /// CIELAB of the converged colour at each angle.
+    labs: Vec<Lab>,
+    white: Xyz,
+    /// The CIE 1 nm sum (the direct path's colour) and its error against the reference.
+    cie1nm: StackColour,
+    cie1nm_de: (f64, f64),
+    cost: usize,
+}
+
+impl ColourReference {
+    fn new(stack: &Stack, si: usize) -> Fallible<Self> {
         let mut rng = ChaCha8Rng::seed_from_u64(100 + si as u64);
         let angles: Vec<f64> = (0..COLOUR_ANGLES)
             .map(|_| rng.gen_range(0.0..1.0))
             .collect();
-        let reference_colour =
-            StackColour::new(&stack, illuminant, observer, reference_sampling())?;
-        let white = reference_colour.white();
-        let reference: Vec<Lab> = angles
+        let reference = StackColour::new(stack, ILLUMINANT(), OBSERVER, reference_sampling())?;
+        let white = reference.white();
+        let labs: Vec<Lab> = angles
             .iter()
-            .map(|&c| reference_colour.reflectance_xyz(c).to_lab(white))
+            .map(|&c| reference.reflectance_xyz(c).to_lab(white))
             .collect();
-        let cie1nm = StackColour::new(&stack, illuminant, observer, Sampling::Cie1nm)?;
-        let (mean_1nm, max_1nm) = colour_de(&reference, &cie1nm, &angles, white);
-        writeln!(
-            notes,
-            "- {name}: the reference colour ({} evaluations per colour) differs from the CIE 1 nm sum by mean ΔE₀₀ {mean_1nm:.4}, max {max_1nm:.4}.",
-            reference_colour.cost()
-        )?;
+        let cie1nm = StackColour::new(stack, ILLUMINANT(), OBSERVER, Sampling::Cie1nm)?;
+        let cie1nm_de = colour_de(&labs, &cie1nm, &angles, white);
+        Ok(Self {
+            angles,
+            labs,
+            white,
+            cie1nm,
+            cie1nm_de,
+            cost: reference.cost(),
+        })
+    }
 
-        // Direct f64 evaluation.
-        let ns_direct = direct_ns(&rq, |s, c| s.reflectance(c).unpolarized());
-        methods.push(Method {
-            ns_per_colour: Some(colour_ns(&cie1nm, &angles)),
-            max_abs_err_r: Some(0.0),
-            mean_de: Some(mean_1nm),
-            max_de: Some(max_1nm),
-            note: "the reference for R; its colour is the CIE 1 nm sum (471 evaluations)".into(),
-            ..Method::timed("direct-f64", &name, "direct", "R(cos,λ)", ns_direct)
-        });
+    /// The convergence note of the report.
+    fn note(&self, name: &str) -> String {
+        let (mean, max) = self.cie1nm_de;
+        format!(
+            "- {name}: the reference colour ({} evaluations per colour) differs from the CIE 1 nm sum by mean ΔE₀₀ {mean:.4}, max {max:.4}.",
+            self.cost
+        )
+    }
 
-        // The batch kernel (SIMD where the CPU has it), f64 and f32, over the same wavelengths and
-        // a fixed set of angles.
-        simd_methods(&name, &stack, &rq, si, &mut methods)?;
+    /// Mean and max ΔE₀₀ of colours (XYZ) at the query angles against the reference.
+    fn de(&self, xyz_at: impl FnMut(f64) -> Xyz) -> (f64, f64) {
+        de_stats(
+            &self.labs,
+            self.angles
+                .iter()
+                .copied()
+                .map(xyz_at)
+                .map(|x| x.to_lab(self.white)),
+        )
+    }
+}
 
-        // Spectral tables: fixed grids and error-controlled builds.
-        let specs = FIXED_GRIDS
-            .iter()
-            .map(|&(na, nw)| (format!("table-{na}x{nw}-linear"), grid_spec(na, nw)))
-            .chain(
-                TOLERANCES
-                    .iter()
-                    .map(|&tol| (format!("table-tol{tol:e}-linear"), tolerance_spec(tol))),
-            );
-        let mut buf = Vec::new();
-        let (query_cos, query_wl): (Vec<f64>, Vec<f64>) =
-            rq.points.iter().map(|&(_, c, w, _)| (c, w)).unzip();
-        let n_r = rq.points.len();
-        let mut lookups = vec![0f32; n_r];
-        for (label, spec) in specs {
-            eprintln!("{name}: {label}");
-            let (table, build_ms) = build_timed(|| SpectralTable::build(&stack, &spec))?;
-            let plane = table.plane(Channel::R)?;
-            let (max_err, worst_c, worst_w) = worst_lookup(&plane, &rq.points);
-            let ns = lookup_ns(&plane, &rq.points);
-            let ns_batch = median_ns(n_r, || {
-                plane.lookup_into(black_box(&query_cos), black_box(&query_wl), &mut lookups);
-                black_box(&lookups);
+/// Direct f64 evaluation: the reference for R; its colour is the CIE 1 nm sum.
+fn direct_method(
+    name: &str,
+    stack: &Stack,
+    reference: &ColourReference,
+    si: usize,
+    methods: &mut Vec<Method>,
+) -> Fallible<()> {
+    let rq = r_queries(stack, 10 + si as u64)?;
+    let ns_direct = direct_ns(&rq, |s, c| s.reflectance(c).unpolarized());
+    let (mean_1nm, max_1nm) = reference.cie1nm_de;
+    methods.push(Method {
+        ns_per_colour: Some(colour_ns(&reference.cie1nm, &reference.angles)),
+        max_abs_err_r: Some(0.0),
+        mean_de: Some(mean_1nm),
+        max_de: Some(max_1nm),
+        note: "the reference for R; its colour is the CIE 1 nm sum (471 evaluations)".into(),
+        ..Method::timed("direct-f64", name, "direct", "R(cos,λ)", ns_direct)
+    });
+    Ok(())
+}
+
+/// Spectral tables: fixed grids and error-controlled builds (the 1e-2 one is the default).
+fn spectral_table_methods(
+    name: &str,
+    stack: &Stack,
+    reference: &ColourReference,
+    si: usize,
+    methods: &mut Vec<Method>,
+) -> Fallible<()> {
+    let rq = r_queries(stack, 10 + si as u64)?;
+    let specs = FIXED_GRIDS
+        .iter()
+        .map(|&(na, nw)| (format!("table-{na}x{nw}-linear"), grid_spec(na, nw)))
+        .chain(
+            TOLERANCES
+                .iter()
+                .map(|&tol| (format!("table-tol{tol:e}-linear"), tolerance_spec(tol))),
+        );
+    for (label, spec) in specs {
+        eprintln!("{name}: {label}");
+        let (table, build_ms) = build_timed(|| SpectralTable::build(stack, &spec))?;
+        methods.push(spectral_table_row(
+            name, label, &spec, &table, build_ms, &rq, reference,
+        )?);
+    }
+    Ok(())
+}
+
+/// The row of one spectral table: its lookups timed and checked on the query sets.
+fn spectral_table_row(
+    name: &str,
+    label: String,
+    spec: &TableSpec,
+    table: &SpectralTable,
+    build_ms: f64,
+    rq: &RQueries,
+    reference: &ColourReference,
+) -> Fallible<Method> {
+    let plane = table.plane(Channel::R)?;
+    let (max_err, worst_c, worst_w) = worst_lookup(&plane, &rq.points);
+    let ns = lookup_ns(&plane, &rq.points);
+    let ns_batch = batch_lookup_ns(&plane, rq);
+    let ns_hero = hero_ns(&plane, rq);
+    let (mean_de, max_de, ns_colour) = table_colour_stats(&plane, table, reference)?;
+    let (na, nw) = node_counts(table);
+    let label = sized_label(label, spec.grid.tolerance.is_some(), || {
+        format!("{na}x{nw}")
+    });
+    let uniform = table.angle_axis().is_uniform() && table.wavelength_axis().is_uniform();
+    let default = if *spec == TableSpec::reflectance() {
+        " (= the default TableSpec::reflectance())"
+    } else {
+        ""
+    };
+    Ok(Method {
+        ns_batch: Some(ns_batch),
+        ns_per_colour: Some(ns_colour),
+        max_abs_err_r: Some(max_err),
+        mean_de: Some(mean_de),
+        max_de: Some(max_de),
+        bytes: table.bytes(),
+        note: format!(
+            "{na}×{nw} nodes{}{default}, built in {build_ms:.0} ms; worst at θ = {:.1}°, λ = {worst_w:.0} nm; hero hit (one lookup_hero of 4 λ): {ns_hero:.1} ns; colour = one lookup_spectrum_into ({nw} values) + dot product",
+            if uniform { "" } else { " (non-uniform)" },
+            worst_c.acos().to_degrees()
+        ),
+        ..Method::timed(label, name, table_family(spec), "R(cos,λ)", ns)
+    })
+}
+
+/// Median ns per lookup through one `lookup_into` call over the whole query set.
+fn batch_lookup_ns(plane: &Plane<'_>, rq: &RQueries) -> f64 {
+    let (cos, wl): (Vec<f64>, Vec<f64>) = rq.points.iter().map(|&(_, c, w, _)| (c, w)).unzip();
+    let mut out = vec![0f32; cos.len()];
+    median_ns(cos.len(), || {
+        plane.lookup_into(black_box(&cos), black_box(&wl), &mut out);
+        black_box(&out);
+    })
+}
+
+/// Median ns per hit of `lookup_hero` with 4 wavelengths λ₀ + k·117.5 nm (wrapped into
+/// W_MIN–W_MAX) at each query's (cos θ₀, λ₀).
+fn hero_ns(plane: &Plane<'_>, rq: &RQueries) -> f64 {
+    let hits: Vec<(f64, [f64; 4])> = rq
+        .points
+        .iter()
+        .map(|&(_, c, w, _)| {
+            let set = std::array::from_fn(|k| {
+                W_MIN + (w - W_MIN + k as f64 * (W_MAX - W_MIN) / 4.0) % (W_MAX - W_MIN)
             });
-            let nodes = table.wavelength_axis().nodes().to_vec();
-            let weights = SpectralWeights::for_samples_integrated(&nodes, illuminant, observer)?;
-            buf.resize(nodes.len(), 0.0);
-            let mut spectrum = vec![0f32; nodes.len()];
-            let (mean_de, max_de) = de_stats(
-                &reference,
-                angles.iter().map(|&c| {
-                    table_colour(&plane, &weights, c, (&mut spectrum, &mut buf)).to_lab(white)
-                }),
-            );
-            let ns_colour = median_ns(angles.len(), || {
-                for &c in &angles {
-                    black_box(table_colour(
-                        &plane,
-                        &weights,
-                        black_box(c),
-                        (&mut spectrum, &mut buf),
-                    ));
-                }
-            });
-            let (na, nw) = node_counts(&table);
-            let label = sized_label(label, spec.grid.tolerance.is_some(), || {
-                format!("{na}x{nw}")
-            });
-            methods.push(Method {
-                ns_batch: Some(ns_batch),
-                ns_per_colour: Some(ns_colour),
-                max_abs_err_r: Some(max_err),
-                mean_de: Some(mean_de),
-                max_de: Some(max_de),
-                bytes: table.bytes(),
-                note: format!(
-                    "{na}×{nw} nodes{}, built in {build_ms:.0} ms; worst at θ = {:.1}°, λ = {worst_w:.0} nm; colour = one lookup_spectrum_into ({nw} values) + dot product",
-                    if table.angle_axis().is_uniform() && table.wavelength_axis().is_uniform() {
-                        ""
-                    } else {
-                        " (non-uniform)"
-                    },
-                    worst_c.acos().to_degrees()
-                ),
-                ..Method::timed(label, &name, table_family(&spec), "R(cos,λ)", ns)
-            });
+            (c, set)
+        })
+        .collect();
+    median_ns(hits.len(), || {
+        let mut acc = 0f32;
+        for &(c, set) in &hits {
+            acc += plane.lookup_hero(black_box(c), set).iter().sum::<f32>();
         }
+        black_box(acc);
+    })
+}
 
-        // 1-D colour tables from the converged band-averaged colour: their error is the table's own.
-        let colour94 = StackColour::new(&stack, illuminant, observer, reference_sampling())?
-            .with_adaptation(Adaptation::BradfordToD65);
-        let colour_specs = COLOUR_NODES
-            .iter()
-            .map(|&n| (format!("colour-table-{n}"), ColourTableSpec::reflectance(n)))
-            .chain(std::iter::once((
+/// Mean and max ΔE₀₀ of the colour made from a spectral table, and ns per such colour.
+fn table_colour_stats(
+    plane: &Plane<'_>,
+    table: &SpectralTable,
+    reference: &ColourReference,
+) -> Fallible<(f64, f64, f64)> {
+    let nodes = table.wavelength_axis().nodes().to_vec();
+    let weights = SpectralWeights::for_samples_integrated(&nodes, ILLUMINANT(), OBSERVER)?;
+    let mut buf = vec![0.0; nodes.len()];
+    let mut spectrum = vec![0f32; nodes.len()];
+    let (mean_de, max_de) =
+        reference.de(|c| table_colour(plane, &weights, c, (&mut spectrum, &mut buf)));
+    let ns_colour = median_ns(reference.angles.len(), || {
+        for &c in &reference.angles {
+            black_box(table_colour(
+                plane,
+                &weights,
+                black_box(c),
+                (&mut spectrum, &mut buf),
+            ));
+        }
+    });
+    Ok((mean_de, max_de, ns_colour))
+}
+
+/// 1-D colour tables: fixed node counts and ΔE-controlled builds, from the converged colour
+/// (their error is the table's own) and from the 32 bands the docs show.
+fn colour_table_methods(
+    name: &str,
+    stack: &Stack,
+    reference: &ColourReference,
+    methods: &mut Vec<Method>,
+) -> Fallible<()> {
+    let colour94 = StackColour::new(stack, ILLUMINANT(), OBSERVER, reference_sampling())?
+        .with_adaptation(Adaptation::BradfordToD65);
+    let colour32 = StackColour::new(stack, ILLUMINANT(), OBSERVER, bands32())?
+        .with_adaptation(Adaptation::BradfordToD65);
+    let specs = COLOUR_NODES
+        .iter()
+        .map(|&n| {
+            (
+                format!("colour-table-{n}"),
+                ColourTableSpec::reflectance(n),
+                &colour94,
+            )
+        })
+        .chain([
+            (
                 "colour-table-tol0.5".to_string(),
                 ColourTableSpec::reflectance(9).with_tolerance_de2000(0.5),
-            )));
-        for (label, spec) in colour_specs {
+                &colour94,
+            ),
+            (
+                RECOMMENDED.to_string(),
+                ColourTableSpec::recommended(),
+                &colour94,
+            ),
+            (
+                "colour-table-32-bands32".to_string(),
+                ColourTableSpec::reflectance(32),
+                &colour32,
+            ),
+            (
+                format!("{RECOMMENDED}-bands32"),
+                ColourTableSpec::recommended(),
+                &colour32,
+            ),
+        ]);
+    for (label, spec, colour) in specs {
+        eprintln!("{name}: {label}");
+        let sampling = if std::ptr::eq(colour, &colour94) {
+            "94 band-averaged bins"
+        } else {
+            "32 band-averaged bins (default options)"
+        };
+        methods.push(colour_table_row(
+            name, label, &spec, colour, sampling, reference,
+        )?);
+    }
+    Ok(())
+}
+
+/// The row of one colour table built from `colour` (`sampling` names its spectral sampling).
+fn colour_table_row(
+    name: &str,
+    label: String,
+    spec: &ColourTableSpec,
+    colour: &StackColour,
+    sampling: &str,
+    reference: &ColourReference,
+) -> Fallible<Method> {
+    let (table, build_ms) = build_timed(|| ColourTable::build(colour, spec))?;
+    let n = table.axis().len();
+    let (mean_de, max_de) = reference.de(|c| Xyz::from(table.lookup_xyz(c)));
+    let angles = &reference.angles;
+    let ns = median_ns(angles.len() * 64, || {
+        let mut acc = 0f32;
+        for _ in 0..64 {
+            for &c in angles {
+                acc += table.lookup_linear_srgb(black_box(c)).g;
+            }
+        }
+        black_box(acc);
+    });
+    let mut rgb = vec![LinearSrgb32::default(); angles.len()];
+    let ns_batch = median_ns(angles.len() * 64, || {
+        for _ in 0..64 {
+            table.lookup_linear_srgb_into(black_box(angles), &mut rgb);
+            black_box(&rgb);
+        }
+    });
+    let label = sized_label(label, spec.tolerance_de2000.is_some(), || n.to_string());
+    Ok(Method {
+        ns_batch: Some(ns_batch),
+        ns_per_colour: Some(ns),
+        mean_de: Some(mean_de),
+        max_de: Some(max_de),
+        bytes: table.bytes(),
+        note: format!(
+            "linear sRGB + XYZ at {n} cos θ₀ nodes from {sampling} ({} evaluations per node), built in {build_ms:.0} ms; build's own midpoint check: max ΔE₀₀ {:.3}",
+            colour.cost(),
+            table.report().max_de2000
+        ),
+        own_check_de: Some(table.report().max_de2000),
+        ..Method::timed(label, name, "colour table", "colour(cos)", ns)
+    })
+}
+
+/// The colour table over (cos θ₀ × thickness scale 0.5–1.5), 65 × 65 nodes from the 32 bands:
+/// its own midpoint check over 0–90° and over 0–85°.
+fn thickness_colour_methods(name: &str, stack: &Stack, methods: &mut Vec<Method>) -> Fallible<()> {
+    for max_deg in [90.0, 85.0] {
+        let label = format!("thickness-colour-table-65x65-0-{max_deg:.0}deg");
+        eprintln!("{name}: {label}");
+        let spec = ThicknessColourTableSpec::reflectance(65, (0.5, 1.5), 65)
+            .with_angle_range_deg(0.0, max_deg);
+        let (table, build_ms) = build_timed(|| {
+            ThicknessColourTable::build(
+                stack,
+                ILLUMINANT(),
+                OBSERVER,
+                bands32(),
+                Adaptation::BradfordToD65,
+                &spec,
+            )
+        })?;
+        let mut rng = ChaCha8Rng::seed_from_u64(400);
+        let queries: Vec<(f64, f64)> = (0..4096)
+            .map(|_| (rng.gen_range(0.0..1.0), rng.gen_range(0.5..1.5)))
+            .collect();
+        let ns = median_ns(queries.len(), || {
+            let mut acc = 0f32;
+            for &(c, s) in &queries {
+                acc += table.lookup_linear_srgb(black_box(c), s).g;
+            }
+            black_box(acc);
+        });
+        let r = table.report();
+        methods.push(Method {
+            ns_per_colour: Some(ns),
+            mean_de: Some(r.mean_de2000),
+            max_de: Some(r.max_de2000),
+            own_check_de: Some(r.max_de2000),
+            bytes: table.bytes(),
+            note: format!(
+                "colour over cos θ₀ (0–{max_deg:.0}°) × thickness scale 0.5–1.5, 65 × 65 nodes from 32 band-averaged bins ({} sub-samples per bin at every scale), built in {build_ms:.0} ms; ΔE₀₀ columns are the build's own midpoint check (worst at θ = {:.1}°, scale {:.3}), not against the converged colour",
+                r.subsamples_per_bin.unwrap_or(0),
+                r.worst_cos_theta.acos().to_degrees(),
+                r.worst_scale
+            ),
+            ..Method::timed(label, name, "colour table", "colour(cos,s)", ns)
+        });
+    }
+    Ok(())
+}
+
+/// Direct colour from spectral bins (the colour module), against the converged colour.
+fn bin_methods(
+    name: &str,
+    stack: &Stack,
+    reference: &ColourReference,
+    methods: &mut Vec<Method>,
+) -> Fallible<()> {
+    for &bins in &BIN_COUNTS {
+        for (label, sampling) in [
+            (
+                format!("bins-{bins}-band-averaged"),
+                Sampling::Bands(bins, BandOptions::default()),
+            ),
+            (
+                format!("bins-{bins}-bin-means"),
+                Sampling::BinMeans(bins, BandOptions::default()),
+            ),
+            (format!("bins-{bins}-point-samples"), Sampling::Points(bins)),
+        ] {
             eprintln!("{name}: {label}");
-            let (table, build_ms) = build_timed(|| ColourTable::build(&colour94, &spec))?;
-            let n = table.axis().len();
-            let (mean_de, max_de) = de_stats(
-                &reference,
-                angles
-                    .iter()
-                    .map(|&c| Xyz::from(table.lookup_xyz(c)).to_lab(white)),
-            );
-            let ns = median_ns(angles.len() * 64, || {
-                let mut acc = 0.0f32;
-                for _ in 0..64 {
-                    for &c in &angles {
-                        acc += table.lookup_linear_srgb(black_box(c)).g;
-                    }
-                }
-                black_box(acc);
-            });
-            let mut rgb = vec![LinearSrgb32::default(); angles.len()];
-            let ns_batch = median_ns(angles.len() * 64, || {
-                for _ in 0..64 {
-                    table.lookup_linear_srgb_into(black_box(&angles), &mut rgb);
-                    black_box(&rgb);
-                }
-            });
-            let label = sized_label(label, spec.tolerance_de2000.is_some(), || n.to_string());
+            let colour = StackColour::new(stack, ILLUMINANT(), OBSERVER, sampling)?;
+            let (mean_de, max_de) = reference.de(|c| colour.reflectance_xyz(c));
+            let ns = colour_ns(&colour, &reference.angles);
             methods.push(Method {
-                ns_batch: Some(ns_batch),
                 ns_per_colour: Some(ns),
                 mean_de: Some(mean_de),
                 max_de: Some(max_de),
-                bytes: table.bytes(),
-                note: format!(
-                    "linear sRGB + XYZ at {n} cos θ₀ nodes from 94 band-averaged bins ({} evaluations per node), built in {build_ms:.0} ms; build's own midpoint check: max ΔE₀₀ {:.3}",
-                    colour94.cost(),
-                    table.report().max_de2000
-                ),
-                ..Method::timed(label, &name, "colour table", "colour(cos)", ns)
+                note: format!("{} stack evaluations per colour", colour.cost()),
+                ..Method::timed(label, name, "spectral bins (direct)", "colour(cos)", ns)
             });
         }
-
-        // Direct colour from spectral bins (the colour module).
-        for &bins in &BIN_COUNTS {
-            for (label, sampling) in [
-                (
-                    format!("bins-{bins}-band-averaged"),
-                    Sampling::Bands(bins, BandOptions::default()),
-                ),
-                (
-                    format!("bins-{bins}-bin-means"),
-                    Sampling::BinMeans(bins, BandOptions::default()),
-                ),
-                (format!("bins-{bins}-point-samples"), Sampling::Points(bins)),
-            ] {
-                eprintln!("{name}: {label}");
-                let colour = StackColour::new(&stack, illuminant, observer, sampling)?;
-                let (mean_de, max_de) = colour_de(&reference, &colour, &angles, white);
-                let ns = colour_ns(&colour, &angles);
-                methods.push(Method {
-                    ns_per_colour: Some(ns),
-                    mean_de: Some(mean_de),
-                    max_de: Some(max_de),
-                    note: format!("{} stack evaluations per colour", colour.cost()),
-                    ..Method::timed(label, &name, "spectral bins (direct)", "colour(cos)", ns)
-                });
-            }
-        }
-        rough_methods(&name, &stack, si, &mut methods)?;
     }
-
-    let recommended = recommend(&methods);
-    write_report(
-        &methods,
-        &recommended,
-        &notes,
-        &study,
-        started.elapsed().as_secs_f64(),
-    )?;
-    plot("docs/images/speed-vs-error.png", &methods)?;
-    println!("{}", json_summary(&methods, &recommended));
     Ok(())
 }
 
@@ -629,12 +882,23 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
     let stack = multifilm::paper::roughened(smooth.clone())?;
     let rname = format!("{name}-rough");
     let mut rng = ChaCha8Rng::seed_from_u64(200 + si as u64);
+    kr_methods(&rname, &stack, &mut rng, methods)?;
+    kd_methods(&rname, &stack, &mut rng, methods)
+}
+
+/// k_r directly and from spectral tables (fixed and error-controlled).
+fn kr_methods(
+    rname: &str,
+    stack: &Stack,
+    rng: &mut ChaCha8Rng,
+    methods: &mut Vec<Method>,
+) -> Fallible<()> {
     // k_r queries: 200 wavelengths × 64 angles.
     let kr = queries(
-        &mut rng,
+        rng,
         200,
         64,
-        |w| RoughSample::from_stack(&stack, w),
+        |w| RoughSample::from_stack(stack, w),
         |s, c| s.kr(c),
     )?;
     methods.push(Method {
@@ -642,13 +906,13 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
         note: "RoughSample::kr (Eqs. 9, 10, 5): the reference for k_r".into(),
         ..Method::timed(
             "direct-kr-f64",
-            &rname,
+            rname,
             "direct",
             "k_r(cos,λ)",
             direct_ns(&kr, RoughSample::kr),
         )
     });
-    let source = RoughSpecular(&stack);
+    let source = RoughSpecular(stack);
     let specs = [
         ("kr-table-90x95-linear", grid_spec(90, 95)),
         ("kr-table-256x377-linear", grid_spec(256, 377)),
@@ -668,17 +932,26 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
             max_abs_err_r: Some(max_err),
             bytes: table.bytes(),
             note: format!("{na}×{nw} nodes, built in {build_ms:.0} ms"),
-            ..Method::timed(label, &rname, table_family(&spec), "k_r(cos,λ)", ns)
+            ..Method::timed(label, rname, table_family(&spec), "k_r(cos,λ)", ns)
         });
     }
-    // k_d queries: 64 wavelengths × 64 (light, view, azimuth).
+    Ok(())
+}
+
+/// k_d directly and from the factor tables: 64 wavelengths × 64 (light, view, azimuth).
+fn kd_methods(
+    rname: &str,
+    stack: &Stack,
+    rng: &mut ChaCha8Rng,
+    methods: &mut Vec<Method>,
+) -> Fallible<()> {
     let form = DiffuseForm::Reciprocal;
     let mut kd_samples = Vec::new();
     let mut kd_points = Vec::new();
     for i in 0..64 {
         let w = rng.gen_range(W_MIN..W_MAX);
-        let s = RoughSample::from_stack(&stack, w)?;
-        let seed = Seed::new(&stack, w)?;
+        let s = RoughSample::from_stack(stack, w)?;
+        let seed = Seed::new(stack, w)?;
         for _ in 0..64 {
             let (cl, cv, ca): (f64, f64, f64) = (
                 rng.gen_range(0.0..1.0),
@@ -700,7 +973,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
     methods.push(Method {
         max_abs_err_r: Some(0.0),
         note: format!("RoughSample::kd, Reciprocal form (Eqs. 15–17); largest k_d in the query set {kd_max:.3} 1/sr"),
-        ..Method::timed("direct-kd-f64", &rname, "direct", "k_d(l,v,φ,λ)", ns)
+        ..Method::timed("direct-kd-f64", rname, "direct", "k_d(l,v,φ,λ)", ns)
     });
     let specs = [
         ("kd-factors-90x95-linear", grid_spec(90, 95)),
@@ -708,7 +981,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
     ];
     for (label, spec) in specs {
         eprintln!("{rname}: {label}");
-        let (tables, build_ms) = build_timed(|| DiffuseFactors::build(&stack, form, &spec.grid))?;
+        let (tables, build_ms) = build_timed(|| DiffuseFactors::build(stack, form, &spec.grid))?;
         let max_err = kd_points
             .iter()
             .map(|&(i, cl, cv, ca, w, kd)| (tables.kd(&kd_samples[i].1, cl, cv, ca, w) - kd).abs())
@@ -728,7 +1001,7 @@ fn rough_methods(name: &str, smooth: &Stack, si: usize, methods: &mut Vec<Method
             max_abs_err_r: Some(max_err),
             bytes: tables.bytes(),
             note: format!("two factor tables (s, p each) + the He–Torrance seed evaluated directly; max \\|Δk_d\\| in 1/sr; built in {build_ms:.0} ms"),
-            ..Method::timed(label, &rname, table_family(&spec), "k_d(l,v,φ,λ)", ns)
+            ..Method::timed(label, rname, table_family(&spec), "k_d(l,v,φ,λ)", ns)
         });
     }
     Ok(())
@@ -741,22 +1014,83 @@ struct Recommendation {
     why: String,
 }
 
-fn worst_over_stacks(methods: &[Method], name_prefix: &str, f: impl Fn(&Method) -> f64) -> f64 {
+/// Whether `m` is a row of the method family `family` (its name, or its name and a size).
+fn in_family(m: &Method, family: &str) -> bool {
+    m.name == family
+        || m.name
+            .strip_prefix(family)
+            .is_some_and(|r| r.starts_with(" ("))
+}
+
+/// The largest `f` over the rows of `family` (all stacks).
+fn worst_over_stacks(methods: &[Method], family: &str, f: impl Fn(&Method) -> f64) -> f64 {
     methods
         .iter()
-        .filter(|m| m.name.starts_with(name_prefix))
+        .filter(|m| in_family(m, family))
         .map(f)
         .fold(0.0, f64::max)
 }
 
 fn recommend(methods: &[Method]) -> Recommendation {
-    // RGB: the smallest colour table whose max ΔE00 over all three stacks is below 1.
-    let rgb = COLOUR_NODES
-        .iter()
-        .map(|n| format!("colour-table-{n}"))
-        .find(|name| worst_over_stacks(methods, name, |m| m.max_de.unwrap_or(f64::INFINITY)) < 1.0)
-        .unwrap_or_else(|| format!("colour-table-{}", COLOUR_NODES[COLOUR_NODES.len() - 1]));
-    // Spectral: the cheapest (bytes, worst stack) table meeting max |ΔR| ≤ 1e-2 on every stack.
+    let (rgb, rgb_why) = rgb_recommendation(methods);
+    let (spectral, spectral_why) = spectral_recommendation(methods);
+    let batch_ns = worst_over_stacks(methods, "direct-batch-f32", |m| m.ns_per_eval);
+    let batch_err = worst_over_stacks(methods, "direct-batch-f32", |m| {
+        m.max_abs_err_r.unwrap_or(f64::INFINITY)
+    });
+    let why = format!(
+        "{rgb_why} {spectral_why} A renderer that can batch many angles per wavelength can skip \
+         tables: the batch kernel in f32 (direct-batch-f32) took at most {batch_ns:.1} ns per R \
+         with max |ΔR| {batch_err:.1e} in this run."
+    );
+    Recommendation { rgb, spectral, why }
+}
+
+/// RGB: the ΔE-controlled colour table, if its own check holds ≤ 1 under both samplings on every
+/// stack and it is within ΔE₀₀ 1 of the converged colour; else the smallest fixed table that is.
+fn rgb_recommendation(methods: &[Method]) -> (String, String) {
+    let bands32 = format!("{RECOMMENDED}-bands32");
+    let own = |f: &str| worst_over_stacks(methods, f, |m| m.own_check_de.unwrap_or(f64::INFINITY));
+    let against = |f: &str| worst_over_stacks(methods, f, |m| m.max_de.unwrap_or(f64::INFINITY));
+    let nodes = |f: &str| {
+        methods
+            .iter()
+            .filter(|m| in_family(m, f))
+            .map(|m| m.bytes / 32)
+            .fold(0, usize::max)
+    };
+    let fixed32 = own("colour-table-32-bands32");
+    let holds = own(RECOMMENDED).max(own(&bands32)) <= 1.0 && against(RECOMMENDED) < 1.0;
+    let rgb = if holds {
+        RECOMMENDED.to_string()
+    } else {
+        COLOUR_NODES
+            .iter()
+            .map(|n| format!("colour-table-{n}"))
+            .find(|f| against(f) < 1.0 && own(f) <= 1.0)
+            .unwrap_or_else(|| format!("colour-table-{}", COLOUR_NODES[COLOUR_NODES.len() - 1]))
+    };
+    let ns = worst_over_stacks(methods, &rgb, |m| m.ns_per_eval);
+    let batch = worst_over_stacks(methods, &rgb, |m| m.ns_batch.unwrap_or(f64::NAN));
+    let why = format!(
+        "RGB renderer: {rgb} (`ColourTableSpec::recommended()`: ΔE₀₀-controlled to 1, from 33 \
+         nodes) meets its tolerance under the sampling it is given: its own midpoint check is at \
+         most {:.2} from the converged colour and {:.2} from the 32 bands the docs show, on all \
+         four stacks, with at most {} nodes; a fixed 32-node table does not (its own check reaches \
+         {fixed32:.2} with the 32 bands). Against the converged colour it is within ΔE₀₀ {:.2}. \
+         It costs at most {ns:.1} ns per colour in this run ({batch:.1} ns batched), is \
+         tabulated from band-averaged spectra, so thick films do not alias, and is the cheapest \
+         path by far.",
+        own(RECOMMENDED),
+        own(&bands32),
+        nodes(RECOMMENDED).max(nodes(&bands32)),
+        against(RECOMMENDED),
+    );
+    (rgb, why)
+}
+
+/// Spectral: the cheapest (bytes, worst stack) table meeting max |ΔR| ≤ 1e-2 on every stack.
+fn spectral_recommendation(methods: &[Method]) -> (String, String) {
     let mut best: Option<(usize, String)> = None;
     let families: Vec<String> = FIXED_GRIDS
         .iter()
@@ -767,7 +1101,7 @@ fn recommend(methods: &[Method]) -> Recommendation {
         let err = worst_over_stacks(methods, &f, |m| m.max_abs_err_r.unwrap_or(f64::INFINITY));
         let bytes = methods
             .iter()
-            .filter(|m| m.name.starts_with(&f))
+            .filter(|m| in_family(m, &f))
             .map(|m| m.bytes)
             .max()
             .unwrap_or(usize::MAX);
@@ -776,35 +1110,21 @@ fn recommend(methods: &[Method]) -> Recommendation {
         }
     }
     let spectral = best.map_or("none met 1e-2".to_string(), |(_, f)| f);
-    let rgb_de = worst_over_stacks(methods, &rgb, |m| m.max_de.unwrap_or(0.0));
-    let rgb_ns = worst_over_stacks(methods, &rgb, |m| m.ns_per_eval);
-    let rgb_batch = worst_over_stacks(methods, &rgb, |m| m.ns_batch.unwrap_or(f64::NAN));
     let (gna, gnw) = FIXED_GRIDS[FIXED_GRIDS.len() - 1];
     let biggest = format!("table-{gna}x{gnw}-linear");
     let biggest_err = worst_over_stacks(methods, &biggest, |m| m.max_abs_err_r.unwrap_or(0.0));
-    let spectral_bytes = worst_over_stacks(methods, &spectral, |m| m.bytes as f64);
-    let spectral_ns = worst_over_stacks(methods, &spectral, |m| m.ns_per_eval);
-    let spectral_batch = worst_over_stacks(methods, &spectral, |m| m.ns_batch.unwrap_or(f64::NAN));
-    let batch_ns = worst_over_stacks(methods, "direct-batch-f32", |m| m.ns_per_eval);
-    let batch_err = worst_over_stacks(methods, "direct-batch-f32", |m| {
-        m.max_abs_err_r.unwrap_or(f64::INFINITY)
-    });
+    let bytes = worst_over_stacks(methods, &spectral, |m| m.bytes as f64);
+    let ns = worst_over_stacks(methods, &spectral, |m| m.ns_per_eval);
+    let batch = worst_over_stacks(methods, &spectral, |m| m.ns_batch.unwrap_or(f64::NAN));
     let why = format!(
-        "RGB renderer: {rgb} is the smallest 1-D colour table with max ΔE00 < 1 on all three stacks \
-         (worst {rgb_de:.2}), at most {rgb_ns:.1} ns per colour in this run \
-         ({rgb_batch:.1} ns batched); it is tabulated from \
-         band-averaged spectra, so thick films do not alias, and it is the cheapest path by far. \
-         Spectral renderer: {spectral} is the smallest table tried with max |ΔR| <= 1e-2 on all \
-         three stacks (at most {spectral_bytes:.0} bytes, {spectral_ns:.1} ns per lookup, \
-         {spectral_batch:.1} ns batched); no uniform \
-         grid tried gets there (the largest, {biggest}, has max |ΔR| {biggest_err:.2}), because \
-         the stacks' sharpest features are narrow and local, near grazing incidence (see the \
-         'worst at' notes), which is where the per-axis refinement puts its nodes. A renderer that \
-         can batch many angles per wavelength can skip tables: the batch kernel in f32 \
-         (direct-batch-f32) took at most {batch_ns:.1} ns per R with max |ΔR| {batch_err:.1e} in \
-         this run."
+        "Spectral renderer: {spectral} is the smallest table tried with max |ΔR| <= 1e-2 on all \
+         four stacks (at most {bytes:.0} bytes, {ns:.1} ns per lookup, {batch:.1} ns batched; \
+         the hero-hit time is in its notes); no uniform grid tried gets there (the largest, \
+         {biggest}, has max |ΔR| {biggest_err:.2}), because the stacks' sharpest features are \
+         narrow and local, near grazing incidence (see the 'worst at' notes), which is where the \
+         per-axis refinement puts its nodes."
     );
-    Recommendation { rgb, spectral, why }
+    (spectral, why)
 }
 
 fn fmt_opt(v: Option<f64>, prec: usize) -> String {
@@ -817,6 +1137,17 @@ fn fmt_opt(v: Option<f64>, prec: usize) -> String {
     })
 }
 
+/// The report's sections, in order.
+const SECTIONS: [&str; 7] = [
+    "teapot",
+    "cylinder",
+    "sphere",
+    SOAP,
+    "teapot-rough",
+    "cylinder-rough",
+    "sphere-rough",
+];
+
 fn write_report(
     methods: &[Method],
     rec: &Recommendation,
@@ -825,6 +1156,19 @@ fn write_report(
     seconds: f64,
 ) -> Fallible<()> {
     let mut md = String::new();
+    report_intro(&mut md, seconds)?;
+    writeln!(md, "Convergence of the colour reference:\n\n{notes}")?;
+    for stack in SECTIONS {
+        report_section(&mut md, stack, methods)?;
+    }
+    report_tail(&mut md, study, rec)?;
+    std::fs::create_dir_all("docs")?;
+    std::fs::write("docs/speed-vs-error.md", md)?;
+    Ok(())
+}
+
+/// The title, the stacks and how everything was measured.
+fn report_intro(md: &mut String, seconds: f64) -> Fallible<()> {
     writeln!(
         md,
         "# Speed against error: reflectance and colour of the Table 1 stacks\n"
@@ -835,7 +1179,8 @@ fn write_report(
          The stacks are the paper's Table 1 (Hirayama et al. 2000, Fig. 9), smooth, with the \
          library's metals (Ag, Al, Au, Cu: McPeak 2015; Si: Green 2008) and dielectrics A (n = 1.4) \
          and B (n = 2.0); the `-rough` sections add the rough substrate of Fig. 9(b) \
-         (σ₀ = 50 nm, τ = 300 nm). This run took {seconds:.0} s.\n"
+         (σ₀ = 50 nm, τ = 300 nm); the `{SOAP}` section is a 500 nm water film in air (lossless, \
+         the hardest case at grazing incidence). This run took {seconds:.0} s.\n"
     )?;
     writeln!(
         md,
@@ -845,50 +1190,53 @@ fn write_report(
          observer); ΔE₀₀ against a converged colour (94 band-averaged 5 nm bins, 32 sub-samples per \
          fringe period). Spectral tables give a colour by looking up their whole spectrum at the \
          angle (`Plane::lookup_spectrum_into`, the values at the wavelength nodes) and \
-         integrating the piecewise-linear spectrum against the CIE products. Times are the median \
+         integrating the piecewise-linear spectrum against the CIE products. Colour tables are \
+         built from the converged colour (their error is then the table's own) and, in the \
+         `-bands32` rows, from the 32 band-averaged bins the docs show. Times are the median \
          over {PASSES} passes over the query set, in ns per evaluation on this machine (release \
          build, one thread); the machine is shared, so absolute times vary between runs, their \
          ratios much less. \"ns/eval\" is one call per evaluation (`Plane::lookup`, \
          `ColourTable::lookup_linear_srgb`), as a renderer shading one hit at a time makes; \
          \"ns/eval batched\" is the same lookups through one batch call over the whole query set \
          (`Plane::lookup_into`, `ColourTable::lookup_linear_srgb_into`: explicit gathers on \
-         AVX2/AVX-512, bit-identical results). Bytes are what the table holds (values, axes, index \
-         maps).\n",
+         AVX2/AVX-512, bit-identical results); a spectral table's \"hero hit\" is one \
+         `Plane::lookup_hero` of 4 wavelengths λ₀ + k·117.5 nm at a query's (cos θ₀, λ₀). Bytes \
+         are what the table holds (values, axes, index maps).\n",
         R_WAVELENGTHS * R_ANGLES
     )?;
-    writeln!(md, "Convergence of the colour reference:\n\n{notes}")?;
-    for stack in [
-        "teapot",
-        "cylinder",
-        "sphere",
-        "teapot-rough",
-        "cylinder-rough",
-        "sphere-rough",
-    ] {
-        writeln!(md, "## {stack}\n")?;
+    Ok(())
+}
+
+/// One stack's table of methods.
+fn report_section(md: &mut String, stack: &str, methods: &[Method]) -> Fallible<()> {
+    writeln!(md, "## {stack}\n")?;
+    writeln!(
+        md,
+        "| method | one evaluation | ns/eval | ns/eval batched | ns/colour | max \\|ΔR\\| | mean ΔE₀₀ | max ΔE₀₀ | bytes | notes |"
+    )?;
+    writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---:|---|")?;
+    for m in methods.iter().filter(|m| m.stack == stack) {
         writeln!(
             md,
-            "| method | one evaluation | ns/eval | ns/eval batched | ns/colour | max \\|ΔR\\| | mean ΔE₀₀ | max ΔE₀₀ | bytes | notes |"
+            "| {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} |",
+            m.name,
+            m.unit,
+            m.ns_per_eval,
+            m.ns_batch.map_or("–".into(), |v| format!("{v:.1}")),
+            m.ns_per_colour.map_or("–".into(), |v| format!("{v:.0}")),
+            fmt_opt(m.max_abs_err_r, 4),
+            fmt_opt(m.mean_de, 3),
+            fmt_opt(m.max_de, 3),
+            m.bytes,
+            m.note
         )?;
-        writeln!(md, "|---|---|---:|---:|---:|---:|---:|---:|---:|---|")?;
-        for m in methods.iter().filter(|m| m.stack == stack) {
-            writeln!(
-                md,
-                "| {} | {} | {:.1} | {} | {} | {} | {} | {} | {} | {} |",
-                m.name,
-                m.unit,
-                m.ns_per_eval,
-                m.ns_batch.map_or("–".into(), |v| format!("{v:.1}")),
-                m.ns_per_colour.map_or("–".into(), |v| format!("{v:.0}")),
-                fmt_opt(m.max_abs_err_r, 4),
-                fmt_opt(m.mean_de, 3),
-                fmt_opt(m.max_de, 3),
-                m.bytes,
-                m.note
-            )?;
-        }
-        writeln!(md)?;
     }
+    writeln!(md)?;
+    Ok(())
+}
+
+/// The plot, the angular-coordinate study, what is not measured and the recommendation.
+fn report_tail(md: &mut String, study: &str, rec: &Recommendation) -> Fallible<()> {
     writeln!(
         md,
         "![ns per evaluation against error](images/speed-vs-error.png)\n"
@@ -907,7 +1255,9 @@ fn write_report(
         "- Colour of the rough stacks: the colour module's `StackColour` evaluates smooth stacks, so \
          the rough sections report k_r and k_d only (`-rough` rows; k_d errors are in 1/sr, not in \
          the plot).\n\
-         - The batch kernel's colour path: `direct-batch-*` rows give R only.\n"
+         - The batch kernel's colour path: `direct-batch-*` rows give R only.\n\
+         - The thickness colour tables against the converged colour: their ΔE₀₀ columns are their \
+         own midpoint checks.\n"
     )?;
     writeln!(md, "## Recommended setting for a renderer\n")?;
     writeln!(
@@ -915,8 +1265,6 @@ fn write_report(
         "- RGB: **{}**.\n- Spectral: **{}**.\n\n{}\n",
         rec.rgb, rec.spectral, rec.why
     )?;
-    std::fs::create_dir_all("docs")?;
-    std::fs::write("docs/speed-vs-error.md", md)?;
     Ok(())
 }
 
@@ -968,7 +1316,7 @@ fn json_summary(methods: &[Method], rec: &Recommendation) -> String {
     )
 }
 
-fn plot(path: &str, methods: &[Method]) -> Fallible<()> {
+fn plot(path: &'static str, methods: &[Method]) -> Fallible<()> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular())
         .map_err(|_| "could not load the embedded font")?;
     if let Some(dir) = std::path::Path::new(path).parent() {
@@ -977,122 +1325,152 @@ fn plot(path: &str, methods: &[Method]) -> Fallible<()> {
     let root = BitMapBackend::new(path, (1400, 640)).into_drawing_area();
     root.fill(&WHITE)?;
     let (left, right) = root.split_horizontally(700);
-    let families = [
-        "direct",
-        "spectral table",
-        "error-controlled table",
-        "colour table",
-        "spectral bins (direct)",
-    ];
-    let floor = 1e-6;
     let panels: [(&str, &str, Metric); 2] = [
         (
-            "max |ΔR| (smooth), |Δk_r| (rough, hollow) vs ns — ● teapot ▲ cylinder ✕ sphere",
+            "max |ΔR| (smooth), |Δk_r| (rough, hollow) vs ns — ● teapot ▲ cylinder ✕ sphere ■ soap film",
             "max |ΔR|",
             |m: &Method| m.max_abs_err_r,
         ),
         (
-            "max ΔE2000 vs ns per colour — ● teapot ▲ cylinder ✕ sphere",
+            "max ΔE2000 vs ns per colour — ● teapot ▲ cylinder ✕ sphere ■ soap film",
             "max ΔE2000",
             |m: &Method| m.max_de,
         ),
     ];
     for (pi, (area, (title, ylabel, metric))) in [&left, &right].into_iter().zip(panels).enumerate()
     {
-        let xs = |m: &Method| {
-            if pi == 0 {
-                Some(m.ns_per_eval)
-            } else {
-                m.ns_per_colour
-            }
-        };
-        let pts: Vec<(f64, f64, &Method)> = methods
-            .iter()
-            .filter(|m| pi == 1 || m.unit == "R(cos,λ)" || m.unit == "k_r(cos,λ)")
-            .filter_map(|m| Some((xs(m)?, metric(m)?.max(floor), m)))
-            .collect();
-        // Tables also have a batched time: a line runs from it to the one-call-at-a-time point.
-        let batched = |m: &Method| {
-            if pi == 0 || m.family == "colour table" {
-                m.ns_batch
-            } else {
-                None
-            }
-        };
-        let x_lo = pts
-            .iter()
-            .map(|p| batched(p.2).unwrap_or(p.0).min(p.0))
-            .fold(f64::INFINITY, f64::min)
-            / 2.0;
-        let x_hi = pts.iter().map(|p| p.0).fold(0.0, f64::max) * 2.0;
-        let y_hi = pts.iter().map(|p| p.1).fold(0.0, f64::max) * 3.0;
-        let mut chart = ChartBuilder::on(area)
-            .caption(title, ("sans-serif", 20))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d((x_lo..x_hi).log_scale(), (floor..y_hi).log_scale())?;
-        chart
-            .configure_mesh()
-            .x_desc("ns per evaluation (median, this run); a line leads to the batched lookup")
-            .y_desc(format!("{ylabel} (floored at {floor:e})"))
-            .max_light_lines(2)
-            .x_label_formatter(&|v| format!("{v:.0}"))
-            .y_label_formatter(&|v| format!("{v:.0e}"))
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 15))
-            .draw()?;
-        for (fi, fam) in families.iter().enumerate() {
-            let colour = Palette99::pick(fi).to_rgba();
-            let series: Vec<(f64, f64, &str)> = pts
-                .iter()
-                .filter(|p| p.2.family == *fam)
-                .map(|p| (p.0, p.1, p.2.stack.as_str()))
-                .collect();
-            if series.is_empty() {
-                continue;
-            }
-            for p in pts.iter().filter(|p| p.2.family == *fam) {
-                if let Some(xb) = batched(p.2) {
-                    chart.draw_series(LineSeries::new(
-                        [(xb, p.1), (p.0, p.1)],
-                        colour.mix(0.5).stroke_width(1),
-                    ))?;
-                    chart.draw_series(std::iter::once(Circle::new(
-                        (xb, p.1),
-                        2,
-                        colour.filled(),
-                    )))?;
-                }
-            }
-            chart
-                .draw_series(series.iter().map(|&(x, y, stack)| {
-                    // Filled: smooth; hollow: the rough substrate of Fig. 9(b).
-                    let style = if stack.ends_with("-rough") {
-                        colour.stroke_width(2)
-                    } else {
-                        colour.filled()
-                    };
-                    match stack.trim_end_matches("-rough") {
-                        "teapot" => Circle::new((x, y), 5, style).into_dyn(),
-                        "cylinder" => TriangleMarker::new((x, y), 6, style).into_dyn(),
-                        _ if stack.ends_with("-rough") => {
-                            Cross::new((x, y), 8, colour.stroke_width(1)).into_dyn()
-                        }
-                        _ => Cross::new((x, y), 5, colour.stroke_width(2)).into_dyn(),
-                    }
-                }))?
-                .label(*fam)
-                .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
+        draw_panel(area, pi == 1, title, ylabel, metric, methods)?;
     }
     root.present()?;
     Ok(())
+}
+
+/// The families a plot panel shows, in legend order.
+const FAMILIES: [&str; 5] = [
+    "direct",
+    "spectral table",
+    "error-controlled table",
+    "colour table",
+    "spectral bins (direct)",
+];
+/// The smallest error a plot shows (smaller ones are drawn there).
+const FLOOR: f64 = 1e-6;
+
+/// One panel: `metric` against ns per evaluation (`colour`: ns per colour, every unit).
+fn draw_panel(
+    area: &DrawingArea<BitMapBackend<'static>, plotters::coord::Shift>,
+    colour: bool,
+    title: &str,
+    ylabel: &str,
+    metric: Metric,
+    methods: &[Method],
+) -> Fallible<()> {
+    let pts = panel_points(methods, colour, metric);
+    // Tables also have a batched time: a line runs from it to the one-call-at-a-time point.
+    let batched = |m: &Method| {
+        if !colour || m.family == "colour table" {
+            m.ns_batch
+        } else {
+            None
+        }
+    };
+    let x_lo = pts
+        .iter()
+        .map(|p| batched(p.2).unwrap_or(p.0).min(p.0))
+        .fold(f64::INFINITY, f64::min)
+        / 2.0;
+    let x_hi = pts.iter().map(|p| p.0).fold(0.0, f64::max) * 2.0;
+    let y_hi = pts.iter().map(|p| p.1).fold(0.0, f64::max) * 3.0;
+    let floor = FLOOR;
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x_lo..x_hi).log_scale(), (floor..y_hi).log_scale())?;
+    chart
+        .configure_mesh()
+        .x_desc("ns per evaluation (median, this run); a line leads to the batched lookup")
+        .y_desc(format!("{ylabel} (floored at {floor:e})"))
+        .max_light_lines(2)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()?;
+    for (fi, fam) in FAMILIES.iter().enumerate() {
+        let colour = Palette99::pick(fi).to_rgba();
+        let series: Vec<(f64, f64, &str)> = pts
+            .iter()
+            .filter(|p| p.2.family == *fam)
+            .map(|p| (p.0, p.1, p.2.stack.as_str()))
+            .collect();
+        if series.is_empty() {
+            continue;
+        }
+        for p in pts.iter().filter(|p| p.2.family == *fam) {
+            if let Some(xb) = batched(p.2) {
+                chart.draw_series(LineSeries::new(
+                    [(xb, p.1), (p.0, p.1)],
+                    colour.mix(0.5).stroke_width(1),
+                ))?;
+                chart.draw_series(std::iter::once(Circle::new((xb, p.1), 2, colour.filled())))?;
+            }
+        }
+        chart
+            .draw_series(
+                series
+                    .iter()
+                    .map(|&(x, y, stack)| marker(stack, x, y, colour)),
+            )?
+            .label(*fam)
+            .legend(move |(x, y)| Circle::new((x, y), 5, colour.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}
+
+/// The (ns, error, method) points of a panel: R and k_r errors against ns per evaluation, or
+/// (`colour`) every ΔE₀₀ against ns per colour; errors floored at [`FLOOR`].
+fn panel_points(methods: &[Method], colour: bool, metric: Metric) -> Vec<(f64, f64, &Method)> {
+    methods
+        .iter()
+        .filter(|m| colour || m.unit == "R(cos,λ)" || m.unit == "k_r(cos,λ)")
+        .filter_map(|m| {
+            let x = if colour {
+                m.ns_per_colour?
+            } else {
+                m.ns_per_eval
+            };
+            Some((x, metric(m)?.max(FLOOR), m))
+        })
+        .collect()
+}
+
+/// A stack's marker: filled for smooth stacks, hollow for the rough substrate of Fig. 9(b).
+fn marker(
+    stack: &str,
+    x: f64,
+    y: f64,
+    colour: RGBAColor,
+) -> DynElement<'static, BitMapBackend<'static>, (f64, f64)> {
+    let rough = stack.ends_with("-rough");
+    let style = if rough {
+        colour.stroke_width(2)
+    } else {
+        colour.filled()
+    };
+    match stack.trim_end_matches("-rough") {
+        "teapot" => Circle::new((x, y), 5, style).into_dyn(),
+        "cylinder" => TriangleMarker::new((x, y), 6, style).into_dyn(),
+        SOAP => (EmptyElement::at((x, y)) + Rectangle::new([(-4, -4), (4, 4)], style)).into_dyn(),
+        _ if rough => Cross::new((x, y), 8, colour.stroke_width(1)).into_dyn(),
+        _ => Cross::new((x, y), 5, colour.stroke_width(2)).into_dyn(),
+    }
 }

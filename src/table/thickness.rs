@@ -19,9 +19,9 @@
 //! worst). With a ΔE₀₀ tolerance it doubles the cells of the axis whose midpoints miss 0.8 × the
 //! tolerance (a centre counts for the axis whose midpoints are worse) until none does.
 //!
-//! The worst midpoints lie at grazing incidence, in the first cell of the cos θ₀ axis, where the
-//! colour changes fastest and a film's fringes sharpen beyond what a fixed sub-sampling
-//! resolves; on a lossless film (a soap film) the tabulated colour is then not smooth enough for
+//! On thin films the worst midpoints lie at grazing incidence, in the first cell of the cos θ₀
+//! axis, where the colour changes fastest and a lossless film's fringes sharpen beyond what a
+//! fixed sub-sampling resolves; on a soap film the tabulated colour is then not smooth enough for
 //! a ΔE₀₀ ≤ 1 build to converge over 0–90° (measured in `docs/tables.md`). Limit the angle range
 //! (0–85° converges there) or build a fixed grid and read its report.
 
