@@ -22,9 +22,9 @@ use multifilm::colour::{
 };
 use multifilm::rough::{DiffuseForm, RoughSample};
 use multifilm::table::{
-    AngleParam, Channel, ColourTable, ColourTableSpec, LinearSrgb32, Plane, SpectralTable,
-    DEFAULT_START_NODES, DEFAULT_WAVELENGTH_RANGE_NM, TableSpec, ThicknessColourTable,
-    ThicknessColourTableSpec,
+    AngleParam, Channel, ColourTable, ColourTableSpec, DEFAULT_START_NODES,
+    DEFAULT_WAVELENGTH_RANGE_NM, LinearSrgb32, Plane, SpectralTable, TableSpec,
+    ThicknessColourTable, ThicknessColourTableSpec,
 };
 use multifilm::table::{DiffuseFactors, RoughSpecular, Seed};
 use multifilm::{Layer, Polarized, SampledStack, Stack};

@@ -4,6 +4,7 @@
 //! ([`crate::recurrence`]) and the kernel ([`crate::kernel`]) and calls them; neither knows it.
 
 use crate::kernel::{self, GridPlan, Isa, Model, ModelledLayers, Precision, Sink};
+use crate::prelude::*;
 use crate::recurrence::{Response, Response32, SampledStack};
 use crate::{Polarized, Result};
 

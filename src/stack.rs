@@ -8,6 +8,7 @@
 use crate::SpectralPlan;
 use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};
+use crate::prelude::*;
 use crate::recurrence::SampledStack;
 
 /// One film: a material and its thickness in nm.
@@ -290,20 +291,8 @@ impl Stack {
             ambient.re,
             ExactLen(layers.chain(substrate), self.layers.len() + 1),
         )?;
-        let n = self.layers.len();
-        let above = if n == 0 { ambient } else { sampled.index(n) };
-        if self.roughness.is_some() && above.im != 0.0 {
-            return Err(Error::InvalidParameter {
-                what: if n == 0 {
-                    "ambient".to_string()
-                } else {
-                    format!("layer {n}")
-                },
-                reason: format!(
-                    "the medium directly above a rough substrate must be transparent, but k = {} at {wavelength_nm} nm",
-                    above.im
-                ),
-            });
+        if self.roughness.is_some() {
+            sampled.index_above_rough_substrate()?;
         }
         Ok(sampled)
     }

@@ -16,7 +16,10 @@ use super::{
 };
 use crate::SpectralPlan;
 use crate::error::{Error, Result};
+#[cfg(not(feature = "std"))]
+use crate::float::{FloatFuncs, Sqrt};
 use crate::fresnel::normal_wavenumber;
+use crate::prelude::*;
 use crate::recurrence::{Response, SampledStack};
 use crate::stack::Stack;
 
@@ -81,7 +84,7 @@ impl BandOptions {
 /// first layer below which the stack is opaque. At s = 0 it is the largest over all angles
 /// (Re q_j = Re √(ñ_j² − s²) decreases as s grows).
 fn optical_path_nm(sample: &SampledStack, s: f64) -> f64 {
-    let k0 = 2.0 * std::f64::consts::PI / sample.wavelength_nm();
+    let k0 = 2.0 * core::f64::consts::PI / sample.wavelength_nm();
     let mut opd = 0.0;
     let mut attenuation = 0.0;
     for j in 1..=sample.layer_count() {
@@ -140,7 +143,7 @@ fn subsample_count(periods: f64, options: &BandOptions) -> usize {
 /// assert!(plan.subsample_count(0) > 8); // a thick film needs many sub-samples per bin
 /// let means = plan.evaluate(1.0);
 /// // Lossless: mean R + mean T = 1 in every bin.
-/// assert!(means.iter().all(|m| (m.r() + m.t() - 1.0).abs() < 1e-12));
+/// assert!(means.iter().all(|m| (m.r() + m.t_into_substrate() - 1.0).abs() < 1e-12));
 /// # Ok::<(), multifilm::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -494,7 +497,7 @@ impl StackColour {
 
     /// XYZ of the unpolarized transmission into the substrate at incidence cos θ₀.
     pub fn transmittance_xyz(&self, cos_theta: f64) -> Xyz {
-        self.xyz_of(cos_theta, Response::t)
+        self.xyz_of(cos_theta, Response::t_into_substrate)
     }
 
     /// CIELAB of `xyz` relative to the illuminant's white.

@@ -32,6 +32,7 @@ use super::{
     UnresolvedCells, UnresolvedRegion,
 };
 use crate::error::{Error, Result};
+use crate::prelude::*;
 
 /// The refinement aims at this fraction of the tolerance at its check points.
 pub(crate) const SAFETY: f64 = 0.8;
@@ -188,7 +189,7 @@ impl Refining {
 
     /// Bisects the marked intervals (each one that [`Refining::can_split`]), or names the limit
     /// that forbids it.
-    fn split(&mut self, marked: &[bool]) -> std::result::Result<(), Limit> {
+    fn split(&mut self, marked: &[bool]) -> core::result::Result<(), Limit> {
         let added = marked.iter().filter(|&&m| m).count();
         if self.positions.len() + added > MAX_NODES {
             return Err(Limit::AxisNodes {

@@ -3,6 +3,7 @@
 
 use super::{AngleParam, Channel};
 use crate::error::{Error, Result};
+use crate::prelude::*;
 
 /// The wavelength range of a table whose grid names none: 360–830 nm (the CIE tables' range, and
 /// where a spectral renderer draws its hero wavelengths), narrowed to the range the stack's

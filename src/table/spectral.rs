@@ -1,7 +1,7 @@
 //! The spectral table: channels of R and T on a (angle, wavelength) grid, bilinear lookups.
 
 use super::axis::{Axis, Locator, clamp_fast};
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
 use super::gather::{self, Grid};
 use super::{
     AngleParam, BuildReport, Channel, DEFAULT_WAVELENGTH_RANGE_NM, ErrorCheck, Quantity, TableGrid,
@@ -9,6 +9,7 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::kernel::Isa;
+use crate::prelude::*;
 use crate::recurrence::SampledStack;
 use crate::stack::Stack;
 
@@ -276,13 +277,13 @@ impl<T: TableValue> Plane<'_, T> {
             cos_theta.len() == out.len() && wavelength_nm.len() == out.len(),
             "query and output slices must have the same length"
         );
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", feature = "std"))]
         let done = if self.param == AngleParam::CosTheta {
             self.gather(isa, cos_theta, wavelength_nm, out)
         } else {
             0
         };
-        #[cfg(not(target_arch = "x86_64"))]
+        #[cfg(not(all(target_arch = "x86_64", feature = "std")))]
         let done = {
             let _ = isa;
             0
@@ -301,7 +302,7 @@ impl<T: TableValue> Plane<'_, T> {
 
     /// The explicit gather kernels for `isa` on x86_64 (`gather.rs`), for u = cos θ₀ tables;
     /// returns how many leading queries they did (0 where there is no such kernel).
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
     fn gather(&self, isa: Isa, cos_theta: &[f64], wavelength_nm: &[f64], out: &mut [T]) -> usize {
         if let Some(grid) = Grid::new(self.angle, self.wavelength, self.stride, self.values) {
             if isa == Isa::Avx512 && isa.is_available() {
@@ -607,9 +608,9 @@ impl DefinedRange {
     /// The common range of `stack`'s materials that fail outside their data (materials that
     /// clamp, and constants, do not limit it); `None` if no material limits it.
     pub fn of_stack(stack: &Stack) -> Option<Self> {
-        let materials = std::iter::once(stack.ambient())
+        let materials = core::iter::once(stack.ambient())
             .chain(stack.layers().iter().map(|l| &l.material))
-            .chain(std::iter::once(stack.substrate()));
+            .chain(core::iter::once(stack.substrate()));
         let mut found: Option<(f64, f64, String, String)> = None;
         for m in materials {
             if m.out_of_range() != crate::material::OutOfRange::Error {

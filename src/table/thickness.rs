@@ -34,6 +34,7 @@ use crate::colour::{
     delta_e_2000,
 };
 use crate::error::{Error, Result};
+use crate::prelude::*;
 use crate::stack::{Layer, Stack};
 
 /// What a thickness colour table covers and how finely.
