@@ -468,7 +468,7 @@ mod tests {
     /// covers points the check never saw.
     #[test]
     fn refinement_aims_at_the_safety_fraction_of_the_tolerance() {
-        assert!(SAFETY > 0.0 && SAFETY < 1.0);
+        const { assert!(SAFETY > 0.0 && SAFETY < 1.0) };
         let tol = 2e-3;
         let spec = TableSpec::reflectance()
             .with_start_nodes(5, 5)
