@@ -143,7 +143,9 @@ impl<T: TableValue> Plane<'_, T> {
     /// # use multifilm::table::{Channel, SpectralTable, TableSpec};
     /// let film = Layer::new(Material::constant(1.38, 0.0)?, 100.0);
     /// let stack = Stack::with_ambient_index(1.0, vec![film], Material::constant(1.52, 0.0)?)?;
-    /// let spec = TableSpec::reflectance().with_wavelength_range_nm(400.0, 700.0).with_nodes(46, 31);
+    /// let spec = TableSpec::reflectance()
+    ///     .with_wavelength_range_nm(400.0, 700.0)
+    ///     .with_uniform_nodes(46, 31);
     /// let table: SpectralTable = SpectralTable::build(&stack, &spec)?;
     /// let r = table.plane(Channel::R)?;
     /// let mut spectrum = vec![0f32; table.wavelength_axis().len()];
