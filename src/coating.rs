@@ -419,19 +419,9 @@ impl Coating {
         wavelengths_nm: &[f64],
         out: &mut [f64],
     ) {
-        use rayon::prelude::*;
-        assert!(
-            cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
-            "one cos θ and one output per wavelength"
-        );
-        const BLOCK: usize = 1024;
-        out.par_chunks_mut(BLOCK)
-            .zip(
-                cos_theta
-                    .par_chunks(BLOCK)
-                    .zip(wavelengths_nm.par_chunks(BLOCK)),
-            )
-            .for_each(|(o, (c, w))| self.reflectance_pairs(c, w, o));
+        par_blocks(cos_theta, wavelengths_nm, out, |c, w, o| {
+            self.reflectance_pairs(c, w, o)
+        })
     }
 
     /// [`Coating::evaluate_pairs`] on all of rayon's threads.
@@ -445,19 +435,9 @@ impl Coating {
         wavelengths_nm: &[f64],
         out: &mut [Response],
     ) {
-        use rayon::prelude::*;
-        assert!(
-            cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
-            "one cos θ and one output per wavelength"
-        );
-        const BLOCK: usize = 1024;
-        out.par_chunks_mut(BLOCK)
-            .zip(
-                cos_theta
-                    .par_chunks(BLOCK)
-                    .zip(wavelengths_nm.par_chunks(BLOCK)),
-            )
-            .for_each(|(o, (c, w))| self.evaluate_pairs(c, w, o));
+        par_blocks(cos_theta, wavelengths_nm, out, |c, w, o| {
+            self.evaluate_pairs(c, w, o)
+        })
     }
 
     /// [`Coating::reflectance`], but input outside the per-hit policy (cos θ₀ outside [0, 1] or
@@ -642,6 +622,32 @@ impl Coating {
             substrate_absorbs: sub.n.im > 0.0,
         }
     }
+}
+
+/// `run` over blocks of pairs on all of rayon's threads.
+///
+/// # Panics
+/// If the three slices differ in length.
+#[cfg(feature = "rayon")]
+fn par_blocks<O: Send>(
+    cos_theta: &[f64],
+    wavelengths_nm: &[f64],
+    out: &mut [O],
+    run: impl Fn(&[f64], &[f64], &mut [O]) + Sync,
+) {
+    use rayon::prelude::*;
+    assert!(
+        cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
+        "one cos θ and one output per wavelength"
+    );
+    const BLOCK: usize = 1024;
+    out.par_chunks_mut(BLOCK)
+        .zip(
+            cos_theta
+                .par_chunks(BLOCK)
+                .zip(wavelengths_nm.par_chunks(BLOCK)),
+        )
+        .for_each(|(o, (c, w))| run(c, w, o));
 }
 
 /// The wavelengths of the ambient medium's table nodes inside the range, and the ends.

@@ -252,3 +252,21 @@ fn construction_errors_name_the_medium_and_its_range() {
         ));
     }
 }
+
+#[cfg(feature = "rayon")]
+#[test]
+fn parallel_pairs_equal_the_single_threaded_call() {
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let coating = Coating::new(&paper::cylinder().unwrap()).unwrap();
+    let n = 5000;
+    let cos: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..1.0)).collect();
+    let w: Vec<f64> = (0..n).map(|_| rng.gen_range(360.0..830.0)).collect();
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    coating.reflectance_pairs(&cos, &w, &mut a);
+    coating.par_reflectance_pairs(&cos, &w, &mut b);
+    assert_eq!(a, b);
+    let (mut a, mut b) = (vec![Response::default(); n], vec![Response::default(); n]);
+    coating.evaluate_pairs(&cos, &w, &mut a);
+    coating.par_evaluate_pairs(&cos, &w, &mut b);
+    assert_eq!(a, b);
+}

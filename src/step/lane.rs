@@ -87,6 +87,52 @@ pub(crate) trait Real:
     fn finite(self) -> bool;
 }
 
+/// The methods of [`Real`] for a primitive float `$t` with exponent bias `$bias` and `$shift`
+/// mantissa bits.
+macro_rules! real_methods {
+    ($t:ty, $bias:expr, $shift:expr) => {
+        #[inline(always)]
+        fn of(x: f64) -> Self {
+            x as $t
+        }
+        #[inline(always)]
+        fn to_f64(self) -> f64 {
+            self as f64
+        }
+        #[cfg(feature = "std")]
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            <$t>::sqrt(self)
+        }
+        #[cfg(not(feature = "std"))]
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            crate::float::Sqrt::sqrt(self)
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            <$t>::abs(self)
+        }
+        #[inline(always)]
+        fn fused(self, b: Self, c: Self) -> Self {
+            <$t>::mul_add(self, b, c)
+        }
+        #[inline(always)]
+        fn pow2_of_rounded(t: Self) -> Self {
+            let n = t.to_bits().wrapping_sub(Self::ROUND_MAGIC.to_bits());
+            <$t>::from_bits(n.wrapping_add($bias) << $shift)
+        }
+        #[inline(always)]
+        fn quadrant_of_rounded(t: Self) -> u32 {
+            (t.to_bits() & 3) as u32
+        }
+        #[inline(always)]
+        fn finite(self) -> bool {
+            self.is_finite()
+        }
+    };
+}
+
 impl Real for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
@@ -104,45 +150,7 @@ impl Real for f64 {
     const PHASE_LIMIT: Self = 1.0e6;
     const PRODUCT_FORM_Q: bool = true;
 
-    #[inline(always)]
-    fn of(x: f64) -> Self {
-        x
-    }
-    #[inline(always)]
-    fn to_f64(self) -> f64 {
-        self
-    }
-    #[cfg(feature = "std")]
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f64::sqrt(self)
-    }
-    #[cfg(not(feature = "std"))]
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        crate::float::Sqrt::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn fused(self, b: Self, c: Self) -> Self {
-        f64::mul_add(self, b, c)
-    }
-    #[inline(always)]
-    fn pow2_of_rounded(t: Self) -> Self {
-        let n = t.to_bits().wrapping_sub(Self::ROUND_MAGIC.to_bits());
-        f64::from_bits(n.wrapping_add(1023) << 52)
-    }
-    #[inline(always)]
-    fn quadrant_of_rounded(t: Self) -> u32 {
-        (t.to_bits() & 3) as u32
-    }
-    #[inline(always)]
-    fn finite(self) -> bool {
-        self.is_finite()
-    }
+    real_methods!(f64, 1023, 52);
 }
 
 // The split constants are exact f32 values, written with the digits that show it.
@@ -164,45 +172,7 @@ impl Real for f32 {
     const PHASE_LIMIT: Self = 6000.0;
     const PRODUCT_FORM_Q: bool = false;
 
-    #[inline(always)]
-    fn of(x: f64) -> Self {
-        x as f32
-    }
-    #[inline(always)]
-    fn to_f64(self) -> f64 {
-        self as f64
-    }
-    #[cfg(feature = "std")]
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        f32::sqrt(self)
-    }
-    #[cfg(not(feature = "std"))]
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        crate::float::Sqrt::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        f32::abs(self)
-    }
-    #[inline(always)]
-    fn fused(self, b: Self, c: Self) -> Self {
-        f32::mul_add(self, b, c)
-    }
-    #[inline(always)]
-    fn pow2_of_rounded(t: Self) -> Self {
-        let n = t.to_bits().wrapping_sub(Self::ROUND_MAGIC.to_bits());
-        f32::from_bits(n.wrapping_add(127) << 23)
-    }
-    #[inline(always)]
-    fn quadrant_of_rounded(t: Self) -> u32 {
-        t.to_bits() & 3
-    }
-    #[inline(always)]
-    fn finite(self) -> bool {
-        self.is_finite()
-    }
+    real_methods!(f32, 127, 23);
 }
 
 /// a · b + c, fused when `FMA`.
