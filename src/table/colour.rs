@@ -158,7 +158,34 @@ pub struct Xyz32 {
     pub z: f32,
 }
 
+impl ColourSample {
+    /// From the six stored channels of a node layout `[X, Y, Z, R, G, B]`: `channel(c)` is
+    /// channel c, interpolated as the caller's table does.
+    #[inline(always)]
+    pub(crate) fn from_channels(channel: impl Fn(usize) -> f32) -> Self {
+        Self {
+            xyz: Xyz32 {
+                x: channel(0),
+                y: channel(1),
+                z: channel(2),
+            },
+            linear_srgb: LinearSrgb32::from_channels(channel),
+        }
+    }
+}
+
 impl LinearSrgb32 {
+    /// Channels 3–5 of the stored `[X, Y, Z, R, G, B]` layout (see
+    /// [`ColourSample::from_channels`]).
+    #[inline(always)]
+    pub(crate) fn from_channels(channel: impl Fn(usize) -> f32) -> Self {
+        Self {
+            r: channel(3),
+            g: channel(4),
+            b: channel(5),
+        }
+    }
+
     /// The components as `[r, g, b]`.
     pub fn to_array(self) -> [f32; 3] {
         [self.r, self.g, self.b]
@@ -286,31 +313,15 @@ impl ColourTable {
     pub fn lookup(&self, cos_theta: f64) -> ColourSample {
         let (i, t) = self.locator().locate_uniform(cos_theta);
         let v = &self.values[6 * i..6 * i + 12];
-        let f = |k: usize| f32::lerp(v[k], v[k + 6], t);
-        ColourSample {
-            xyz: Xyz32 {
-                x: f(0),
-                y: f(1),
-                z: f(2),
-            },
-            linear_srgb: LinearSrgb32 {
-                r: f(3),
-                g: f(4),
-                b: f(5),
-            },
-        }
+        ColourSample::from_channels(|k| f32::lerp(v[k], v[k + 6], t))
     }
 
     /// Linear sRGB only (three interpolations).
     #[inline]
     pub fn lookup_linear_srgb(&self, cos_theta: f64) -> LinearSrgb32 {
         let (i, t) = self.locator().locate_uniform(cos_theta);
-        let v = &self.values[6 * i + 3..6 * i + 12];
-        LinearSrgb32 {
-            r: f32::lerp(v[0], v[6], t),
-            g: f32::lerp(v[1], v[7], t),
-            b: f32::lerp(v[2], v[8], t),
-        }
+        let v = &self.values[6 * i..6 * i + 12];
+        LinearSrgb32::from_channels(|k| f32::lerp(v[k], v[k + 6], t))
     }
 
     /// [`ColourTable::lookup_linear_srgb`] for many angles: `out[i]` at `cos_theta[i]`, exactly the

@@ -27,7 +27,7 @@
 
 use super::adaptive::SAFETY;
 use super::axis::Axis;
-use super::colour::{LinearSrgb32, Xyz32, check_angles, cos_of, direct};
+use super::colour::{LinearSrgb32, check_angles, cos_of, direct};
 use super::{ColourSample, MAX_NODES, MAX_VALUES, Quantity, TableValue};
 use crate::colour::{
     Adaptation, BandOptions, BandPlan, Bins, Illuminant, Observer, Sampling, StackColour, Xyz,
@@ -441,50 +441,31 @@ impl ThicknessColourTable {
         (6 * (is * na + ia), 6 * na, ta, ts)
     }
 
-    /// XYZ and linear sRGB at incidence `cos_theta` and thickness scale `scale`, interpolated
-    /// bilinearly.
-    #[inline]
-    pub fn lookup(&self, cos_theta: f64, scale: f64) -> ColourSample {
+    /// Channel c of the stored `[X, Y, Z, R, G, B]` at (cos θ₀, scale), bilinear.
+    #[inline(always)]
+    fn channel(&self, cos_theta: f64, scale: f64) -> impl Fn(usize) -> f32 + '_ {
         let (k, row, ta, ts) = self.cell(cos_theta, scale);
         let v = &self.values;
-        let f = |c: usize| {
+        move |c: usize| {
             f32::bilerp(
                 [v[k + c], v[k + row + c], v[k + 6 + c], v[k + row + 6 + c]],
                 ta,
                 ts,
             )
-        };
-        ColourSample {
-            xyz: Xyz32 {
-                x: f(0),
-                y: f(1),
-                z: f(2),
-            },
-            linear_srgb: LinearSrgb32 {
-                r: f(3),
-                g: f(4),
-                b: f(5),
-            },
         }
+    }
+
+    /// XYZ and linear sRGB at incidence `cos_theta` and thickness scale `scale`, interpolated
+    /// bilinearly.
+    #[inline]
+    pub fn lookup(&self, cos_theta: f64, scale: f64) -> ColourSample {
+        ColourSample::from_channels(self.channel(cos_theta, scale))
     }
 
     /// Linear sRGB only (the same values as [`ThicknessColourTable::lookup`]).
     #[inline]
     pub fn lookup_linear_srgb(&self, cos_theta: f64, scale: f64) -> LinearSrgb32 {
-        let (k, row, ta, ts) = self.cell(cos_theta, scale);
-        let v = &self.values;
-        let f = |c: usize| {
-            f32::bilerp(
-                [v[k + c], v[k + row + c], v[k + 6 + c], v[k + row + 6 + c]],
-                ta,
-                ts,
-            )
-        };
-        LinearSrgb32 {
-            r: f(3),
-            g: f(4),
-            b: f(5),
-        }
+        LinearSrgb32::from_channels(self.channel(cos_theta, scale))
     }
 
     /// CIEDE2000 between a looked-up colour and an XYZ, both against the table's white.
