@@ -201,6 +201,11 @@ impl Axis {
         &self.nodes
     }
 
+    /// The midpoint of every cell, where a table's interpolation error is checked.
+    pub(crate) fn midpoints(&self) -> Vec<f64> {
+        self.nodes.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect()
+    }
+
     /// The number of nodes.
     pub fn len(&self) -> usize {
         self.nodes.len()

@@ -134,12 +134,7 @@ impl BandTable {
         };
         let mut looked_up = vec![0f32; bins];
         let mut max_abs_error = 0.0f64;
-        let mids: Vec<f64> = table
-            .axis
-            .nodes()
-            .windows(2)
-            .map(|w| 0.5 * (w[0] + w[1]))
-            .collect();
+        let mids = table.axis.midpoints();
         for &c in &mids {
             plan.evaluate_into(c, &mut responses);
             table.lookup_into(c, &mut looked_up);

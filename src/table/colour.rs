@@ -264,12 +264,7 @@ impl ColourTable {
                 report: ColourReport::default(),
             };
             let (mut max_de, mut sum_de, mut max_rgb) = (0.0f64, 0.0, 0.0f64);
-            let mids: Vec<f64> = table
-                .axis
-                .nodes()
-                .windows(2)
-                .map(|w| 0.5 * (w[0] + w[1]))
-                .collect();
+            let mids = table.axis.midpoints();
             for &c in &mids {
                 let (xyz, rgb) = direct(colour, spec.quantity, c);
                 let s = table.lookup(c);

@@ -392,9 +392,7 @@ impl ThicknessColourTable {
 
     /// ΔE₀₀ and |Δ linear sRGB| against the direct colour at every midpoint (module docs).
     fn midpoints(&self, colours: &mut Colours<'_>) -> Result<Midpoints> {
-        let mids =
-            |a: &Axis| -> Vec<f64> { a.nodes().windows(2).map(|w| 0.5 * (w[0] + w[1])).collect() };
-        let (angle_mids, scale_mids) = (mids(&self.angle), mids(&self.scale));
+        let (angle_mids, scale_mids) = (self.angle.midpoints(), self.scale.midpoints());
         let mut m = Midpoints::default();
         let mut measure = |colours: &mut Colours<'_>, colour: &StackColour, c: f64, s: f64| {
             let (xyz, rgb) = colours.direct(colour, c);
