@@ -2,14 +2,17 @@
 //! instruction set, f32, R only), a sweep over layer count, and a degenerate input (every angle on
 //! a singular layer, so every lane falls back to the scalar path).
 //!
+//! Also the per-hit paths of `Coating`: one hit with a hero set of 4 wavelengths (f64 and f32, R
+//! and the full response) and 256 random (cos θ, λ) pairs, on the Teapot with measured Ag and Al.
+//!
 //! `cargo bench --bench kernel` (add `--features rayon` for the threaded case).
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use multifilm::kernel::{Isa, Model};
+use multifilm::{Coating, Layer, Material, Polarized, Response, Stack};
 use multifilm::{KernelOptions, Response32};
-use multifilm::{Layer, Material, Polarized, Response, Stack};
 
 fn mat(n: f64, k: f64) -> Material {
     Material::constant(n, k).unwrap()
@@ -110,6 +113,36 @@ fn layer_sweep(c: &mut Criterion) {
     g.finish();
 }
 
+fn per_hit(c: &mut Criterion) {
+    let coating = Coating::new(&multifilm::paper::teapot().unwrap()).unwrap();
+    let hero = [412.3, 529.8, 647.3, 764.8];
+    let hero32 = hero.map(|w| w as f32);
+    let mut g = c.benchmark_group("per_hit");
+    g.throughput(Throughput::Elements(1));
+    g.bench_function("hero4-f64-R", |b| {
+        let mut r = [0.0; 4];
+        b.iter(|| coating.reflectance(black_box(0.73), black_box(&hero), &mut r))
+    });
+    g.bench_function("hero4-f64-full", |b| {
+        let mut r = [Response::default(); 4];
+        b.iter(|| coating.evaluate(black_box(0.73), black_box(&hero), &mut r))
+    });
+    g.bench_function("hero4-f32-R", |b| {
+        let mut r = [0.0f32; 4];
+        b.iter(|| coating.reflectance_f32(black_box(0.73), black_box(&hero32), &mut r))
+    });
+    let cos: Vec<f64> = (0..256).map(|i| (i as f64 * 0.618).fract()).collect();
+    let wl: Vec<f64> = (0..256)
+        .map(|i| 360.0 + 470.0 * (i as f64 * 0.414).fract())
+        .collect();
+    g.throughput(Throughput::Elements(256));
+    g.bench_function("pairs256-f64-R", |b| {
+        let mut r = vec![0.0; 256];
+        b.iter(|| coating.reflectance_pairs(black_box(&cos), black_box(&wl), &mut r))
+    });
+    g.finish();
+}
+
 fn degenerate(c: &mut Criterion) {
     // Ambient 1.5 and a 1.2 layer: every angle near cos θ = 0.6 has q ≈ 0 in that layer, so
     // every lane is recomputed by the scalar path (the worst case of the fallback).
@@ -130,7 +163,7 @@ fn degenerate(c: &mut Criterion) {
 mod group {
     #![allow(missing_docs)]
     use super::*;
-    criterion_group!(benches, teapot_paths, layer_sweep, degenerate);
+    criterion_group!(benches, teapot_paths, layer_sweep, degenerate, per_hit);
 }
 
 criterion_main!(group::benches);
