@@ -18,6 +18,10 @@ use serde_json::{Map, Value};
 #[path = "common/cli_args.rs"]
 mod cli_args;
 use cli_args::{option_value, parse_list, parse_wavelengths_nm, set_stack_file};
+#[allow(clippy::duplicate_mod)]
+#[path = "common/eval_paths.rs"]
+mod eval_paths;
+use eval_paths::{EvalPath, SMOOTH_FIELDS, SmoothCase, evaluate_run, parse_smooth};
 
 const HELP: &str = "\
 eval — reflectance and transmittance of a multilayer film stack (multifilm)
@@ -25,7 +29,7 @@ eval — reflectance and transmittance of a multilayer film stack (multifilm)
 USAGE:
   eval STACK.json [--angles A] [--wavelengths W] [--from-substrate]
   eval STACK.json --colour ILLUMINANT [--angles A] [--bins N] [--observer 1931|1964] [--adapt]
-  eval --cases FILE|- [--amplitudes]
+  eval --cases FILE|- [--amplitudes] [--path P]
   eval --list-materials
   eval --help
 
@@ -60,6 +64,16 @@ CASES MODE (--cases FILE, or - for standard input):
   gamma_p_im, tau_s_re, tau_s_im, tau_p_re, tau_p_im. A line that fails to parse or validate
   prints {\"error\": \"line N: ...\"} instead and the others go on; the exit status is 1 if
   any line failed. Blank lines are skipped (but counted).
+  A line may give \"cos_theta\" instead of angle_deg, and \"wavelengths_nm\": [..] (1 to 16
+  values) instead of wavelength_nm; with several wavelengths every field is an array in the
+  same order.
+  --path P          the evaluation path of smooth lines: scalar (Stack::sample, the default),
+                    hit / hit-f32 (Coating::evaluate[_f32], the coating prepared over the line's
+                    own wavelengths), pairs / pairs-f32 (Coating::evaluate_pairs[_f32]: each run
+                    of consecutive lines with the same stack is one batch), table (the default
+                    spectral table of R and T, built once per such run; prints R and T only).
+                    f32 results print as the f64 value of the f32. Rough lines and --amplitudes
+                    are scalar-only (an error line on other paths).
   Rough substrates (docs/rough.md): a line with light_angle_deg, view_angle_deg (0..=90),
   azimuth_deg (the view's azimuth relative to the light; the mirror direction is 180) and
   wavelength_nm instead of angle_deg prints {\"kr\":..,\"kd\":..,\"kd_energy\":..,\"kd_paper\":..}:
@@ -100,6 +114,7 @@ struct Options {
     angles: Option<String>,
     wavelengths: Option<String>,
     amplitudes: bool,
+    path: Option<String>,
     from_substrate: bool,
     list_materials: bool,
     colour: Option<String>,
@@ -118,6 +133,7 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
             "--angles" => o.angles = Some(value("--angles")?),
             "--wavelengths" => o.wavelengths = Some(value("--wavelengths")?),
             "--cases" => o.cases = Some(value("--cases")?),
+            "--path" => o.path = Some(value("--path")?),
             "--amplitudes" => o.amplitudes = true,
             "--from-substrate" => o.from_substrate = true,
             "--list-materials" => o.list_materials = true,
@@ -148,7 +164,11 @@ pub fn run(args: &[String], input: &mut dyn BufRead, out: &mut dyn Write) -> Res
         {
             return Err("--cases takes no stack file, --angles, --wavelengths or --colour".into());
         }
-        return run_cases(cases, o.amplitudes, input, out);
+        let path = EvalPath::parse(o.path.as_deref().unwrap_or("scalar"))?;
+        return run_cases(cases, o.amplitudes, path, input, out);
+    }
+    if o.path.is_some() {
+        return Err("--path goes with --cases".into());
     }
     if o.amplitudes {
         return Err("--amplitudes goes with --cases".into());
@@ -283,6 +303,7 @@ fn run_grid(
 fn run_cases(
     source: &str,
     amplitudes: bool,
+    path: EvalPath,
     input: &mut dyn BufRead,
     out: &mut dyn Write,
 ) -> Result<u8, String> {
@@ -296,31 +317,106 @@ fn run_cases(
         let base = Path::new(source).parent().map(Path::to_path_buf);
         (&mut file_reader, base)
     };
-    let mut failed = false;
+    let mut lines: Vec<(usize, Parsed)> = Vec::new();
     for (i, line) in reader.lines().enumerate() {
-        let n = i + 1;
-        let line = match line {
-            Ok(l) => l,
-            Err(e) => {
-                failed = true;
-                let _ = writeln!(out, "{}", error_line(n, &format!("cannot read: {e}")));
-                continue;
-            }
+        let parsed = match line {
+            Ok(l) if l.trim().is_empty() => continue,
+            Ok(l) => parse_line(&l, base.as_deref(), amplitudes, path),
+            Err(e) => Parsed::Done(Err(format!("cannot read: {e}"))),
         };
-        if line.trim().is_empty() {
-            continue;
-        }
-        match case(&line, base.as_deref(), amplitudes) {
-            Ok(v) => {
-                let _ = writeln!(out, "{v}");
+        lines.push((i + 1, parsed));
+    }
+    let mut failed = false;
+    let mut print = |n: usize, result: Result<String, String>| {
+        let text = result.unwrap_or_else(|message| {
+            failed = true;
+            error_line(n, &message)
+        });
+        let _ = writeln!(out, "{text}");
+    };
+    let mut i = 0;
+    while i < lines.len() {
+        // A run: consecutive smooth lines with the same stack text.
+        let mut run: Vec<SmoothCase> = Vec::new();
+        let mut numbers = Vec::new();
+        while i < lines.len() {
+            let same = match (&lines[i].1, run.first()) {
+                (Parsed::Smooth(c), Some(first)) => c.stack_text == first.stack_text,
+                (Parsed::Smooth(_), None) => true,
+                _ => false,
+            };
+            if !same {
+                break;
             }
-            Err(message) => {
-                failed = true;
-                let _ = writeln!(out, "{}", error_line(n, &message));
+            let (n, Parsed::Smooth(c)) =
+                std::mem::replace(&mut lines[i], (0, Parsed::Done(Ok(String::new()))))
+            else {
+                unreachable!("checked above")
+            };
+            run.push(c);
+            numbers.push(n);
+            i += 1;
+        }
+        if run.is_empty() {
+            let (n, Parsed::Done(result)) =
+                std::mem::replace(&mut lines[i], (0, Parsed::Done(Ok(String::new()))))
+            else {
+                unreachable!("not smooth")
+            };
+            print(n, result);
+            i += 1;
+        } else {
+            for (n, result) in numbers.into_iter().zip(evaluate_run(path, &run)) {
+                print(n, result);
             }
         }
     }
     Ok(if failed { 1 } else { 0 })
+}
+
+/// A case line: its output, or a smooth case to evaluate with its run.
+enum Parsed {
+    Done(Result<String, String>),
+    Smooth(SmoothCase),
+}
+
+fn parse_line(line: &str, base: Option<&Path>, amplitudes: bool, path: EvalPath) -> Parsed {
+    let value: Value = match serde_json::from_str(line) {
+        Ok(v) => v,
+        Err(e) => {
+            return Parsed::Done(Err(format!("malformed JSON at column {}: {e}", e.column())));
+        }
+    };
+    let Some(map) = value.as_object() else {
+        return Parsed::Done(Err("expected a JSON object".to_string()));
+    };
+    let rough = ["light_angle_deg", "view_angle_deg", "azimuth_deg"]
+        .iter()
+        .any(|k| map.contains_key(*k));
+    if (rough || amplitudes) && path != EvalPath::Scalar {
+        return Parsed::Done(Err(
+            "rough lines and --amplitudes are evaluated by the scalar path only".into(),
+        ));
+    }
+    if rough || amplitudes {
+        return Parsed::Done(case(line, base, amplitudes));
+    }
+    let smooth = || -> Result<SmoothCase, String> {
+        if let Some(key) = map.keys().find(|k| !SMOOTH_FIELDS.contains(&k.as_str())) {
+            return Err(format!(
+                "unknown field '{key}' (expected stack, angle_deg or cos_theta, wavelength_nm or wavelengths_nm)"
+            ));
+        }
+        let stack_value = map.get("stack").ok_or("missing field 'stack'")?;
+        let stack_text = stack_value.to_string();
+        let stack = multifilm::json::stack_from_str(&stack_text, base)
+            .map_err(|e| format!("stack: {e}"))?;
+        parse_smooth(map, stack_text, stack)
+    };
+    match smooth() {
+        Ok(c) => Parsed::Smooth(c),
+        Err(e) => Parsed::Done(Err(e)),
+    }
 }
 
 fn error_line(n: usize, message: &str) -> String {

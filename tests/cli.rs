@@ -250,3 +250,66 @@ fn library_stacks_evaluate() {
     assert_eq!(code, 0);
     assert_eq!(out.lines().count(), 1 + 48);
 }
+
+/// `--cases --path P`: every path evaluates the same smooth lines; f64 paths agree with the scalar
+/// one to 1e-13, f32 paths to 3e-5, the default table to its 1e-2; several wavelengths give
+/// arrays; rough lines and --amplitudes are scalar-only; an unknown path is a usage error.
+#[test]
+fn cases_go_through_every_path() {
+    let stack: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(TEAPOT).unwrap()).unwrap();
+    let stack = stack.to_string();
+    let stack = stack.as_str();
+    let glass = r#"{"ambient": 1.0, "layers": [{"material": {"n": 1.38, "k": 0.0}, "thickness_nm": 100}], "substrate": {"n": 1.52, "k": 0.0}}"#;
+    let mut input = String::new();
+    for (s, cos) in [(stack, 0.9), (stack, 0.3), (glass, 0.5), (stack, 0.05)] {
+        input.push_str(&format!(
+            "{{\"stack\": {s}, \"cos_theta\": {cos}, \"wavelengths_nm\": [400, 517.5, 635, 752.5]}}\n"
+        ));
+        input.push_str(&format!(
+            "{{\"stack\": {s}, \"angle_deg\": 30, \"wavelength_nm\": 550}}\n"
+        ));
+    }
+    let parse = |text: &str| -> Vec<serde_json::Value> {
+        text.lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect()
+    };
+    let values = |v: &serde_json::Value, key: &str| -> Vec<f64> {
+        match &v[key] {
+            serde_json::Value::Array(a) => a.iter().map(|x| x.as_f64().unwrap()).collect(),
+            x => vec![x.as_f64().unwrap()],
+        }
+    };
+    let (code, scalar) = run(&["--cases", "-"], &input).unwrap();
+    assert_eq!(code, 0, "{scalar}");
+    let scalar = parse(&scalar);
+    assert_eq!(values(&scalar[0], "R").len(), 4);
+    assert_eq!(values(&scalar[1], "R").len(), 1);
+    for (path, tol, keys) in [
+        ("scalar", 0.0, &["Rs", "Rp", "Ts", "Tp", "R", "T", "A"][..]),
+        ("hit", 1e-13, &["Rs", "Rp", "Ts", "Tp", "R", "T", "A"][..]),
+        ("pairs", 1e-13, &["Rs", "Rp", "Ts", "Tp", "R", "T", "A"][..]),
+        ("hit-f32", 3e-5, &["R", "T"][..]),
+        ("pairs-f32", 3e-5, &["R", "T"][..]),
+        ("table", 1e-2, &["R", "T"][..]),
+    ] {
+        let (code, text) = run(&["--cases", "-", "--path", path], &input).unwrap();
+        assert_eq!(code, 0, "{path}: {text}");
+        let got = parse(&text);
+        assert_eq!(got.len(), scalar.len(), "{path}");
+        for (g, s) in got.iter().zip(&scalar) {
+            for key in keys {
+                for (a, b) in values(g, key).iter().zip(values(s, key)) {
+                    assert!((a - b).abs() <= tol, "{path} {key}: {a} vs {b}");
+                }
+            }
+        }
+    }
+    let rough = r#"{"stack": {"ambient": 1.0, "layers": [], "substrate": {"n": 1.0, "k": 6.9}, "roughness": {"rms_height_nm": 20, "correlation_length_nm": 300}}, "light_angle_deg": 10, "view_angle_deg": 20, "azimuth_deg": 180, "wavelength_nm": 550}"#;
+    let (code, text) = run(&["--cases", "-", "--path", "hit"], &format!("{rough}\n")).unwrap();
+    assert_eq!(code, 1);
+    assert!(text.contains("scalar path only"), "{text}");
+    assert!(err(&["--cases", "-", "--path", "warp"]).contains("unknown path"));
+    assert!(err(&[TEAPOT, "--path", "hit"]).contains("--path goes with --cases"));
+}

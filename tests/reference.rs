@@ -29,7 +29,7 @@
 
 use std::collections::BTreeMap;
 
-use multifilm::{Complex64, Layer, Material, Stack};
+use multifilm::{Coating, Complex64, Layer, Material, Response, Response32, Stack};
 
 // ------------------------------------------------------------------------------ a tiny JSON reader
 
@@ -267,6 +267,8 @@ struct Worst {
     amp_case: usize,
     /// max(error − allowed spread) in R and T.
     beyond_spread: f64,
+    /// The f32 per-hit path's largest error in R and T (reported, not asserted here).
+    f32_hit: f64,
 }
 
 /// The largest absolute difference, infinite if a value is not finite.
@@ -365,9 +367,34 @@ fn recurrence_matches_the_mpmath_reference() {
             batch.transmittance.s,
             batch.transmittance.p,
         ];
+        // So must the per-hit paths (a coating prepared at this one wavelength), as a hero hit and
+        // as a (cos θ, λ) pair; the f32 hit's error is reported per category.
+        let wl = case.field("wavelength_nm").f64();
+        let coating = Coating::with_range_nm(&stack, wl, wl).unwrap();
+        let (mut hit, mut pair) = ([Response::default()], [Response::default()]);
+        coating.evaluate(cos_theta, &[wl], &mut hit);
+        coating.evaluate_pairs(&[cos_theta], &[wl], &mut pair);
+        let parts = |r: &Response| {
+            [
+                r.reflectance.s,
+                r.reflectance.p,
+                r.transmittance.s,
+                r.transmittance.p,
+            ]
+        };
+        let mut hit32 = [Response32::default()];
+        coating.evaluate_f32(cos_theta as f32, &[wl as f32], &mut hit32);
+        let hit32 = [
+            hit32[0].reflectance.s as f64,
+            hit32[0].reflectance.p as f64,
+            hit32[0].transmittance.s as f64,
+            hit32[0].transmittance.p as f64,
+        ];
         let rt_err = max_error(&got, &want)
             .max(max_error(&[fast.s, fast.p], &want[..2]))
-            .max(max_error(&batch, &want));
+            .max(max_error(&batch, &want))
+            .max(max_error(&parts(&hit[0]), &want))
+            .max(max_error(&parts(&pair[0]), &want));
         let got_amp = [
             amplitudes.gamma.s,
             amplitudes.gamma.p,
@@ -389,6 +416,7 @@ fn recurrence_matches_the_mpmath_reference() {
 
         let w = worst.entry(category.clone()).or_default();
         w.count += 1;
+        w.f32_hit = w.f32_hit.max(max_error(&hit32, &want));
         if rt_err > w.rt {
             w.rt = rt_err;
             w.rt_case = id;
@@ -411,13 +439,20 @@ fn recurrence_matches_the_mpmath_reference() {
     }
 
     println!(
-        "{:<22} {:>6} {:>14} {:>6} {:>14} {:>6} {:>18}",
-        "category", "cases", "max |ΔR|,|ΔT|", "case", "max |Δγ|,|Δτ|", "case", "max ΔR,ΔT − spread"
+        "{:<22} {:>6} {:>14} {:>6} {:>14} {:>6} {:>18} {:>14}",
+        "category",
+        "cases",
+        "max |ΔR|,|ΔT|",
+        "case",
+        "max |Δγ|,|Δτ|",
+        "case",
+        "max ΔR,ΔT − spread",
+        "f32 hit ΔR,ΔT"
     );
     for (category, w) in &worst {
         println!(
-            "{category:<22} {:>6} {:>14.3e} {:>6} {:>14.3e} {:>6} {:>18.3e}",
-            w.count, w.rt, w.rt_case, w.amp, w.amp_case, w.beyond_spread
+            "{category:<22} {:>6} {:>14.3e} {:>6} {:>14.3e} {:>6} {:>18.3e} {:>14.3e}",
+            w.count, w.rt, w.rt_case, w.amp, w.amp_case, w.beyond_spread, w.f32_hit
         );
     }
     assert!(
