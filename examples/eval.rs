@@ -353,7 +353,7 @@ fn run_cases(
             else {
                 unreachable!("checked above")
             };
-            run.push(c);
+            run.push(*c);
             numbers.push(n);
             i += 1;
         }
@@ -377,7 +377,7 @@ fn run_cases(
 /// A case line: its output, or a smooth case to evaluate with its run.
 enum Parsed {
     Done(Result<String, String>),
-    Smooth(SmoothCase),
+    Smooth(Box<SmoothCase>),
 }
 
 fn parse_line(line: &str, base: Option<&Path>, amplitudes: bool, path: EvalPath) -> Parsed {
@@ -414,7 +414,7 @@ fn parse_line(line: &str, base: Option<&Path>, amplitudes: bool, path: EvalPath)
         parse_smooth(map, stack_text, stack)
     };
     match smooth() {
-        Ok(c) => Parsed::Smooth(c),
+        Ok(c) => Parsed::Smooth(Box::new(c)),
         Err(e) => Parsed::Done(Err(e)),
     }
 }
