@@ -361,8 +361,8 @@ fn case(line: &str, base: Option<&Path>, amplitudes: bool) -> Result<String, Str
         }
     }
     let stack_value = map.get("stack").ok_or("missing field 'stack'")?;
-    let stack =
-        multifilm::json::stack_from_value(stack_value, base).map_err(|e| format!("stack: {e}"))?;
+    let stack = multifilm::json::stack_from_str(&stack_value.to_string(), base)
+        .map_err(|e| format!("stack: {e}"))?;
     let angle = field_f64(map, "angle_deg")?;
     if !(0.0..=90.0).contains(&angle) {
         return Err(format!("angle_deg: {angle} is outside 0..=90"));
@@ -421,8 +421,8 @@ fn rough_case(
         return Err("--amplitudes applies to angle_deg lines only".into());
     }
     let stack_value = map.get("stack").ok_or("missing field 'stack'")?;
-    let stack =
-        multifilm::json::stack_from_value(stack_value, base).map_err(|e| format!("stack: {e}"))?;
+    let stack = multifilm::json::stack_from_str(&stack_value.to_string(), base)
+        .map_err(|e| format!("stack: {e}"))?;
     let light = field_f64(map, "light_angle_deg")?;
     let view = field_f64(map, "view_angle_deg")?;
     for (name, v) in [("light_angle_deg", light), ("view_angle_deg", view)] {

@@ -9,6 +9,10 @@ use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};
 use crate::recurrence::{SampledStack, SpectralPlan};
 
+/// The most layers a [`Stack`] may have (2¹⁶). Evaluation costs O(N) time and plans O(N) memory
+/// per wavelength, so this bounds both; [`Stack::new`] refuses more.
+pub const MAX_LAYERS: usize = 1 << 16;
+
 /// One film: a material and its thickness in nm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layer {
@@ -123,9 +127,19 @@ impl Stack {
     ///
     /// # Errors
     /// [`Error::NegativeThickness`] / [`Error::NonFinite`] for a bad thickness (naming the layer),
-    /// [`Error::AbsorbingAmbient`] if a constant ambient medium has k ≠ 0. Dispersive media are
+    /// [`Error::AbsorbingAmbient`] if a constant ambient medium has k ≠ 0,
+    /// [`Error::InvalidParameter`] for more than [`MAX_LAYERS`] layers. Dispersive media are
     /// checked at the wavelengths given to [`Stack::sample`] or [`Stack::plan`].
     pub fn new(ambient: Material, layers: Vec<Layer>, substrate: Material) -> Result<Self> {
+        if layers.len() > MAX_LAYERS {
+            return Err(Error::InvalidParameter {
+                what: "stack layers".into(),
+                reason: format!(
+                    "{} layers, more than the limit of {MAX_LAYERS}",
+                    layers.len()
+                ),
+            });
+        }
         for (i, layer) in layers.iter().enumerate() {
             let j = i + 1;
             finite(
