@@ -7,6 +7,14 @@
 //! FNV-1a 64-bit checksum of those bytes; so save → load is bit-exact, and a corrupted value is
 //! reported rather than silently loaded. Everything is checked on load: format, version, kind,
 //! precision, channel names, axis recipes, sizes, checksum.
+//!
+//! # Limits
+//! A table file may hold at most [`MAX_TABLE_BYTES`] (enough for the largest table a build can
+//! make: 6 channels of [`super::MAX_VALUES`] f64 values). The size is checked before the file is
+//! read; every size a file claims (axis nodes, channels, bins) is checked against the build's
+//! limits before anything is allocated for it, and the value count against the length of
+//! `values_hex` before it is decoded. Loading holds the text and the decoded values (at most
+//! 1.5 times the file size), nothing else of that size.
 
 use serde::{Deserialize, Serialize};
 
@@ -22,6 +30,9 @@ use crate::error::{Error, Result};
 pub const FORMAT_NAME: &str = "multifilm-table";
 /// The file-format version this build writes and reads.
 pub const FORMAT_VERSION: u64 = 1;
+/// The largest table file (or text) this build loads: the hex of 6 channels of
+/// [`super::MAX_VALUES`] f64 values, plus 16 MiB for the rest (about 1.6 GB).
+pub const MAX_TABLE_BYTES: usize = 6 * super::MAX_VALUES * 8 * 2 + (16 << 20);
 
 fn parse_err(message: impl Into<String>) -> Error {
     Error::Parse {
@@ -135,7 +146,7 @@ struct ReportFile {
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SpectralFile {
+struct SpectralFile<'a> {
     format: String,
     version: u64,
     kind: String,
@@ -144,7 +155,9 @@ struct SpectralFile {
     channels: Vec<String>,
     angle_axis: AxisFile,
     wavelength_axis: AxisFile,
-    values_hex: String,
+    /// Borrowed from the text when it has no escapes (it never has: hex digits only).
+    #[serde(borrow)]
+    values_hex: std::borrow::Cow<'a, str>,
     checksum_fnv1a64: String,
     report: ReportFile,
 }
@@ -204,38 +217,66 @@ pub(crate) fn values_from_hex<T: TableValue>(
     checksum: &str,
     expected: usize,
 ) -> Result<Vec<T>> {
-    let bytes = from_hex(hex, "values_hex")?;
-    let sum = format!("{:016x}", fnv1a64(&bytes));
+    // The size first: a file whose axes claim more values than it holds allocates nothing.
+    let bytes = expected.checked_mul(T::BYTES);
+    if bytes.and_then(|b| b.checked_mul(2)) != Some(hex.len()) {
+        return Err(parse_err(format!(
+            "table file values_hex holds {} bytes, the axes and channels need {}",
+            hex.len() / 2,
+            bytes.map_or("more than this build can hold".into(), |b| b.to_string())
+        )));
+    }
+    let raw = from_hex(hex, "values_hex")?;
+    let sum = format!("{:016x}", fnv1a64(&raw));
     if sum != checksum.to_ascii_lowercase() {
         return Err(parse_err(format!(
             "table file is corrupt: checksum of values_hex is {sum}, the file says {checksum}"
         )));
     }
-    if bytes.len() != expected * T::BYTES {
-        return Err(parse_err(format!(
-            "table file values_hex holds {} bytes, the axes and channels need {}",
-            bytes.len(),
-            expected * T::BYTES
-        )));
-    }
-    let values: Vec<T> = bytes.chunks_exact(T::BYTES).map(T::get_le).collect();
+    let values: Vec<T> = raw.chunks_exact(T::BYTES).map(T::get_le).collect();
     if values.iter().any(|v| !v.to_f64().is_finite()) {
         return Err(parse_err("table file values_hex holds a non-finite value"));
     }
     Ok(values)
 }
 
-/// Parses the JSON and checks `format`, `version` and `kind` before anything else, so a file of
-/// another version is reported as such, whatever its other fields.
-pub(crate) fn envelope(text: &str, kind: &str) -> Result<serde_json::Value> {
-    let value: serde_json::Value = serde_json::from_str(text)
-        .map_err(|e| parse_err(format!("table file is not valid JSON: {e}")))?;
-    let field = |name: &str| value.get(name);
-    match field("format").and_then(|f| f.as_str()) {
+/// The three fields every table file starts with, read without building the rest.
+#[derive(Deserialize)]
+struct Envelope {
+    format: Option<serde_json::Value>,
+    version: Option<serde_json::Value>,
+    kind: Option<serde_json::Value>,
+}
+
+/// Checks the text's size, then `format`, `version` and `kind` before anything else, so a file of
+/// another version is reported as such, whatever its other fields; then parses the whole file.
+pub(crate) fn parse_file<'a, F: Deserialize<'a>>(text: &'a str, kind: &str) -> Result<F> {
+    if text.len() > MAX_TABLE_BYTES {
+        return Err(parse_err(format!(
+            "table file holds {} bytes, more than the limit of {MAX_TABLE_BYTES}",
+            text.len()
+        )));
+    }
+    let envelope: Envelope = serde_json::from_str(text).map_err(|e| {
+        if e.is_data() {
+            parse_err(format!(
+                "not a multifilm table file: expected an object with a \"format\": \"{FORMAT_NAME}\" field ({e})"
+            ))
+        } else {
+            parse_err(format!("table file is not valid JSON: {e}"))
+        }
+    })?;
+    check_envelope(&envelope, kind)?;
+    serde_json::from_str(text).map_err(|e| parse_err(format!("table file: {e}")))
+}
+
+fn check_envelope(envelope: &Envelope, kind: &str) -> Result<()> {
+    match envelope.format.as_ref().and_then(|f| f.as_str()) {
         Some(FORMAT_NAME) => {}
         Some(other) => {
             return Err(parse_err(format!(
-                "not a multifilm table file: format is '{other}', expected '{FORMAT_NAME}'"
+                "not a multifilm table file: format is '{}', expected '{FORMAT_NAME}'",
+                clip(other)
             )));
         }
         None => {
@@ -244,7 +285,7 @@ pub(crate) fn envelope(text: &str, kind: &str) -> Result<serde_json::Value> {
             )));
         }
     }
-    match field("version").and_then(|v| v.as_u64()) {
+    match envelope.version.as_ref().and_then(|v| v.as_u64()) {
         Some(FORMAT_VERSION) => {}
         Some(v) => {
             return Err(parse_err(format!(
@@ -253,16 +294,43 @@ pub(crate) fn envelope(text: &str, kind: &str) -> Result<serde_json::Value> {
         }
         None => return Err(parse_err("table file has no integer \"version\" field")),
     }
-    match field("kind").and_then(|k| k.as_str()) {
-        Some(k) if k == kind => {}
-        Some(k) => {
-            return Err(parse_err(format!(
-                "table file holds a '{k}' table, expected a '{kind}' table"
-            )));
-        }
-        None => return Err(parse_err("table file has no \"kind\" field")),
+    match envelope.kind.as_ref().and_then(|k| k.as_str()) {
+        Some(k) if k == kind => Ok(()),
+        Some(k) => Err(parse_err(format!(
+            "table file holds a '{}' table, expected a '{kind}' table",
+            clip(k)
+        ))),
+        None => Err(parse_err("table file has no \"kind\" field")),
     }
-    Ok(value)
+}
+
+/// A name from a file for an error message, cut to 64 chars.
+fn clip(text: &str) -> String {
+    match text.char_indices().nth(64) {
+        None => text.to_string(),
+        Some((i, _)) => format!("{}…", &text[..i]),
+    }
+}
+
+/// The channels of a spectral file: known names, at least one, none twice.
+fn channels_of(names: &[String]) -> Result<Vec<Channel>> {
+    if names.is_empty() {
+        return Err(parse_err("table file has no channels"));
+    }
+    let mut channels = Vec::with_capacity(names.len().min(6));
+    for name in names {
+        let c = Channel::from_name(name).map_err(|_| {
+            parse_err(format!(
+                "unknown table channel '{}' (expected one of R, R_s, R_p, T, T_s, T_p)",
+                clip(name)
+            ))
+        })?;
+        if channels.contains(&c) {
+            return Err(parse_err(format!("table file lists channel {name} twice")));
+        }
+        channels.push(c);
+    }
+    Ok(channels)
 }
 
 pub(crate) fn check_precision<T: TableValue>(precision: &str) -> Result<()> {
@@ -289,7 +357,7 @@ impl<T: TableValue> SpectralTable<T> {
             channels: self.channels().iter().map(|c| c.name().into()).collect(),
             angle_axis: AxisFile::of(self.angle_axis()),
             wavelength_axis: AxisFile::of(self.wavelength_axis()),
-            values_hex,
+            values_hex: values_hex.into(),
             checksum_fnv1a64: checksum,
             report: ReportFile {
                 angle_nodes: r.angle_nodes,
@@ -312,22 +380,27 @@ impl<T: TableValue> SpectralTable<T> {
     /// another kind or precision, an unknown channel or angle parameter, an invalid axis, a size
     /// mismatch, a checksum mismatch (corruption) or a non-finite value.
     pub fn from_json(text: &str) -> Result<Self> {
-        let value = envelope(text, "spectral")?;
-        let file: SpectralFile =
-            serde_json::from_value(value).map_err(|e| parse_err(format!("table file: {e}")))?;
+        let file: SpectralFile = parse_file(text, "spectral")?;
         check_precision::<T>(&file.precision)?;
-        let angle_param = AngleParam::from_name(&file.angle_param)?;
-        let channels = file
-            .channels
-            .iter()
-            .map(|n| Channel::from_name(n))
-            .collect::<Result<Vec<_>>>()?;
-        if channels.is_empty() {
-            return Err(parse_err("table file has no channels"));
-        }
+        let angle_param = AngleParam::from_name(&file.angle_param).map_err(|_| {
+            parse_err(format!(
+                "unknown angle parameter '{}'",
+                clip(&file.angle_param)
+            ))
+        })?;
+        let channels = channels_of(&file.channels)?;
         let angle = file.angle_axis.axis("angle_axis")?;
         let wavelength = file.wavelength_axis.axis("wavelength_axis")?;
-        let expected = channels.len() * angle.len() * wavelength.len();
+        let nodes = angle.len() * wavelength.len();
+        if nodes > super::MAX_VALUES {
+            return Err(parse_err(format!(
+                "table file axes have {} × {} nodes, more than {}",
+                angle.len(),
+                wavelength.len(),
+                super::MAX_VALUES
+            )));
+        }
+        let expected = channels.len() * nodes;
         let values = values_from_hex::<T>(&file.values_hex, &file.checksum_fnv1a64, expected)?;
         let r = file.report;
         let report = BuildReport {
@@ -357,10 +430,9 @@ fn write_file(path: &std::path::Path, text: &str) -> Result<()> {
     })
 }
 
+/// The file's text, at most [`MAX_TABLE_BYTES`] (checked before reading).
 fn read_file(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|e| Error::Io {
-        message: format!("{}: {e}", path.display()),
-    })
+    crate::json::read_limited(path, "table file", MAX_TABLE_BYTES)
 }
 
 /// `save` and `load` for a table type with `to_json` / `from_json`.
@@ -403,7 +475,7 @@ struct ColourReportFile {
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ColourFile {
+struct ColourFile<'a> {
     format: String,
     version: u64,
     kind: String,
@@ -411,7 +483,8 @@ struct ColourFile {
     white_xyz: [Exact; 3],
     cos_theta_axis: AxisFile,
     /// `[X, Y, Z, R, G, B]` per node as f32.
-    values_hex: String,
+    #[serde(borrow)]
+    values_hex: std::borrow::Cow<'a, str>,
     checksum_fnv1a64: String,
     report: ColourReportFile,
 }
@@ -432,7 +505,7 @@ impl ColourTable {
             },
             white_xyz: [Exact(w.x), Exact(w.y), Exact(w.z)],
             cos_theta_axis: AxisFile::of(self.axis()),
-            values_hex,
+            values_hex: values_hex.into(),
             checksum_fnv1a64: checksum,
             report: ColourReportFile {
                 angle_nodes: r.angle_nodes,
@@ -451,18 +524,26 @@ impl ColourTable {
     /// # Errors
     /// [`Error::Parse`] as for [`SpectralTable::from_json`].
     pub fn from_json(text: &str) -> Result<Self> {
-        let value = envelope(text, "colour")?;
-        let file: ColourFile =
-            serde_json::from_value(value).map_err(|e| parse_err(format!("table file: {e}")))?;
+        let file: ColourFile = parse_file(text, "colour")?;
         let quantity = match file.quantity.as_str() {
             "R" => Quantity::Reflectance,
             "T" => Quantity::Transmittance,
             other => {
                 return Err(parse_err(format!(
-                    "table file quantity '{other}' is not R or T"
+                    "table file quantity '{}' is not R or T",
+                    clip(other)
                 )));
             }
         };
+        if file
+            .white_xyz
+            .iter()
+            .any(|w| !(w.0.is_finite() && w.0 >= 0.0))
+        {
+            return Err(parse_err(
+                "table file white_xyz must be three finite values >= 0",
+            ));
+        }
         let axis = file.cos_theta_axis.uniform_cos_axis()?;
         let values =
             values_from_hex::<f32>(&file.values_hex, &file.checksum_fnv1a64, 6 * axis.len())?;
@@ -496,7 +577,7 @@ struct BandReportFile {
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct BandFile {
+struct BandFile<'a> {
     format: String,
     version: u64,
     kind: String,
@@ -504,7 +585,8 @@ struct BandFile {
     bin_edges_nm: Vec<Exact>,
     cos_theta_axis: AxisFile,
     /// One f32 per bin per node, node after node.
-    values_hex: String,
+    #[serde(borrow)]
+    values_hex: std::borrow::Cow<'a, str>,
     checksum_fnv1a64: String,
     report: BandReportFile,
 }
@@ -521,7 +603,7 @@ impl BandTable {
             channel: self.channel().name().into(),
             bin_edges_nm: self.bin_edges_nm().iter().map(|&e| Exact(e)).collect(),
             cos_theta_axis: AxisFile::of(self.axis()),
-            values_hex,
+            values_hex: values_hex.into(),
             checksum_fnv1a64: checksum,
             report: BandReportFile {
                 angle_nodes: r.angle_nodes,
@@ -538,10 +620,9 @@ impl BandTable {
     /// [`Error::Parse`] as for [`SpectralTable::from_json`], and for bin edges that are not
     /// increasing positive wavelengths.
     pub fn from_json(text: &str) -> Result<Self> {
-        let value = envelope(text, "band")?;
-        let file: BandFile =
-            serde_json::from_value(value).map_err(|e| parse_err(format!("table file: {e}")))?;
-        let channel = Channel::from_name(&file.channel)?;
+        let file: BandFile = parse_file(text, "band")?;
+        let channel = Channel::from_name(&file.channel)
+            .map_err(|_| parse_err(format!("unknown table channel '{}'", clip(&file.channel))))?;
         let bins = Bins::from_edges(file.bin_edges_nm.iter().map(|e| e.0).collect())
             .map_err(|e| parse_err(format!("table file bin_edges_nm: {e}")))?;
         let axis = file.cos_theta_axis.uniform_cos_axis()?;
