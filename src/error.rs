@@ -75,7 +75,8 @@ pub enum Error {
         /// The upper end of the valid range in nm.
         max_nm: f64,
     },
-    /// A wavelength that is not finite or not positive.
+    /// A wavelength that is not finite, or outside [`crate::material::MIN_WAVELENGTH_NM`],
+    /// [`crate::material::MAX_WAVELENGTH_NM`].
     InvalidWavelength {
         /// The offending value in nm.
         wavelength_nm: f64,
@@ -189,7 +190,9 @@ impl fmt::Display for Error {
             Error::InvalidWavelength { wavelength_nm } => {
                 write!(
                     f,
-                    "wavelength {N_wavelength_nm} nm must be finite and > 0",
+                    "wavelength {N_wavelength_nm} nm must be finite and > 0, within {}-{} nm",
+                    Num(crate::material::MIN_WAVELENGTH_NM),
+                    Num(crate::material::MAX_WAVELENGTH_NM),
                     N_wavelength_nm = Num(*wavelength_nm)
                 )
             }

@@ -451,7 +451,8 @@ impl Material {
     /// The complex index ñ = n + ik at a vacuum wavelength in nm.
     ///
     /// # Errors
-    /// [`Error::InvalidWavelength`] for a non-finite or non-positive wavelength;
+    /// [`Error::InvalidWavelength`] for a wavelength that is not finite or outside
+    /// [`MIN_WAVELENGTH_NM`]..=[`MAX_WAVELENGTH_NM`];
     /// [`Error::WavelengthOutOfRange`] outside the material's range (unless clamping was asked for);
     /// [`Error::FormulaInvalid`] where a formula has no valid value.
     pub fn index_at(&self, wavelength_nm: f64) -> Result<Complex64> {
@@ -464,7 +465,7 @@ impl Material {
         wavelength_nm: f64,
         what: impl Fn() -> String,
     ) -> Result<Complex64> {
-        if !(wavelength_nm.is_finite() && wavelength_nm > 0.0) {
+        if !(MIN_WAVELENGTH_NM..=MAX_WAVELENGTH_NM).contains(&wavelength_nm) {
             return Err(Error::InvalidWavelength { wavelength_nm });
         }
         let mut w = wavelength_nm;
@@ -528,7 +529,7 @@ fn format_index(index: Complex64) -> String {
     }
 }
 
-/// Validates a complex index: finite, n > 0, k ≥ 0.
+/// Validates a complex index: finite, n in [MIN_INDEX, MAX_INDEX], 0 ≤ k ≤ MAX_INDEX.
 pub(crate) fn check_index(what: &str, index: Complex64) -> Result<()> {
     finite(|| format!("{what} n"), index.re)?;
     finite(|| format!("{what} k"), index.im)?;
@@ -553,9 +554,26 @@ pub(crate) fn check_index(what: &str, index: Complex64) -> Result<()> {
             ),
         });
     }
+    if index.re < MIN_INDEX {
+        return Err(Error::InvalidParameter {
+            what: what.to_string(),
+            reason: format!(
+                "refractive index n = {:e} is below the supported magnitude {MIN_INDEX:e} (no real medium comes near it)",
+                index.re
+            ),
+        });
+    }
     Ok(())
 }
 
 /// The largest n or k accepted: far above any real medium (metals in the far infrared reach k ~ 10²),
 /// and far below where ñ² would overflow.
 pub const MAX_INDEX: f64 = 1e6;
+/// The shortest vacuum wavelength a material is evaluated at, in nm (1 pm, hard X-rays): far
+/// below any thin-film use, and far above where 2π/λ would overflow.
+pub const MIN_WAVELENGTH_NM: f64 = 1e-3;
+/// The longest vacuum wavelength a material is evaluated at, in nm (1 m).
+pub const MAX_WAVELENGTH_NM: f64 = 1e9;
+/// The smallest n accepted: far below any real medium (metals and epsilon-near-zero media have
+/// n ≳ 10⁻²), and far above where n² would underflow (the p polarization divides by ñ²).
+pub const MIN_INDEX: f64 = 1e-6;

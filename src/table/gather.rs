@@ -22,6 +22,25 @@ use super::axis::Locator;
 /// The magic constant of [`Locator::locate_uniform`]: adding it rounds to an integer.
 const MAGIC: f64 = 6_755_399_441_055_744.0;
 
+/// Fuzz builds only (`cfg(fuzzing)`, set by cargo-fuzz): asserts that every lane of the offset
+/// vector `k` (N lanes of i32) plus `reach` lies inside a slice of `len` elements, because the
+/// address sanitizer does not see inside gathers. `fuzz/` (target `table_lookup`) drives it; a
+/// build with `--cfg multifilm_plant_bad_offset` moves every offset of [`batch4`] by one, and the
+/// check catches it (`docs/robustness.md`).
+#[cfg(fuzzing)]
+#[inline(never)]
+fn check_offsets<const N: usize, V: Copy>(k: V, reach: usize, len: usize) {
+    assert_eq!(std::mem::size_of::<V>(), 4 * N);
+    // SAFETY: V is an integer vector of N i32 lanes (its size is checked just above).
+    let lanes: [i32; N] = unsafe { std::mem::transmute_copy(&k) };
+    for k in lanes {
+        assert!(
+            k >= 0 && k as usize + reach < len,
+            "gather offset {k} + {reach} is outside a slice of {len}"
+        );
+    }
+}
+
 /// The largest cell index a lookup on `axis` can return, or `None` if the slices of a dyadic axis
 /// are inconsistent (the kernels' gathers read `map[0..=last]` and `cell_start`/`inv_width` at
 /// the map's entries).
@@ -139,6 +158,8 @@ pub unsafe fn batch8<T: Gather>(
             let row = _mm256_mullo_epi32(ia, _mm256_set1_epi32(grid.stride as i32));
             (_mm256_add_epi32(row, iw), ta, tw)
         };
+        #[cfg(fuzzing)]
+        check_offsets::<8, _>(k, grid.stride + 1, grid.values.len());
         // SAFETY: every cell index is at most the axis's last cell (clamped above), so
         // k + stride + 1 is within `values` (Grid::new); i + 8 <= out.len().
         unsafe { T::corners8(grid.values, grid.stride, k, ta, tw, out.as_mut_ptr().add(i)) };
@@ -179,6 +200,10 @@ pub unsafe fn batch4<T: Gather>(
             let row = _mm_mullo_epi32(ia, _mm_set1_epi32(grid.stride as i32));
             (_mm_add_epi32(row, iw), ta, tw)
         };
+        #[cfg(multifilm_plant_bad_offset)]
+        let k = _mm_add_epi32(k, _mm_set1_epi32(1));
+        #[cfg(fuzzing)]
+        check_offsets::<4, _>(k, grid.stride + 1, grid.values.len());
         // SAFETY: as in batch8.
         unsafe { T::corners4(grid.values, grid.stride, k, ta, tw, out.as_mut_ptr().add(i)) };
     }
@@ -248,10 +273,14 @@ unsafe fn general8(u: __m512d, a: &Locator<'_>) -> (__m256i, __m512d) {
     if a.map.is_empty() {
         return (c, fraction8(_mm512_sub_pd(x, _mm512_cvtepi32_pd(c))));
     }
+    #[cfg(fuzzing)]
+    check_offsets::<8, _>(c, 0, a.map.len());
     // SAFETY: 0 <= c <= last = map.len() − 1, and map entries are cell indices below
     // cell_start.len() = inv_width.len() (max_cell, Axis::dyadic).
     unsafe {
         let cell = _mm256_i32gather_epi32::<4>(a.map.as_ptr().cast(), c);
+        #[cfg(fuzzing)]
+        check_offsets::<8, _>(cell, 0, a.cell_start.len().min(a.inv_width.len()));
         let start = _mm512_i32gather_pd::<8>(cell, a.cell_start.as_ptr());
         let inv_width = _mm512_i32gather_pd::<8>(cell, a.inv_width.as_ptr());
         (
@@ -280,9 +309,13 @@ unsafe fn general4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
     if a.map.is_empty() {
         return (c, fraction4(_mm256_sub_pd(x, _mm256_cvtepi32_pd(c))));
     }
+    #[cfg(fuzzing)]
+    check_offsets::<4, _>(c, 0, a.map.len());
     // SAFETY: as in general8.
     unsafe {
         let cell = _mm_i32gather_epi32::<4>(a.map.as_ptr().cast(), c);
+        #[cfg(fuzzing)]
+        check_offsets::<4, _>(cell, 0, a.cell_start.len().min(a.inv_width.len()));
         let start = _mm256_i32gather_pd::<8>(a.cell_start.as_ptr(), cell);
         let inv_width = _mm256_i32gather_pd::<8>(a.inv_width.as_ptr(), cell);
         (
@@ -470,6 +503,8 @@ pub unsafe fn srgb8(line: &ColourLine<'_>, cos: &[f64], out: &mut [[f32; 3]]) ->
             _mm512_mul_pd(c, _mm512_set1_pd(6.0)),
             _mm512_set1_pd(3.0),
         ));
+        #[cfg(fuzzing)]
+        check_offsets::<8, _>(k, 8, line.values.len());
         let t = _mm512_cvtpd_ps(t);
         let s = _mm256_sub_ps(_mm256_set1_ps(1.0), t);
         let mut rgb = [_mm256_setzero_ps(); 3];
@@ -518,6 +553,8 @@ pub unsafe fn srgb4(line: &ColourLine<'_>, cos: &[f64], out: &mut [[f32; 3]]) ->
             _mm256_mul_pd(c, _mm256_set1_pd(6.0)),
             _mm256_set1_pd(3.0),
         ));
+        #[cfg(fuzzing)]
+        check_offsets::<4, _>(k, 8, line.values.len());
         let t = _mm256_cvtpd_ps(t);
         let s = _mm_sub_ps(_mm_set1_ps(1.0), t);
         let mut rgb = [[0f32; 4]; 3];

@@ -1,0 +1,110 @@
+//! Rough k_r and k_d from arbitrary numbers (σ₀, τ, albedo, indices, thicknesses, λ, the three
+//! cosines): either a clear `Error`, or k_r ∈ [0, 1] and k_d finite and ≥ 0 in every form, and at
+//! σ₀ = 0 k_r equal to the smooth reflectance.
+#![no_main]
+
+use arbitrary::{Result, Unstructured};
+use libfuzzer_sys::fuzz_target;
+use multifilm::rough::{DiffuseForm, RoughSample, he_torrance};
+use multifilm::{Layer, Material, Roughness, Stack};
+use multifilm_fuzz::invariants::{F64_SLACK, rough_value};
+use multifilm_fuzz::{cosine, num};
+
+fn run(data: &[u8]) -> Result<()> {
+    let mut u = Unstructured::new(data);
+    let count = u.int_in_range(0usize..=3)?;
+    let mut layers = Vec::with_capacity(count);
+    for i in 0..count {
+        let n = num(&mut u, 1.0, 3.0)?;
+        // The last layer (medium N) must be transparent; others may absorb.
+        let k = if i + 1 == count || u.ratio(1u8, 2)? {
+            0.0
+        } else {
+            num(&mut u, 0.0, 5.0)?
+        };
+        let d = num(&mut u, 0.0, 1500.0)?;
+        let Ok(m) = Material::constant(n, k) else {
+            return Ok(());
+        };
+        layers.push(Layer::new(m, d));
+    }
+    let Ok(substrate) = Material::constant(num(&mut u, 0.05, 3.0)?, num(&mut u, 0.0, 8.0)?) else {
+        return Ok(());
+    };
+    let n0 = if u.ratio(3u8, 4)? {
+        1.0
+    } else {
+        num(&mut u, 1.0, 2.0)?
+    };
+    let sigma = match u.int_in_range(0u8..=3)? {
+        0 => 0.0,
+        1 => num(&mut u, 0.0, 1000.0)?,
+        _ => num(&mut u, 0.0, 100.0)?,
+    };
+    let tau = match u.int_in_range(0u8..=3)? {
+        0 => num(&mut u, 1e5, 1e7)?,
+        1 => num(&mut u, 0.0, 1e4)?,
+        _ => num(&mut u, 10.0, 2000.0)?,
+    };
+    let albedo = if u.ratio(1u8, 2)? {
+        0.0
+    } else {
+        num(&mut u, 0.0, 1.0)?
+    };
+    let wavelength = num(&mut u, 300.0, 1000.0)?;
+    let Ok(rough) = Roughness::new(sigma, tau).and_then(|r| r.with_uniform_diffuse_albedo(albedo))
+    else {
+        return Ok(());
+    };
+    let Ok(smooth) = Stack::with_ambient_index(n0, layers, substrate) else {
+        return Ok(());
+    };
+    let Ok(stack) = smooth.clone().with_roughness(rough) else {
+        return Ok(());
+    };
+    let Ok(sample) = RoughSample::from_stack(&stack, wavelength) else {
+        return Ok(());
+    };
+    let what = format!("{stack:?} at {wavelength:e} nm");
+    for _ in 0..u.int_in_range(1usize..=4)? {
+        let (cl, ci) = (cosine(&mut u)?, cosine(&mut u)?);
+        let cos_phi = match u.int_in_range(0u8..=3)? {
+            0 => -1.0,
+            1 => num(&mut u, -1.0, 1.0)?,
+            _ => 2.0 * multifilm_fuzz::unit(&mut u)? - 1.0,
+        };
+        let kr = sample.kr(ci);
+        rough_value(kr, 1.0 + F64_SLACK, &format_args!("{what}: k_r({ci:e})"));
+        if sigma == 0.0 {
+            let smooth_r = smooth.sample(wavelength).map(|s| s.evaluate(ci).r());
+            if let Ok(r) = smooth_r {
+                assert!(
+                    (kr - r).abs() <= 1e-13,
+                    "{what}: σ₀ = 0 k_r {kr:e} vs smooth {r:e} at {ci:e}"
+                );
+            }
+        }
+        let terms = sample.diffuse_terms(cl, ci, cos_phi);
+        for form in [
+            DiffuseForm::Reciprocal,
+            DiffuseForm::EnergyConsistent,
+            DiffuseForm::PaperEq17,
+        ] {
+            let kd = terms.get(form).unpolarized();
+            rough_value(
+                kd,
+                f64::MAX,
+                &format_args!("{what}: k_d {form:?} ({cl:e}, {ci:e}, {cos_phi:e})"),
+            );
+        }
+    }
+    // The D series alone, from arbitrary g and A.
+    let (g, a) = (num(&mut u, 0.0, 1e4)?, num(&mut u, 0.0, 1e6)?);
+    let d = he_torrance::directional_diffuse_series(g, a);
+    rough_value(d, f64::MAX, &format_args!("D series ({g:e}, {a:e})"));
+    Ok(())
+}
+
+fuzz_target!(|data: &[u8]| {
+    let _ = run(data);
+});

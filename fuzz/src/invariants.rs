@@ -1,0 +1,282 @@
+//! The invariants of issue 16, item 2, as panicking checks.
+
+use multifilm::kernel::{Isa, KernelOptions, Model, Response32};
+use multifilm::{Layer, Material, Polarized, Response, Stack};
+
+/// Slack of the f64 energy bounds: 0 ≤ R, T ≤ 1 and R + T ≤ 1 to within this.
+pub const F64_SLACK: f64 = 1e-12;
+/// |R + T − 1| for a lossless stack (all k = 0).
+pub const LOSSLESS: f64 = 1e-10;
+/// The f64 kernel against the scalar path on well-conditioned inputs (tests/kernel.rs).
+pub const KERNEL_F64: f64 = 1e-13;
+/// The f32 kernel against the f64 scalar path on well-conditioned inputs: the measured worst case
+/// is 6.9e-5 over the seeded random stacks (docs/performance.md), this is that with margin.
+pub const KERNEL_F32: f64 = 2e-4;
+
+/// Every output finite, 0 ≤ R, T ≤ 1, R + T ≤ 1 (per polarization, with [`F64_SLACK`]), and for a
+/// lossless stack R + T = 1 to [`LOSSLESS`].
+pub fn response(r: &Response, lossless: bool, what: &dyn std::fmt::Display) {
+    for (name, rr, tt) in [
+        ("s", r.reflectance.s, r.transmittance.s),
+        ("p", r.reflectance.p, r.transmittance.p),
+    ] {
+        assert!(
+            rr.is_finite() && tt.is_finite(),
+            "{what}: {name}: R = {rr:e}, T = {tt:e} not finite"
+        );
+        assert!(
+            (-F64_SLACK..=1.0 + F64_SLACK).contains(&rr),
+            "{what}: {name}: R = {rr:e} outside [0, 1]"
+        );
+        assert!(
+            (-F64_SLACK..=1.0 + F64_SLACK).contains(&tt),
+            "{what}: {name}: T = {tt:e} outside [0, 1]"
+        );
+        assert!(
+            rr + tt <= 1.0 + F64_SLACK,
+            "{what}: {name}: R + T = {:e} > 1",
+            rr + tt
+        );
+        // KNOWN ISSUE (reported; tests/robustness.rs `grazing_on_a_matched_stack_conserves_energy`,
+        // ignored until fixed): at exactly cos θ₀ = 0 a stack whose every medium has the ambient
+        // index gives R = T = 0 (the flux convention T = 0 at q₀ = 0), not the limit T = 1.
+        let grazing_0_0 = rr == 0.0 && tt == 0.0;
+        if lossless && !grazing_0_0 {
+            assert!(
+                (rr + tt - 1.0).abs() <= LOSSLESS,
+                "{what}: {name}: lossless but R + T − 1 = {:e} (R = {rr:e}, T = {tt:e})",
+                rr + tt - 1.0
+            );
+        }
+    }
+}
+
+/// s and p agree at normal incidence (relative 1e-12, absolute 1e-15).
+pub fn normal_incidence(r: &Response, what: &dyn std::fmt::Display) {
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 + 1e-12 * a.abs().max(b.abs());
+    assert!(
+        close(r.reflectance.s, r.reflectance.p) && close(r.transmittance.s, r.transmittance.p),
+        "{what}: s ≠ p at normal incidence: R {:e} / {:e}, T {:e} / {:e}",
+        r.reflectance.s,
+        r.reflectance.p,
+        r.transmittance.s,
+        r.transmittance.p
+    );
+}
+
+/// The largest |Δ| over R and T of both polarizations.
+pub fn max_diff(a: &Response, b: &Response) -> f64 {
+    [
+        a.reflectance.s - b.reflectance.s,
+        a.reflectance.p - b.reflectance.p,
+        a.transmittance.s - b.transmittance.s,
+        a.transmittance.p - b.transmittance.p,
+    ]
+    .iter()
+    .fold(0.0f64, |m, d| m.max(d.abs()))
+}
+
+/// The inputs of one smooth evaluation, kept so that they can be perturbed.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// Ambient index (real).
+    pub n0: f64,
+    /// Layers: (n, k, thickness in nm).
+    pub layers: Vec<(f64, f64, f64)>,
+    /// Substrate (n, k).
+    pub substrate: (f64, f64),
+    /// Vacuum wavelength in nm.
+    pub wavelength_nm: f64,
+}
+
+impl Case {
+    /// The stack, or `None` when any constructor refuses the inputs (an `Error`, which is fine).
+    pub fn stack(&self) -> Option<Stack> {
+        let layers = self
+            .layers
+            .iter()
+            .map(|&(n, k, d)| Material::constant(n, k).ok().map(|m| Layer::new(m, d)))
+            .collect::<Option<Vec<_>>>()?;
+        let substrate = Material::constant(self.substrate.0, self.substrate.1).ok()?;
+        Stack::with_ambient_index(self.n0, layers, substrate).ok()
+    }
+
+    /// Whether every medium is lossless.
+    pub fn lossless(&self) -> bool {
+        self.substrate.1 == 0.0 && self.layers.iter().all(|l| l.1 == 0.0)
+    }
+
+    /// The case with every index, thickness and the wavelength scaled by (1 + e·ε) for the sign
+    /// pattern `pattern` (bit 0: indices, bit 1: thicknesses, bit 2: wavelength, bit 3: sign).
+    fn perturbed(&self, pattern: u32, e: f64) -> Case {
+        let sign = if pattern & 8 != 0 { -1.0 } else { 1.0 };
+        let f = |bit: u32| 1.0 + if pattern & bit != 0 { sign * e } else { 0.0 };
+        Case {
+            n0: self.n0,
+            layers: self
+                .layers
+                .iter()
+                .map(|&(n, k, d)| (n * f(1), k * f(1), d * f(2)))
+                .collect(),
+            substrate: (self.substrate.0 * f(1), self.substrate.1 * f(1)),
+            wavelength_nm: self.wavelength_nm * f(4),
+        }
+    }
+
+    /// How much the exact answer can move when the inputs move by a relative `e`: the largest
+    /// change of the scalar result over perturbations of the indices, thicknesses, wavelength
+    /// (each alone and all together, both signs) and of cos θ₀ by ±e. This is the conditioning
+    /// that a kernel with rounding errors of relative size ~e in its intermediate values (the
+    /// phases, q) cannot beat, so it widens the kernel's bound on ill-conditioned inputs.
+    pub fn spread(&self, cos_theta: f64, e: f64) -> f64 {
+        let base = match self.stack().and_then(|s| s.sample(self.wavelength_nm).ok()) {
+            Some(s) => s.evaluate(cos_theta),
+            None => return f64::INFINITY,
+        };
+        let mut worst = 0.0f64;
+        for pattern in [1, 2, 4, 7, 9, 10, 12, 15] {
+            let p = self.perturbed(pattern, e);
+            match p.stack().and_then(|s| s.sample(p.wavelength_nm).ok()) {
+                Some(s) => worst = worst.max(max_diff(&s.evaluate(cos_theta), &base)),
+                None => return f64::INFINITY,
+            }
+        }
+        if let Some(s) = self.stack().and_then(|s| s.sample(self.wavelength_nm).ok()) {
+            for c in [cos_theta * (1.0 + e), cos_theta * (1.0 - e)] {
+                worst = worst.max(max_diff(&s.evaluate(c.min(1.0)), &base));
+            }
+        }
+        worst
+    }
+}
+
+/// The f64 kernel (every instruction set the CPU has, both models) against the scalar path:
+/// within [`KERNEL_F64`], widened to 8 × [`Case::spread`] at 4 ulps where the inputs are
+/// ill-conditioned (computed only when the plain bound is exceeded).
+pub fn kernel_f64(case: &Case, stack: &Stack, cos: &[f64]) {
+    let Ok(plan) = stack.plan(&[case.wavelength_nm]) else {
+        panic!("{case:?}: plan fails where sample succeeded");
+    };
+    let sample = &plan.samples()[0];
+    let want: Vec<Response> = cos.iter().map(|&c| sample.evaluate(c)).collect();
+    let mut got = vec![Response::default(); cos.len()];
+    let mut refl = vec![Polarized::<f64>::default(); cos.len()];
+    for isa in Isa::available() {
+        for model in [Model::Minimal, Model::Complete] {
+            let options = KernelOptions { isa, model };
+            plan.evaluate_with(cos, &mut got, &options).unwrap();
+            plan.reflectance_with(cos, &mut refl, &options).unwrap();
+            for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                let dr = (refl[i].s - w.reflectance.s)
+                    .abs()
+                    .max((refl[i].p - w.reflectance.p).abs());
+                let d = max_diff(g, w).max(dr);
+                if d <= KERNEL_F64 {
+                    continue;
+                }
+                let bound = KERNEL_F64 + 8.0 * case.spread(cos[i], 4.0 * f64::EPSILON);
+                assert!(
+                    d <= bound,
+                    "{case:?} cos {:e}: {isa:?} {model:?} differs from the scalar path by {d:e} \
+                     (bound {bound:e}); kernel {g:?} / R-only {:?}, scalar {w:?}",
+                    cos[i],
+                    refl[i]
+                );
+            }
+        }
+    }
+}
+
+/// The f32 kernel: finite, within [0, 1] to its bound, and within [`KERNEL_F32`] of the f64
+/// scalar path at the same (f32) angle, widened to 8 × [`Case::spread`] at 4 f32 ulps.
+pub fn kernel_f32(case: &Case, stack: &Stack, cos: &[f64]) {
+    let Ok(plan) = stack.plan(&[case.wavelength_nm]) else {
+        panic!("{case:?}: plan fails where sample succeeded");
+    };
+    let sample = &plan.samples()[0];
+    let cos32: Vec<f32> = cos.iter().map(|&c| c as f32).collect();
+    let mut got = vec![Response32::default(); cos.len()];
+    for isa in Isa::available() {
+        let options = KernelOptions {
+            isa,
+            model: Model::Minimal,
+        };
+        plan.evaluate_f32_with(&cos32, &mut got, &options).unwrap();
+        for (g, &c) in got.iter().zip(&cos32) {
+            let w = sample.evaluate(f64::from(c));
+            let g64 = Response {
+                reflectance: g.reflectance.map(f64::from),
+                transmittance: g.transmittance.map(f64::from),
+                substrate_absorbs: g.substrate_absorbs,
+            };
+            let d = max_diff(&g64, &w);
+            let finite = [
+                g.reflectance.s,
+                g.reflectance.p,
+                g.transmittance.s,
+                g.transmittance.p,
+            ]
+            .iter()
+            .all(|x| x.is_finite() && *x >= 0.0);
+            assert!(finite, "{case:?} cos {c:e}: {isa:?} f32 result {g:?}");
+            if d <= KERNEL_F32 {
+                continue;
+            }
+            let bound = KERNEL_F32 + 8.0 * case.spread(f64::from(c), 4.0 * f64::from(f32::EPSILON));
+            assert!(
+                d <= bound,
+                "{case:?} cos {c:e}: {isa:?} f32 kernel differs from the f64 scalar path by {d:e} \
+                 (bound {bound:e}); kernel {g:?}, scalar {w:?}"
+            );
+        }
+    }
+}
+
+/// A value of a rough model: finite and ≥ 0 (k_d in 1/sr), and ≤ 1 + slack for k_r.
+pub fn rough_value(x: f64, upper: f64, what: &dyn std::fmt::Display) {
+    assert!(
+        x.is_finite() && x >= 0.0 && x <= upper,
+        "{what}: {x:e} is not finite in [0, {upper:e}]"
+    );
+}
+
+/// Checks a stack that some loader accepted: at a few wavelengths where it samples, the smooth
+/// response at a few angles, and k_r, k_d when it is rough.
+pub fn loaded_stack(stack: &Stack) {
+    for wavelength in [380.0, 550.0, 780.0] {
+        let Ok(sample) = stack.sample(wavelength) else {
+            continue;
+        };
+        let lossless = (1..=sample.layer_count() + 1).all(|j| sample.index(j).im == 0.0);
+        for c in [1.0, 0.7, 1e-3, 0.0] {
+            let r = sample.evaluate(c);
+            let what = format_args!("{stack:?} at {wavelength} nm, cos {c}");
+            response(&r, lossless, &what);
+            if c == 1.0 {
+                normal_incidence(&r, &what);
+            }
+        }
+        if stack.roughness().is_some() {
+            let Ok(rough) = multifilm::rough::RoughSample::from_stack(stack, wavelength) else {
+                continue;
+            };
+            for (cl, ci, phi) in [(1.0, 1.0, -1.0), (0.8, 0.6, -0.5), (0.1, 0.9, 1.0)] {
+                let what = format_args!("{stack:?} at {wavelength} nm, ({cl}, {ci}, {phi})");
+                rough_value(rough.kr(ci), 1.0 + F64_SLACK, &what);
+                let kd = rough.kd(cl, ci, phi, multifilm::rough::DiffuseForm::default());
+                rough_value(kd, f64::MAX, &what);
+            }
+        }
+    }
+}
+
+/// cos θ₀ for the smooth targets: a positive subnormal cosine becomes 0. KNOWN ISSUE (reported;
+/// tests/robustness.rs `subnormal_cos_theta_gives_finite_transmittance`, ignored until fixed):
+/// there T is NaN (Re q_B/q₀ overflows while |τ|² underflows), in src/recurrence.rs.
+pub fn known_cos(c: f64) -> f64 {
+    if c > 0.0 && c < f64::MIN_POSITIVE {
+        0.0
+    } else {
+        c
+    }
+}
