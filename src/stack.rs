@@ -13,6 +13,10 @@ use crate::recurrence::{SampledStack, SpectralPlan};
 /// per wavelength, so this bounds both; [`Stack::new`] refuses more.
 pub const MAX_LAYERS: usize = 1 << 16;
 
+/// The thickest layer a [`Stack`] may have, in nm (1 m): with the wavelength and index limits of
+/// [`crate::material`] every phase k₀ñd stays finite; [`Stack::new`] refuses more.
+pub const MAX_THICKNESS_NM: f64 = 1e9;
+
 /// One film: a material and its thickness in nm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layer {
@@ -126,7 +130,8 @@ impl Stack {
     /// Builds and validates a stack.
     ///
     /// # Errors
-    /// [`Error::NegativeThickness`] / [`Error::NonFinite`] for a bad thickness (naming the layer),
+    /// [`Error::NegativeThickness`] / [`Error::NonFinite`] / [`Error::InvalidParameter`] for a
+    /// thickness below 0, not finite or above [`MAX_THICKNESS_NM`] (naming the layer),
     /// [`Error::AbsorbingAmbient`] if a constant ambient medium has k ≠ 0,
     /// [`Error::InvalidParameter`] for more than [`MAX_LAYERS`] layers. Dispersive media are
     /// checked at the wavelengths given to [`Stack::sample`] or [`Stack::plan`].
@@ -150,6 +155,15 @@ impl Stack {
                 return Err(Error::NegativeThickness {
                     layer: j,
                     thickness_nm: layer.thickness_nm,
+                });
+            }
+            if layer.thickness_nm > MAX_THICKNESS_NM {
+                return Err(Error::InvalidParameter {
+                    what: format!("layer {j} ({}) thickness_nm", layer.material.name()),
+                    reason: format!(
+                        "{:e} is more than the limit of {MAX_THICKNESS_NM:e} nm",
+                        layer.thickness_nm
+                    ),
                 });
             }
         }

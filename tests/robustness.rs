@@ -77,15 +77,24 @@ fn grazing_on_a_matched_stack_conserves_energy() {
 }
 
 /// `evaluate`, every output finite: cos θ₀ = 1.367644e-317 (subnormal) from n₀ = 0.5 into a
-/// substrate of n = 1 gave T_s = NaN (Re q_B / q₀ overflows to ∞, |τ|² underflows to 0).
-/// Where: `SampledStack::response_from` (src/recurrence.rs); the limit is T → 0 (T ∝ q₀).
+/// substrate of n = 1 gave T_s = NaN, and so did cos θ₀ = 1.891312779758441e-307 from air into
+/// n = 125.47890562336636 at 21575.409192725878 nm (Re q_B / q₀ overflows to ∞, |τ|²
+/// underflows to 0). Where: `SampledStack::response_from` (src/recurrence.rs); the limit is
+/// T → 0 (T ∝ q₀).
 #[test]
 #[ignore = "fixed on main by the lead"]
-fn subnormal_cos_theta_gives_finite_transmittance() {
-    let stack = bare(0.5, (1.0, 0.0));
-    let sample = stack.sample(202.66778292196517).unwrap();
-    for c in [1.367644e-317, 5e-324, f64::MIN_POSITIVE / 2.0] {
-        let r = sample.evaluate(c);
+fn tiny_cos_theta_gives_finite_transmittance() {
+    for (n0, sub, w, c) in [
+        (0.5, 1.0, 202.66778292196517, 1.367644e-317),
+        (0.5, 1.0, 202.66778292196517, 5e-324),
+        (
+            1.0,
+            125.47890562336636,
+            21575.409192725878,
+            1.891312779758441e-307,
+        ),
+    ] {
+        let r = bare(n0, (sub, 0.0)).sample(w).unwrap().evaluate(c);
         assert!(r.t().is_finite() && r.r().is_finite(), "cos {c:e}: {r:?}");
         assert!((r.r() + r.t() - 1.0).abs() <= 1e-10, "cos {c:e}: {r:?}");
     }
@@ -127,4 +136,208 @@ fn lookup_at_a_node_is_the_stored_value() {
             assert_eq!(spectrum[j], plane.lookup(0.6, w), "{lo}-{hi}: node {j}");
         }
     }
+}
+
+/// `rough` and `colour`, every output finite and k_r = R at σ₀ = 0: a layer of f64::MAX nm gave
+/// NaN colours and a rough k_r unequal to the smooth R (the phase k₀ñd overflows). Thicknesses
+/// above `stack::MAX_THICKNESS_NM` = 1e9 nm are now an error; 1e9 nm still evaluates.
+#[test]
+fn a_thickness_whose_phase_overflows_is_an_error() {
+    let layer = |d: f64| vec![Layer::new(Material::constant(1.5, 0.0).unwrap(), d)];
+    let sub = || Material::constant(1.0, 1.0).unwrap();
+    for d in [1.7976931348623157e308, 1.1e9] {
+        let e = Stack::with_ambient_index(1.0, layer(d), sub()).unwrap_err();
+        assert!(e.to_string().contains("more than the limit"), "{e}");
+    }
+    let stack = Stack::with_ambient_index(1.0, layer(1e9), sub()).unwrap();
+    for w in [1e-3, 550.0] {
+        let r = stack.sample(w).unwrap().evaluate(0.3);
+        assert!(
+            r.r().is_finite() && r.t().is_finite() && r.r() + r.t() <= 1.0,
+            "{r:?}"
+        );
+    }
+}
+
+/// `evaluate`, every output finite and lossless R + T = 1: a substrate of exactly the ambient
+/// index (air | air) gives NaN R and T for cos θ₀ = 1e-200 and 1e-300 (q₀² underflows); with a
+/// layer of n = 2.1372549019607843, 1e-200 nm (or 2.27070525599316e-310 nm, found by `colour`)
+/// also at cos θ₀ = 0; and with that layer R + T − 1 = −1.7e-7 at cos θ₀ = 1e-10. Where:
+/// src/recurrence.rs (q of a medium matched to the ambient should be q₀ itself, as
+/// src/rough.rs does; the 1 + r₀₁r₁₂ denominator cancels).
+#[test]
+#[ignore = "fixed on main by the lead"]
+fn matched_substrate_near_grazing_is_finite() {
+    let air = bare(1.0, (1.0, 0.0)).sample(1999.9913834035376).unwrap();
+    for c in [1e-200, 1e-300] {
+        let r = air.evaluate(c);
+        assert!((r.r() + r.t() - 1.0).abs() <= 1e-10, "cos {c:e}: {r:?}");
+    }
+    for d in [1e-200, 2.27070525599316e-310] {
+        let film = Layer::new(Material::constant(2.1372549019607843, 0.0).unwrap(), d);
+        let stack =
+            Stack::with_ambient_index(1.0, vec![film], Material::constant(1.0, 0.0).unwrap())
+                .unwrap();
+        let sample = stack.sample(550.0).unwrap();
+        for c in [0.0, 1e-300, 1e-100, 1e-10] {
+            let r = sample.evaluate(c);
+            assert!(
+                r.r().is_finite() && r.t().is_finite(),
+                "{d:e} nm, cos {c:e}: {r:?}"
+            );
+            if c > 0.0 {
+                assert!(
+                    (r.r() + r.t() - 1.0).abs() <= 1e-10,
+                    "{d:e} nm, cos {c:e}: {r:?}"
+                );
+            }
+        }
+    }
+}
+
+/// `rough`, k_r = R at σ₀ = 0: 1 | n = 1.0000000000000002, 723.3139566898611 nm |
+/// 0.9999999999999999 + 5.660297866365942i at 396.06628403907325 nm, τ = 21.239917408963645 nm,
+/// cos θ = 0: k_r = 0.9999791369640301, the smooth R = 0.9999999999999998 (documented: within
+/// 1e-10 of the exact limit near a singular layer). Where: src/rough.rs moves the Snell
+/// invariant to |q_j| = 1e-5·n_j there (the layer's q is 2.1e-8 at grazing).
+#[test]
+#[ignore = "fixed on main by the lead"]
+fn rough_kr_at_zero_roughness_is_smooth_near_a_singular_layer() {
+    use multifilm::Roughness;
+    use multifilm::rough::RoughSample;
+    let film = Layer::new(
+        Material::constant(1.0000000000000002, 0.0).unwrap(),
+        723.3139566898611,
+    );
+    let sub = Material::constant(0.9999999999999999, 5.660297866365942).unwrap();
+    let smooth = Stack::with_ambient_index(1.0, vec![film], sub).unwrap();
+    let rough = smooth
+        .clone()
+        .with_roughness(Roughness::new(0.0, 21.239917408963645).unwrap())
+        .unwrap();
+    let w = 396.06628403907325;
+    let kr = RoughSample::from_stack(&rough, w).unwrap().kr(0.0);
+    let r = smooth.sample(w).unwrap().evaluate(0.0).r();
+    assert!((kr - r).abs() <= 1e-10 * r, "k_r {kr} vs R {r}");
+    // Inside the smooth path's characteristic-matrix window (layer 3 has the ambient index, so
+    // its q is q₀ = 1.8e-3): documented to agree to 1e-13, found 1.1e-13.
+    let d = |n: f64, t: f64| Layer::new(Material::constant(n, 0.0).unwrap(), t);
+    let layers = vec![
+        d(2.999080882407511, 1499.99724200461),
+        d(2.764705830198877, 1.0),
+        d(1.0, 1.0),
+    ];
+    let sub = Material::constant(2.9986443015510784, 3717.5565482390944).unwrap();
+    let smooth = Stack::with_ambient_index(1.0, layers, sub).unwrap();
+    let rough = smooth
+        .clone()
+        .with_roughness(Roughness::new(0.0, 437.5390621362112).unwrap())
+        .unwrap();
+    let (w, c) = (999.9920038040709, 1.8152131237590715e-3);
+    let kr = RoughSample::from_stack(&rough, w).unwrap().kr(c);
+    let r = smooth.sample(w).unwrap().evaluate(c).r();
+    assert!((kr - r).abs() <= 1e-13, "k_r {kr} vs R {r}: {:e}", kr - r);
+}
+
+/// `table_file_edit`, a loaded table saves and reloads to itself: a colour table file whose
+/// report said `"max_de2000": "NaN"` loaded, and the table was then unequal to itself (NaN ≠
+/// NaN). Exact numbers in table files must now be finite.
+#[test]
+fn a_table_file_with_a_nan_number_is_an_error() {
+    use multifilm::colour::{Illuminant, Observer, Sampling, StackColour};
+    use multifilm::table::{ColourTable, ColourTableSpec};
+    let film = Layer::new(Material::constant(1.4, 0.0).unwrap(), 300.0);
+    let stack =
+        Stack::with_ambient_index(1.0, vec![film], Material::constant(1.0, 6.9).unwrap()).unwrap();
+    let colour = StackColour::new(
+        &stack,
+        Illuminant::d65(),
+        Observer::Cie1931,
+        Sampling::Points(16),
+    )
+    .unwrap();
+    let table = ColourTable::build(&colour, &ColourTableSpec::reflectance(5)).unwrap();
+    let mut file: serde_json::Value = serde_json::from_str(&table.to_json()).unwrap();
+    for (field, bad) in [
+        ("max_de2000", "NaN"),
+        ("max_abs_rgb", "inf"),
+        ("mean_de2000", "-inf"),
+    ] {
+        let mut edited = file.clone();
+        edited["report"][field] = bad.into();
+        let e = ColourTable::from_json(&edited.to_string())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("is not a finite number"), "{field}: {e}");
+    }
+    file["white_xyz"][0] = "NaN".into();
+    assert!(ColourTable::from_json(&file.to_string()).is_err());
+    assert_eq!(ColourTable::from_json(&table.to_json()).unwrap(), table);
+}
+
+/// `evaluate`, kernel = scalar within 1e-13: with `Model::Complete` a zero-thickness layer is
+/// crossed (the scalar path skips it as absent), which costs digits near grazing: 1 | n = 1.4,
+/// 0 nm | 1 at 0.5 nm differs by 1.1e-5 at cos θ₀ = 1e-12 (2.5e-13 for the fuzzer's 1 |
+/// 2.79174318994436, 0 nm | 2741.814705882353 at cos 3.2596290119131163e-9), against the
+/// documented 1e-13. Where: src/kernel.rs (the Complete plan keeps zero-thickness layers);
+/// dropping them there too, or documenting the exception, fixes it.
+#[test]
+#[ignore = "fixed on main by the lead"]
+fn complete_model_matches_scalar_with_a_zero_thickness_layer() {
+    use multifilm::Response;
+    use multifilm::kernel::{Isa, KernelOptions, Model};
+    for (n, sub, c) in [
+        (1.4, 1.0, 1e-12),
+        (2.79174318994436, 2741.814705882353, 3.2596290119131163e-9),
+    ] {
+        let film = Layer::new(Material::constant(n, 0.0).unwrap(), 0.0);
+        let stack =
+            Stack::with_ambient_index(1.0, vec![film], Material::constant(sub, 0.0).unwrap())
+                .unwrap();
+        let plan = stack.plan(&[0.5]).unwrap();
+        let want = plan.samples()[0].evaluate(c);
+        let mut got = [Response::default()];
+        for isa in Isa::available() {
+            let options = KernelOptions {
+                isa,
+                model: Model::Complete,
+            };
+            plan.evaluate_with(&[c], &mut got, &options).unwrap();
+            let d = (got[0].r() - want.r())
+                .abs()
+                .max((got[0].t() - want.t()).abs());
+            assert!(d <= 1e-13, "{isa:?} {n} | {sub} at {c:e}: {d:e}");
+        }
+    }
+}
+
+/// `table_file_edit`, a lookup lies within its nodes' range: a spectral file whose cos θ₀ axis
+/// ended at "1.2" loaded, and a lookup at cos θ₀ = ∞ (clamped to 1) returned the value at the
+/// axis's end, 1.2, outside the cell of cos θ₀ = 1 (the lean path relies on the axis lying in
+/// [0, 1]). Spectral files whose angle axis leaves its domain, or whose wavelengths leave
+/// 1e-3..=1e9 nm, are now an error.
+#[test]
+fn a_table_file_whose_cos_axis_leaves_0_1_is_an_error() {
+    use multifilm::table::{SpectralTable, TableSpec};
+    let film = Layer::new(Material::constant(1.4, 0.0).unwrap(), 300.0);
+    let stack =
+        Stack::with_ambient_index(1.0, vec![film], Material::constant(1.5, 0.0).unwrap()).unwrap();
+    let spec = TableSpec::reflectance().with_nodes(9, 7);
+    let table: SpectralTable<f64> = SpectralTable::build(&stack, &spec).unwrap();
+    let file: serde_json::Value = serde_json::from_str(&table.to_json()).unwrap();
+    for (axis, field, bad) in [
+        ("angle_axis", "end", "1.2"),
+        ("angle_axis", "start", "-0.5"),
+        ("wavelength_axis", "start", "0.0"),
+        ("wavelength_axis", "end", "2e9"),
+    ] {
+        let mut edited = file.clone();
+        edited[axis][field] = bad.into();
+        let e = SpectralTable::<f64>::from_json(&edited.to_string()).unwrap_err();
+        assert!(e.to_string().contains(axis), "{axis}.{field} = {bad}: {e}");
+    }
+    assert_eq!(
+        SpectralTable::<f64>::from_json(&table.to_json()).unwrap(),
+        table
+    );
 }

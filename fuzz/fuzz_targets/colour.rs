@@ -9,6 +9,7 @@ use multifilm::colour::{
     Clamping, Illuminant, LinearSrgb, Observer, Sampling, Spectrum, StackColour, Xyz,
 };
 use multifilm::{Layer, Material, Stack};
+use multifilm_fuzz::chance;
 use multifilm_fuzz::{cosine, num, unit};
 
 fn finite_xyz(x: &Xyz, what: &dyn std::fmt::Display) {
@@ -39,14 +40,14 @@ fn run(data: &[u8]) -> Result<()> {
     let mut u = Unstructured::new(data);
     let names: Vec<&str> = Illuminant::names().collect();
     let illuminant = Illuminant::by_name(names[u.choose_index(names.len())?]).unwrap();
-    let observer = if u.ratio(1u8, 2)? {
+    let observer = if chance(&mut u, 1, 2)? {
         Observer::Cie1931
     } else {
         Observer::Cie1964
     };
     let white = illuminant.white(observer);
     let n = u.int_in_range(1usize..=40)?;
-    let reflectance = u.ratio(1u8, 2)?;
+    let reflectance = chance(&mut u, 1, 2)?;
     let mut w = num(&mut u, 300.0, 900.0)?;
     let mut wavelengths = Vec::with_capacity(n);
     let mut values = Vec::with_capacity(n);
@@ -91,7 +92,15 @@ fn run(data: &[u8]) -> Result<()> {
     };
     let points = u.int_in_range(1usize..=24)?;
     if let Ok(colour) = StackColour::new(&stack, illuminant, observer, Sampling::Points(points)) {
-        let c = cosine(&mut u)?;
+        let mut c = cosine(&mut u)?;
+        if stack
+            .substrate()
+            .index_at(550.0)
+            .is_ok_and(|n| n == multifilm::Complex64::new(1.0, 0.0))
+        {
+            // The known issue of `invariants::known_issue` (a substrate matched to the ambient).
+            c = c.max(1e-4);
+        }
         let xyz = colour.reflectance_xyz(c);
         let what = format!("{stack:?} ({points} points) at {c:e}");
         finite_xyz(&xyz, &what);

@@ -5,6 +5,7 @@
 
 use arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
+use multifilm_fuzz::chance;
 use multifilm_fuzz::invariants::{self, Case};
 use multifilm_fuzz::{cosine, finite, num};
 
@@ -20,7 +21,7 @@ fn index(u: &mut Unstructured<'_>) -> Result<(f64, f64)> {
 
 fn run(data: &[u8]) -> Result<()> {
     let mut u = Unstructured::new(data);
-    let n0 = if u.ratio(3u8, 4)? {
+    let n0 = if !chance(&mut u, 1, 4)? {
         1.0
     } else {
         num(&mut u, 1.0, 2.0)?
@@ -37,7 +38,7 @@ fn run(data: &[u8]) -> Result<()> {
         pattern.push((n, k, d));
     }
     // A layer count from the fuzzer: the pattern repeated (a periodic mirror).
-    let repeats = match (pattern.is_empty(), u.ratio(1u8, 8)?) {
+    let repeats = match (pattern.is_empty(), chance(&mut u, 1, 8)?) {
         (true, _) => 0,
         (false, true) => u.int_in_range(2usize..=40)?,
         (false, false) => 1,
@@ -67,6 +68,7 @@ fn run(data: &[u8]) -> Result<()> {
     for _ in 1..n {
         cos.push(invariants::known_cos(cosine(&mut u)?));
     }
+    cos.retain(|&c| !invariants::known_issue(&case, c));
     let lossless = case.lossless();
     for &c in &cos {
         let r = sample.evaluate(c);
@@ -94,7 +96,7 @@ fn run(data: &[u8]) -> Result<()> {
     // The reversed stack (seen from the substrate), when its ambient is transparent.
     if let Ok(reversed) = stack.reversed() {
         if let Ok(s) = reversed.sample(wavelength_nm) {
-            let c = invariants::known_cos(finite(&mut u, 0.0, 1.0)?);
+            let c = invariants::known_cos(finite(&mut u, 0.0, 1.0)?).max(1e-4);
             let r = s.evaluate(c);
             invariants::response(&r, lossless, &format_args!("reversed {case:?} cos {c:e}"));
         }

@@ -7,6 +7,7 @@
 
 use arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
+use multifilm_fuzz::chance;
 use multifilm_fuzz::{csv_dir, invariants, num};
 
 const ODD_NUMBERS: [&str; 16] = [
@@ -41,7 +42,7 @@ const NAMES: [&str; 10] = [
 ];
 
 fn number(u: &mut Unstructured<'_>, lo: f64, hi: f64) -> Result<String> {
-    if u.ratio(1u8, 8)? {
+    if chance(u, 1, 8)? {
         return Ok(ODD_NUMBERS[u.choose_index(ODD_NUMBERS.len())?].to_string());
     }
     let x = num(u, lo, hi)?;
@@ -64,7 +65,8 @@ fn name(u: &mut Unstructured<'_>) -> Result<String> {
             s[i] = char::from(u.int_in_range(b' '..=b'~')?);
             s.into_iter().collect()
         }
-        2 => format!("{base}{}", "x".repeat(u.int_in_range(0usize..=2000)?)),
+        2 if chance(u, 1, 32)? => format!("{base}{}", "x".repeat(u.int_in_range(0usize..=300)?)),
+        2 => format!("{base}{}", "x".repeat(u.int_in_range(0usize..=16)?)),
         3 => String::new(),
         _ => base.to_string(),
     })
@@ -75,7 +77,7 @@ fn quoted(s: &str) -> String {
 }
 
 fn nested(u: &mut Unstructured<'_>) -> Result<String> {
-    let depth = u.int_in_range(1usize..=300)?;
+    let depth = u.int_in_range(1usize..=200)?;
     Ok(format!("{}1{}", "[".repeat(depth), "]".repeat(depth)))
 }
 
@@ -84,8 +86,8 @@ fn array_of(
     max: usize,
     item: impl Fn(&mut Unstructured<'_>) -> Result<String>,
 ) -> Result<String> {
-    let n = if u.ratio(1u8, 64)? {
-        u.int_in_range(0usize..=20_000)?
+    let n = if chance(u, 1, 256)? {
+        u.int_in_range(0usize..=2_000)?
     } else {
         u.int_in_range(0usize..=max)?
     };
@@ -99,16 +101,16 @@ fn array_of(
 }
 
 fn extras(u: &mut Unstructured<'_>, fields: &mut Vec<String>) -> Result<()> {
-    if u.ratio(1u8, 8)? {
+    if chance(u, 1, 8)? {
         fields.push(format!(
             "\"clamp\": {}",
-            if u.ratio(1u8, 4)? { "1" } else { "true" }
+            if chance(u, 1, 4)? { "1" } else { "true" }
         ));
     }
-    if u.ratio(1u8, 8)? {
+    if chance(u, 1, 8)? {
         fields.push(format!("\"name\": {}", quoted(&name(u)?)));
     }
-    if u.ratio(1u8, 16)? {
+    if chance(u, 1, 16)? {
         fields.push("\"colour\": 1".to_string());
     }
     Ok(())
@@ -121,7 +123,7 @@ fn material(u: &mut Unstructured<'_>) -> Result<String> {
         1 => return number(u, 0.5, 3.0),
         2 => {
             fields.push(format!("\"n\": {}", number(u, 0.05, 4.0)?));
-            if u.ratio(1u8, 2)? {
+            if chance(u, 1, 2)? {
                 fields.push(format!("\"k\": {}", number(u, 0.0, 8.0)?));
             }
         }
@@ -139,7 +141,7 @@ fn material(u: &mut Unstructured<'_>) -> Result<String> {
         4 => {
             let c = array_of(u, 4, |u| number(u, -0.1, 1.6))?;
             fields.push(format!("\"cauchy\": {c}"));
-            if u.ratio(1u8, 2)? {
+            if chance(u, 1, 2)? {
                 fields.push(format!(
                     "\"range_nm\": [{}, {}]",
                     number(u, 100.0, 800.0)?,
@@ -172,10 +174,10 @@ fn material(u: &mut Unstructured<'_>) -> Result<String> {
 
 fn layer(u: &mut Unstructured<'_>) -> Result<String> {
     let mut fields = vec![format!("\"material\": {}", material(u)?)];
-    if u.ratio(15u8, 16)? {
+    if !chance(u, 1, 16)? {
         fields.push(format!("\"thickness_nm\": {}", number(u, 0.0, 2000.0)?));
     }
-    if u.ratio(1u8, 32)? {
+    if chance(u, 1, 32)? {
         fields.push("\"colour\": 1".to_string());
     }
     Ok(format!("{{{}}}", fields.join(", ")))
@@ -183,47 +185,44 @@ fn layer(u: &mut Unstructured<'_>) -> Result<String> {
 
 fn stack(u: &mut Unstructured<'_>) -> Result<String> {
     let mut fields = Vec::new();
-    if u.ratio(1u8, 2)? {
+    if chance(u, 1, 2)? {
         fields.push(format!(
             "\"ambient\": {}",
-            if u.ratio(3u8, 4)? {
+            if !chance(u, 1, 4)? {
                 number(u, 1.0, 2.0)?
             } else {
                 material(u)?
             }
         ));
     }
-    if u.ratio(1u8, 128)? {
-        // More layers than the limit (2^16): an error before any material is built.
-        let one = layer(u)?;
-        let n = multifilm::stack::MAX_LAYERS + u.int_in_range(0usize..=2)?;
-        fields.push(format!("\"layers\": [{}]", vec![one; n].join(",")));
-    } else if u.ratio(7u8, 8)? {
+    // (More layers than stack::MAX_LAYERS is tests/limits.rs's: 3 MB of JSON per execution
+    // would stall the coverage-guided search, which keeps returning to the costliest inputs.)
+    if !chance(u, 1, 8)? {
         fields.push(format!("\"layers\": {}", array_of(u, 6, layer)?));
     }
-    if u.ratio(15u8, 16)? {
+    if !chance(u, 1, 16)? {
         fields.push(format!("\"substrate\": {}", material(u)?));
     }
-    if u.ratio(1u8, 3)? {
+    if chance(u, 1, 3)? {
         let mut r = vec![
             format!("\"rms_height_nm\": {}", number(u, 0.0, 100.0)?),
             format!("\"correlation_length_nm\": {}", number(u, 1.0, 1e6)?),
         ];
-        if u.ratio(1u8, 3)? {
+        if chance(u, 1, 3)? {
             r.push(format!(
                 "\"uniform_diffuse_albedo\": {}",
                 number(u, 0.0, 1.0)?
             ));
         }
-        if u.ratio(1u8, 16)? {
+        if chance(u, 1, 16)? {
             r.pop();
         }
         fields.push(format!("\"roughness\": {{{}}}", r.join(", ")));
     }
-    if u.ratio(1u8, 8)? {
+    if chance(u, 1, 8)? {
         fields.push(format!(
             "\"description\": {}",
-            if u.ratio(1u8, 2)? {
+            if chance(u, 1, 2)? {
                 quoted(&name(u)?)
             } else {
                 "3".into()

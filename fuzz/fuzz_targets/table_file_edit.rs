@@ -10,6 +10,7 @@ use std::sync::OnceLock;
 
 use arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
+use multifilm_fuzz::chance;
 use serde_json::Value;
 
 /// The seed files: the JSON of each table of `tables::tables()`.
@@ -111,7 +112,7 @@ fn edit_values(u: &mut Unstructured<'_>, v: &mut Value, resum: bool) -> Result<(
         return Ok(());
     }
     let slot = u.choose_index(bytes.len() / width)? * width;
-    if u.ratio(1u8, 2)? {
+    if chance(u, 1, 2)? {
         let pattern: [u64; 6] = [
             0x7ff8_0000_0000_0000,
             0x7ff0_0000_0000_0000,
@@ -166,7 +167,7 @@ fn run(data: &[u8]) -> Result<()> {
             _ => {
                 let path = &all[u.choose_index(all.len())?];
                 if let (Some((Value::String(last), parent)), true) =
-                    (path.split_last(), u.ratio(1u8, 2)?)
+                    (path.split_last(), chance(&mut u, 1, 2)?)
                 {
                     if let Some(Value::Object(m)) = at(&mut v, parent) {
                         m.remove(last);
@@ -185,6 +186,9 @@ fn run(data: &[u8]) -> Result<()> {
             text = String::from_utf8_lossy(&bytes).into_owned();
         }
         _ => {}
+    }
+    if std::env::var_os("MULTIFILM_FUZZ_DUMP").is_some() {
+        eprintln!("{text}");
     }
     multifilm_fuzz::tables::load_all(&text);
     Ok(())

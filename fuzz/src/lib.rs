@@ -101,3 +101,9 @@ pub fn only_known_csv(value: &serde_json::Value) -> bool {
         _ => true,
     }
 }
+
+/// True with probability `num`/`den`, and false once the input is used up (`Unstructured::ratio`
+/// is true then, which would send every short input down the rare, expensive branches).
+pub fn chance(u: &mut Unstructured<'_>, num: u32, den: u32) -> Result<bool> {
+    Ok(u.int_in_range(1..=den)? > den - num)
+}

@@ -60,7 +60,12 @@ pub fn tables() -> &'static Tables {
             .with_channels(&channels)
             .with_wavelength_range_nm(400.0, 700.0)
             .with_nodes(9, 7);
-        let adaptive = spec.clone().with_nodes(3, 3).with_tolerance(2e-2);
+        let adaptive = spec
+            .clone()
+            .with_wavelength_range_nm(500.0, 600.0)
+            .with_angle_range_deg(0.0, 70.0)
+            .with_nodes(3, 3)
+            .with_tolerance(2e-2);
         let theta = spec.clone().with_angle_param(AngleParam::Theta);
         let colour = StackColour::new(
             &stack,

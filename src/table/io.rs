@@ -52,10 +52,20 @@ mod exact {
         s.serialize_str(&format!("{x:?}"))
     }
 
+    /// A finite number: `NaN` and `inf` parse as f64 but no table writes them (a NaN in a report
+    /// would also make the loaded table unequal to itself).
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
         let text = String::deserialize(d)?;
-        text.parse::<f64>()
-            .map_err(|_| serde::de::Error::custom(format!("'{text}' is not a number")))
+        let clipped: String = text.chars().take(40).collect();
+        match text.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(_) => Err(serde::de::Error::custom(format!(
+                "'{clipped}' is not a finite number"
+            ))),
+            Err(_) => Err(serde::de::Error::custom(format!(
+                "'{clipped}' is not a number"
+            ))),
+        }
     }
 }
 
@@ -312,6 +322,34 @@ fn clip(text: &str) -> String {
     }
 }
 
+/// The axes of a spectral file lie where a build puts them: the angle coordinate within its
+/// domain ([0, 1], or [0, π/2] for θ; to 8 ulps, the placement of the end nodes), which the lookups
+/// rely on (a cos θ₀ axis is its own clamp), and the wavelengths within the materials' domain.
+fn check_ranges(param: AngleParam, angle: &Axis, wavelength: &Axis) -> Result<()> {
+    let top = if param == AngleParam::Theta {
+        std::f64::consts::FRAC_PI_2
+    } else {
+        1.0
+    };
+    let (a0, a1) = angle.range();
+    if !(a0 >= 0.0 && a1 <= top * (1.0 + 8.0 * f64::EPSILON)) {
+        return Err(parse_err(format!(
+            "table file angle_axis spans {a0}..{a1}, outside 0..{top} for angle parameter {}",
+            param.name()
+        )));
+    }
+    let (w0, w1) = wavelength.range();
+    let domain = crate::material::MIN_WAVELENGTH_NM..=crate::material::MAX_WAVELENGTH_NM;
+    if !(domain.contains(&w0) && domain.contains(&w1)) {
+        return Err(parse_err(format!(
+            "table file wavelength_axis spans {w0}..{w1} nm, outside {}..{} nm",
+            domain.start(),
+            domain.end()
+        )));
+    }
+    Ok(())
+}
+
 /// The channels of a spectral file: known names, at least one, none twice.
 fn channels_of(names: &[String]) -> Result<Vec<Channel>> {
     if names.is_empty() {
@@ -391,6 +429,7 @@ impl<T: TableValue> SpectralTable<T> {
         let channels = channels_of(&file.channels)?;
         let angle = file.angle_axis.axis("angle_axis")?;
         let wavelength = file.wavelength_axis.axis("wavelength_axis")?;
+        check_ranges(angle_param, &angle, &wavelength)?;
         let nodes = angle.len() * wavelength.len();
         if nodes > super::MAX_VALUES {
             return Err(parse_err(format!(
