@@ -201,7 +201,7 @@ fn run_colour(
     use multifilm::colour::{
         Adaptation, BandOptions, Clamping, Illuminant, Observer, Sampling, StackColour,
     };
-    let illuminant = Illuminant::by_name(illuminant).map_err(|e| format!("--colour: {e}"))?;
+    let illuminant = Illuminant::from_name(illuminant).map_err(|e| format!("--colour: {e}"))?;
     let observer = match &o.observer {
         Some(name) => Observer::from_name(name).map_err(|e| format!("--observer: {e}"))?,
         None => Observer::Cie1931,
@@ -272,7 +272,7 @@ fn run_grid(
                 r.r(),
                 r.transmittance.s,
                 r.transmittance.p,
-                r.t(),
+                r.t_into_substrate(),
                 r.a()
             );
         }
@@ -377,7 +377,7 @@ fn case(line: &str, base: Option<&Path>, amplitudes: bool) -> Result<String, Str
         ("Ts", r.transmittance.s),
         ("Tp", r.transmittance.p),
         ("R", r.r()),
-        ("T", r.t()),
+        ("T", r.t_into_substrate()),
         ("A", r.a()),
     ];
     if amplitudes {

@@ -250,7 +250,7 @@ fn library_material(name: &str, path: &str) -> Result<Material> {
             ),
         ));
     }
-    crate::library::material(name).map_err(|e| at(path, e))
+    crate::library::from_name(name).map_err(|e| at(path, e))
 }
 
 /// The optional `"name"` of a material object, or `default`.

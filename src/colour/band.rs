@@ -14,9 +14,10 @@ use super::{
     Bins, CIE_MAX_NM, CIE_MIN_NM, CIE_NODES, Illuminant, Lab, LinearSrgb, Observer,
     SpectralWeights, Xyz, bradford_matrix, cie_node_nm,
 };
+use crate::SpectralPlan;
 use crate::error::{Error, Result};
 use crate::fresnel::normal_wavenumber;
-use crate::recurrence::{Response, SampledStack, SpectralPlan};
+use crate::recurrence::{Response, SampledStack};
 use crate::stack::Stack;
 
 /// Layers below a cumulative double-pass attenuation e^{−CUT} do not show in the oscillations.
@@ -139,7 +140,7 @@ fn subsample_count(periods: f64, options: &BandOptions) -> usize {
 /// assert!(plan.subsample_count(0) > 8); // a thick film needs many sub-samples per bin
 /// let means = plan.evaluate(1.0);
 /// // Lossless: mean R + mean T = 1 in every bin.
-/// assert!(means.iter().all(|m| (m.r() + m.t() - 1.0).abs() < 1e-12));
+/// assert!(means.iter().all(|m| (m.r() + m.t_into_substrate() - 1.0).abs() < 1e-12));
 /// # Ok::<(), multifilm::Error>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -365,7 +366,7 @@ enum Evaluator {
 /// use multifilm::colour::{Illuminant, Observer, Sampling, StackColour};
 /// let film = Layer::new(Material::constant(1.4, 0.0)?, 500.0);
 /// let stack = Stack::with_ambient_index(1.0, vec![film], Material::constant(4.0, 0.03)?)?;
-/// let colour = StackColour::new(&stack, Illuminant::by_name("d65")?, Observer::Cie1931, Sampling::Cie1nm)?;
+/// let colour = StackColour::new(&stack, Illuminant::from_name("d65")?, Observer::Cie1931, Sampling::Cie1nm)?;
 /// let xyz = colour.reflectance_xyz(1.0);
 /// assert!(xyz.y > 0.0 && xyz.y < 1.0);
 /// # Ok::<(), multifilm::Error>(())
@@ -493,7 +494,7 @@ impl StackColour {
 
     /// XYZ of the unpolarized transmission into the substrate at incidence cos θ₀.
     pub fn transmittance_xyz(&self, cos_theta: f64) -> Xyz {
-        self.xyz_of(cos_theta, Response::t)
+        self.xyz_of(cos_theta, Response::t_into_substrate)
     }
 
     /// CIELAB of `xyz` relative to the illuminant's white.
