@@ -456,7 +456,7 @@ impl Material {
         wavelength_nm: f64,
         what: impl Fn() -> String,
     ) -> Result<Complex64> {
-        if !(MIN_WAVELENGTH_NM..=MAX_WAVELENGTH_NM).contains(&wavelength_nm) {
+        if !(wavelength_nm.is_finite() && wavelength_nm > 0.0) {
             return Err(Error::InvalidWavelength { wavelength_nm });
         }
         let mut w = wavelength_nm;
@@ -474,6 +474,10 @@ impl Material {
                     OutOfRange::Clamp => w = w.clamp(lo, hi),
                 }
             }
+        }
+        // After the material's own range, whose error names it; the stack uses λ itself (2π/λ).
+        if !(MIN_WAVELENGTH_NM..=MAX_WAVELENGTH_NM).contains(&wavelength_nm) {
+            return Err(Error::InvalidWavelength { wavelength_nm });
         }
         let index = match &self.dispersion {
             Dispersion::Constant(c) => *c,

@@ -58,7 +58,7 @@ fn a_wavelength_whose_wavenumber_overflows_is_an_error() {
     for w in [1e-3, 1e9] {
         let r = stack.sample(w).unwrap().evaluate(1.0);
         assert!(
-            r.r().is_finite() && (r.r() + r.t() - 1.0).abs() <= 1e-12,
+            r.r().is_finite() && (r.r() + r.t_into_substrate() - 1.0).abs() <= 1e-12,
             "{w}: {r:?}"
         );
     }
@@ -73,16 +73,15 @@ fn a_wavelength_whose_wavenumber_overflows_is_an_error() {
 fn grazing_on_a_matched_stack_conserves_energy() {
     let stack = bare(1.0, (1.0, 0.0));
     let r = stack.sample(202.66778292196517).unwrap().evaluate(0.0);
-    assert!((r.r() + r.t() - 1.0).abs() <= 1e-10, "{r:?}");
+    assert!((r.r() + r.t_into_substrate() - 1.0).abs() <= 1e-10, "{r:?}");
 }
 
 /// `evaluate`, every output finite: cos θ₀ = 1.367644e-317 (subnormal) from n₀ = 0.5 into a
 /// substrate of n = 1 gave T_s = NaN, and so did cos θ₀ = 1.891312779758441e-307 from air into
 /// n = 125.47890562336636 at 21575.409192725878 nm (Re q_B / q₀ overflows to ∞, |τ|²
 /// underflows to 0). Where: `SampledStack::response_from` (src/recurrence.rs); the limit is
-/// T → 0 (T ∝ q₀).
+/// T → 0 (T ∝ q₀). Fixed on main by the lead's one recurrence step (issue 12).
 #[test]
-#[ignore = "fixed on main by the lead"]
 fn tiny_cos_theta_gives_finite_transmittance() {
     for (n0, sub, w, c) in [
         (0.5, 1.0, 202.66778292196517, 1.367644e-317),
@@ -95,8 +94,14 @@ fn tiny_cos_theta_gives_finite_transmittance() {
         ),
     ] {
         let r = bare(n0, (sub, 0.0)).sample(w).unwrap().evaluate(c);
-        assert!(r.t().is_finite() && r.r().is_finite(), "cos {c:e}: {r:?}");
-        assert!((r.r() + r.t() - 1.0).abs() <= 1e-10, "cos {c:e}: {r:?}");
+        assert!(
+            r.t_into_substrate().is_finite() && r.r().is_finite(),
+            "cos {c:e}: {r:?}"
+        );
+        assert!(
+            (r.r() + r.t_into_substrate() - 1.0).abs() <= 1e-10,
+            "cos {c:e}: {r:?}"
+        );
     }
 }
 
@@ -153,25 +158,30 @@ fn a_thickness_whose_phase_overflows_is_an_error() {
     for w in [1e-3, 550.0] {
         let r = stack.sample(w).unwrap().evaluate(0.3);
         assert!(
-            r.r().is_finite() && r.t().is_finite() && r.r() + r.t() <= 1.0,
+            r.r().is_finite()
+                && r.t_into_substrate().is_finite()
+                && r.r() + r.t_into_substrate() <= 1.0,
             "{r:?}"
         );
     }
 }
 
 /// `evaluate`, every output finite and lossless R + T = 1: a substrate of exactly the ambient
-/// index (air | air) gives NaN R and T for cos θ₀ = 1e-200 and 1e-300 (q₀² underflows); with a
-/// layer of n = 2.1372549019607843, 1e-200 nm (or 2.27070525599316e-310 nm, found by `colour`)
-/// also at cos θ₀ = 0; and with that layer R + T − 1 = −1.7e-7 at cos θ₀ = 1e-10. Where:
-/// src/recurrence.rs (q of a medium matched to the ambient should be q₀ itself, as
-/// src/rough.rs does; the 1 + r₀₁r₁₂ denominator cancels).
+/// index (air | air) gave NaN R and T for cos θ₀ = 1e-200 and 1e-300 (q₀² underflows; fixed on
+/// main by the ambient-index rule q = q₀); under a layer of n = 2.1372549019607843, 1e-200 nm
+/// (or 2.27070525599316e-310 nm, found by `colour`) it gave NaN also at cos θ₀ = 0, and after
+/// that fix R = T = 1 at cos θ₀ = 1e-300 (R + T = 2); R + T − 1 = −1.7e-7 at cos θ₀ = 1e-10
+/// (the 1 + r₀₁r₁₂ denominator cancels). Where: src/recurrence.rs / src/step.rs.
 #[test]
 #[ignore = "fixed on main by the lead"]
 fn matched_substrate_near_grazing_is_finite() {
     let air = bare(1.0, (1.0, 0.0)).sample(1999.9913834035376).unwrap();
     for c in [1e-200, 1e-300] {
         let r = air.evaluate(c);
-        assert!((r.r() + r.t() - 1.0).abs() <= 1e-10, "cos {c:e}: {r:?}");
+        assert!(
+            (r.r() + r.t_into_substrate() - 1.0).abs() <= 1e-10,
+            "cos {c:e}: {r:?}"
+        );
     }
     for d in [1e-200, 2.27070525599316e-310] {
         let film = Layer::new(Material::constant(2.1372549019607843, 0.0).unwrap(), d);
@@ -182,12 +192,12 @@ fn matched_substrate_near_grazing_is_finite() {
         for c in [0.0, 1e-300, 1e-100, 1e-10] {
             let r = sample.evaluate(c);
             assert!(
-                r.r().is_finite() && r.t().is_finite(),
+                r.r().is_finite() && r.t_into_substrate().is_finite(),
                 "{d:e} nm, cos {c:e}: {r:?}"
             );
             if c > 0.0 {
                 assert!(
-                    (r.r() + r.t() - 1.0).abs() <= 1e-10,
+                    (r.r() + r.t_into_substrate() - 1.0).abs() <= 1e-10,
                     "{d:e} nm, cos {c:e}: {r:?}"
                 );
             }
@@ -284,8 +294,9 @@ fn a_table_file_with_a_nan_number_is_an_error() {
 #[test]
 #[ignore = "fixed on main by the lead"]
 fn complete_model_matches_scalar_with_a_zero_thickness_layer() {
+    use multifilm::KernelOptions;
     use multifilm::Response;
-    use multifilm::kernel::{Isa, KernelOptions, Model};
+    use multifilm::kernel::{Isa, Model};
     for (n, sub, c) in [
         (1.4, 1.0, 1e-12),
         (2.79174318994436, 2741.814705882353, 3.2596290119131163e-9),
@@ -305,7 +316,7 @@ fn complete_model_matches_scalar_with_a_zero_thickness_layer() {
             plan.evaluate_with(&[c], &mut got, &options).unwrap();
             let d = (got[0].r() - want.r())
                 .abs()
-                .max((got[0].t() - want.t()).abs());
+                .max((got[0].t_into_substrate() - want.t_into_substrate()).abs());
             assert!(d <= 1e-13, "{isa:?} {n} | {sub} at {c:e}: {d:e}");
         }
     }

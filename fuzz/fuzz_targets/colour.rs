@@ -39,7 +39,7 @@ fn spaces(xyz: &Xyz, white: Xyz, what: &dyn std::fmt::Display) {
 fn run(data: &[u8]) -> Result<()> {
     let mut u = Unstructured::new(data);
     let names: Vec<&str> = Illuminant::names().collect();
-    let illuminant = Illuminant::by_name(names[u.choose_index(names.len())?]).unwrap();
+    let illuminant = Illuminant::from_name(names[u.choose_index(names.len())?]).unwrap();
     let observer = if chance(&mut u, 1, 2)? {
         Observer::Cie1931
     } else {

@@ -66,7 +66,7 @@ fn run(data: &[u8]) -> Result<()> {
     let n = u.int_in_range(1usize..=9)?;
     let mut cos = vec![1.0];
     for _ in 1..n {
-        cos.push(invariants::known_cos(cosine(&mut u)?));
+        cos.push(cosine(&mut u)?);
     }
     cos.retain(|&c| !invariants::known_issue(&case, c));
     let lossless = case.lossless();
@@ -96,7 +96,7 @@ fn run(data: &[u8]) -> Result<()> {
     // The reversed stack (seen from the substrate), when its ambient is transparent.
     if let Ok(reversed) = stack.reversed() {
         if let Ok(s) = reversed.sample(wavelength_nm) {
-            let c = invariants::known_cos(finite(&mut u, 0.0, 1.0)?).max(1e-4);
+            let c = finite(&mut u, 0.0, 1.0)?.max(1e-4);
             let r = s.evaluate(c);
             invariants::response(&r, lossless, &format_args!("reversed {case:?} cos {c:e}"));
         }

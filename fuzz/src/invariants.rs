@@ -1,6 +1,7 @@
 //! The invariants of issue 16, item 2, as panicking checks.
 
-use multifilm::kernel::{Isa, KernelOptions, Model, Response32};
+use multifilm::kernel::{Isa, Model};
+use multifilm::{KernelOptions, Response32};
 use multifilm::{Layer, Material, Polarized, Response, Stack};
 
 /// Slack of the f64 energy bounds: 0 ≤ R, T ≤ 1 and R + T ≤ 1 to within this.
@@ -309,13 +310,6 @@ pub fn loaded_stack(stack: &Stack) {
             }
         }
     }
-}
-
-/// cos θ₀ for the smooth targets: a positive cosine below 1e-290 becomes 0. KNOWN ISSUE
-/// (reported; tests/robustness.rs `tiny_cos_theta_gives_finite_transmittance`, ignored until
-/// fixed): there T can be NaN (Re q_B/q₀ overflows while |τ|² underflows), in src/recurrence.rs.
-pub fn known_cos(c: f64) -> f64 {
-    if c > 0.0 && c < 1e-290 { 0.0 } else { c }
 }
 
 /// KNOWN ISSUE (reported; tests/robustness.rs `matched_substrate_near_grazing_is_finite`,
