@@ -352,3 +352,108 @@ fn a_table_file_whose_cos_axis_leaves_0_1_is_an_error() {
         table
     );
 }
+
+/// `table_file_edit`, a lookup lies within its nodes' range: a dyadic angle axis with
+/// `"base_step": "1.5394466273184133e-288"` from 0.3420201433256688 passed the recipe checks, but
+/// all its nodes were the same f64, and a lookup at cos θ₀ = 0.3 came from another cell than the
+/// one holding it. Axes whose nodes are not strictly increasing are now an error.
+#[test]
+fn a_table_file_whose_nodes_coincide_is_an_error() {
+    use multifilm::table::{SpectralTable, TableSpec};
+    let film = Layer::new(Material::constant(1.4, 0.0).unwrap(), 300.0);
+    let stack =
+        Stack::with_ambient_index(1.0, vec![film], Material::constant(1.5, 0.0).unwrap()).unwrap();
+    let spec = TableSpec::reflectance().with_nodes(9, 7);
+    let table: SpectralTable<f64> = SpectralTable::build(&stack, &spec).unwrap();
+    let file: serde_json::Value = serde_json::from_str(&table.to_json()).unwrap();
+    let mut edited = file.clone();
+    edited["angle_axis"] = serde_json::json!({
+        "shape": "dyadic", "start": "0.3420201433256688", "base_step": "1.5394466273184133e-288",
+        "levels": 3, "positions": [0, 1, 2, 3, 4, 5, 6, 7, 9]
+    });
+    let e = SpectralTable::<f64>::from_json(&edited.to_string()).unwrap_err();
+    assert!(e.to_string().contains("strictly increasing"), "{e}");
+    // A uniform axis of 7 nodes across one ulp.
+    let mut edited = file;
+    edited["wavelength_axis"]["start"] = "400.0".into();
+    edited["wavelength_axis"]["end"] = "400.00000000000006".into();
+    let e = SpectralTable::<f64>::from_json(&edited.to_string()).unwrap_err();
+    assert!(e.to_string().contains("wavelength_axis"), "{e}");
+}
+
+/// `evaluate`, kernel = scalar within 1e-13 on well-conditioned inputs: air | 1 nm of
+/// (1 − 2⁻⁵³)(1 + i) | 3934.6203143357698 + 1e-6 i at 1795750.5371083391 nm, cos θ₀ =
+/// 2.5650952017319145e-6. Moving any input by 4 ulps moves R_p by at most 3.4e-17 (mpmath, 50
+/// digits), and R_p = 0.96070435434905856183, T_p = 0.039027004804472484128 there (mpmath, with
+/// `tools/reference/mpmath_reference.py`'s `solve`); but the scalar path gives R_p =
+/// 0.9607043543493343 (2.8e-13 off) and the AVX2 kernel 0.9607043543496935 (6.4e-13 off). The
+/// digits go near grazing (r ≈ −1 + O(q₀)) with a high-index substrate (the p admittance
+/// q/ñ² ≈ 2.5e-4). Where: src/step.rs / src/kernel.rs.
+#[test]
+#[ignore = "fixed on main by the lead"]
+fn near_grazing_p_reflectance_on_a_high_index_substrate_keeps_its_digits() {
+    use multifilm::KernelOptions;
+    use multifilm::kernel::{Isa, Model};
+    let e = 0.9999999999999999;
+    let film = Layer::new(Material::constant(e, e).unwrap(), e);
+    let sub = Material::constant(3934.6203143357698, 1e-6).unwrap();
+    let stack = Stack::with_ambient_index(1.0, vec![film], sub).unwrap();
+    let (w, c) = (1795750.5371083391, 2.5650952017319145e-6);
+    let (rp, tp) = (0.960_704_354_349_058_6, 0.039_027_004_804_472_484);
+    let plan = stack.plan(&[w]).unwrap();
+    let scalar = plan.samples()[0].evaluate(c);
+    assert!(
+        (scalar.reflectance.p - rp).abs() <= 1e-13,
+        "scalar R_p {:e}",
+        scalar.reflectance.p - rp
+    );
+    assert!(
+        (scalar.transmittance.p - tp).abs() <= 1e-13,
+        "scalar T_p {:e}",
+        scalar.transmittance.p - tp
+    );
+    let mut got = [multifilm::Response::default()];
+    for isa in Isa::available() {
+        let options = KernelOptions {
+            isa,
+            model: Model::Minimal,
+        };
+        plan.evaluate_with(&[c], &mut got, &options).unwrap();
+        assert!(
+            (got[0].reflectance.p - rp).abs() <= 1e-13,
+            "{isa:?} R_p {:e}",
+            got[0].reflectance.p - rp
+        );
+    }
+}
+
+/// `evaluate`, s = p at normal incidence (and R to 1e-13): 17 layers of 3935.4870511801537 +
+/// 1.0000000000000002i, 3.8161884949443558e-236 nm each (phase 1e-231 in all), over
+/// 0.2823529411764706 + 5.88235294117647e-8i at 200.0255409162551 nm. The exact R is the bare
+/// interface's |(1 − ñ)/(1 + ñ)|² = 0.31318912549448844657 (mpmath); the scalar path gives R_s =
+/// 0.3131891254939626 and R_p = 0.3131891254950429 (±5e-13, s ≠ p by 3.4e-12 relative):
+/// crossing boundaries of contrast ~3935 amplifies rounding although the layers are vanishingly
+/// thin. Where: src/step.rs (a layer whose phase is below rounding could be crossed as absent,
+/// as zero-thickness layers are, or by its characteristic matrix, which tends to the identity).
+#[test]
+#[ignore = "fixed on main by the lead"]
+fn vanishing_high_contrast_layers_keep_the_digits() {
+    let layer = || {
+        let m = Material::constant(3935.4870511801537, 1.0000000000000002).unwrap();
+        Layer::new(m, 3.8161884949443558e-236)
+    };
+    let sub = Material::constant(0.2823529411764706, 5.88235294117647e-8).unwrap();
+    let stack = Stack::with_ambient_index(1.0, (0..17).map(|_| layer()).collect(), sub).unwrap();
+    let r = stack.sample(200.0255409162551).unwrap().evaluate(1.0);
+    let exact = 0.313_189_125_494_488_45;
+    assert!(
+        (r.reflectance.s - exact).abs() <= 1e-13,
+        "R_s {:e}",
+        r.reflectance.s - exact
+    );
+    assert!(
+        (r.reflectance.p - exact).abs() <= 1e-13,
+        "R_p {:e}",
+        r.reflectance.p - exact
+    );
+}

@@ -69,12 +69,12 @@ fn run(data: &[u8]) -> Result<()> {
         cos.push(cosine(&mut u)?);
     }
     cos.retain(|&c| !invariants::known_issue(&case, c));
-    let lossless = case.lossless();
     for &c in &cos {
         let r = sample.evaluate(c);
-        invariants::response(&r, lossless, &format_args!("{case:?} cos {c:e}"));
+        invariants::response_of(&case, c, &r);
         if c == 1.0 {
-            invariants::normal_incidence(&r, &format_args!("{case:?}"));
+            let allowance = 4.0 * case.contrast_allowance(f64::EPSILON);
+            invariants::normal_incidence(&r, allowance, &format_args!("{case:?}"));
         }
         let a = sample.amplitudes(c);
         let finite_amplitudes = [a.gamma.s, a.gamma.p, a.tau.s, a.tau.p]
@@ -93,12 +93,22 @@ fn run(data: &[u8]) -> Result<()> {
     }
     invariants::kernel_f64(&case, &stack, &cos);
     invariants::kernel_f32(&case, &stack, &cos);
-    // The reversed stack (seen from the substrate), when its ambient is transparent.
-    if let Ok(reversed) = stack.reversed() {
-        if let Ok(s) = reversed.sample(wavelength_nm) {
-            let c = finite(&mut u, 0.0, 1.0)?.max(1e-4);
-            let r = s.evaluate(c);
-            invariants::response(&r, lossless, &format_args!("reversed {case:?} cos {c:e}"));
+    // The reversed stack (seen from the substrate), when its ambient is transparent; the same
+    // stack as `Stack::reversed` gives.
+    if case.substrate.1 == 0.0 {
+        let mut layers = case.layers.clone();
+        layers.reverse();
+        let back = Case {
+            n0: case.substrate.0,
+            layers,
+            substrate: (case.n0, 0.0),
+            wavelength_nm,
+        };
+        let c = finite(&mut u, 0.0, 1.0)?.max(1e-4);
+        if let Ok(reversed) = stack.reversed() {
+            if let Ok(sample) = reversed.sample(wavelength_nm) {
+                invariants::response_of(&back, c, &sample.evaluate(c));
+            }
         }
     }
     Ok(())

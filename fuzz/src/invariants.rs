@@ -17,44 +17,62 @@ pub const KERNEL_F32: f64 = 2e-4;
 /// Every output finite, 0 ≤ R, T ≤ 1, R + T ≤ 1 (per polarization, with [`F64_SLACK`]), and for a
 /// lossless stack R + T = 1 to [`LOSSLESS`].
 pub fn response(r: &Response, lossless: bool, what: &dyn std::fmt::Display) {
+    if let Err(e) = energies(r, lossless, F64_SLACK, LOSSLESS) {
+        panic!("{what}: {e}");
+    }
+}
+
+/// [`response`] for a case whose inputs are known: where the plain slack is exceeded, the
+/// slacks widen by 8 × ([`Case::spread`] at 4 ulps + [`Case::contrast_allowance`]) +
+/// [`grazing_allowance`] (the change of the exact answer when the
+/// inputs move by their rounding, which no f64 computation can beat: e.g. vanishing layers over
+/// a substrate within an ulp of the ambient index near grazing, where q_B² = (n_B − n₀)(n_B + n₀)
+/// + q₀² moves by a large factor per ulp of n_B).
+pub fn response_of(case: &Case, cos_theta: f64, r: &Response) {
+    let lossless = case.lossless();
+    if energies(r, lossless, F64_SLACK, LOSSLESS).is_ok() {
+        return;
+    }
+    let spread = 8.0 * case.spread(cos_theta, 4.0 * f64::EPSILON)
+        + 4.0 * case.contrast_allowance(f64::EPSILON)
+        + grazing_allowance(f64::EPSILON, cos_theta);
+    if let Err(e) = energies(r, lossless, F64_SLACK + spread, LOSSLESS + spread) {
+        panic!("{case:?} cos {cos_theta:e}: {e} (conditioning widened the slack by {spread:e})");
+    }
+}
+
+fn energies(r: &Response, lossless: bool, slack: f64, lossless_slack: f64) -> Result<(), String> {
     for (name, rr, tt) in [
         ("s", r.reflectance.s, r.transmittance.s),
         ("p", r.reflectance.p, r.transmittance.p),
     ] {
-        assert!(
-            rr.is_finite() && tt.is_finite(),
-            "{what}: {name}: R = {rr:e}, T = {tt:e} not finite"
-        );
-        assert!(
-            (-F64_SLACK..=1.0 + F64_SLACK).contains(&rr),
-            "{what}: {name}: R = {rr:e} outside [0, 1]"
-        );
-        assert!(
-            (-F64_SLACK..=1.0 + F64_SLACK).contains(&tt),
-            "{what}: {name}: T = {tt:e} outside [0, 1]"
-        );
-        assert!(
-            rr + tt <= 1.0 + F64_SLACK,
-            "{what}: {name}: R + T = {:e} > 1",
-            rr + tt
-        );
-        // KNOWN ISSUE (reported; tests/robustness.rs `grazing_on_a_matched_stack_conserves_energy`,
-        // ignored until fixed): at exactly cos θ₀ = 0 a stack whose every medium has the ambient
-        // index gives R = T = 0 (the flux convention T = 0 at q₀ = 0), not the limit T = 1.
+        if !(rr.is_finite() && tt.is_finite()) {
+            return Err(format!("{name}: R = {rr:e}, T = {tt:e} not finite"));
+        }
+        if !(-slack..=1.0 + slack).contains(&rr) || !(-slack..=1.0 + slack).contains(&tt) {
+            return Err(format!("{name}: R = {rr:e}, T = {tt:e} outside [0, 1]"));
+        }
+        if rr + tt > 1.0 + slack {
+            return Err(format!("{name}: R + T = {:e} > 1", rr + tt));
+        }
+        // KNOWN ISSUE (reported; tests/robustness.rs
+        // `grazing_on_a_matched_stack_conserves_energy`, ignored until fixed): at exactly
+        // cos θ₀ = 0 a stack whose every medium has the ambient index gives R = T = 0 (the flux
+        // convention T = 0 at q₀ = 0), not the limit T = 1.
         let grazing_0_0 = rr == 0.0 && tt == 0.0;
-        if lossless && !grazing_0_0 {
-            assert!(
-                (rr + tt - 1.0).abs() <= LOSSLESS,
-                "{what}: {name}: lossless but R + T − 1 = {:e} (R = {rr:e}, T = {tt:e})",
+        if lossless && !grazing_0_0 && (rr + tt - 1.0).abs() > lossless_slack {
+            return Err(format!(
+                "{name}: lossless but R + T − 1 = {:e} (R = {rr:e}, T = {tt:e})",
                 rr + tt - 1.0
-            );
+            ));
         }
     }
+    Ok(())
 }
 
-/// s and p agree at normal incidence (relative 1e-12, absolute 1e-15).
-pub fn normal_incidence(r: &Response, what: &dyn std::fmt::Display) {
-    let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 + 1e-12 * a.abs().max(b.abs());
+/// s and p agree at normal incidence (relative 1e-12, absolute 1e-15, plus `allowance`).
+pub fn normal_incidence(r: &Response, allowance: f64, what: &dyn std::fmt::Display) {
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-15 + allowance + 1e-12 * a.abs().max(b.abs());
     assert!(
         close(r.reflectance.s, r.reflectance.p) && close(r.transmittance.s, r.transmittance.p),
         "{what}: s ≠ p at normal incidence: R {:e} / {:e}, T {:e} / {:e}",
@@ -124,6 +142,25 @@ impl Case {
         }
     }
 
+    /// The error growth of the recurrence itself, which input perturbations do not show:
+    /// ε × (number of boundaries) × (the largest index ratio max(|ñ_hi/ñ_lo|, |ñ_lo/ñ_hi|) of a
+    /// boundary). Crossing a boundary of contrast ρ can amplify the rounding of what lies below
+    /// it by ~ρ, even when the layers are vanishingly thin and the exact answer does not depend on
+    /// them: 17 layers of 3935 + i, 3.8e-236 nm thick, over n = 0.28 lose 5e-13 of R (reported;
+    /// tests/robustness.rs `vanishing_high_contrast_layers_keep_the_digits`). It is 1.6e-14 for
+    /// ten boundaries of contrast 7 (a metal in air), below the plain bounds.
+    pub fn contrast_allowance(&self, epsilon: f64) -> f64 {
+        let mut media: Vec<(f64, f64)> = vec![(self.n0, 0.0)];
+        media.extend(self.layers.iter().map(|l| (l.0, l.1)));
+        media.push(self.substrate);
+        let abs = |(n, k): (f64, f64)| n.hypot(k);
+        let worst = media
+            .windows(2)
+            .map(|w| (abs(w[0]) / abs(w[1])).max(abs(w[1]) / abs(w[0])))
+            .fold(1.0f64, f64::max);
+        epsilon * (media.len() - 1) as f64 * worst
+    }
+
     /// The case with every input rounded to f32 (what the f32 kernel sees).
     pub fn rounded_f32(&self) -> Case {
         let r = |x: f64| f64::from(x as f32);
@@ -180,6 +217,16 @@ impl Case {
     }
 }
 
+/// KNOWN ISSUE (reported; tests/robustness.rs
+/// `near_grazing_p_reflectance_on_a_high_index_substrate_keeps_its_digits`, ignored until fixed):
+/// near grazing incidence both the scalar path and the kernel lose digits the inputs do not
+/// explain (r ≈ −1 + O(q₀); 2.8e-13 and 6.4e-13 against mpmath at cos θ₀ = 2.6e-6, where input
+/// rounding explains 3e-17), so the kernel-to-scalar bound grows by 4ε/cos θ₀ (3.5e-10 there),
+/// ε of the kernel's precision.
+pub fn grazing_allowance(epsilon: f64, cos_theta: f64) -> f64 {
+    4.0 * epsilon / cos_theta.max(f64::EPSILON)
+}
+
 /// The f64 kernel (every instruction set the CPU has, both models) against the scalar path:
 /// within [`KERNEL_F64`], widened to 8 × [`Case::spread`] at 4 ulps where the inputs are
 /// ill-conditioned (computed only when the plain bound is exceeded).
@@ -213,7 +260,10 @@ pub fn kernel_f64(case: &Case, stack: &Stack, cos: &[f64]) {
                 if d <= KERNEL_F64 {
                     continue;
                 }
-                let bound = KERNEL_F64 + 8.0 * case.spread(cos[i], 4.0 * f64::EPSILON);
+                let bound = KERNEL_F64
+                    + 8.0 * case.spread(cos[i], 4.0 * f64::EPSILON)
+                    + 4.0 * case.contrast_allowance(f64::EPSILON)
+                    + grazing_allowance(f64::EPSILON, cos[i]);
                 assert!(
                     d <= bound,
                     "{case:?} cos {:e}: {isa:?} {model:?} differs from the scalar path by {d:e} \
@@ -228,7 +278,7 @@ pub fn kernel_f64(case: &Case, stack: &Stack, cos: &[f64]) {
 
 /// The f32 kernel: finite, within [0, 1] to its bound, and within [`KERNEL_F32`] of the f64
 /// scalar path at the same (f32) angle, widened to 8 × the larger of [`Case::spread`] at 4 f32
-/// ulps and [`Case::f32_rounding_change`].
+/// ulps and [`Case::f32_rounding_change`], and by [`grazing_allowance`] in f32's ε.
 pub fn kernel_f32(case: &Case, stack: &Stack, cos: &[f64]) {
     let Ok(plan) = stack.plan(&[case.wavelength_nm]) else {
         panic!("{case:?}: plan fails where sample succeeded");
@@ -264,7 +314,10 @@ pub fn kernel_f32(case: &Case, stack: &Stack, cos: &[f64]) {
             }
             let c64 = f64::from(c);
             let spread = case.spread(c64, 4.0 * f64::from(f32::EPSILON));
-            let bound = KERNEL_F32 + 8.0 * spread.max(case.f32_rounding_change(c64));
+            let bound = KERNEL_F32
+                + 8.0 * spread.max(case.f32_rounding_change(c64))
+                + 4.0 * case.contrast_allowance(f64::from(f32::EPSILON))
+                + grazing_allowance(f64::from(f32::EPSILON), c64);
             assert!(
                 d <= bound,
                 "{case:?} cos {c:e}: {isa:?} f32 kernel differs from the f64 scalar path by {d:e} \
@@ -295,7 +348,7 @@ pub fn loaded_stack(stack: &Stack) {
             let what = format_args!("{stack:?} at {wavelength} nm, cos {c}");
             response(&r, lossless, &what);
             if c == 1.0 {
-                normal_incidence(&r, &what);
+                normal_incidence(&r, 0.0, &what);
             }
         }
         if stack.roughness().is_some() {

@@ -137,7 +137,17 @@ impl AxisFile {
                 positions,
             },
         };
-        Axis::from_recipe(recipe).map_err(|e| parse_err(format!("table file {what}: {e}")))
+        let axis =
+            Axis::from_recipe(recipe).map_err(|e| parse_err(format!("table file {what}: {e}")))?;
+        // A recipe can be valid in integers and still place nodes that coincide in f64 (a step
+        // of 1e-288 at 0.34): the cell search needs strictly increasing finite nodes.
+        let nodes = axis.nodes();
+        if !(nodes.iter().all(|x| x.is_finite()) && nodes.windows(2).all(|w| w[1] > w[0])) {
+            return Err(parse_err(format!(
+                "table file {what}: its nodes are not finite and strictly increasing"
+            )));
+        }
+        Ok(axis)
     }
 }
 
