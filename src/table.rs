@@ -58,7 +58,7 @@ pub use axis::Axis;
 pub use band::{BandReport, BandTable, BandTableSpec};
 pub use colour::{ColourReport, ColourSample, ColourTable, ColourTableSpec};
 #[cfg(feature = "serde")]
-pub use io::{FORMAT_NAME, FORMAT_VERSION};
+pub use io::{FORMAT_NAME, FORMAT_VERSION, MAX_TABLE_BYTES};
 pub use raw::{RAW_COLOUR_MAGIC, RAW_MAGIC};
 pub use rough::{DiffuseFactor, DiffuseFactors, FactorSample, RoughSpecular, Seed, Side};
 pub use spectral::{Plane, SpectralSource, SpectralTable};

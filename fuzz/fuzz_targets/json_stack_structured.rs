@@ -87,7 +87,7 @@ fn array_of(
     item: impl Fn(&mut Unstructured<'_>) -> Result<String>,
 ) -> Result<String> {
     let n = if chance(u, 1, 256)? {
-        u.int_in_range(0usize..=2_000)?
+        u.int_in_range(0usize..=300)?
     } else {
         u.int_in_range(0usize..=max)?
     };

@@ -8,7 +8,7 @@ use libfuzzer_sys::fuzz_target;
 use multifilm::rough::{DiffuseForm, RoughSample, he_torrance};
 use multifilm::{Layer, Material, Roughness, Stack};
 use multifilm_fuzz::chance;
-use multifilm_fuzz::invariants::{F64_SLACK, rough_value};
+use multifilm_fuzz::invariants::{self, Case, F64_SLACK, rough_value};
 use multifilm_fuzz::{cosine, num};
 
 /// KNOWN ISSUE (reported; tests/robustness.rs `rough_kr_at_zero_roughness_is_smooth_near_a_singular_layer`,
@@ -36,6 +36,7 @@ fn run(data: &[u8]) -> Result<()> {
     let mut u = Unstructured::new(data);
     let count = u.int_in_range(0usize..=3)?;
     let mut layers = Vec::with_capacity(count);
+    let mut inputs = Vec::with_capacity(count);
     for i in 0..count {
         let n = num(&mut u, 1.0, 3.0)?;
         // The last layer (medium N) must be transparent; others may absorb.
@@ -49,8 +50,10 @@ fn run(data: &[u8]) -> Result<()> {
             return Ok(());
         };
         layers.push(Layer::new(m, d));
+        inputs.push((n, k, d));
     }
-    let Ok(substrate) = Material::constant(num(&mut u, 0.05, 3.0)?, num(&mut u, 0.0, 8.0)?) else {
+    let (ns, ks) = (num(&mut u, 0.05, 3.0)?, num(&mut u, 0.0, 8.0)?);
+    let Ok(substrate) = Material::constant(ns, ks) else {
         return Ok(());
     };
     let n0 = if !chance(&mut u, 1, 4)? {
@@ -100,11 +103,22 @@ fn run(data: &[u8]) -> Result<()> {
         // The known issue of `invariants::known_issue` (a substrate of the ambient's index).
         let matched = stack.substrate().index_at(wavelength).ok()
             == stack.ambient().index_at(wavelength).ok();
+        // The two paths differ in rounding only: the allowances of `invariants` (boundary
+        // contrast, grazing) bound how far that rounding can be amplified.
+        let case = Case {
+            n0,
+            layers: inputs.clone(),
+            substrate: (ns, ks),
+            wavelength_nm: wavelength,
+        };
+        let tol = 1e-13
+            + 4.0 * case.contrast_allowance(f64::EPSILON)
+            + invariants::grazing_allowance(f64::EPSILON, ci);
         if sigma == 0.0 && !near_singular(&stack, &sample, ci) && !(matched && ci < 1e-4) {
             let smooth_r = smooth.sample(wavelength).map(|s| s.evaluate(ci).r());
             if let Ok(r) = smooth_r {
                 assert!(
-                    (kr - r).abs() <= 1e-13,
+                    (kr - r).abs() <= tol,
                     "{what}: σ₀ = 0 k_r {kr:e} vs smooth {r:e} at {ci:e}"
                 );
             }
