@@ -181,8 +181,14 @@ fn clip(text: &str) -> std::borrow::Cow<'_, str> {
 }
 
 fn number(v: &Value, path: &str) -> Result<f64> {
+    number_at(v, || path.to_string())
+}
+
+/// [`number`] with the path formed only for an error (long tables parse without a string per
+/// cell).
+fn number_at(v: &Value, path: impl FnOnce() -> String) -> Result<f64> {
     v.as_f64()
-        .ok_or_else(|| parse_err(path, format!("expected a number, found {}", kind(v))))
+        .ok_or_else(|| parse_err(&path(), format!("expected a number, found {}", kind(v))))
 }
 
 fn string<'a>(v: &'a Value, path: &str) -> Result<&'a str> {
@@ -196,15 +202,20 @@ fn array<'a>(v: &'a Value, path: &str, what: &str) -> Result<&'a [Value]> {
         .ok_or_else(|| parse_err(path, format!("expected {what}, found {}", kind(v))))
 }
 
-/// The numbers of an array of exactly `N` numbers (`expected` describes it in the error).
-fn numbers<const N: usize>(v: &Value, path: &str, expected: &str) -> Result<[f64; N]> {
+/// The numbers of an array of exactly `N` numbers (`expected` describes it in the error; the
+/// path is formed only for an error).
+fn numbers<const N: usize>(
+    v: &Value,
+    path: impl Fn() -> String,
+    expected: &str,
+) -> Result<[f64; N]> {
     let cells = v
         .as_array()
         .filter(|c| c.len() == N)
-        .ok_or_else(|| parse_err(path, format!("expected {expected}")))?;
+        .ok_or_else(|| parse_err(&path(), format!("expected {expected}")))?;
     let mut out = [0.0; N];
     for (j, cell) in cells.iter().enumerate() {
-        out[j] = number(cell, &format!("{path}[{j}]"))?;
+        out[j] = number_at(cell, || format!("{}[{j}]", path()))?;
     }
     Ok(out)
 }
@@ -292,7 +303,7 @@ fn table_material(v: &Value, path: &str) -> Result<Material> {
     let parsed = rows
         .iter()
         .enumerate()
-        .map(|(i, row)| numbers::<3>(row, &format!("{tpath}[{i}]"), "[wavelength_nm, n, k]"))
+        .map(|(i, row)| numbers::<3>(row, || format!("{tpath}[{i}]"), "[wavelength_nm, n, k]"))
         .collect::<Result<Vec<_>>>()?;
     let name = name_or(m, path, || format!("table at {path}"))?;
     Material::table(&name, &parsed).map_err(|e| at(path, e))
@@ -309,21 +320,21 @@ fn formula_material(v: &Value, path: &str, key: &str) -> Result<Material> {
             coefficients: list
                 .iter()
                 .enumerate()
-                .map(|(i, c)| number(c, &item(i)))
+                .map(|(i, c)| number_at(c, || item(i)))
                 .collect::<Result<_>>()?,
         }
     } else {
         let terms = list
             .iter()
             .enumerate()
-            .map(|(i, t)| numbers::<2>(t, &item(i), "[B, C] with C in µm²").map(|[b, c]| (b, c)))
+            .map(|(i, t)| numbers::<2>(t, || item(i), "[B, C] with C in µm²").map(|[b, c]| (b, c)))
             .collect::<Result<_>>()?;
         Formula::Sellmeier { a: 0.0, terms }
     };
     let range = match m.get("range_nm") {
         None => None,
         Some(r) => {
-            let [lo, hi] = numbers::<2>(r, &join(path, "range_nm"), "[min_nm, max_nm]")?;
+            let [lo, hi] = numbers::<2>(r, || join(path, "range_nm"), "[min_nm, max_nm]")?;
             Some((lo, hi))
         }
     };

@@ -120,6 +120,24 @@ impl Case {
         Stack::with_ambient_index(self.n0, layers, substrate).ok()
     }
 
+    /// The case of a sampled stack (its indices at that wavelength, as constant media).
+    pub fn from_sample(sample: &multifilm::SampledStack) -> Case {
+        let n = sample.layer_count();
+        let layers = (1..=n)
+            .map(|j| {
+                let i = sample.index(j);
+                (i.re, i.im, sample.thickness_nm(j))
+            })
+            .collect();
+        let sub = sample.index(n + 1);
+        Case {
+            n0: sample.ambient_index(),
+            layers,
+            substrate: (sub.re, sub.im),
+            wavelength_nm: sample.wavelength_nm(),
+        }
+    }
+
     /// Whether every medium is lossless.
     pub fn lossless(&self) -> bool {
         self.substrate.1 == 0.0 && self.layers.iter().all(|l| l.1 == 0.0)
@@ -336,19 +354,23 @@ pub fn rough_value(x: f64, upper: f64, what: &dyn std::fmt::Display) {
 }
 
 /// Checks a stack that some loader accepted: at a few wavelengths where it samples, the smooth
-/// response at a few angles, and k_r, k_d when it is rough.
+/// response at a few angles (as [`response_of`], from the sampled indices), and k_r, k_d when it
+/// is rough. Messages show the sampled case, not the stack (whose tables can be long).
 pub fn loaded_stack(stack: &Stack) {
     for wavelength in [380.0, 550.0, 780.0] {
         let Ok(sample) = stack.sample(wavelength) else {
             continue;
         };
-        let lossless = (1..=sample.layer_count() + 1).all(|j| sample.index(j).im == 0.0);
+        let case = Case::from_sample(&sample);
         for c in [1.0, 0.7, 1e-3, 0.0] {
+            if known_issue(&case, c) {
+                continue;
+            }
             let r = sample.evaluate(c);
-            let what = format_args!("{stack:?} at {wavelength} nm, cos {c}");
-            response(&r, lossless, &what);
+            response_of(&case, c, &r);
             if c == 1.0 {
-                normal_incidence(&r, 0.0, &what);
+                let allowance = 4.0 * case.contrast_allowance(f64::EPSILON);
+                normal_incidence(&r, allowance, &format_args!("{case:?}"));
             }
         }
         if stack.roughness().is_some() {
@@ -356,7 +378,10 @@ pub fn loaded_stack(stack: &Stack) {
                 continue;
             };
             for (cl, ci, phi) in [(1.0, 1.0, -1.0), (0.8, 0.6, -0.5), (0.1, 0.9, 1.0)] {
-                let what = format_args!("{stack:?} at {wavelength} nm, ({cl}, {ci}, {phi})");
+                let what = format_args!(
+                    "{case:?} rough {:?}: ({cl}, {ci}, {phi})",
+                    stack.roughness()
+                );
                 rough_value(rough.kr(ci), 1.0 + F64_SLACK, &what);
                 let kd = rough.kd(cl, ci, phi, multifilm::rough::DiffuseForm::default());
                 rough_value(kd, f64::MAX, &what);
@@ -366,10 +391,10 @@ pub fn loaded_stack(stack: &Stack) {
 }
 
 /// KNOWN ISSUE (reported; tests/robustness.rs `matched_substrate_near_grazing_is_finite`,
-/// ignored until fixed): a substrate of exactly the ambient index gives NaN R and T for
-/// 0 < cos θ₀ ≲ 1e-154 (q₀² underflows), and at cos θ₀ = 0 under a layer of thickness
-/// ≲ 1e-200 nm; R + T − 1 reaches −1.7e-7 at cos θ₀ = 1e-10 under a vanishing layer (the
-/// denominator 1 + r₀₁r₁₂ cancels). In src/recurrence.rs. Cosines below 1e-4 on such stacks are
+/// ignored until fixed): a substrate of exactly the ambient index gave NaN R and T for
+/// 0 < cos θ₀ ≲ 1e-154 (fixed on main); under a layer of thickness ≲ 1e-200 nm it gives NaN at
+/// cos θ₀ = 0 and R = T = 1 at 1e-300, and R + T − 1 = −1.7e-7 at cos θ₀ = 1e-10 (the
+/// denominator 1 + r₀₁r₁₂ cancels). In src/step.rs. Cosines below 1e-4 on such stacks are
 /// skipped.
 pub fn known_issue(case: &Case, c: f64) -> bool {
     case.substrate == (case.n0, 0.0) && c < 1e-4

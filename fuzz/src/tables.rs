@@ -92,6 +92,14 @@ pub fn tables() -> &'static Tables {
     })
 }
 
+/// Whether the value checks run: `MULTIFILM_FUZZ_OFFSETS_ONLY=1` turns them off, leaving only the
+/// gathers' own offset assertions (`cfg(fuzzing)` in src/table/gather.rs) — to show that those
+/// alone catch a planted wrong offset (`docs/robustness.md`).
+fn compare_values() -> bool {
+    static COMPARE: OnceLock<bool> = OnceLock::new();
+    *COMPARE.get_or_init(|| std::env::var_os("MULTIFILM_FUZZ_OFFSETS_ONLY").is_none())
+}
+
 /// cos θ₀ as every lookup clamps it: [0, 1], NaN to 0.
 fn clamp_cos(c: f64) -> f64 {
     if c > 0.0 { c.min(1.0) } else { 0.0 }
@@ -157,6 +165,9 @@ pub fn spectral<T: TableValue>(table: &SpectralTable<T>, cos: &[f64], wl: &[f64]
         let mut out = vec![T::default(); cos.len()];
         for isa in Isa::available() {
             plane.lookup_into_with(isa, cos, wl, &mut out).unwrap();
+            if !compare_values() {
+                continue;
+            }
             for (i, (a, b)) in out.iter().zip(&single).enumerate() {
                 assert!(
                     a.to_f64().to_bits() == b.to_f64().to_bits(),
@@ -168,6 +179,9 @@ pub fn spectral<T: TableValue>(table: &SpectralTable<T>, cos: &[f64], wl: &[f64]
                     b.to_f64()
                 );
             }
+        }
+        if !compare_values() {
+            continue;
         }
         let mut spectrum = vec![T::default(); nw];
         let scale = values.iter().fold(0.0f64, |m, v| m.max(v.to_f64().abs()));
@@ -228,6 +242,9 @@ pub fn colour(table: &ColourTable, cos: &[f64]) {
         table
             .lookup_linear_srgb_into_with(isa, cos, &mut out)
             .unwrap();
+        if !compare_values() {
+            return;
+        }
         for (i, (a, b)) in out.iter().zip(&single).enumerate() {
             let same = a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
             assert!(
