@@ -328,6 +328,42 @@ impl HeTorrance {
             .0
     }
 
+    /// [`HeTorrance::directional_diffuse`] from angles in degrees in medium N (light and view polar
+    /// angles, relative azimuth with the mirror direction at 180°), keeping the digits that
+    /// cosines lose near the mirror direction: s_l − s_i = 2 cos((θ_l + θ_i)/2) sin((θ_l − θ_i)/2)
+    /// and 1 + cos φ = 2 sin²((180° − φ)/2), where the angle differences are exact. Within 0.01° of
+    /// the mirror at τ = 1 mm this agrees with a 40-digit reference to 5e-12 relative, where
+    /// [`HeTorrance::directional_diffuse`] of the rounded cosines is off by up to 3e-9 (one ulp of
+    /// a cosine moves the answer by up to 1e-8 there; `docs/rough.md`, "The last digits").
+    ///
+    /// # Edge cases
+    /// Polar angles are clamped to [0°, 90°] (NaN counts as 90°, grazing); a NaN azimuth counts
+    /// as 0°. As [`HeTorrance::directional_diffuse`] otherwise.
+    pub fn directional_diffuse_degrees(
+        &self,
+        light_deg: f64,
+        view_deg: f64,
+        azimuth_deg: f64,
+    ) -> f64 {
+        let (al, ai) = (unit_angle_deg(light_deg), unit_angle_deg(view_deg));
+        let (sl, cl) = al.to_radians().sin_cos();
+        let (si, ci) = ai.to_radians().sin_cos();
+        let (cl, ci) = (cl.max(0.0), ci.max(0.0));
+        let hxy2 = hxy2_of(
+            sl,
+            si,
+            sine_difference_deg(al, ai),
+            one_plus_cos_deg(azimuth_deg),
+        );
+        let (tl, ti) = (self.terms(cl, sl), self.terms(ci, si));
+        let (unit, cos_b) = self.unit_from_hxy2(cl, ci, hxy2, tl, ti);
+        if unit == 0.0 {
+            0.0
+        } else {
+            unit * self.fresnel_reflectance(cos_b)
+        }
+    }
+
     /// ρ_dd without its Fresnel factor, and cos θ_b = |h|/2 where that factor is to be evaluated.
     #[inline]
     pub(crate) fn directional_diffuse_unit(
@@ -340,11 +376,22 @@ impl HeTorrance {
         tl: DirectionTerms,
         ti: DirectionTerms,
     ) -> (f64, f64) {
-        let cos_phi = azimuth_cos(cos_azimuth);
+        let hxy2 = hxy2_of(sl, si, sl - si, 1.0 + azimuth_cos(cos_azimuth));
+        self.unit_from_hxy2(cl, ci, hxy2, tl, ti)
+    }
+
+    /// [`HeTorrance::directional_diffuse_unit`] from |h_xy|² (see [`hxy2_of`]): what a caller that
+    /// holds the angles passes to keep the digits near the mirror direction.
+    #[inline]
+    pub(crate) fn unit_from_hxy2(
+        &self,
+        cl: f64,
+        ci: f64,
+        hxy2: f64,
+        tl: DirectionTerms,
+        ti: DirectionTerms,
+    ) -> (f64, f64) {
         let hz = cl + ci;
-        // |h_xy|² = (s_l + s_i cos φ)² + (s_i sin φ)² = (s_l − s_i)² + 2 s_l s_i (1 + cos φ).
-        let dxy = sl - si;
-        let hxy2 = (dxy * dxy + 2.0 * sl * si * (1.0 + cos_phi)).max(0.0);
         let h2 = hxy2 + hz * hz;
         let cos_b = (0.5 * h2.sqrt()).min(1.0);
         if self.sigma0 == 0.0 || cl == 0.0 || ci == 0.0 {
@@ -395,6 +442,44 @@ pub(crate) fn azimuth_cos(c: f64) -> f64 {
 #[inline]
 pub(crate) fn sin_of(c: f64) -> f64 {
     ((1.0 - c) * (1.0 + c)).max(0.0).sqrt()
+}
+
+/// |h_xy|² = (s_l + s_i cos φ)² + (s_i sin φ)² = (s_l − s_i)² + 2 s_l s_i (1 + cos φ) (≥ 0), from
+/// the sines, their difference and 1 + cos φ. Near the mirror direction both terms are small
+/// differences: their accuracy is that of `sine_difference` and `one_plus_cos_phi`.
+#[inline]
+pub(crate) fn hxy2_of(sl: f64, si: f64, sine_difference: f64, one_plus_cos_phi: f64) -> f64 {
+    let d = sine_difference;
+    (d * d + 2.0 * sl * si * one_plus_cos_phi).max(0.0)
+}
+
+/// A polar angle in degrees clamped to [0°, 90°], NaN counting as 90° (grazing).
+#[inline]
+pub(crate) fn unit_angle_deg(a: f64) -> f64 {
+    if a >= 0.0 { a.min(90.0) } else if a.is_nan() { 90.0 } else { 0.0 }
+}
+
+/// sin θ_l − sin θ_i = 2 cos((θ_l + θ_i)/2) sin((θ_l − θ_i)/2) for angles in degrees: the
+/// difference of the angles is exact when they are close (Sterbenz), so this keeps full relative
+/// accuracy where sin θ_l − sin θ_i of rounded sines cancels.
+#[inline]
+pub(crate) fn sine_difference_deg(light_deg: f64, view_deg: f64) -> f64 {
+    let half_sum = (0.5 * (light_deg + view_deg)).to_radians();
+    let half_difference = (0.5 * (light_deg - view_deg)).to_radians();
+    2.0 * half_sum.cos() * half_difference.sin()
+}
+
+/// 1 + cos φ = 2 sin²((180° − φ)/2) for an azimuth in degrees (reduced to [0°, 360°) first; NaN
+/// counts as 0°, giving 2): 180° − φ is exact near the mirror direction, where 1 + cos φ of a
+/// rounded cos φ ≈ −1 keeps only ε/(1 + cos φ) of its relative accuracy.
+#[inline]
+pub(crate) fn one_plus_cos_deg(azimuth_deg: f64) -> f64 {
+    if !azimuth_deg.is_finite() {
+        return 2.0;
+    }
+    let phi = azimuth_deg.rem_euclid(360.0);
+    let s = (0.5 * (180.0 - phi)).to_radians().sin();
+    2.0 * s * s
 }
 
 /// Above this relative tail the series summation continues (the issue asks for 1e-12; this is
