@@ -6,8 +6,11 @@
 //! extrapolate unless [`Material::with_clamping`] asks for it. Formulas use λ in µm internally, as
 //! their published coefficients do.
 
-use std::borrow::Cow;
-use std::sync::Arc;
+#[cfg(not(feature = "std"))]
+use crate::float::{FloatFuncs, Sqrt};
+use crate::prelude::*;
+use alloc::borrow::Cow;
+use alloc::sync::Arc;
 
 use num_complex::Complex64;
 
@@ -137,6 +140,11 @@ impl NkTable {
             self.wavelength_nm[0],
             self.wavelength_nm[self.wavelength_nm.len() - 1],
         )
+    }
+
+    /// The wavelength, n and k columns.
+    pub(crate) fn columns(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.wavelength_nm, &self.n, &self.k)
     }
 
     /// Linear interpolation of n and k at `wavelength_nm`, clamped to the end rows outside the range.

@@ -7,6 +7,9 @@
 //! layer*) makes Eqs. 3–4 a 0/0 form; it is evaluated instead by its characteristic matrix, which
 //! is regular there (see [`SampledStack`] and `docs/conventions.md`).
 
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
 use num_complex::Complex64;
 
 use crate::Polarized;
@@ -33,48 +36,58 @@ pub struct Response {
     pub substrate_absorbs: bool,
 }
 
-impl Response {
-    /// Unpolarized reflectance k_r (Eq. 5).
-    #[inline]
-    pub fn r(&self) -> f64 {
-        self.reflectance.unpolarized()
-    }
+/// The unpolarized and derived quantities of a response type in precision `$f`.
+macro_rules! response_methods {
+    ($name:ident, $f:ty) => {
+        impl $name {
+            /// Unpolarized reflectance k_r (Eq. 5).
+            #[inline]
+            pub fn r(&self) -> $f {
+                self.reflectance.unpolarized()
+            }
 
-    /// Unpolarized flux into the substrate / incident flux — also when the substrate absorbs,
-    /// where that light never comes out again. A renderer wants [`Response::kt`] (the paper's
-    /// k_t, 0 on an absorbing substrate); energy balances (R + T + A = 1) want this.
-    #[inline]
-    pub fn t_into_substrate(&self) -> f64 {
-        self.transmittance.unpolarized()
-    }
+            /// Unpolarized flux into the substrate / incident flux — also when the substrate
+            /// absorbs, where that light never comes out again. A renderer wants `kt()` (the
+            /// paper's k_t, 0 on an absorbing substrate); energy balances (R + T + A = 1) want
+            /// this.
+            #[inline]
+            pub fn t_into_substrate(&self) -> $f {
+                self.transmittance.unpolarized()
+            }
 
-    /// Absorptance in the layers, A = 1 − R − T, per polarization (clamped at 0 against rounding).
-    #[inline]
-    pub fn absorptance(&self) -> Polarized<f64> {
-        Polarized {
-            s: (1.0 - self.reflectance.s - self.transmittance.s).max(0.0),
-            p: (1.0 - self.reflectance.p - self.transmittance.p).max(0.0),
+            /// Absorptance in the layers, A = 1 − R − T, per polarization (clamped at 0 against
+            /// rounding).
+            #[inline]
+            pub fn absorptance(&self) -> Polarized<$f> {
+                Polarized {
+                    s: (1.0 - self.reflectance.s - self.transmittance.s).max(0.0),
+                    p: (1.0 - self.reflectance.p - self.transmittance.p).max(0.0),
+                }
+            }
+
+            /// Unpolarized absorptance in the layers.
+            #[inline]
+            pub fn a(&self) -> $f {
+                self.absorptance().unpolarized()
+            }
+
+            /// The paper's k_t (Eq. 6), what a renderer transmits: the unpolarized transmittance
+            /// for a transparent substrate, and 0 for an absorbing one (a renderer never sees
+            /// light inside a metal). `t_into_substrate()` is the flux that enters either kind.
+            #[inline]
+            pub fn kt(&self) -> $f {
+                if self.substrate_absorbs {
+                    0.0
+                } else {
+                    self.t_into_substrate()
+                }
+            }
         }
-    }
-
-    /// Unpolarized absorptance in the layers.
-    #[inline]
-    pub fn a(&self) -> f64 {
-        self.absorptance().unpolarized()
-    }
-
-    /// The paper's k_t (Eq. 6), what a renderer transmits: the unpolarized transmittance for a
-    /// transparent substrate, and 0 for an absorbing one (a renderer never sees light inside a
-    /// metal). [`Response::t_into_substrate`] is the flux that enters either kind.
-    #[inline]
-    pub fn kt(&self) -> f64 {
-        if self.substrate_absorbs {
-            0.0
-        } else {
-            self.t_into_substrate()
-        }
-    }
+    };
 }
+
+response_methods!(Response, f64);
+response_methods!(Response32, f32);
 
 /// Reflectance and transmittance in f32, for renderers (`SpectralPlan::evaluate_f32_into`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -85,47 +98,6 @@ pub struct Response32 {
     pub transmittance: Polarized<f32>,
     /// Whether the substrate absorbs at this wavelength.
     pub substrate_absorbs: bool,
-}
-
-impl Response32 {
-    /// Unpolarized reflectance (Eq. 5).
-    #[inline]
-    pub fn r(&self) -> f32 {
-        self.reflectance.unpolarized()
-    }
-
-    /// Unpolarized flux into the substrate, also an absorbing one (as
-    /// [`Response::t_into_substrate`]; a renderer wants [`Response32::kt`]).
-    #[inline]
-    pub fn t_into_substrate(&self) -> f32 {
-        self.transmittance.unpolarized()
-    }
-
-    /// Absorptance in the layers, A = 1 − R − T, per polarization (clamped at 0 against rounding).
-    #[inline]
-    pub fn absorptance(&self) -> Polarized<f32> {
-        Polarized {
-            s: (1.0 - self.reflectance.s - self.transmittance.s).max(0.0),
-            p: (1.0 - self.reflectance.p - self.transmittance.p).max(0.0),
-        }
-    }
-
-    /// Unpolarized absorptance in the layers.
-    #[inline]
-    pub fn a(&self) -> f32 {
-        self.absorptance().unpolarized()
-    }
-
-    /// The paper's k_t (Eq. 6): the unpolarized transmittance for a transparent substrate, and 0
-    /// for an absorbing one (as [`Response::kt`]).
-    #[inline]
-    pub fn kt(&self) -> f32 {
-        if self.substrate_absorbs {
-            0.0
-        } else {
-            self.t_into_substrate()
-        }
-    }
 }
 
 /// A stack sampled at one vacuum wavelength: evaluation at any cos θ₀ is infallible and does not
@@ -200,6 +172,34 @@ impl SampledStack {
         self.media[j - 1].k0d * self.wavelength_nm / (2.0 * core::f64::consts::PI)
     }
 
+    /// The real index of the medium directly above the substrate (layer N, or the ambient when
+    /// N = 0), which a rough substrate's He–Torrance interface needs transparent.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidParameter`] naming that medium if it absorbs at this wavelength.
+    pub(crate) fn index_above_rough_substrate(&self) -> crate::Result<f64> {
+        let n = self.layer_count();
+        let above = if n == 0 {
+            Complex64::new(self.n0, 0.0)
+        } else {
+            self.index(n)
+        };
+        if above.im == 0.0 {
+            return Ok(above.re);
+        }
+        Err(crate::Error::InvalidParameter {
+            what: if n == 0 {
+                "ambient".to_string()
+            } else {
+                format!("layer {n}")
+            },
+            reason: format!(
+                "the medium directly above a rough substrate must be transparent, but k = {} at {} nm",
+                above.im, self.wavelength_nm
+            ),
+        })
+    }
+
     /// (ñ, k₀d) of layers 1..N then the substrate, as given (zero-thickness layers included).
     pub(crate) fn pieces(&self) -> impl ExactSizeIterator<Item = (Complex64, f64)> + '_ {
         self.media.iter().map(|m| (m.n.into(), m.k0d))
@@ -249,62 +249,76 @@ impl SampledStack {
         step::energies::<Exact, WITH_TAU>(gamma, tau, q_sub, sub, inc.q0)
     }
 
-    /// The recurrence (Eqs. 1–4), bottom-up: Γ at the top, the step's τ (see [`step::cross`]) and
-    /// q of the substrate. With `WITH_TAU = false` τ is not formed and is left at one.
-    ///
-    /// A run of singular layers ([`step::is_singular`]) is carried by its characteristic matrix
-    /// in B-form (tangential fields), entered from the medium below the run and left into the
-    /// medium above it.
+    /// The recurrence (Eqs. 1–4) over this stack's media: see [`run_exact`].
     #[inline]
     #[allow(clippy::type_complexity)]
     fn run<const WITH_TAU: bool>(
         &self,
         inc: &Incidence<f64>,
     ) -> (Polarized<Cx<f64>>, Polarized<Cx<f64>>, Cx<f64>) {
-        let (zero, one) = (Cx::new(0.0, 0.0), Cx::new(1.0, 0.0));
-        let last = self.media.len() - 1;
-        let mut lo = &self.media[last];
-        let (q_sub, _) = step::wave_number::<Exact>(lo.real, lo, inc);
-        let mut q_lo = q_sub;
-        // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
-        let mut g = Polarized::both(zero);
-        let mut t = Polarized::both(one);
-        // B-form state while inside a run of singular layers: the fields and T where they began.
-        let mut fields: Option<(Polarized<Fields>, Polarized<Cx<f64>>)> = None;
-        for m in self.media[..last].iter().rev().filter(|m| m.present) {
-            let (q, q_mag2) = step::wave_number::<Exact>(m.real, m, inc);
-            let beta = q.scale(m.k0d);
-            if step::is_singular(q_mag2, m.eps_abs, beta.im) {
-                let (mut f, t_entry) = fields
-                    .take()
-                    .unwrap_or_else(|| (enter_fields(g, q_lo, lo.eps), t));
-                apply_layer_matrix(&mut f, q.into(), m.eps.into(), m.k0d, beta.into());
-                let t_entry = rescale::<WITH_TAU>(&mut f, t_entry);
-                fields = Some((f, t_entry));
-            } else {
-                let (gamma, tau) = match fields.take() {
-                    Some((f, t_entry)) => exit_fields::<WITH_TAU>(f, t_entry, q, m.eps),
-                    None => step::cross::<Exact, WITH_TAU>(q, q_lo, lo, g, t),
-                };
-                let lossy = !m.real || q.im != 0.0;
-                (g, t) = step::propagate::<Exact, WITH_TAU>(
-                    gamma,
-                    tau,
-                    step::phase::<Exact>(lossy, beta),
-                );
-            }
-            lo = m;
-            q_lo = q;
-        }
-        let q0 = Cx::new(inc.q0, 0.0);
-        let (gamma, tau) = match fields {
-            Some((f, t_entry)) => {
-                exit_fields::<WITH_TAU>(f, t_entry, q0, Cx::new(self.n0 * self.n0, 0.0))
-            }
-            None => step::cross::<Exact, WITH_TAU>(q0, q_lo, lo, g, t),
-        };
+        let media = self.media.iter().rev().filter(|m| m.present).copied();
+        let (gamma, tau, q_sub, _) = run_exact::<WITH_TAU>(self.n0, inc, media);
         (gamma, tau, q_sub)
     }
+}
+
+/// The exact recurrence (Eqs. 1–4), bottom-up, over the present media given substrate first, each
+/// with the boundary data of the medium above it ([`step::media`]): Γ at the top, the step's τ
+/// (see [`step::cross`]), q of the substrate and the substrate. With `WITH_TAU = false` τ is not
+/// formed and is left at one. Allocation-free: any caller that can produce the media one by one
+/// (a prepared coating at one wavelength) runs it.
+///
+/// A run of singular layers ([`step::is_singular`]) is carried by its characteristic matrix in
+/// B-form (tangential fields), entered from the medium below the run and left into the medium
+/// above it.
+///
+/// # Panics
+/// If `media` is empty (there is always a substrate).
+#[inline]
+#[allow(clippy::type_complexity)]
+pub(crate) fn run_exact<const WITH_TAU: bool>(
+    n0: f64,
+    inc: &Incidence<f64>,
+    mut media: impl Iterator<Item = Medium<f64>>,
+) -> (Polarized<Cx<f64>>, Polarized<Cx<f64>>, Cx<f64>, Medium<f64>) {
+    let (zero, one) = (Cx::new(0.0, 0.0), Cx::new(1.0, 0.0));
+    let sub = media.next().expect("a substrate");
+    let mut lo = sub;
+    let (q_sub, _) = step::wave_number::<Exact>(lo.real, &lo, inc);
+    let mut q_lo = q_sub;
+    // G: up/down amplitude ratio at the top of medium lo; T: substrate / down amplitude there.
+    let mut g = Polarized::both(zero);
+    let mut t = Polarized::both(one);
+    // B-form state while inside a run of singular layers: the fields and T where they began.
+    let mut fields: Option<(Polarized<Fields>, Polarized<Cx<f64>>)> = None;
+    for m in media {
+        let (q, q_mag2) = step::wave_number::<Exact>(m.real, &m, inc);
+        let beta = q.scale(m.k0d);
+        if step::is_singular(q_mag2, m.eps_abs, beta.im) {
+            let (mut f, t_entry) = fields
+                .take()
+                .unwrap_or_else(|| (enter_fields(g, q_lo, lo.eps), t));
+            apply_layer_matrix(&mut f, q.into(), m.eps.into(), m.k0d, beta.into());
+            let t_entry = rescale::<WITH_TAU>(&mut f, t_entry);
+            fields = Some((f, t_entry));
+        } else {
+            let (gamma, tau) = match fields.take() {
+                Some((f, t_entry)) => exit_fields::<WITH_TAU>(f, t_entry, q, m.eps),
+                None => step::cross::<Exact, WITH_TAU>(q, q_lo, &lo, g, t),
+            };
+            let lossy = !m.real || q.im != 0.0;
+            (g, t) =
+                step::propagate::<Exact, WITH_TAU>(gamma, tau, step::phase::<Exact>(lossy, beta));
+        }
+        lo = m;
+        q_lo = q;
+    }
+    let q0 = Cx::new(inc.q0, 0.0);
+    let (gamma, tau) = match fields {
+        Some((f, t_entry)) => exit_fields::<WITH_TAU>(f, t_entry, q0, Cx::new(n0 * n0, 0.0)),
+        None => step::cross::<Exact, WITH_TAU>(q0, q_lo, &lo, g, t),
+    };
+    (gamma, tau, q_sub, sub)
 }
 
 /// The admittance-like quantity a with r = (a₁ − a₂)/(a₁ + a₂): q for s, q/ñ² for p.

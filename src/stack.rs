@@ -8,6 +8,7 @@
 use crate::SpectralPlan;
 use crate::error::{Error, Result, finite};
 use crate::material::{Dispersion, Material};
+use crate::prelude::*;
 use crate::recurrence::SampledStack;
 
 /// The most layers a [`Stack`] may have (2¹⁶). Evaluation costs O(N) time and plans O(N) memory
@@ -318,20 +319,8 @@ impl Stack {
             ambient.re,
             ExactLen(layers.chain(substrate), self.layers.len() + 1),
         )?;
-        let n = self.layers.len();
-        let above = if n == 0 { ambient } else { sampled.index(n) };
-        if self.roughness.is_some() && above.im != 0.0 {
-            return Err(Error::InvalidParameter {
-                what: if n == 0 {
-                    "ambient".to_string()
-                } else {
-                    format!("layer {n}")
-                },
-                reason: format!(
-                    "the medium directly above a rough substrate must be transparent, but k = {} at {wavelength_nm} nm",
-                    above.im
-                ),
-            });
+        if self.roughness.is_some() {
+            sampled.index_above_rough_substrate()?;
         }
         Ok(sampled)
     }

@@ -6,7 +6,9 @@
 //! n = n_N (real), λ_N = λ/n, k = 2π/λ_N, and directions are given by their cosines there.
 //! Heights are Gaussian with rms σ₀ and a Gaussian autocorrelation of length τ.
 
-use std::f64::consts::PI;
+#[cfg(not(feature = "std"))]
+use crate::float::{FloatFuncs, Sqrt};
+use core::f64::consts::PI;
 
 use num_complex::Complex64;
 
@@ -14,12 +16,13 @@ use super::special::{erfc, erfcx, ln_poisson_weight};
 use crate::error::{Error, Result};
 use crate::fresnel;
 use crate::material::check_index;
+use crate::prelude::*;
 use crate::stack::Roughness;
 
 /// √(π/2).
 const SQRT_FRAC_PI_2: f64 = 1.253_314_137_315_500_3;
 /// 1/√π.
-const FRAC_1_SQRT_PI: f64 = 0.5 * std::f64::consts::FRAC_2_SQRT_PI;
+const FRAC_1_SQRT_PI: f64 = 0.5 * core::f64::consts::FRAC_2_SQRT_PI;
 
 /// Smith's shadowing function of a Gaussian surface for one direction (He et al. 1991):
 /// S1(θ) = [1 − ½ erfc(a)] / [Λ(a) + 1], a = τ cot θ / (2σ₀),
@@ -337,8 +340,8 @@ impl HeTorrance {
     /// a cosine moves the answer by up to 1e-8 there; `docs/rough.md`, "The last digits").
     ///
     /// # Edge cases
-    /// Polar angles are clamped to [0°, 90°] (NaN counts as 90°, grazing); a NaN azimuth counts
-    /// as 0°. As [`HeTorrance::directional_diffuse`] otherwise.
+    /// Polar angles are clamped to [0°, 90°] (NaN counts as 90°, grazing); a NaN or infinite
+    /// azimuth counts as 0°. As [`HeTorrance::directional_diffuse`] otherwise.
     pub fn directional_diffuse_degrees(
         &self,
         light_deg: f64,
@@ -470,14 +473,15 @@ pub(crate) fn sine_difference_deg(light_deg: f64, view_deg: f64) -> f64 {
 }
 
 /// 1 + cos φ = 2 sin²((180° − φ)/2) for an azimuth in degrees (reduced to [0°, 360°) first; NaN
-/// counts as 0°, giving 2): 180° − φ is exact near the mirror direction, where 1 + cos φ of a
+/// and ±∞ count as 0°, giving 2): 180° − φ is exact near the mirror direction, where 1 + cos φ of a
 /// rounded cos φ ≈ −1 keeps only ε/(1 + cos φ) of its relative accuracy.
 #[inline]
 pub(crate) fn one_plus_cos_deg(azimuth_deg: f64) -> f64 {
     if !azimuth_deg.is_finite() {
         return 2.0;
     }
-    let phi = azimuth_deg.rem_euclid(360.0);
+    let r = azimuth_deg % 360.0;
+    let phi = if r < 0.0 { r + 360.0 } else { r };
     let s = (0.5 * (180.0 - phi)).to_radians().sin();
     2.0 * s * s
 }

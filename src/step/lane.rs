@@ -7,6 +7,8 @@
 //! (`mul_add`), which is only fast inside a function compiled with the `fma` target feature; the
 //! portable copies use separate multiplies and adds.
 
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// 1/k! for k = 0..20, computed at compile time (each entry within a few ulp of 1/k!).
@@ -31,7 +33,7 @@ pub(crate) trait Real:
     + Neg<Output = Self>
     + Send
     + Sync
-    + std::fmt::Debug
+    + core::fmt::Debug
     + 'static
 {
     /// 0.
@@ -110,9 +112,15 @@ impl Real for f64 {
     fn to_f64(self) -> f64 {
         self
     }
+    #[cfg(feature = "std")]
     #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        crate::float::Sqrt::sqrt(self)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -164,9 +172,15 @@ impl Real for f32 {
     fn to_f64(self) -> f64 {
         self as f64
     }
+    #[cfg(feature = "std")]
     #[inline(always)]
     fn sqrt(self) -> Self {
         f32::sqrt(self)
+    }
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        crate::float::Sqrt::sqrt(self)
     }
     #[inline(always)]
     fn abs(self) -> Self {
@@ -210,7 +224,7 @@ pub(crate) fn max<F: Real>(a: F, b: F) -> F {
 }
 
 /// A complex number of one lane.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Cx<F> {
     pub re: F,
     pub im: F,
@@ -361,7 +375,7 @@ pub(crate) fn sqrt_branch_exact(z: Cx<f64>) -> Cx<f64> {
 #[inline(always)]
 pub(crate) fn exp_nonpositive<F: Real, const FMA: bool>(x: F) -> F {
     let x = max(x, F::EXP_MIN);
-    let t = mad::<F, FMA>(x, F::of(std::f64::consts::LOG2_E), F::ROUND_MAGIC);
+    let t = mad::<F, FMA>(x, F::of(core::f64::consts::LOG2_E), F::ROUND_MAGIC);
     let n = t - F::ROUND_MAGIC;
     let r = mad::<F, FMA>(-n, F::LN2_HI, x);
     let r = mad::<F, FMA>(-n, F::LN2_LO, r);
@@ -379,7 +393,7 @@ pub(crate) fn exp_nonpositive<F: Real, const FMA: bool>(x: F) -> F {
 /// selects. Outside the limit the result is finite but inaccurate (callers mask those lanes).
 #[inline(always)]
 pub(crate) fn sin_cos<F: Real, const FMA: bool>(x: F) -> (F, F) {
-    let t = mad::<F, FMA>(x, F::of(std::f64::consts::FRAC_2_PI), F::ROUND_MAGIC);
+    let t = mad::<F, FMA>(x, F::of(core::f64::consts::FRAC_2_PI), F::ROUND_MAGIC);
     let k = t - F::ROUND_MAGIC;
     let r = mad::<F, FMA>(-k, F::PIO2_1, x);
     let r = mad::<F, FMA>(-k, F::PIO2_2, r);

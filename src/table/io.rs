@@ -48,13 +48,13 @@ pub(crate) struct Exact(#[serde(with = "exact")] pub f64);
 mod exact {
     use serde::{Deserialize, Deserializer, Serializer};
 
-    pub fn serialize<S: Serializer>(x: &f64, s: S) -> std::result::Result<S::Ok, S::Error> {
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> core::result::Result<S::Ok, S::Error> {
         s.serialize_str(&format!("{x:?}"))
     }
 
     /// A finite number: `NaN` and `inf` parse as f64 but no table writes them (a NaN in a report
     /// would also make the loaded table unequal to itself).
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> core::result::Result<f64, D::Error> {
         let text = String::deserialize(d)?;
         let clipped: String = text.chars().take(40).collect();
         match text.parse::<f64>() {
@@ -177,7 +177,7 @@ struct SpectralFile<'a> {
     wavelength_axis: AxisFile,
     /// Borrowed from the text when it has no escapes (it never has: hex digits only).
     #[serde(borrow)]
-    values_hex: std::borrow::Cow<'a, str>,
+    values_hex: alloc::borrow::Cow<'a, str>,
     checksum_fnv1a64: String,
     report: ReportFile,
 }
@@ -337,7 +337,7 @@ fn clip(text: &str) -> String {
 /// rely on (a cos θ₀ axis is its own clamp), and the wavelengths within the materials' domain.
 fn check_ranges(param: AngleParam, angle: &Axis, wavelength: &Axis) -> Result<()> {
     let top = if param == AngleParam::Theta {
-        std::f64::consts::FRAC_PI_2
+        core::f64::consts::FRAC_PI_2
     } else {
         1.0
     };
@@ -533,7 +533,7 @@ struct ColourFile<'a> {
     cos_theta_axis: AxisFile,
     /// `[X, Y, Z, R, G, B]` per node as f32.
     #[serde(borrow)]
-    values_hex: std::borrow::Cow<'a, str>,
+    values_hex: alloc::borrow::Cow<'a, str>,
     checksum_fnv1a64: String,
     report: ColourReportFile,
 }
@@ -635,7 +635,7 @@ struct BandFile<'a> {
     cos_theta_axis: AxisFile,
     /// One f32 per bin per node, node after node.
     #[serde(borrow)]
-    values_hex: std::borrow::Cow<'a, str>,
+    values_hex: alloc::borrow::Cow<'a, str>,
     checksum_fnv1a64: String,
     report: BandReportFile,
 }
