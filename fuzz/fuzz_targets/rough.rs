@@ -137,6 +137,27 @@ fn run(data: &[u8]) -> Result<()> {
             );
         }
     }
+    // The interface alone from angles in degrees (the path that keeps the digits near the
+    // mirror direction): finite and ≥ 0 for any angles.
+    if let Ok(ht) = multifilm::rough::HeTorrance::new(
+        sigma,
+        tau,
+        n0,
+        multifilm::Complex64::new(ns, ks),
+        wavelength,
+    ) {
+        let (l, i, phi) = (
+            num(&mut u, 0.0, 90.0)?,
+            num(&mut u, 0.0, 90.0)?,
+            num(&mut u, 0.0, 360.0)?,
+        );
+        let d = ht.directional_diffuse_degrees(l, i, phi);
+        rough_value(
+            d,
+            f64::MAX,
+            &format_args!("ρ_dd({l:e}°, {i:e}°, {phi:e}°) of {ht:?}"),
+        );
+    }
     // The D series alone, from arbitrary g and A.
     let (g, a) = (num(&mut u, 0.0, 1e4)?, num(&mut u, 0.0, 1e6)?);
     let d = he_torrance::directional_diffuse_series(g, a);

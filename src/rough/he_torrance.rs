@@ -335,13 +335,15 @@ impl HeTorrance {
     /// angles, relative azimuth with the mirror direction at 180°), keeping the digits that
     /// cosines lose near the mirror direction: s_l − s_i = 2 cos((θ_l + θ_i)/2) sin((θ_l − θ_i)/2)
     /// and 1 + cos φ = 2 sin²((180° − φ)/2), where the angle differences are exact. Within 0.01° of
-    /// the mirror at τ = 1 mm this agrees with a 40-digit reference to 5e-12 relative, where
-    /// [`HeTorrance::directional_diffuse`] of the rounded cosines is off by up to 3e-9 (one ulp of
-    /// a cosine moves the answer by up to 1e-8 there; `docs/rough.md`, "The last digits").
+    /// the mirror at τ = 1 mm this agrees with a 40-digit reference to 1.0e-15 relative (1e-14 is
+    /// tested), where [`HeTorrance::directional_diffuse`] of the rounded cosines is off by up to
+    /// 3e-9: one ulp of a cosine moves the answer by up to 1e-8 there (`docs/rough.md`, "The last
+    /// digits"; tests/he_torrance_digits.rs).
     ///
     /// # Edge cases
-    /// Polar angles are clamped to [0°, 90°] (NaN counts as 90°, grazing); a NaN or infinite
-    /// azimuth counts as 0°. As [`HeTorrance::directional_diffuse`] otherwise.
+    /// Polar angles are clamped to [0°, 90°] (NaN counts as 90°); 90° is exactly grazing (ρ_dd = 0,
+    /// as at cos θ = 0). A NaN or infinite azimuth counts as 0°. As
+    /// [`HeTorrance::directional_diffuse`] otherwise.
     pub fn directional_diffuse_degrees(
         &self,
         light_deg: f64,
@@ -349,9 +351,7 @@ impl HeTorrance {
         azimuth_deg: f64,
     ) -> f64 {
         let (al, ai) = (unit_angle_deg(light_deg), unit_angle_deg(view_deg));
-        let (sl, cl) = al.to_radians().sin_cos();
-        let (si, ci) = ai.to_radians().sin_cos();
-        let (cl, ci) = (cl.max(0.0), ci.max(0.0));
+        let ((sl, cl), (si, ci)) = (sin_cos_deg(al), sin_cos_deg(ai));
         let hxy2 = hxy2_of(
             sl,
             si,
@@ -459,7 +459,24 @@ pub(crate) fn hxy2_of(sl: f64, si: f64, sine_difference: f64, one_plus_cos_phi: 
 /// A polar angle in degrees clamped to [0°, 90°], NaN counting as 90° (grazing).
 #[inline]
 pub(crate) fn unit_angle_deg(a: f64) -> f64 {
-    if a >= 0.0 { a.min(90.0) } else if a.is_nan() { 90.0 } else { 0.0 }
+    if a >= 0.0 {
+        a.min(90.0)
+    } else if a.is_nan() {
+        90.0
+    } else {
+        0.0
+    }
+}
+
+/// (sin θ, cos θ) of a clamped polar angle in degrees, exactly (1, 0) at 90° (grazing, as a
+/// cosine of 0 is; cos of the rounded π/2 is 6e-17).
+#[inline]
+pub(crate) fn sin_cos_deg(a: f64) -> (f64, f64) {
+    if a >= 90.0 {
+        (1.0, 0.0)
+    } else {
+        a.to_radians().sin_cos()
+    }
 }
 
 /// sin θ_l − sin θ_i = 2 cos((θ_l + θ_i)/2) sin((θ_l − θ_i)/2) for angles in degrees: the
@@ -512,27 +529,7 @@ pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
     if !valid {
         return 0.0;
     }
-    let ln_g = g.ln();
-    // ln(t_{m+1}/t_m), decreasing in m.
-    let log_ratio = |m: f64| ln_g + m.ln() - 2.0 * (m + 1.0).ln() + a / (m * (m + 1.0));
-    let peak: u64 = if log_ratio(1.0) <= 0.0 {
-        1
-    } else {
-        let mut hi: u64 = 2;
-        while log_ratio(hi as f64) > 0.0 && hi < (1u64 << 62) {
-            hi *= 2;
-        }
-        let mut lo = hi / 2; // log_ratio(lo) > 0
-        while hi - lo > 1 {
-            let mid = lo + (hi - lo) / 2;
-            if log_ratio(mid as f64) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        hi
-    };
+    let peak = series_peak(g.ln(), a);
     let ln_term = |m: u64| {
         let mf = m as f64;
         ln_poisson_weight(m, g) - mf.ln() - a / mf
@@ -552,37 +549,73 @@ pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
     };
     if width >= STRIDE_FROM_WIDTH {
         let h = (width / 6.0).floor() as u64;
-        let mut sum = 1.0;
-        // Upward.
-        let mut prev = 1.0;
-        let mut m = peak;
-        loop {
-            m += h;
-            let t = (ln_term(m) - ln_peak).exp();
-            let r = t / prev;
-            if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
-                sum += t;
-                break;
-            }
-            sum += t;
-            prev = t;
-        }
-        // Downward.
-        let mut prev = 1.0;
-        let mut m = peak;
-        while m > h {
-            m -= h;
-            let t = (ln_term(m) - ln_peak).exp();
-            let r = t / prev;
-            sum += t;
-            if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
-                break;
-            }
-            prev = t;
-        }
-        return (ln_peak.exp() * sum) * h as f64;
+        return (ln_peak.exp() * strided_sum(peak, h, ln_peak, ln_term)) * h as f64;
     }
-    // Every term, by the exact ratio of successive terms.
+    ln_peak.exp() * ratio_sum(g, a, p)
+}
+
+/// The index m ≥ 1 of the series' largest term: the first m where ln(t_{m+1}/t_m) =
+/// ln g + ln m − 2 ln(m + 1) + A/(m(m + 1)) (decreasing in m) is ≤ 0, by doubling then bisection.
+fn series_peak(ln_g: f64, a: f64) -> u64 {
+    let log_ratio = |m: f64| ln_g + m.ln() - 2.0 * (m + 1.0).ln() + a / (m * (m + 1.0));
+    if log_ratio(1.0) <= 0.0 {
+        return 1;
+    }
+    let mut hi: u64 = 2;
+    while log_ratio(hi as f64) > 0.0 && hi < (1u64 << 62) {
+        hi *= 2;
+    }
+    let mut lo = hi / 2; // log_ratio(lo) > 0
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if log_ratio(mid as f64) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// Σ over every h-th term from the peak outward, relative to the peak term (whose log is
+/// `ln_peak`), each direction until a geometric bound on the rest is below [`SERIES_TAIL`] of the
+/// sum.
+fn strided_sum(peak: u64, h: u64, ln_peak: f64, ln_term: impl Fn(u64) -> f64) -> f64 {
+    let mut sum = 1.0;
+    // Upward.
+    let mut prev = 1.0;
+    let mut m = peak;
+    loop {
+        m += h;
+        let t = (ln_term(m) - ln_peak).exp();
+        let r = t / prev;
+        if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
+            sum += t;
+            break;
+        }
+        sum += t;
+        prev = t;
+    }
+    // Downward.
+    let mut prev = 1.0;
+    let mut m = peak;
+    while m > h {
+        m -= h;
+        let t = (ln_term(m) - ln_peak).exp();
+        let r = t / prev;
+        sum += t;
+        if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
+            break;
+        }
+        prev = t;
+    }
+    sum
+}
+
+/// Σ over every term from the peak `p` outward, relative to the peak term, by the exact ratio of
+/// successive terms, each direction until a geometric bound on the rest is below
+/// [`SERIES_TAIL`] of the sum (or the terms underflow).
+fn ratio_sum(g: f64, a: f64, p: f64) -> f64 {
     let mut sum = 1.0;
     let mut t = 1.0;
     let mut m = p;
@@ -614,7 +647,7 @@ pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
             break;
         }
     }
-    ln_peak.exp() * sum
+    sum
 }
 
 #[cfg(test)]
