@@ -1,8 +1,7 @@
-//! PENDING — the per-hit paths and the BSDFs (issues "per-hit evaluation" and "BSDFs with
-//! sampling") do not exist yet. When they land, add a target `fuzz_targets/per_hit.rs` and
-//! `fuzz_targets/bsdf.rs` (and their `[[bin]]` entries in `Cargo.toml`) that drive them from
-//! arbitrary (cos θ, λ) pairs and directions, and check every result with the functions below
-//! (per-hit R and T with [`crate::invariants::response`], the same as the batch path).
+//! PENDING — the BSDFs (issue "BSDFs with sampling") do not exist yet. When they land, add a
+//! target `fuzz_targets/bsdf.rs` (and its `[[bin]]` entry in `Cargo.toml`) that drives them from
+//! arbitrary directions, wavelengths and random numbers, and checks every result with the
+//! functions below. (The per-hit paths, `Coating`, have landed: `fuzz_targets/coating.rs`.)
 //!
 //! The checks are written now so the contract is fixed before the code: f ≥ 0, pdf ≥ 0, both
 //! finite; a sampled direction of unit length, on the side of the surface the sampler documents.

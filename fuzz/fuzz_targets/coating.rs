@@ -1,0 +1,191 @@
+//! The per-hit paths (`Coating`): arbitrary stacks, ranges, cos θ, wavelengths (NaN, ±∞, out of
+//! range) and thickness scales through the hero-wavelength and the pair calls, f64 and f32.
+//! Either a clear `Error` at preparation, or results that are finite, within [0, 1], and equal
+//! to `Stack::sample` at the clamped inputs (the module's one policy) within the kernel's bound
+//! for the input's conditioning (`invariants::kernel_f64`'s allowances); the `checked_*` calls
+//! refuse exactly the inputs the policy would clamp.
+#![no_main]
+
+use arbitrary::{Result, Unstructured};
+use libfuzzer_sys::fuzz_target;
+use multifilm::{Coating, Response};
+use multifilm_fuzz::chance;
+use multifilm_fuzz::invariants::{self, Case};
+use multifilm_fuzz::{cosine, num};
+
+fn index(u: &mut Unstructured<'_>) -> Result<(f64, f64)> {
+    let n = num(u, 0.05, 4.0)?;
+    let k = if chance(u, 1, 2)? {
+        0.0
+    } else {
+        num(u, 0.0, 8.0)?
+    };
+    Ok((n, k))
+}
+
+/// The per-hit policy for a wavelength (the module docs): clamped to the range, NaN to its start.
+fn clamp_nm(w: f64, (lo, hi): (f64, f64)) -> f64 {
+    if w >= lo { w.min(hi) } else { lo }
+}
+
+/// The per-hit policy for a thickness scale: [0, 10⁶], NaN to 1.
+fn clamp_scale(s: f64) -> f64 {
+    if s.is_nan() {
+        1.0
+    } else {
+        s.clamp(0.0, multifilm::coating::MAX_THICKNESS_SCALE)
+    }
+}
+
+/// The scalar reference at the clamped inputs, with the case (for the allowances), or `None`
+/// where the scaled stack is beyond the stack limits (then only the plain invariants apply).
+fn reference(base: &Case, scale: f64, w: f64, c: f64) -> Option<(Case, Response)> {
+    let case = Case {
+        layers: base
+            .layers
+            .iter()
+            .map(|&(n, k, d)| (n, k, d * scale))
+            .collect(),
+        wavelength_nm: w,
+        ..base.clone()
+    };
+    let r = case.stack()?.sample(w).ok()?.evaluate(c);
+    Some((case, r))
+}
+
+fn bound(case: &Case, c: f64, epsilon: f64, plain: f64) -> f64 {
+    plain
+        + 8.0 * case.spread(c, 4.0 * epsilon)
+        + 4.0 * case.contrast_allowance(epsilon)
+        + invariants::grazing_allowance(epsilon, c)
+}
+
+fn run(data: &[u8]) -> Result<()> {
+    let mut u = Unstructured::new(data);
+    let count = u.int_in_range(0usize..=4)?;
+    let mut layers = Vec::with_capacity(count);
+    for _ in 0..count {
+        let (n, k) = index(&mut u)?;
+        layers.push((n, k, num(&mut u, 0.0, 2000.0)?));
+    }
+    let base = Case {
+        n0: 1.0,
+        layers,
+        substrate: index(&mut u)?,
+        wavelength_nm: 550.0,
+    };
+    let Some(stack) = base.stack() else {
+        return Ok(());
+    };
+    let (lo, hi) = if chance(&mut u, 1, 2)? {
+        multifilm::coating::DEFAULT_RANGE_NM
+    } else {
+        let a = num(&mut u, 100.0, 3000.0)?;
+        (a, a + num(&mut u, 0.0, 2000.0)?)
+    };
+    let Ok(coating) = Coating::with_range_nm(&stack, lo, hi) else {
+        return Ok(());
+    };
+    let range = coating.range_nm();
+    let n = u.int_in_range(1usize..=9)?;
+    let wavelengths: Vec<f64> = (0..n).map(|_| num(&mut u, lo, hi)).collect::<Result<_>>()?;
+    let c = cosine(&mut u)?;
+    let scale = if chance(&mut u, 1, 2)? {
+        1.0
+    } else {
+        num(&mut u, 0.0, 3.0)?
+    };
+    // Hero wavelengths at one cos θ (scaled), f64: R and the full response.
+    let mut r = vec![0.0; n];
+    let mut full = vec![Response::default(); n];
+    coating.reflectance_scaled(c, scale, &wavelengths, &mut r);
+    coating.evaluate_scaled(c, scale, &wavelengths, &mut full);
+    let cc = if c > 0.0 { c.min(1.0) } else { 0.0 };
+    for (i, &w) in wavelengths.iter().enumerate() {
+        let w = clamp_nm(w, range);
+        let Some((case, want)) = reference(&base, clamp_scale(scale), w, cc) else {
+            continue;
+        };
+        if invariants::known_issue(&case, cc) {
+            continue;
+        }
+        invariants::response_of(&case, cc, &full[i]);
+        let d = invariants::max_diff(&full[i], &want).max((r[i] - want.r()).abs());
+        if d > invariants::KERNEL_F64 {
+            let b = bound(&case, cc, f64::EPSILON, invariants::KERNEL_F64);
+            assert!(
+                d <= b,
+                "{case:?} cos {cc:e}: hero {:?} / R {:e} vs sample {want:?}: {d:e} > {b:e}",
+                full[i],
+                r[i]
+            );
+        }
+    }
+    // Pairs, f64 and f32 (the f32 cos θ and λ are the rounded ones).
+    let cos: Vec<f64> = (0..n).map(|_| cosine(&mut u)).collect::<Result<_>>()?;
+    let mut pairs = vec![Response::default(); n];
+    coating.evaluate_pairs(&cos, &wavelengths, &mut pairs);
+    let (cos32, wl32): (Vec<f32>, Vec<f32>) = cos
+        .iter()
+        .zip(&wavelengths)
+        .map(|(&c, &w)| (c as f32, w as f32))
+        .unzip();
+    let mut r32 = vec![0f32; n];
+    coating.reflectance_pairs_f32(&cos32, &wl32, &mut r32);
+    for i in 0..n {
+        let ci = if cos[i] > 0.0 { cos[i].min(1.0) } else { 0.0 };
+        let w = clamp_nm(wavelengths[i], range);
+        let Some((case, want)) = reference(&base, 1.0, w, ci) else {
+            continue;
+        };
+        if invariants::known_issue(&case, ci) {
+            continue;
+        }
+        invariants::response_of(&case, ci, &pairs[i]);
+        let d = invariants::max_diff(&pairs[i], &want);
+        if d > invariants::KERNEL_F64 {
+            let b = bound(&case, ci, f64::EPSILON, invariants::KERNEL_F64);
+            assert!(
+                d <= b,
+                "{case:?} cos {ci:e}: pair {:?} vs sample {want:?}: {d:e} > {b:e}",
+                pairs[i]
+            );
+        }
+        let x = f64::from(r32[i]);
+        assert!(x.is_finite() && x >= 0.0, "{case:?}: f32 pair R {x:e}");
+        let c32 = f64::from(cos32[i]);
+        let c32 = if c32 > 0.0 { c32.min(1.0) } else { 0.0 };
+        let w32 = clamp_nm(f64::from(wl32[i]), range);
+        if let Some((case32, want32)) = reference(&base, 1.0, w32, c32) {
+            if !invariants::known_issue(&case32, c32) {
+                let d = (x - want32.r()).abs();
+                let b = bound(
+                    &case32,
+                    c32,
+                    f64::from(f32::EPSILON),
+                    invariants::KERNEL_F32,
+                ) + 8.0 * case32.f32_rounding_change(c32);
+                assert!(
+                    d <= b,
+                    "{case32:?} cos {c32:e}: f32 pair R {x:e} vs {:e}: {d:e} > {b:e}",
+                    want32.r()
+                );
+            }
+        }
+    }
+    // The checked calls refuse exactly what the policy clamps.
+    let inside = (0.0..=1.0).contains(&c)
+        && (0.0..=multifilm::coating::MAX_THICKNESS_SCALE).contains(&scale)
+        && wavelengths.iter().all(|w| (range.0..=range.1).contains(w));
+    let checked = coating.checked_reflectance_scaled(c, scale, &wavelengths, &mut r);
+    assert_eq!(
+        checked.is_ok(),
+        inside,
+        "checked_reflectance_scaled({c:e}, {scale:e}, {wavelengths:?}) in {range:?}: {checked:?}"
+    );
+    Ok(())
+}
+
+fuzz_target!(|data: &[u8]| {
+    let _ = run(data);
+});
