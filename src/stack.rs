@@ -19,6 +19,11 @@ pub const MAX_LAYERS: usize = 1 << 16;
 /// [`crate::material`] every phase k₀ñd stays finite; [`Stack::new`] refuses more.
 pub const MAX_THICKNESS_NM: f64 = 1e9;
 
+/// The largest rms height σ₀ and correlation length τ a [`Roughness`] may have, in nm (1 m): the
+/// He–Torrance lobe at the mirror direction grows as τ² (ρ_dd ~ 10⁶ sr⁻¹ at τ = 1 mm), and its
+/// prefactor π²τ²/(4λ²) would overflow for τ ≳ 10¹⁵⁴ nm.
+pub const MAX_ROUGHNESS_NM: f64 = 1e9;
+
 /// One film: a material and its thickness in nm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layer {
@@ -56,7 +61,8 @@ impl Roughness {
     /// Validated roughness with no uniform diffuse term.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] or [`Error::InvalidParameter`] for σ₀ < 0 or τ ≤ 0.
+    /// [`Error::NonFinite`] or [`Error::InvalidParameter`] for σ₀ < 0 or τ ≤ 0, or either above
+    /// [`MAX_ROUGHNESS_NM`].
     pub fn new(rms_height_nm: f64, correlation_length_nm: f64) -> Result<Self> {
         Self {
             rms_height_nm,
@@ -96,6 +102,20 @@ impl Roughness {
                 what: "roughness correlation_length_nm".into(),
                 reason: format!("{} must be > 0", self.correlation_length_nm),
             });
+        }
+        for (what, x) in [
+            ("roughness rms_height_nm", self.rms_height_nm),
+            (
+                "roughness correlation_length_nm",
+                self.correlation_length_nm,
+            ),
+        ] {
+            if x > MAX_ROUGHNESS_NM {
+                return Err(Error::InvalidParameter {
+                    what: what.into(),
+                    reason: format!("{x:e} is more than the limit of {MAX_ROUGHNESS_NM:e} nm"),
+                });
+            }
         }
         if !(0.0..=1.0).contains(&self.uniform_diffuse_albedo) {
             return Err(Error::InvalidParameter {

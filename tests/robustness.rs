@@ -457,3 +457,24 @@ fn vanishing_high_contrast_layers_keep_the_digits() {
         r.reflectance.p - exact
     );
 }
+
+/// `rough`, k_d finite: `HeTorrance::new(999.9953326769162, f64::MAX, 1.0, 0.5 + 0.5i, …)` was
+/// accepted (τ only had to be finite and > 0), its prefactor π²τ²/(4λ_N²) overflowed, and ρ_dd at
+/// normal incidence was ∞. σ₀ and τ above `stack::MAX_ROUGHNESS_NM` = 1e9 nm are now an error
+/// (for `Roughness` and so for `HeTorrance::new`); at 1e9 nm ρ_dd is finite.
+#[test]
+fn a_correlation_length_whose_lobe_overflows_is_an_error() {
+    use multifilm::Roughness;
+    use multifilm::rough::HeTorrance;
+    let sub = multifilm::Complex64::new(0.5, 0.5);
+    assert!(HeTorrance::new(999.9953326769162, f64::MAX, 1.0, sub, 550.0).is_err());
+    for (sigma, tau) in [(25.0, 1.1e9), (1.1e9, 300.0)] {
+        let e = Roughness::new(sigma, tau).unwrap_err();
+        assert!(e.to_string().contains("more than the limit"), "{e}");
+    }
+    let ht = HeTorrance::new(999.9953326769162, 1e9, 1.0, sub, 550.0).unwrap();
+    for (l, i, phi) in [(0.0, 0.0, 0.0), (30.0, 30.0, 180.0)] {
+        let d = ht.directional_diffuse_degrees(l, i, phi);
+        assert!(d.is_finite() && d >= 0.0, "({l}, {i}, {phi}): {d:e}");
+    }
+}
