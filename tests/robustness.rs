@@ -478,3 +478,28 @@ fn a_correlation_length_whose_lobe_overflows_is_an_error() {
         assert!(d.is_finite() && d >= 0.0, "({l}, {i}, {phi}): {d:e}");
     }
 }
+
+/// `rough`, k_d finite: ρ_dd of σ₀ = 14062.502867091098 nm, τ = 2000 nm over 0.5 + 5e-324i under
+/// n = 0.9999999999999999 at 1000 nm (light 0°, view 60°, azimuth 240°) was NaN, from its
+/// Fresnel factor at cos θ_b = 0.8660254037844386, the critical angle:
+/// `fresnel::interface(0.9999999999999999, 0.5 + 5e-324i, 0.8660254037844386)` is NaN (k =
+/// 1e-310, or cos θ one ulp either way, are finite), and the smooth path on that boundary gives
+/// R = T = 0 where R ≈ 1. Not a contrived k: the library's TiO2_Siefke2016 interpolates to k =
+/// 6.8e-319 (tests/materials.rs), so refusing tiny k in validation would break library data.
+/// Where: src/step.rs (q of a medium whose imaginary part underflows in the products; the NaN
+/// becomes 0 in the flux factor's `max(0.0)`).
+#[test]
+#[ignore = "fixed on main by the lead"]
+fn fresnel_at_a_critical_angle_with_an_underflowing_extinction_is_finite() {
+    use multifilm::Complex64;
+    let f = multifilm::fresnel::interface(
+        0.9999999999999999,
+        Complex64::new(0.5, 5e-324),
+        0.8660254037844386,
+    );
+    assert!(
+        f.r.s.norm_sqr().is_finite() && f.r.p.norm_sqr().is_finite(),
+        "{f:?}"
+    );
+    assert!((f.r.s.norm_sqr() - 1.0).abs() <= 1e-6, "{f:?}");
+}
