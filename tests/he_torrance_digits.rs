@@ -9,6 +9,7 @@
 //! `docs/rough.md`, "The last digits", has the conditioning argument.
 
 #[path = "data/he_torrance_reference.rs"]
+#[allow(clippy::approx_constant)]
 mod reference;
 
 use multifilm::Complex64;
