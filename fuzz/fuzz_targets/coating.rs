@@ -156,21 +156,21 @@ fn run(data: &[u8]) -> Result<()> {
         let c32 = f64::from(cos32[i]);
         let c32 = if c32 > 0.0 { c32.min(1.0) } else { 0.0 };
         let w32 = clamp_nm(f64::from(wl32[i]), range);
-        if let Some((case32, want32)) = reference(&base, 1.0, w32, c32) {
-            if !invariants::known_issue(&case32, c32) {
-                let d = (x - want32.r()).abs();
-                let b = bound(
-                    &case32,
-                    c32,
-                    f64::from(f32::EPSILON),
-                    invariants::KERNEL_F32,
-                ) + 8.0 * case32.f32_rounding_change(c32);
-                assert!(
-                    d <= b,
-                    "{case32:?} cos {c32:e}: f32 pair R {x:e} vs {:e}: {d:e} > {b:e}",
-                    want32.r()
-                );
-            }
+        if let Some((case32, want32)) = reference(&base, 1.0, w32, c32)
+            && !invariants::known_issue(&case32, c32)
+        {
+            let d = (x - want32.r()).abs();
+            let b = bound(
+                &case32,
+                c32,
+                f64::from(f32::EPSILON),
+                invariants::KERNEL_F32,
+            ) + 8.0 * case32.f32_rounding_change(c32);
+            assert!(
+                d <= b,
+                "{case32:?} cos {c32:e}: f32 pair R {x:e} vs {:e}: {d:e} > {b:e}",
+                want32.r()
+            );
         }
     }
     // The checked calls refuse exactly what the policy clamps.

@@ -105,10 +105,10 @@ fn run(data: &[u8]) -> Result<()> {
             wavelength_nm,
         };
         let c = finite(&mut u, 0.0, 1.0)?.max(1e-4);
-        if let Ok(reversed) = stack.reversed() {
-            if let Ok(sample) = reversed.sample(wavelength_nm) {
-                invariants::response_of(&back, c, &sample.evaluate(c));
-            }
+        if let Ok(reversed) = stack.reversed()
+            && let Ok(sample) = reversed.sample(wavelength_nm)
+        {
+            invariants::response_of(&back, c, &sample.evaluate(c));
         }
     }
     Ok(())

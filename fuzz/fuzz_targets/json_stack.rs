@@ -9,10 +9,10 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Ok(value) = serde_json::from_str::<serde_json::Value>(text) {
-        if !only_known_csv(&value) {
-            return;
-        }
+    if let Ok(value) = serde_json::from_str::<serde_json::Value>(text)
+        && !only_known_csv(&value)
+    {
+        return;
     }
     if let Ok(stack) = multifilm::json::stack_from_str(text, Some(csv_dir())) {
         invariants::loaded_stack(&stack);

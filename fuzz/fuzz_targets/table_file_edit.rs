@@ -168,10 +168,9 @@ fn run(data: &[u8]) -> Result<()> {
                 let path = &all[u.choose_index(all.len())?];
                 if let (Some((Value::String(last), parent)), true) =
                     (path.split_last(), chance(&mut u, 1, 2)?)
+                    && let Some(Value::Object(m)) = at(&mut v, parent)
                 {
-                    if let Some(Value::Object(m)) = at(&mut v, parent) {
-                        m.remove(last);
-                    }
+                    m.remove(last);
                 }
             }
         }
