@@ -11,6 +11,19 @@ use crate::material::{Dispersion, Material};
 use crate::prelude::*;
 use crate::recurrence::SampledStack;
 
+/// The most layers a [`Stack`] may have (2¹⁶). Evaluation costs O(N) time and plans O(N) memory
+/// per wavelength, so this bounds both; [`Stack::new`] refuses more.
+pub const MAX_LAYERS: usize = 1 << 16;
+
+/// The thickest layer a [`Stack`] may have, in nm (1 m): with the wavelength and index limits of
+/// [`crate::material`] every phase k₀ñd stays finite; [`Stack::new`] refuses more.
+pub const MAX_THICKNESS_NM: f64 = 1e9;
+
+/// The largest rms height σ₀ and correlation length τ a [`Roughness`] may have, in nm (1 m): the
+/// He–Torrance lobe at the mirror direction grows as τ² (ρ_dd ~ 10⁶ sr⁻¹ at τ = 1 mm), and its
+/// prefactor π²τ²/(4λ²) would overflow for τ ≳ 10¹⁵⁴ nm.
+pub const MAX_ROUGHNESS_NM: f64 = 1e9;
+
 /// One film: a material and its thickness in nm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layer {
@@ -48,7 +61,8 @@ impl Roughness {
     /// Validated roughness with no uniform diffuse term.
     ///
     /// # Errors
-    /// [`Error::NonFinite`] or [`Error::InvalidParameter`] for σ₀ < 0 or τ ≤ 0.
+    /// [`Error::NonFinite`] or [`Error::InvalidParameter`] for σ₀ < 0 or τ ≤ 0, or either above
+    /// [`MAX_ROUGHNESS_NM`].
     pub fn new(rms_height_nm: f64, correlation_length_nm: f64) -> Result<Self> {
         Self {
             rms_height_nm,
@@ -89,6 +103,20 @@ impl Roughness {
                 reason: format!("{} must be > 0", self.correlation_length_nm),
             });
         }
+        for (what, x) in [
+            ("roughness rms_height_nm", self.rms_height_nm),
+            (
+                "roughness correlation_length_nm",
+                self.correlation_length_nm,
+            ),
+        ] {
+            if x > MAX_ROUGHNESS_NM {
+                return Err(Error::InvalidParameter {
+                    what: what.into(),
+                    reason: format!("{x:e} is more than the limit of {MAX_ROUGHNESS_NM:e} nm"),
+                });
+            }
+        }
         if !(0.0..=1.0).contains(&self.uniform_diffuse_albedo) {
             return Err(Error::InvalidParameter {
                 what: "roughness uniform_diffuse_albedo".into(),
@@ -124,10 +152,21 @@ impl Stack {
     /// Builds and validates a stack.
     ///
     /// # Errors
-    /// [`Error::NegativeThickness`] / [`Error::NonFinite`] for a bad thickness (naming the layer),
-    /// [`Error::AbsorbingAmbient`] if a constant ambient medium has k ≠ 0. Dispersive media are
+    /// [`Error::NegativeThickness`] / [`Error::NonFinite`] / [`Error::InvalidParameter`] for a
+    /// thickness below 0, not finite or above [`MAX_THICKNESS_NM`] (naming the layer),
+    /// [`Error::AbsorbingAmbient`] if a constant ambient medium has k ≠ 0,
+    /// [`Error::InvalidParameter`] for more than [`MAX_LAYERS`] layers. Dispersive media are
     /// checked at the wavelengths given to [`Stack::sample`] or [`Stack::plan`].
     pub fn new(ambient: Material, layers: Vec<Layer>, substrate: Material) -> Result<Self> {
+        if layers.len() > MAX_LAYERS {
+            return Err(Error::InvalidParameter {
+                what: "stack layers".into(),
+                reason: format!(
+                    "{} layers, more than the limit of {MAX_LAYERS}",
+                    layers.len()
+                ),
+            });
+        }
         for (i, layer) in layers.iter().enumerate() {
             let j = i + 1;
             finite(
@@ -138,6 +177,15 @@ impl Stack {
                 return Err(Error::NegativeThickness {
                     layer: j,
                     thickness_nm: layer.thickness_nm,
+                });
+            }
+            if layer.thickness_nm > MAX_THICKNESS_NM {
+                return Err(Error::InvalidParameter {
+                    what: format!("layer {j} ({}) thickness_nm", layer.material.name()),
+                    reason: format!(
+                        "{:e} is more than the limit of {MAX_THICKNESS_NM:e} nm",
+                        layer.thickness_nm
+                    ),
                 });
             }
         }

@@ -80,7 +80,7 @@ pub use colour::{
     Xyz32,
 };
 #[cfg(feature = "serde")]
-pub use io::{FORMAT_NAME, FORMAT_VERSION};
+pub use io::{FORMAT_NAME, FORMAT_VERSION, MAX_TABLE_BYTES};
 pub use raw::{RAW_COLOUR_MAGIC, RAW_MAGIC};
 pub use rough::{
     DiffuseFactor, DiffuseFactors, FactorDirection, FactorSample, RoughSpecular, Seed,

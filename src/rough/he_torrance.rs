@@ -331,6 +331,42 @@ impl HeTorrance {
             .0
     }
 
+    /// [`HeTorrance::directional_diffuse`] from angles in degrees in medium N (light and view polar
+    /// angles, relative azimuth with the mirror direction at 180°), keeping the digits that
+    /// cosines lose near the mirror direction: s_l − s_i = 2 cos((θ_l + θ_i)/2) sin((θ_l − θ_i)/2)
+    /// and 1 + cos φ = 2 sin²((180° − φ)/2), where the angle differences are exact. Within 0.01° of
+    /// the mirror at τ = 1 mm this agrees with a 40-digit reference to 1.0e-15 relative (1e-14 is
+    /// tested), where [`HeTorrance::directional_diffuse`] of the rounded cosines is off by up to
+    /// 3e-9: one ulp of a cosine moves the answer by up to 1e-8 there (`docs/rough.md`, "The last
+    /// digits"; tests/he_torrance_digits.rs).
+    ///
+    /// # Edge cases
+    /// Polar angles are clamped to [0°, 90°] (NaN counts as 90°); 90° is exactly grazing (ρ_dd = 0,
+    /// as at cos θ = 0). A NaN or infinite azimuth counts as 0°. As
+    /// [`HeTorrance::directional_diffuse`] otherwise.
+    pub fn directional_diffuse_degrees(
+        &self,
+        light_deg: f64,
+        view_deg: f64,
+        azimuth_deg: f64,
+    ) -> f64 {
+        let (al, ai) = (unit_angle_deg(light_deg), unit_angle_deg(view_deg));
+        let ((sl, cl), (si, ci)) = (sin_cos_deg(al), sin_cos_deg(ai));
+        let hxy2 = hxy2_of(
+            sl,
+            si,
+            sine_difference_deg(al, ai),
+            one_plus_cos_deg(azimuth_deg),
+        );
+        let (tl, ti) = (self.terms(cl, sl), self.terms(ci, si));
+        let (unit, cos_b) = self.unit_from_hxy2(cl, ci, hxy2, tl, ti);
+        if unit == 0.0 {
+            0.0
+        } else {
+            unit * self.fresnel_reflectance(cos_b)
+        }
+    }
+
     /// ρ_dd without its Fresnel factor, and cos θ_b = |h|/2 where that factor is to be evaluated.
     #[inline]
     pub(crate) fn directional_diffuse_unit(
@@ -343,11 +379,22 @@ impl HeTorrance {
         tl: DirectionTerms,
         ti: DirectionTerms,
     ) -> (f64, f64) {
-        let cos_phi = azimuth_cos(cos_azimuth);
+        let hxy2 = hxy2_of(sl, si, sl - si, 1.0 + azimuth_cos(cos_azimuth));
+        self.unit_from_hxy2(cl, ci, hxy2, tl, ti)
+    }
+
+    /// [`HeTorrance::directional_diffuse_unit`] from |h_xy|² (see [`hxy2_of`]): what a caller that
+    /// holds the angles passes to keep the digits near the mirror direction.
+    #[inline]
+    pub(crate) fn unit_from_hxy2(
+        &self,
+        cl: f64,
+        ci: f64,
+        hxy2: f64,
+        tl: DirectionTerms,
+        ti: DirectionTerms,
+    ) -> (f64, f64) {
         let hz = cl + ci;
-        // |h_xy|² = (s_l + s_i cos φ)² + (s_i sin φ)² = (s_l − s_i)² + 2 s_l s_i (1 + cos φ).
-        let dxy = sl - si;
-        let hxy2 = (dxy * dxy + 2.0 * sl * si * (1.0 + cos_phi)).max(0.0);
         let h2 = hxy2 + hz * hz;
         let cos_b = (0.5 * h2.sqrt()).min(1.0);
         if self.sigma0 == 0.0 || cl == 0.0 || ci == 0.0 {
@@ -400,6 +447,62 @@ pub(crate) fn sin_of(c: f64) -> f64 {
     ((1.0 - c) * (1.0 + c)).max(0.0).sqrt()
 }
 
+/// |h_xy|² = (s_l + s_i cos φ)² + (s_i sin φ)² = (s_l − s_i)² + 2 s_l s_i (1 + cos φ) (≥ 0), from
+/// the sines, their difference and 1 + cos φ. Near the mirror direction both terms are small
+/// differences: their accuracy is that of `sine_difference` and `one_plus_cos_phi`.
+#[inline]
+pub(crate) fn hxy2_of(sl: f64, si: f64, sine_difference: f64, one_plus_cos_phi: f64) -> f64 {
+    let d = sine_difference;
+    (d * d + 2.0 * sl * si * one_plus_cos_phi).max(0.0)
+}
+
+/// A polar angle in degrees clamped to [0°, 90°], NaN counting as 90° (grazing).
+#[inline]
+pub(crate) fn unit_angle_deg(a: f64) -> f64 {
+    if a >= 0.0 {
+        a.min(90.0)
+    } else if a.is_nan() {
+        90.0
+    } else {
+        0.0
+    }
+}
+
+/// (sin θ, cos θ) of a clamped polar angle in degrees, exactly (1, 0) at 90° (grazing, as a
+/// cosine of 0 is; cos of the rounded π/2 is 6e-17).
+#[inline]
+pub(crate) fn sin_cos_deg(a: f64) -> (f64, f64) {
+    if a >= 90.0 {
+        (1.0, 0.0)
+    } else {
+        a.to_radians().sin_cos()
+    }
+}
+
+/// sin θ_l − sin θ_i = 2 cos((θ_l + θ_i)/2) sin((θ_l − θ_i)/2) for angles in degrees: the
+/// difference of the angles is exact when they are close (Sterbenz), so this keeps full relative
+/// accuracy where sin θ_l − sin θ_i of rounded sines cancels.
+#[inline]
+pub(crate) fn sine_difference_deg(light_deg: f64, view_deg: f64) -> f64 {
+    let half_sum = (0.5 * (light_deg + view_deg)).to_radians();
+    let half_difference = (0.5 * (light_deg - view_deg)).to_radians();
+    2.0 * half_sum.cos() * half_difference.sin()
+}
+
+/// 1 + cos φ = 2 sin²((180° − φ)/2) for an azimuth in degrees (reduced to [0°, 360°) first; NaN
+/// and ±∞ count as 0°, giving 2): 180° − φ is exact near the mirror direction, where 1 + cos φ of a
+/// rounded cos φ ≈ −1 keeps only ε/(1 + cos φ) of its relative accuracy.
+#[inline]
+pub(crate) fn one_plus_cos_deg(azimuth_deg: f64) -> f64 {
+    if !azimuth_deg.is_finite() {
+        return 2.0;
+    }
+    let r = azimuth_deg % 360.0;
+    let phi = if r < 0.0 { r + 360.0 } else { r };
+    let s = (0.5 * (180.0 - phi)).to_radians().sin();
+    2.0 * s * s
+}
+
 /// Above this relative tail the series summation continues (the issue asks for 1e-12; this is
 /// stricter at the cost of a few terms).
 const SERIES_TAIL: f64 = 1e-15;
@@ -426,27 +529,7 @@ pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
     if !valid {
         return 0.0;
     }
-    let ln_g = g.ln();
-    // ln(t_{m+1}/t_m), decreasing in m.
-    let log_ratio = |m: f64| ln_g + m.ln() - 2.0 * (m + 1.0).ln() + a / (m * (m + 1.0));
-    let peak: u64 = if log_ratio(1.0) <= 0.0 {
-        1
-    } else {
-        let mut hi: u64 = 2;
-        while log_ratio(hi as f64) > 0.0 && hi < (1u64 << 62) {
-            hi *= 2;
-        }
-        let mut lo = hi / 2; // log_ratio(lo) > 0
-        while hi - lo > 1 {
-            let mid = lo + (hi - lo) / 2;
-            if log_ratio(mid as f64) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        hi
-    };
+    let peak = series_peak(g.ln(), a);
     let ln_term = |m: u64| {
         let mf = m as f64;
         ln_poisson_weight(m, g) - mf.ln() - a / mf
@@ -466,37 +549,73 @@ pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
     };
     if width >= STRIDE_FROM_WIDTH {
         let h = (width / 6.0).floor() as u64;
-        let mut sum = 1.0;
-        // Upward.
-        let mut prev = 1.0;
-        let mut m = peak;
-        loop {
-            m += h;
-            let t = (ln_term(m) - ln_peak).exp();
-            let r = t / prev;
-            if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
-                sum += t;
-                break;
-            }
-            sum += t;
-            prev = t;
-        }
-        // Downward.
-        let mut prev = 1.0;
-        let mut m = peak;
-        while m > h {
-            m -= h;
-            let t = (ln_term(m) - ln_peak).exp();
-            let r = t / prev;
-            sum += t;
-            if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
-                break;
-            }
-            prev = t;
-        }
-        return (ln_peak.exp() * sum) * h as f64;
+        return (ln_peak.exp() * strided_sum(peak, h, ln_peak, ln_term)) * h as f64;
     }
-    // Every term, by the exact ratio of successive terms.
+    ln_peak.exp() * ratio_sum(g, a, p)
+}
+
+/// The index m ≥ 1 of the series' largest term: the first m where ln(t_{m+1}/t_m) =
+/// ln g + ln m − 2 ln(m + 1) + A/(m(m + 1)) (decreasing in m) is ≤ 0, by doubling then bisection.
+fn series_peak(ln_g: f64, a: f64) -> u64 {
+    let log_ratio = |m: f64| ln_g + m.ln() - 2.0 * (m + 1.0).ln() + a / (m * (m + 1.0));
+    if log_ratio(1.0) <= 0.0 {
+        return 1;
+    }
+    let mut hi: u64 = 2;
+    while log_ratio(hi as f64) > 0.0 && hi < (1u64 << 62) {
+        hi *= 2;
+    }
+    let mut lo = hi / 2; // log_ratio(lo) > 0
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if log_ratio(mid as f64) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// Σ over every h-th term from the peak outward, relative to the peak term (whose log is
+/// `ln_peak`), each direction until a geometric bound on the rest is below [`SERIES_TAIL`] of the
+/// sum.
+fn strided_sum(peak: u64, h: u64, ln_peak: f64, ln_term: impl Fn(u64) -> f64) -> f64 {
+    let mut sum = 1.0;
+    // Upward.
+    let mut prev = 1.0;
+    let mut m = peak;
+    loop {
+        m += h;
+        let t = (ln_term(m) - ln_peak).exp();
+        let r = t / prev;
+        if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
+            sum += t;
+            break;
+        }
+        sum += t;
+        prev = t;
+    }
+    // Downward.
+    let mut prev = 1.0;
+    let mut m = peak;
+    while m > h {
+        m -= h;
+        let t = (ln_term(m) - ln_peak).exp();
+        let r = t / prev;
+        sum += t;
+        if r < 1.0 && t / (1.0 - r) <= SERIES_TAIL * sum {
+            break;
+        }
+        prev = t;
+    }
+    sum
+}
+
+/// Σ over every term from the peak `p` outward, relative to the peak term, by the exact ratio of
+/// successive terms, each direction until a geometric bound on the rest is below
+/// [`SERIES_TAIL`] of the sum (or the terms underflow).
+fn ratio_sum(g: f64, a: f64, p: f64) -> f64 {
     let mut sum = 1.0;
     let mut t = 1.0;
     let mut m = p;
@@ -528,7 +647,7 @@ pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
             break;
         }
     }
-    ln_peak.exp() * sum
+    sum
 }
 
 #[cfg(test)]
