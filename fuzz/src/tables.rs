@@ -59,12 +59,12 @@ pub fn tables() -> &'static Tables {
         let spec = TableSpec::reflectance()
             .with_channels(&channels)
             .with_wavelength_range_nm(400.0, 700.0)
-            .with_nodes(9, 7);
+            .with_uniform_nodes(9, 7);
         let adaptive = spec
             .clone()
             .with_wavelength_range_nm(500.0, 600.0)
             .with_angle_range_deg(0.0, 70.0)
-            .with_nodes(3, 3)
+            .with_uniform_nodes(3, 3)
             .with_tolerance(2e-2);
         let theta = spec.clone().with_angle_param(AngleParam::Theta);
         let colour = StackColour::new(
@@ -107,7 +107,10 @@ fn clamp_cos(c: f64) -> f64 {
 
 /// A coordinate clamped to the axis as the lookups clamp it (NaN to the first node).
 fn clamp_to(axis: &Axis, u: f64) -> f64 {
-    let (lo, hi) = axis.range();
+    let multifilm::table::AxisRange {
+        first: lo,
+        last: hi,
+    } = axis.range();
     if u > lo { u.min(hi) } else { lo }
 }
 
@@ -236,12 +239,16 @@ pub fn spectral<T: TableValue>(table: &SpectralTable<T>, cos: &[f64], wl: &[f64]
 /// A colour table: the sRGB gathers of every instruction set bit for bit against the single
 /// lookup, and every component of XYZ and sRGB within the range of its two nodes.
 pub fn colour(table: &ColourTable, cos: &[f64]) {
-    let single: Vec<[f32; 3]> = cos.iter().map(|&c| table.lookup_linear_srgb(c)).collect();
-    let mut out = vec![[0f32; 3]; cos.len()];
+    let single: Vec<[f32; 3]> = cos
+        .iter()
+        .map(|&c| table.lookup_linear_srgb(c).to_array())
+        .collect();
+    let mut rgb = vec![multifilm::table::LinearSrgb32::default(); cos.len()];
     for isa in Isa::available() {
         table
-            .lookup_linear_srgb_into_with(isa, cos, &mut out)
+            .lookup_linear_srgb_into_with(isa, cos, &mut rgb)
             .unwrap();
+        let out: Vec<[f32; 3]> = rgb.iter().map(|c| c.to_array()).collect();
         if !compare_values() {
             return;
         }
@@ -258,7 +265,8 @@ pub fn colour(table: &ColourTable, cos: &[f64]) {
     for (i, &c) in cos.iter().enumerate() {
         let sample = table.lookup(c);
         assert_eq!(
-            sample.linear_srgb, single[i],
+            sample.linear_srgb.to_array(),
+            single[i],
             "colour lookup vs lookup_linear_srgb at {c:e}"
         );
         assert_eq!(
@@ -267,7 +275,7 @@ pub fn colour(table: &ColourTable, cos: &[f64]) {
             "colour lookup vs lookup_xyz at {c:e}"
         );
         let u = clamp_to(table.axis(), clamp_cos(c));
-        let got = [sample.xyz, sample.linear_srgb].concat();
+        let got = [sample.xyz.to_array(), sample.linear_srgb.to_array()].concat();
         for (k, &x) in got.iter().enumerate() {
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for cell in cells(table.axis(), u) {
