@@ -121,7 +121,8 @@ pub enum Model {
     /// Only what changes the result (see the module docs): the default, and what the plan caches.
     #[default]
     Minimal,
-    /// Every layer as given (for verification; plans are built per call, which allocates).
+    /// Every layer as given, without merging or cuts (for verification; plans are built per call,
+    /// which allocates). Zero-thickness layers are absent here too, as everywhere in the crate.
     Complete,
 }
 
@@ -220,7 +221,8 @@ fn wave_plan(sample: &SampledStack, model: Model) -> WavePlan<f64> {
     let mut kept: Vec<Piece> = Vec::with_capacity(layers.len() + 1);
     let mut r_len_layers = None;
     match model {
-        Model::Complete => kept.extend_from_slice(layers),
+        // Zero-thickness layers are absent in every model (the crate's one policy, `step::Absent`).
+        Model::Complete => kept.extend(layers.iter().filter(|p| p.k0d != 0.0)),
         Model::Minimal => {
             for &p in layers {
                 if p.k0d == 0.0 {
@@ -254,10 +256,7 @@ fn wave_plan(sample: &SampledStack, model: Model) -> WavePlan<f64> {
     }
     kept.push(substrate);
     let r_len = r_len_layers.map_or(kept.len(), |j| j + 1);
-    let absent = match model {
-        Model::Minimal => Absent::ZeroThickness,
-        Model::Complete => Absent::None,
-    };
+    let absent = Absent::ZeroThickness;
     WavePlan {
         n0,
         media: step::media(n0, kept.iter().map(|p| (p.n, p.k0d)), absent),

@@ -389,8 +389,6 @@ pub(crate) enum Absent {
     /// Zero-thickness layers are absent except medium N, whose index the He–Torrance interface
     /// of a rough substrate needs.
     ZeroThicknessButMediumN,
-    /// Every layer is crossed as given (the kernel's `Model::Complete`, for verification).
-    None,
 }
 
 /// Layers 1..N then the substrate, from (ñ, k₀d) pairs listed top-down, each with the boundary
@@ -423,7 +421,6 @@ pub(crate) fn try_media<E>(
         m.present = match absent {
             Absent::ZeroThickness => j == last || k0d != 0.0,
             Absent::ZeroThicknessButMediumN => j + 1 >= last || k0d != 0.0,
-            Absent::None => true,
         };
         if m.present {
             above = n;

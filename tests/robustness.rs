@@ -292,7 +292,6 @@ fn a_table_file_with_a_nan_number_is_an_error() {
 /// documented 1e-13. Where: src/kernel.rs (the Complete plan keeps zero-thickness layers);
 /// dropping them there too, or documenting the exception, fixes it.
 #[test]
-#[ignore = "fixed on main by the lead"]
 fn complete_model_matches_scalar_with_a_zero_thickness_layer() {
     use multifilm::KernelOptions;
     use multifilm::Response;
