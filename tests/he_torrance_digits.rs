@@ -110,7 +110,7 @@ fn degrees_path_edge_cases() {
 /// (n₀/n_N)·`he_torrance::sine_difference_deg`, 1 + cos φ as `he_torrance::one_plus_cos_deg`, into
 /// `HeTorrance::unit_from_hxy2` with `he_torrance::hxy2_of` (all pub(crate), written for this).
 #[test]
-#[ignore = "fixed on main by the lead"]
+#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn kd_degrees_keeps_its_digits() {
     for (x, p, want, spread) in cases("deg") {
         let sub = Material::constant(p[4], p[5]).unwrap();

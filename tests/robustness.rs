@@ -69,7 +69,7 @@ fn a_wavelength_whose_wavenumber_overflows_is_an_error() {
 /// Where: `SampledStack::response_from` (src/recurrence.rs) sets the flux factor to 0 at q₀ = 0;
 /// for a substrate of the ambient index q_B = q₀ exactly, so the factor is 1.
 #[test]
-#[ignore = "fixed on main by the lead"]
+#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn grazing_on_a_matched_stack_conserves_energy() {
     let stack = bare(1.0, (1.0, 0.0));
     let r = stack.sample(202.66778292196517).unwrap().evaluate(0.0);
@@ -113,7 +113,7 @@ fn tiny_cos_theta_gives_finite_transmittance() {
 /// against |start| (one ulp of x moves it by many ulps); a fraction (u − nodes[c])·(1/step)
 /// would be exactly 0 at every node.
 #[test]
-#[ignore = "fixed on main by the lead"]
+#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn lookup_at_a_node_is_the_stored_value() {
     use multifilm::table::{Channel, SpectralTable, TableSpec};
     let film = Layer::new(Material::constant(1.4, 0.0).unwrap(), 300.0);
@@ -173,7 +173,7 @@ fn a_thickness_whose_phase_overflows_is_an_error() {
 /// that fix R = T = 1 at cos θ₀ = 1e-300 (R + T = 2); R + T − 1 = −1.7e-7 at cos θ₀ = 1e-10
 /// (the 1 + r₀₁r₁₂ denominator cancels). Where: src/recurrence.rs / src/step.rs.
 #[test]
-#[ignore = "fixed on main by the lead"]
+#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn matched_substrate_near_grazing_is_finite() {
     let air = bare(1.0, (1.0, 0.0)).sample(1999.9913834035376).unwrap();
     for c in [1e-200, 1e-300] {
@@ -211,7 +211,7 @@ fn matched_substrate_near_grazing_is_finite() {
 /// 1e-10 of the exact limit near a singular layer). Where: src/rough.rs moves the Snell
 /// invariant to |q_j| = 1e-5·n_j there (the layer's q is 2.1e-8 at grazing).
 #[test]
-#[ignore = "fixed on main by the lead"]
+#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn rough_kr_at_zero_roughness_is_smooth_near_a_singular_layer() {
     use multifilm::Roughness;
     use multifilm::rough::RoughSample;
@@ -389,7 +389,7 @@ fn a_table_file_whose_nodes_coincide_is_an_error() {
 /// digits go near grazing (r ≈ −1 + O(q₀)) with a high-index substrate (the p admittance
 /// q/ñ² ≈ 2.5e-4). Where: src/step.rs / src/kernel.rs.
 #[test]
-#[ignore = "fixed on main by the lead"]
+#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn near_grazing_p_reflectance_on_a_high_index_substrate_keeps_its_digits() {
     use multifilm::KernelOptions;
     use multifilm::kernel::{Isa, Model};
@@ -435,7 +435,7 @@ fn near_grazing_p_reflectance_on_a_high_index_substrate_keeps_its_digits() {
 /// thin. Where: src/step.rs (a layer whose phase is below rounding could be crossed as absent,
 /// as zero-thickness layers are, or by its characteristic matrix, which tends to the identity).
 #[test]
-#[ignore = "fixed on main by the lead"]
+#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn vanishing_high_contrast_layers_keep_the_digits() {
     let layer = || {
         let m = Material::constant(3935.4870511801537, 1.0000000000000002).unwrap();
@@ -488,7 +488,7 @@ fn a_correlation_length_whose_lobe_overflows_is_an_error() {
 /// Where: src/step.rs (q of a medium whose imaginary part underflows in the products; the NaN
 /// becomes 0 in the flux factor's `max(0.0)`).
 #[test]
-#[ignore = "fixed on main by the lead"]
+#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn fresnel_at_a_critical_angle_with_an_underflowing_extinction_is_finite() {
     use multifilm::Complex64;
     let f = multifilm::fresnel::interface(
