@@ -3,6 +3,12 @@
 use crate::prelude::*;
 use core::fmt;
 
+/// The shortest vacuum wavelength a material is evaluated at, in nm (1 pm, hard X-rays): far
+/// below any thin-film use, and far above where 2π/λ would overflow (also `material::`).
+pub const MIN_WAVELENGTH_NM: f64 = 1e-3;
+/// The longest vacuum wavelength a material is evaluated at, in nm (1 m; also `material::`).
+pub const MAX_WAVELENGTH_NM: f64 = 1e9;
+
 /// Everything that can be wrong with a material, a stack, a grid or an input file.
 ///
 /// Messages name the place (`layer 2 (Ag)`, `substrate`, `line 3`) and the offending value, so a
@@ -76,8 +82,8 @@ pub enum Error {
         /// The upper end of the valid range in nm.
         max_nm: f64,
     },
-    /// A wavelength that is not finite, or outside [`crate::material::MIN_WAVELENGTH_NM`],
-    /// [`crate::material::MAX_WAVELENGTH_NM`].
+    /// A wavelength that is not finite, or outside [`MIN_WAVELENGTH_NM`],
+    /// [`MAX_WAVELENGTH_NM`].
     InvalidWavelength {
         /// The offending value in nm.
         wavelength_nm: f64,
@@ -196,8 +202,8 @@ impl fmt::Display for Error {
                 write!(
                     f,
                     "wavelength {N_wavelength_nm} nm must be finite and > 0, within {}-{} nm",
-                    Num(crate::material::MIN_WAVELENGTH_NM),
-                    Num(crate::material::MAX_WAVELENGTH_NM),
+                    Num(MIN_WAVELENGTH_NM),
+                    Num(MAX_WAVELENGTH_NM),
                     N_wavelength_nm = Num(*wavelength_nm)
                 )
             }

@@ -573,11 +573,7 @@ pub(crate) fn check_index(what: impl Fn() -> String, index: Complex64) -> Result
 /// The largest n or k accepted: far above any real medium (metals in the far infrared reach k ~ 10²),
 /// and far below where ñ² would overflow.
 pub const MAX_INDEX: f64 = 1e6;
-/// The shortest vacuum wavelength a material is evaluated at, in nm (1 pm, hard X-rays): far
-/// below any thin-film use, and far above where 2π/λ would overflow.
-pub const MIN_WAVELENGTH_NM: f64 = 1e-3;
-/// The longest vacuum wavelength a material is evaluated at, in nm (1 m).
-pub const MAX_WAVELENGTH_NM: f64 = 1e9;
+pub use crate::error::{MAX_WAVELENGTH_NM, MIN_WAVELENGTH_NM};
 /// The smallest n accepted: far below any real medium (metals and epsilon-near-zero media have
 /// n ≳ 10⁻²), and far above where n² would underflow (the p polarization divides by ñ²).
 pub const MIN_INDEX: f64 = 1e-6;
