@@ -65,6 +65,7 @@ compile_error!(
      `libm` (cargo build --no-default-features --features libm)"
 );
 
+pub mod bsdf;
 pub mod coating;
 pub mod colour;
 mod error;
