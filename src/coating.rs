@@ -32,7 +32,7 @@ use num_complex::Complex64;
 use crate::error::{Error, Result};
 use crate::material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 use crate::recurrence::{Response, Response32, run_exact};
-use crate::step::{self, Cx, Exact, Fast, Incidence, IncidenceLanes, Medium, Real, Soa, at};
+use crate::step::{self, Cx, Exact, Fast, Incidence, IncidenceLanes, Medium, Ratio, Real, Soa};
 use crate::{Polarized, Stack};
 
 /// The default prepared range, 360–830 nm (the CIE observers' range, and what hero-wavelength
@@ -44,6 +44,9 @@ pub const MAX_THICKNESS_SCALE: f64 = 1e6;
 
 /// Lanes per group of wavelengths (one AVX2 vector of f64; hero sets of 4 fill it exactly).
 const LANES: usize = 4;
+
+/// Lanes per group of f32 pairs and of f32 hero sets larger than 4 (one AVX2 vector).
+const LANES_F32: usize = 8;
 
 /// A stack prepared for per-hit evaluation over a wavelength range (see the module docs).
 ///
@@ -89,74 +92,158 @@ struct Index {
 #[derive(Debug, Clone)]
 enum PreparedDispersion {
     Constant(Complex64),
-    Table(MappedTable),
+    Table(FastTable),
     Formula {
         formula: Arc<Formula>,
-        k_table: Option<MappedTable>,
+        k_table: Option<FastTable>,
     },
 }
 
-/// An n, k table with a uniform index map over its range: the node interval of a wavelength is
-/// `map[bin]` or a few nodes after it, so a lookup needs no search.
+/// An n, k table held for a branch-free O(1) lookup over the part of its range a coating
+/// reaches: uniform bins that each hold at most one node, so that the node interval of λ is the
+/// bin's or the next one (one comparison), and per interval its start, width and n, k
+/// differences, so that the interpolation is [`NkTable::interpolate_clamped`]'s arithmetic (bit
+/// for bit: the differences are the same operations, done once).
 #[derive(Debug, Clone)]
-struct MappedTable {
+struct FastTable {
     table: Arc<NkTable>,
-    w0: f64,
+    /// The reachable part of the table's range: λ is clamped to it.
+    lo: f64,
+    hi: f64,
     inv_bin: f64,
-    /// For each uniform bin, the last node at or before the bin's start.
-    map: Vec<u32>,
+    /// The number of bins − 1.
+    last_bin: usize,
+    /// Empty when no bin count up to [`MAX_BINS`] separates the nodes: a binary search then.
+    bins: Vec<Bin>,
+    /// One per node: the interval that starts there (the last one has width 1 and no slope, so
+    /// that λ at the last node gives its values exactly).
+    cells: Vec<Cell>,
 }
 
-/// Bins per table node in the index map (at most this × the nodes, and at most 2¹⁶ bins).
-const BINS_PER_NODE: usize = 4;
+/// A uniform bin: λ < `split` (the one node inside the bin, or +∞) is in interval `cell[0]`,
+/// else in `cell[1]`.
+#[derive(Debug, Clone, Copy)]
+struct Bin {
+    split: f64,
+    cell: [u32; 2],
+}
 
-impl MappedTable {
-    fn new(table: Arc<NkTable>) -> Self {
-        let (w, _, _) = table.columns();
-        let (w0, w1) = (w[0], w[w.len() - 1]);
-        let bins = (BINS_PER_NODE * w.len()).clamp(1, 1 << 16);
-        let width = (w1 - w0) / bins as f64;
-        let inv_bin = if width > 0.0 { 1.0 / width } else { 0.0 };
-        let map = (0..bins)
-            .map(|b| {
-                let start = w0 + b as f64 * width;
-                let i = w.partition_point(|&x| x <= start).max(1) - 1;
-                i.min(w.len().saturating_sub(2)) as u32
+/// A table interval: n(λ) = n + dn·t, k(λ) = k + dk·t with t = (λ − w)/width.
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    w: f64,
+    width: f64,
+    n: f64,
+    dn: f64,
+    k: f64,
+    dk: f64,
+}
+
+/// The most bins a table gets (16 bytes each).
+const MAX_BINS: usize = 1 << 14;
+
+impl FastTable {
+    fn new(table: Arc<NkTable>, (range_lo, range_hi): (f64, f64)) -> Self {
+        let (w, n, k) = table.columns();
+        let m = w.len();
+        let cells = (0..m)
+            .map(|i| match i + 1 < m {
+                true => Cell {
+                    w: w[i],
+                    width: w[i + 1] - w[i],
+                    n: n[i],
+                    dn: n[i + 1] - n[i],
+                    k: k[i],
+                    dk: k[i + 1] - k[i],
+                },
+                false => Cell {
+                    w: w[i],
+                    width: 1.0,
+                    n: n[i],
+                    dn: 0.0,
+                    k: k[i],
+                    dk: 0.0,
+                },
             })
             .collect();
-        Self {
-            table,
-            w0,
-            inv_bin,
-            map,
+        let (lo, hi) = (
+            range_lo.clamp(w[0], w[m - 1]),
+            range_hi.clamp(w[0], w[m - 1]),
+        );
+        let mut out = Self {
+            table: table.clone(),
+            lo,
+            hi,
+            inv_bin: 0.0,
+            last_bin: 0,
+            bins: Vec::new(),
+            cells,
+        };
+        // The nodes below `lo` lie below every λ; those in [lo, hi] are spread over the bins.
+        let below = w.partition_point(|&x| x < lo);
+        let inside = &w[below..w.partition_point(|&x| x <= hi)];
+        let mut bins = 2 * (inside.len() + 1);
+        while bins <= MAX_BINS {
+            let width = (hi - lo) / bins as f64;
+            out.inv_bin = if width > 0.0 { 1.0 / width } else { 0.0 };
+            out.last_bin = bins - 1;
+            // The bin of a node by the lookup's own arithmetic: bin(λ) is monotone in λ, so a
+            // node in an earlier bin lies below every λ of a bin, one in a later bin above.
+            let mut split = vec![f64::INFINITY; bins];
+            let mut before = vec![0u32; bins + 1];
+            let mut crowded = false;
+            for &x in inside {
+                let b = out.bin(x);
+                crowded |= split[b].is_finite();
+                split[b] = x;
+                before[b + 1] += 1;
+            }
+            if !crowded {
+                let mut count = below as u32;
+                out.bins = (0..bins)
+                    .map(|b| {
+                        count += before[b];
+                        // The nodes ≤ λ number `count` (+1 from the split): the interval index
+                        // is one less (λ ≥ lo ≥ the first node, so the count is never 0 there).
+                        Bin {
+                            split: split[b],
+                            cell: [count.saturating_sub(1), count],
+                        }
+                    })
+                    .collect();
+                return out;
+            }
+            bins *= 2;
         }
+        out
     }
 
-    /// n + ik at λ, exactly as [`NkTable::interpolate_clamped`] (the same interval, the same
-    /// arithmetic).
+    /// The bin of λ in [lo, hi].
+    #[inline(always)]
+    fn bin(&self, x: f64) -> usize {
+        (((x - self.lo) * self.inv_bin) as usize).min(self.last_bin)
+    }
+
+    /// n + ik at λ, exactly as [`NkTable::interpolate_clamped`] for λ in the coating's range.
     #[inline(always)]
     fn at(&self, wavelength_nm: f64) -> Complex64 {
-        let (w, n, k) = self.table.columns();
-        let last = w.len() - 1;
-        if wavelength_nm <= w[0] {
-            return Complex64::new(n[0], k[0]);
-        }
-        if wavelength_nm >= w[last] {
-            return Complex64::new(n[last], k[last]);
-        }
-        let bin = (((wavelength_nm - self.w0) * self.inv_bin) as usize).min(self.map.len() - 1);
-        let mut i = self.map[bin] as usize;
-        // The first node after λ is at most a few steps on (w[last] > λ ends the walk).
-        while w[i + 1] <= wavelength_nm {
-            i += 1;
-        }
-        while i > 0 && w[i] > wavelength_nm {
-            i -= 1;
-        }
-        let (w0, w1) = (w[i], w[i + 1]);
-        let t = (wavelength_nm - w0) / (w1 - w0);
-        let lerp = |a: f64, b: f64| a + (b - a) * t;
-        Complex64::new(lerp(n[i], n[i + 1]), lerp(k[i], k[i + 1]))
+        // Clamped to [lo, hi] (NaN to lo).
+        let x = if wavelength_nm > self.lo {
+            wavelength_nm
+        } else {
+            self.lo
+        };
+        let x = if x < self.hi { x } else { self.hi };
+        let i = if self.bins.is_empty() {
+            let w = self.table.columns().0;
+            w.partition_point(|&w| w <= x).max(1) - 1
+        } else {
+            let bin = self.bins[self.bin(x)];
+            bin.cell[(x >= bin.split) as usize] as usize
+        };
+        let c = self.cells[i.min(self.cells.len() - 1)];
+        let t = (x - c.w) / c.width;
+        Complex64::new(c.n + c.dn * t, c.k + c.dk * t)
     }
 }
 
@@ -175,7 +262,7 @@ impl Index {
         };
         let dispersion = match material.dispersion() {
             Dispersion::Constant(c) => PreparedDispersion::Constant(*c),
-            Dispersion::Table(t) => PreparedDispersion::Table(MappedTable::new(t.clone())),
+            Dispersion::Table(t) => PreparedDispersion::Table(FastTable::new(t.clone(), range_nm)),
             Dispersion::Formula {
                 formula, k_table, ..
             } => {
@@ -187,7 +274,7 @@ impl Index {
                 }
                 PreparedDispersion::Formula {
                     formula: formula.clone(),
-                    k_table: k_table.clone().map(MappedTable::new),
+                    k_table: k_table.clone().map(|t| FastTable::new(t, range_nm)),
                 }
             }
         };
@@ -215,6 +302,32 @@ impl Index {
                 Complex64::new(n, k)
             }
         }
+    }
+}
+
+impl Index {
+    /// ñ at each of `L` wavelengths inside the prepared range (as [`Index::at`]), as real and
+    /// imaginary lane arrays; the kind of dispersion is matched once for all lanes.
+    #[inline(always)]
+    fn lanes<const L: usize>(&self, w: &[f64; L]) -> ([f64; L], [f64; L]) {
+        let (mut re, mut im) = ([0.0; L], [0.0; L]);
+        match &self.dispersion {
+            PreparedDispersion::Constant(c) => return ([c.re; L], [c.im; L]),
+            // The table clamps to its own range (the material's).
+            PreparedDispersion::Table(t) => {
+                for l in 0..L {
+                    let x = t.at(w[l]);
+                    (re[l], im[l]) = (x.re, x.im);
+                }
+            }
+            PreparedDispersion::Formula { .. } => {
+                for l in 0..L {
+                    let x = self.at(w[l]);
+                    (re[l], im[l]) = (x.re, x.im);
+                }
+            }
+        }
+        (re, im)
     }
 }
 
@@ -370,7 +483,7 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn reflectance_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [f64]) {
-        self.pairs::<f64, false, f64, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f64, LANES, false, f64, _>(cos_theta, wavelengths_nm, out, |r| r.r())
     }
 
     /// The full [`Response`] for a batch of (cos θᵢ, λᵢ) pairs.
@@ -378,7 +491,7 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn evaluate_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [Response]) {
-        self.pairs::<f64, true, f64, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f64, LANES, true, f64, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
     /// [`Coating::reflectance_pairs`] in f32 arithmetic.
@@ -391,7 +504,7 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [f32],
     ) {
-        self.pairs::<f32, false, f32, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f32, LANES_F32, false, f32, _>(cos_theta, wavelengths_nm, out, |r| r.r())
     }
 
     /// [`Coating::evaluate_pairs`] in f32 arithmetic.
@@ -404,7 +517,7 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [Response32],
     ) {
-        self.pairs::<f32, true, f32, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f32, LANES_F32, true, f32, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
     /// [`Coating::reflectance_pairs`] on all of rayon's threads (blocks of pairs per task);
@@ -534,19 +647,29 @@ impl Coating {
         }
     }
 
-    /// Runs `out.len()` lanes in groups of [`LANES`] in precision `F`: lane `i` is `lane_of(i)`
-    /// (a group's tail repeats its last lane), and `pick` takes what the caller wants.
-    fn groups<F: Lanes, const WITH_TAU: bool, O>(
+    /// Runs `out.len()` lanes in groups of `L` in precision `F`: lane `i` is `lane_of(i)` (a
+    /// group's tail repeats its last lane), and `pick` takes what the caller wants.
+    #[inline(always)]
+    fn groups<F: Lanes, const L: usize, const WITH_TAU: bool, O>(
         &self,
         out: &mut [O],
         lane_of: impl Fn(usize) -> Lane,
         pick: impl Fn(F::Out) -> O,
     ) {
         let n = out.len();
-        for (g, o) in out.chunks_mut(LANES).enumerate() {
-            let lanes: [Lane; LANES] =
-                core::array::from_fn(|l| lane_of((g * LANES + l).min(n - 1)));
-            for (o, r) in o.iter_mut().zip(F::run::<WITH_TAU>(self, &lanes)) {
+        for (g, o) in out.chunks_mut(L).enumerate() {
+            let mut group = Group {
+                cos: [0.0; L],
+                w: [0.0; L],
+                scale: [0.0; L],
+            };
+            for l in 0..L {
+                let lane = lane_of((g * L + l).min(n - 1));
+                group.cos[l] = lane.cos_theta;
+                group.w[l] = lane.wavelength_nm;
+                group.scale[l] = lane.thickness_scale;
+            }
+            for (o, r) in o.iter_mut().zip(F::run::<L, WITH_TAU>(self, &group)) {
                 *o = pick(r);
             }
         }
@@ -561,7 +684,7 @@ impl Coating {
         pick: impl Fn(F::Out) -> O,
     ) {
         let lane = |i: usize| self.lane(cos_theta, wavelengths_nm[i], thickness_scale);
-        self.groups::<F, WITH_TAU, O>(out, lane, pick)
+        self.groups::<F, LANES, WITH_TAU, O>(out, lane, pick)
     }
 
     fn hero_f32<const WITH_TAU: bool, O>(
@@ -574,10 +697,15 @@ impl Coating {
     ) {
         let lane =
             |i: usize| self.lane(cos_theta as f64, wavelengths_nm[i] as f64, thickness_scale);
-        self.groups::<f32, WITH_TAU, O>(out, lane, pick)
+        // Hero sets of up to 4 in one group of 4 (half a vector), larger ones in groups of 8.
+        if out.len() <= LANES {
+            self.groups::<f32, LANES, WITH_TAU, O>(out, lane, pick)
+        } else {
+            self.groups::<f32, LANES_F32, WITH_TAU, O>(out, lane, pick)
+        }
     }
 
-    fn pairs<F: Lanes, const WITH_TAU: bool, T: Copy + Into<f64>, O>(
+    fn pairs<F: Lanes, const L: usize, const WITH_TAU: bool, T: Copy + Into<f64>, O>(
         &self,
         cos_theta: &[T],
         wavelengths_nm: &[T],
@@ -589,15 +717,19 @@ impl Coating {
             "one cos θ and one output per wavelength"
         );
         let lane = |i: usize| self.lane(cos_theta[i].into(), wavelengths_nm[i].into(), 1.0);
-        self.groups::<F, WITH_TAU, O>(out, lane, pick)
+        self.groups::<F, L, WITH_TAU, O>(out, lane, pick)
     }
 
     /// The exact scalar recurrence for one lane (the fallback of the vectorised lanes).
-    fn exact<const WITH_TAU: bool>(&self, lane: &Lane) -> Response {
-        let w = lane.wavelength_nm;
-        let k0 = 2.0 * core::f64::consts::PI / w * lane.thickness_scale;
+    fn exact<const WITH_TAU: bool>(
+        &self,
+        cos_theta: f64,
+        w: f64,
+        thickness_scale: f64,
+    ) -> Response {
+        let k0 = 2.0 * core::f64::consts::PI / w * thickness_scale;
         let n0 = self.ambient.at(w).re;
-        let inc = Incidence::new(n0, lane.cos_theta);
+        let inc = Incidence::new(n0, cos_theta);
         let last = self.media.len() - 1;
         let index = |j: usize| self.media[j].index.at(w);
         // Layers of zero (scaled) thickness are absent, as in the smooth recurrence.
@@ -653,7 +785,7 @@ fn par_blocks<O: Send>(
 /// The wavelengths of the ambient medium's table nodes inside the range, and the ends.
 fn ambient_check_points(ambient: &Index, (lo, hi): (f64, f64)) -> Vec<f64> {
     let mut points = vec![lo, hi];
-    let nodes = |t: &MappedTable| t.table.columns().0.to_vec();
+    let nodes = |t: &FastTable| t.table.columns().0.to_vec();
     match &ambient.dispersion {
         PreparedDispersion::Constant(_) => {}
         PreparedDispersion::Table(t) => points.extend(nodes(t)),
@@ -670,16 +802,17 @@ fn ambient_check_points(ambient: &Index, (lo, hi): (f64, f64)) -> Vec<f64> {
 /// The precisions of the per-hit lanes.
 trait Lanes: Real {
     type Out: Copy;
-    fn run<const WITH_TAU: bool>(c: &Coating, lanes: &[Lane; LANES]) -> [Self::Out; LANES];
+    fn run<const L: usize, const WITH_TAU: bool>(c: &Coating, g: &Group<L>) -> [Self::Out; L];
 }
 
 impl Lanes for f64 {
     type Out = Response;
-    fn run<const WITH_TAU: bool>(c: &Coating, lanes: &[Lane; LANES]) -> [Response; LANES] {
-        let r = dispatch::<f64, WITH_TAU>(c, lanes);
+    #[inline]
+    fn run<const L: usize, const WITH_TAU: bool>(c: &Coating, g: &Group<L>) -> [Response; L] {
+        let r = dispatch::<f64, L, WITH_TAU>(c, g);
         core::array::from_fn(|l| {
             if r.bad[l] {
-                c.exact::<WITH_TAU>(&lanes[l])
+                c.exact::<WITH_TAU>(g.cos[l], g.w[l], g.scale[l])
             } else {
                 Response {
                     reflectance: r.r[l],
@@ -693,11 +826,12 @@ impl Lanes for f64 {
 
 impl Lanes for f32 {
     type Out = Response32;
-    fn run<const WITH_TAU: bool>(c: &Coating, lanes: &[Lane; LANES]) -> [Response32; LANES] {
-        let r = dispatch::<f32, WITH_TAU>(c, lanes);
+    #[inline]
+    fn run<const L: usize, const WITH_TAU: bool>(c: &Coating, g: &Group<L>) -> [Response32; L] {
+        let r = dispatch::<f32, L, WITH_TAU>(c, g);
         core::array::from_fn(|l| {
             if r.bad[l] {
-                let e = c.exact::<WITH_TAU>(&lanes[l]);
+                let e = c.exact::<WITH_TAU>(g.cos[l], g.w[l], g.scale[l]);
                 Response32 {
                     reflectance: e.reflectance.map(|x| x as f32),
                     transmittance: e.transmittance.map(|x| x as f32),
@@ -714,101 +848,39 @@ impl Lanes for f32 {
     }
 }
 
-/// One layer `hi` above the medium `lo` for every lane: q, the lanes to recompute, the boundary
-/// below the layer and the phase through it (as the grid kernel's `layer`). Returns q.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn layer_lanes<F: Real, const FMA: bool, const WITH_TAU: bool, const REAL: bool>(
-    hi: &MediaLanes<F>,
-    lo: &MediaLanes<F>,
-    inc: &IncidenceLanes<F, LANES>,
-    q_lo: &Soa<F, LANES>,
-    g: &mut Polarized<Soa<F, LANES>>,
-    t: &mut Polarized<Soa<F, LANES>>,
-    bad: &mut [bool; LANES],
-) -> Soa<F, LANES> {
-    type A<F, const FMA: bool> = Fast<F, FMA>;
-    let mut q = Soa::<F, LANES>::filled(F::ZERO);
-    let mut lossy = false;
-    for l in 0..LANES {
-        let h = hi.get(l);
-        let (ql, mag) = step::wave_number::<A<F, FMA>>(REAL, &boundary(&h, h.eps), &inc.get(l));
-        bad[l] |= step::is_singular(mag, h.eps_abs, ql.im * h.k0d)
-            | ((ql.re * h.k0d).abs() > F::PHASE_LIMIT);
-        lossy |= ql.im != F::ZERO;
-        q.set(l, ql);
-    }
-    if !REAL || lossy {
-        layer_tail::<F, FMA, WITH_TAU, true>(hi, lo, &q, q_lo, g, t);
-    } else {
-        layer_tail::<F, FMA, WITH_TAU, false>(hi, lo, &q, q_lo, g, t);
-    }
-    q
-}
-
-/// The boundary below the layer and the phase through it, given q of every lane (`LOSSY =
-/// false`: Im q = 0 in every lane, the phase is a rotation).
-#[inline(always)]
-fn layer_tail<F: Real, const FMA: bool, const WITH_TAU: bool, const LOSSY: bool>(
-    hi: &MediaLanes<F>,
-    lo: &MediaLanes<F>,
-    q: &Soa<F, LANES>,
-    q_lo: &Soa<F, LANES>,
-    g: &mut Polarized<Soa<F, LANES>>,
-    t: &mut Polarized<Soa<F, LANES>>,
-) {
-    type A<F, const FMA: bool> = Fast<F, FMA>;
-    for l in 0..LANES {
-        let (h, ql) = (hi.get(l), q.get(l));
-        let below = boundary(&lo.get(l), h.eps);
-        let (gamma, tau) =
-            step::cross::<A<F, FMA>, WITH_TAU>(ql, q_lo.get(l), &below, at(g, l), at(t, l));
-        let phase = step::phase::<A<F, FMA>>(LOSSY, ql.scale(h.k0d));
-        let (gl, tl) = step::propagate::<A<F, FMA>, WITH_TAU>(gamma, tau, phase);
-        g.s.set(l, gl.s);
-        g.p.set(l, gl.p);
-        if WITH_TAU {
-            t.s.set(l, tl.s);
-            t.p.set(l, tl.p);
-        }
-    }
-}
-
-/// One medium of one lane at its wavelength.
+/// One group of lanes after the per-hit policy, structure of arrays: cos θ₀, λ and the
+/// thickness scale of each.
 #[derive(Clone, Copy)]
-struct LaneMedium<F> {
-    n: Cx<F>,
-    eps: Cx<F>,
-    eps_abs: F,
-    k0d: F,
+struct Group<const L: usize> {
+    cos: [f64; L],
+    w: [f64; L],
+    scale: [f64; L],
 }
 
 /// One prepared medium at every lane's wavelength, structure of arrays: ñ, ε = ñ², |ε| = |ñ|²
 /// and k₀d (k₀ with the lane's thickness scale).
 #[derive(Clone, Copy)]
-struct MediaLanes<F> {
-    n: Soa<F, LANES>,
-    eps: Soa<F, LANES>,
-    eps_abs: [F; LANES],
-    k0d: [F; LANES],
+struct MediaLanes<F, const L: usize> {
+    n: Soa<F, L>,
+    eps: Soa<F, L>,
+    eps_abs: [F; L],
+    k0d: [F; L],
 }
 
-impl<F: Real> MediaLanes<F> {
+impl<F: Real, const L: usize> MediaLanes<F, L> {
     #[inline(always)]
-    fn of<const FMA: bool>(m: &PreparedMedium, lanes: &[Lane; LANES], k0: &[f64; LANES]) -> Self {
+    fn of<const FMA: bool>(m: &PreparedMedium, w: &[f64; L], k0: &[f64; L]) -> Self {
+        let (re, im) = m.index.lanes(w);
         let mut n = Soa::filled(F::ZERO);
-        let mut k0d = [F::ZERO; LANES];
-        for l in 0..LANES {
-            let x = m.index.at(lanes[l].wavelength_nm);
-            n.set(l, Cx::new(F::of(x.re), F::of(x.im)));
-            k0d[l] = F::of(k0[l] * m.thickness_nm);
-        }
         let mut eps = Soa::filled(F::ZERO);
-        let mut eps_abs = [F::ZERO; LANES];
-        for l in 0..LANES {
-            let x = n.get(l);
+        let mut eps_abs = [F::ZERO; L];
+        let mut k0d = [F::ZERO; L];
+        for l in 0..L {
+            let x = Cx::new(F::of(re[l]), F::of(im[l]));
+            n.set(l, x);
             eps.set(l, x.mul::<FMA>(x));
             eps_abs[l] = x.norm_sqr::<FMA>();
+            k0d[l] = F::of(k0[l] * m.thickness_nm);
         }
         Self {
             n,
@@ -818,135 +890,283 @@ impl<F: Real> MediaLanes<F> {
         }
     }
 
+    /// Lane `l` as the step's medium under a medium of ε = `hi_eps` (the p scale c = 1: it
+    /// cancels, and the grid kernel's power-of-two scale changes no rounding).
     #[inline(always)]
-    fn get(&self, l: usize) -> LaneMedium<F> {
-        LaneMedium {
+    fn medium(&self, l: usize, hi_eps: Cx<F>) -> Medium<F> {
+        Medium {
             n: self.n.get(l),
             eps: self.eps.get(l),
             eps_abs: self.eps_abs[l],
             k0d: self.k0d[l],
+            pa: self.eps.get(l),
+            pb: hi_eps,
+            real: false,
+            ambient_index: false,
+            flux_p: F::ZERO,
+            present: true,
         }
     }
 }
 
-/// The boundary data of `lo` under a medium of ε = `hi_eps` (the p scale c = 1: it cancels, and
-/// the grid kernel's power-of-two scale changes no rounding).
-#[inline(always)]
-fn boundary<F: Real>(lo: &LaneMedium<F>, hi_eps: Cx<F>) -> Medium<F> {
-    Medium {
-        n: lo.n,
-        eps: lo.eps,
-        eps_abs: lo.eps_abs,
-        k0d: lo.k0d,
-        pa: lo.eps,
-        pb: hi_eps,
-        real: false,
-        ambient_index: false,
-        flux_p: F::ZERO,
-        present: true,
+/// The ratio-form state ([`step::Ratio`]) of every lane for one polarization.
+#[derive(Clone, Copy)]
+struct RatioLanes<F, const L: usize> {
+    n: Soa<F, L>,
+    d: Soa<F, L>,
+    t: Soa<F, L>,
+}
+
+impl<F: Real, const L: usize> RatioLanes<F, L> {
+    #[inline(always)]
+    fn get(&self, l: usize) -> Ratio<F> {
+        Ratio {
+            n: self.n.get(l),
+            d: self.d.get(l),
+            t: self.t.get(l),
+        }
+    }
+    #[inline(always)]
+    fn set<const WITH_TAU: bool>(&mut self, l: usize, r: Ratio<F>) {
+        self.n.set(l, r.n);
+        self.d.set(l, r.d);
+        if WITH_TAU {
+            self.t.set(l, r.t);
+        }
     }
 }
 
+/// Boundaries between two power-of-two rescalings of the ratio state (a boundary multiplies N
+/// and D by at most ~2|ε||q| of its media: 4 of them stay far inside the f32 range).
+const RESCALE_EVERY: usize = 4;
+
 /// The results of one group of lanes.
-struct LaneResults<F> {
-    r: [Polarized<F>; LANES],
-    t: [Polarized<F>; LANES],
-    absorbs: [bool; LANES],
+struct LaneResults<F, const L: usize> {
+    r: [Polarized<F>; L],
+    t: [Polarized<F>; L],
+    absorbs: [bool; L],
     /// Lanes to recompute exactly.
-    bad: [bool; LANES],
+    bad: [bool; L],
 }
 
 /// Runs the lanes on the best instruction set of this CPU.
 #[inline]
-fn dispatch<F: Real, const WITH_TAU: bool>(c: &Coating, lanes: &[Lane; LANES]) -> LaneResults<F> {
+fn dispatch<F: Real, const L: usize, const WITH_TAU: bool>(
+    c: &Coating,
+    g: &Group<L>,
+) -> LaneResults<F, L> {
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     {
         if crate::kernel::Isa::detect() != crate::kernel::Isa::Portable {
             // SAFETY: `Isa::detect` returned AVX2+FMA or AVX-512 (which includes both), so this
             // CPU has the features the copy is compiled with.
             #[allow(unsafe_code)]
-            return unsafe { lanes_avx2::<F, WITH_TAU>(c, lanes) };
+            return unsafe { lanes_avx2::<F, L, WITH_TAU>(c, g) };
         }
     }
-    lanes_generic::<F, false, WITH_TAU>(c, lanes)
+    lanes_generic::<F, L, false, WITH_TAU>(c, g)
 }
 
 /// The lanes compiled for AVX2 + FMA.
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx2,fma")]
-fn lanes_avx2<F: Real, const WITH_TAU: bool>(c: &Coating, lanes: &[Lane; LANES]) -> LaneResults<F> {
-    lanes_generic::<F, true, WITH_TAU>(c, lanes)
+fn lanes_avx2<F: Real, const L: usize, const WITH_TAU: bool>(
+    c: &Coating,
+    g: &Group<L>,
+) -> LaneResults<F, L> {
+    lanes_generic::<F, L, true, WITH_TAU>(c, g)
 }
 
-/// One group of lanes (wavelengths, or (cos θ, λ) pairs) through the step, bottom-up: the media
-/// of every lane are evaluated on the way (each lane at its own wavelength), the boundary data
-/// formed from the neighbours (the p scale c = 1: it cancels, and the power-of-two scale of the
-/// grid kernel changes no rounding), lanes the fast arithmetic cannot do exactly flagged.
+/// One group of lanes (wavelengths, or (cos θ, λ) pairs) through the step, bottom-up, in the
+/// ratio form of Eqs. 1–4 ([`step::cross_ratio`]): the media of every lane are evaluated on the
+/// way (each lane at its own wavelength), q and the phase of each layer are off the latency
+/// chain, the chain itself is multiply-adds, and the one division is in the energies (Eqs. 5–6).
+/// Lanes the fast arithmetic cannot do exactly are flagged.
 #[inline(always)]
-fn lanes_generic<F: Real, const FMA: bool, const WITH_TAU: bool>(
+fn lanes_generic<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool>(
     c: &Coating,
-    lanes: &[Lane; LANES],
-) -> LaneResults<F> {
+    g: &Group<L>,
+) -> LaneResults<F, L> {
     type A<F, const FMA: bool> = Fast<F, FMA>;
     let last = c.media.len() - 1;
-    let mut bad = [false; LANES];
-    let mut k0 = [0.0f64; LANES];
-    let mut n0 = [0.0f64; LANES];
-    let mut inc = IncidenceLanes::<F, LANES>::unset();
-    for l in 0..LANES {
-        let w = lanes[l].wavelength_nm;
-        k0[l] = 2.0 * core::f64::consts::PI / w * lanes[l].thickness_scale;
-        n0[l] = c.ambient.at(w).re;
-        let one_inc = Incidence::new(F::of(n0[l]), F::of(lanes[l].cos_theta));
-        inc.set(l, one_inc);
+    let mut bad = [false; L];
+    let mut k0 = [0.0f64; L];
+    let (n0, _) = c.ambient.lanes(&g.w);
+    let mut inc = IncidenceLanes::<F, L>::unset();
+    for l in 0..L {
+        k0[l] = 2.0 * core::f64::consts::PI / g.w[l] * g.scale[l];
+        let one = Incidence::new(F::of(n0[l]), F::of(g.cos[l]));
+        inc.set(l, one);
         // A zero thickness scale removes the layers: the exact path leaves them out.
-        bad[l] = !step::fast_lane_is_exact(&one_inc) | (lanes[l].thickness_scale == 0.0);
+        bad[l] = !step::fast_lane_is_exact(&one) | (g.scale[l] == 0.0);
     }
     // The substrate of every lane.
-    let sub = MediaLanes::<F>::of::<FMA>(&c.media[last], lanes, &k0);
-    let mut lo = sub;
-    let mut q_lo = Soa::<F, LANES>::filled(F::ZERO);
-    for l in 0..LANES {
-        let m = boundary(&sub.get(l), sub.get(l).eps);
+    let sub = MediaLanes::<F, L>::of::<FMA>(&c.media[last], &g.w, &k0);
+    let mut q_lo = Soa::<F, L>::filled(F::ZERO);
+    for l in 0..L {
+        let m = sub.medium(l, sub.eps.get(l));
         q_lo.set(l, step::wave_number::<A<F, FMA>>(false, &m, &inc.get(l)).0);
     }
     let q_sub = q_lo;
-    let mut g = Polarized::both(Soa::<F, LANES>::filled(F::ZERO));
-    let mut t = Polarized::both(Soa::<F, LANES>::new([F::ONE; LANES], [F::ZERO; LANES]));
+    let mut lo = sub;
+    let unset = RatioLanes {
+        n: Soa::filled(F::ZERO),
+        d: Soa::filled(F::ONE),
+        t: Soa::filled(F::ONE),
+    };
+    let mut st = Polarized::both(unset);
     for j in (0..last).rev() {
-        let hi = MediaLanes::<F>::of::<FMA>(&c.media[j], lanes, &k0);
+        let hi = MediaLanes::<F, L>::of::<FMA>(&c.media[j], &g.w, &k0);
+        let seed = j + 1 == last;
         // A layer transparent at every lane's wavelength (the common case) takes the real
         // square root and, below its critical angle everywhere, a pure rotation for the phase.
-        let real = (0..LANES).all(|l| hi.n.im[l] == F::ZERO);
-        let q = if real {
-            layer_lanes::<F, FMA, WITH_TAU, true>(&hi, &lo, &inc, &q_lo, &mut g, &mut t, &mut bad)
-        } else {
-            layer_lanes::<F, FMA, WITH_TAU, false>(&hi, &lo, &inc, &q_lo, &mut g, &mut t, &mut bad)
+        let real = (0..L).all(|l| hi.n.im[l] == F::ZERO);
+        q_lo = match (real, seed) {
+            (true, true) => {
+                layer::<F, L, FMA, WITH_TAU, true, true>(&hi, &lo, &inc, &q_lo, &mut st, &mut bad)
+            }
+            (true, false) => {
+                layer::<F, L, FMA, WITH_TAU, true, false>(&hi, &lo, &inc, &q_lo, &mut st, &mut bad)
+            }
+            (false, true) => {
+                layer::<F, L, FMA, WITH_TAU, false, true>(&hi, &lo, &inc, &q_lo, &mut st, &mut bad)
+            }
+            (false, false) => {
+                layer::<F, L, FMA, WITH_TAU, false, false>(&hi, &lo, &inc, &q_lo, &mut st, &mut bad)
+            }
         };
-        q_lo = q;
         lo = hi;
+        if (last - j).is_multiple_of(RESCALE_EVERY) {
+            rescale_lanes::<F, L, WITH_TAU>(&mut st);
+        }
     }
-    let mut r = [Polarized::both(F::ZERO); LANES];
-    let mut tt = [Polarized::both(F::ZERO); LANES];
-    let mut absorbs = [false; LANES];
-    for l in 0..LANES {
-        let q0 = Cx::real(inc.q0[l]);
+    // The top boundary, up into the ambient medium (q = q₀, ε = n₀²).
+    let mut q_top = Soa::<F, L>::filled(F::ZERO);
+    let mut eps_top = Soa::<F, L>::filled(F::ZERO);
+    for l in 0..L {
         let n0 = F::of(n0[l]);
-        let top = boundary(&lo.get(l), Cx::real(n0 * n0));
-        let (gamma, tau) =
-            step::cross::<A<F, FMA>, WITH_TAU>(q0, q_lo.get(l), &top, at(&g, l), at(&t, l));
-        let mut s = boundary(&sub.get(l), sub.get(l).eps);
+        q_top.set(l, Cx::real(inc.q0[l]));
+        eps_top.set(l, Cx::real(n0 * n0));
+    }
+    if last == 0 {
+        boundary::<F, L, FMA, WITH_TAU, true>(&q_top, &eps_top, &q_lo, &lo.eps, &mut st);
+    } else {
+        boundary::<F, L, FMA, WITH_TAU, false>(&q_top, &eps_top, &q_lo, &lo.eps, &mut st);
+    }
+    rescale_lanes::<F, L, WITH_TAU>(&mut st);
+    let mut r = [Polarized::both(F::ZERO); L];
+    let mut tt = [Polarized::both(F::ZERO); L];
+    let mut absorbs = [false; L];
+    for l in 0..L {
+        let n0 = F::of(n0[l]);
+        let mut s = sub.medium(l, sub.eps.get(l));
         s.flux_p = n0 * n0 / (s.eps_abs * s.eps_abs);
-        (r[l], tt[l]) =
-            step::energies::<A<F, FMA>, WITH_TAU>(gamma, tau, q_sub.get(l), &s, inc.q0[l]);
+        let ratio = Polarized {
+            s: st.s.get(l),
+            p: st.p.get(l),
+        };
+        let ok;
+        (r[l], tt[l], ok) =
+            step::energies_ratio::<A<F, FMA>, WITH_TAU>(ratio, q_sub.get(l), &s, inc.q0[l]);
         absorbs[l] = s.n.im > F::ZERO;
-        bad[l] |= !(r[l].s + r[l].p + tt[l].s + tt[l].p).finite();
+        bad[l] |= !ok;
     }
     LaneResults {
         r,
         t: tt,
         absorbs,
         bad,
+    }
+}
+
+/// One layer `hi` above the medium `lo` for every lane: q, the lanes to recompute, the boundary
+/// below the layer (`SEED`: the substrate's) and the phase through it. Returns q.
+#[inline(always)]
+fn layer<
+    F: Real,
+    const L: usize,
+    const FMA: bool,
+    const WITH_TAU: bool,
+    const REAL: bool,
+    const SEED: bool,
+>(
+    hi: &MediaLanes<F, L>,
+    lo: &MediaLanes<F, L>,
+    inc: &IncidenceLanes<F, L>,
+    q_lo: &Soa<F, L>,
+    st: &mut Polarized<RatioLanes<F, L>>,
+    bad: &mut [bool; L],
+) -> Soa<F, L> {
+    type A<F, const FMA: bool> = Fast<F, FMA>;
+    let mut q = Soa::<F, L>::filled(F::ZERO);
+    let mut lossy = false;
+    for l in 0..L {
+        let m = hi.medium(l, hi.eps.get(l));
+        let (ql, mag) = step::wave_number::<A<F, FMA>>(REAL, &m, &inc.get(l));
+        bad[l] |= step::is_singular(mag, m.eps_abs, ql.im * m.k0d)
+            | ((ql.re * m.k0d).abs() > F::PHASE_LIMIT);
+        lossy |= ql.im != F::ZERO;
+        q.set(l, ql);
+    }
+    boundary::<F, L, FMA, WITH_TAU, SEED>(&q, &hi.eps, q_lo, &lo.eps, st);
+    if !REAL || lossy {
+        phase::<F, L, FMA, WITH_TAU, true>(&q, &hi.k0d, st);
+    } else {
+        phase::<F, L, FMA, WITH_TAU, false>(&q, &hi.k0d, st);
+    }
+    q
+}
+
+/// The boundary between a medium of q `q_hi`, ε `eps_hi` above and one of `q_lo`, `eps_lo`
+/// below, for every lane and both polarizations ([`step::cross_ratio`]).
+#[inline(always)]
+fn boundary<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const SEED: bool>(
+    q_hi: &Soa<F, L>,
+    eps_hi: &Soa<F, L>,
+    q_lo: &Soa<F, L>,
+    eps_lo: &Soa<F, L>,
+    st: &mut Polarized<RatioLanes<F, L>>,
+) {
+    type A<F, const FMA: bool> = Fast<F, FMA>;
+    for l in 0..L {
+        let (qh, ql) = (q_hi.get(l), q_lo.get(l));
+        let s = step::cross_ratio::<A<F, FMA>, WITH_TAU, SEED>(qh, ql, st.s.get(l));
+        let a_p = eps_lo.get(l).mul::<FMA>(qh);
+        let b_p = eps_hi.get(l).mul::<FMA>(ql);
+        let p = step::cross_ratio::<A<F, FMA>, WITH_TAU, SEED>(a_p, b_p, st.p.get(l));
+        st.s.set::<WITH_TAU>(l, s);
+        st.p.set::<WITH_TAU>(l, p);
+    }
+}
+
+/// The phase through a layer of normal wave number `q` (`LOSSY = false`: Im q = 0 in every lane,
+/// the phase is a rotation).
+#[inline(always)]
+fn phase<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const LOSSY: bool>(
+    q: &Soa<F, L>,
+    k0d: &[F; L],
+    st: &mut Polarized<RatioLanes<F, L>>,
+) {
+    type A<F, const FMA: bool> = Fast<F, FMA>;
+    for l in 0..L {
+        let e = step::phase::<A<F, FMA>>(LOSSY, q.get(l).scale(k0d[l]));
+        let s = step::propagate_ratio::<A<F, FMA>, WITH_TAU>(st.s.get(l), e);
+        let p = step::propagate_ratio::<A<F, FMA>, WITH_TAU>(st.p.get(l), e);
+        st.s.set::<WITH_TAU>(l, s);
+        st.p.set::<WITH_TAU>(l, p);
+    }
+}
+
+/// [`step::rescale`] of every lane and both polarizations.
+#[inline(always)]
+fn rescale_lanes<F: Real, const L: usize, const WITH_TAU: bool>(
+    st: &mut Polarized<RatioLanes<F, L>>,
+) {
+    for l in 0..L {
+        let s = step::rescale::<F, WITH_TAU>(st.s.get(l));
+        let p = step::rescale::<F, WITH_TAU>(st.p.get(l));
+        st.s.set::<WITH_TAU>(l, s);
+        st.p.set::<WITH_TAU>(l, p);
     }
 }
 

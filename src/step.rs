@@ -695,3 +695,115 @@ pub(crate) fn nudge_off_critical(
     }
     inc
 }
+
+// The ratio form of the recurrence: the per-hit lanes carry Γ = N/D (and τ = N_τ/D) and divide
+// once, at the end.
+
+/// G = N/D and T = N_τ/D of one polarization at one point of the stack, unnormalized: the
+/// crossing of a boundary multiplies out its division instead of doing it, so the latency chain
+/// through the stack holds only multiply-adds (one division per lane at the end, in
+/// [`energies_ratio`]). N, D and N_τ may be scaled together by any power of two ([`rescale`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ratio<F> {
+    /// N: the numerator of G.
+    pub n: Cx<F>,
+    /// D: the denominator of G and T.
+    pub d: Cx<F>,
+    /// N_τ: the numerator of T (not formed when T is not wanted).
+    pub t: Cx<F>,
+}
+
+/// [`cross`] in the ratio form, Eqs. 1–4 with G = N/D, T = N_τ/D: with a, b the admittance-like
+/// pair of the boundary (a = q_hi, b = q_lo for s; a = ε_lo q_hi, b = ε_hi q_lo for p, as in
+/// [`cross`]),
+///
+/// N' = (a − b) D + (a + b) N,   D' = (a + b) D + (a − b) N,   N_τ' = 2a N_τ,
+///
+/// since Γ = ((a − b) + G (a + b)) / ((a + b) + G (a − b)) and τ = 2a T / (that denominator). With
+/// `SEED` the state below is G = 0, T = 1 (Eqs. 1–2, the substrate boundary): N' = a − b,
+/// D' = a + b, N_τ' = 2a. `a`, `b` may carry a common power-of-two factor (it cancels).
+#[inline(always)]
+pub(crate) fn cross_ratio<A: Arith, const WITH_TAU: bool, const SEED: bool>(
+    a: Cx<A::F>,
+    b: Cx<A::F>,
+    r: Ratio<A::F>,
+) -> Ratio<A::F> {
+    let (sum, dif) = (a.add(b), a.sub(b));
+    let two_a = a.add(a);
+    if SEED {
+        return Ratio {
+            n: dif,
+            d: sum,
+            t: if WITH_TAU { two_a } else { r.t },
+        };
+    }
+    Ratio {
+        n: A::mul_add(dif, r.d, A::mul(sum, r.n)),
+        d: A::mul_add(sum, r.d, A::mul(dif, r.n)),
+        t: if WITH_TAU { A::mul(two_a, r.t) } else { r.t },
+    }
+}
+
+/// [`propagate`] in the ratio form: N ← N e^{2iβ}, N_τ ← N_τ e^{iβ} (D is unchanged).
+#[inline(always)]
+pub(crate) fn propagate_ratio<A: Arith, const WITH_TAU: bool>(
+    r: Ratio<A::F>,
+    (e1, e2): (Cx<A::F>, Cx<A::F>),
+) -> Ratio<A::F> {
+    Ratio {
+        n: A::mul(r.n, e2),
+        d: r.d,
+        t: if WITH_TAU { A::mul(r.t, e1) } else { r.t },
+    }
+}
+
+/// N, D and N_τ scaled by the power of two that brings D's larger part into [1, 2) (exact:
+/// G and T do not change), so that a long stack neither overflows nor underflows.
+#[inline(always)]
+pub(crate) fn rescale<F: Real, const WITH_TAU: bool>(r: Ratio<F>) -> Ratio<F> {
+    let k = lane::max(r.d.re.abs(), r.d.im.abs()).recip_pow2();
+    Ratio {
+        n: r.n.scale(k),
+        d: r.d.scale(k),
+        t: if WITH_TAU { r.t.scale(k) } else { r.t },
+    }
+}
+
+/// [`energies`] from the ratio form: R = |N|²/|D|², T_s = Re q_B/q₀ |N_τ|²/|D|², T_p as in
+/// [`energies`]; one reciprocal for the four quotients. Also returns whether the quotient is
+/// trustworthy: |D|² a normal, finite number in both polarizations (else the caller recomputes
+/// the lane).
+#[inline(always)]
+pub(crate) fn energies_ratio<A: Arith, const WITH_TAU: bool>(
+    r: Polarized<Ratio<A::F>>,
+    q_sub: Cx<A::F>,
+    sub: &Medium<A::F>,
+    q0: A::F,
+) -> (Polarized<A::F>, Polarized<A::F>, bool) {
+    let zero = A::F::ZERO;
+    let clamp01 = |x: A::F| {
+        let x = select(x > zero, x, zero);
+        select(x > A::F::ONE, A::F::ONE, x)
+    };
+    let (dd_s, dd_p) = (A::norm_sqr(r.s.d), A::norm_sqr(r.p.d));
+    let prod = dd_s * dd_p;
+    let ok = (prod >= A::F::MIN_POSITIVE) & prod.finite();
+    let inv = A::F::ONE / prod;
+    let (inv_s, inv_p) = (dd_p * inv, dd_s * inv);
+    let rr = Polarized {
+        s: clamp01(A::norm_sqr(r.s.n) * inv_s),
+        p: clamp01(A::norm_sqr(r.p.n) * inv_p),
+    };
+    if !WITH_TAU {
+        return (rr, Polarized::both(zero), ok);
+    }
+    let pos = q0 > zero;
+    let inv_q0 = select(pos, A::F::ONE / select(pos, q0, A::F::ONE), zero);
+    let fs = lane::max(q_sub.re, zero) * inv_q0;
+    let fp = lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * sub.flux_p * inv_q0;
+    let t = Polarized {
+        s: clamp01(fs * A::norm_sqr(r.s.t) * inv_s),
+        p: clamp01(fp * A::norm_sqr(r.p.t) * inv_p),
+    };
+    (rr, t, ok)
+}

@@ -85,6 +85,10 @@ pub(crate) trait Real:
     fn quadrant_of_rounded(t: Self) -> u32;
     /// Whether the value is finite.
     fn finite(self) -> bool;
+    /// 2^−e for a non-negative value in [2^e, 2^(e+1)), built in the exponent bits (so scaling by
+    /// it is exact). Zero and subnormals give 2^bias; infinities and NaN a meaningless factor
+    /// (callers flag such lanes by their non-finite results).
+    fn recip_pow2(self) -> Self;
 }
 
 /// The methods of [`Real`] for a primitive float `$t` with exponent bias `$bias` and `$shift`
@@ -129,6 +133,11 @@ macro_rules! real_methods {
         #[inline(always)]
         fn finite(self) -> bool {
             self.is_finite()
+        }
+        #[inline(always)]
+        fn recip_pow2(self) -> Self {
+            let e = (self.to_bits() >> $shift) & (2 * $bias + 1);
+            <$t>::from_bits(e.wrapping_neg().wrapping_add(2 * $bias) << $shift)
         }
     };
 }
