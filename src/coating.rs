@@ -218,32 +218,65 @@ impl FastTable {
         out
     }
 
-    /// The bin of λ in [lo, hi].
+    /// The bin of λ in [lo, hi]: ⌊(λ − lo)/width⌋ (a monotone map of λ, which is all the bins
+    /// need), at most the last bin.
     #[inline(always)]
     fn bin(&self, x: f64) -> usize {
-        (((x - self.lo) * self.inv_bin) as usize).min(self.last_bin)
+        let f = (x - self.lo) * self.inv_bin;
+        let f = if f < self.last_bin as f64 {
+            f
+        } else {
+            self.last_bin as f64
+        };
+        // f is in [0, 2¹⁴]: a 32-bit conversion is exact and cheaper than one to usize.
+        f as u32 as usize
     }
 
-    /// n + ik at λ, exactly as [`NkTable::interpolate_clamped`] for λ in the coating's range.
+    /// λ clamped to [lo, hi] (NaN to lo).
     #[inline(always)]
-    fn at(&self, wavelength_nm: f64) -> Complex64 {
-        // Clamped to [lo, hi] (NaN to lo).
+    fn clamp(&self, wavelength_nm: f64) -> f64 {
         let x = if wavelength_nm > self.lo {
             wavelength_nm
         } else {
             self.lo
         };
-        let x = if x < self.hi { x } else { self.hi };
+        if x < self.hi { x } else { self.hi }
+    }
+
+    /// The interval of λ in [lo, hi].
+    #[inline(always)]
+    fn cell(&self, x: f64) -> Cell {
         let i = if self.bins.is_empty() {
             let w = self.table.columns().0;
             w.partition_point(|&w| w <= x).max(1) - 1
         } else {
-            let bin = self.bins[self.bin(x)];
+            let bins = &self.bins[..=self.last_bin];
+            let bin = bins[self.bin(x).min(self.last_bin)];
             bin.cell[(x >= bin.split) as usize] as usize
         };
-        let c = self.cells[i.min(self.cells.len() - 1)];
+        self.cells[i.min(self.cells.len() - 1)]
+    }
+
+    /// n + ik at λ, exactly as [`NkTable::interpolate_clamped`] for λ in the coating's range.
+    #[inline(always)]
+    fn at(&self, wavelength_nm: f64) -> Complex64 {
+        let x = self.clamp(wavelength_nm);
+        let c = self.cell(x);
         let t = (x - c.w) / c.width;
         Complex64::new(c.n + c.dn * t, c.k + c.dk * t)
+    }
+
+    /// [`FastTable::at`] at `L` wavelengths: the clamps and bins as lane arrays, one load of
+    /// the bin and one of the interval per lane, the interpolation as lane arrays.
+    #[inline(always)]
+    fn lanes<const L: usize>(&self, w: &[f64; L]) -> ([f64; L], [f64; L]) {
+        let mut re = [0.0; L];
+        let mut im = [0.0; L];
+        for l in 0..L {
+            let x = self.at(w[l]);
+            (re[l], im[l]) = (x.re, x.im);
+        }
+        (re, im)
     }
 }
 
@@ -314,12 +347,7 @@ impl Index {
         match &self.dispersion {
             PreparedDispersion::Constant(c) => return ([c.re; L], [c.im; L]),
             // The table clamps to its own range (the material's).
-            PreparedDispersion::Table(t) => {
-                for l in 0..L {
-                    let x = t.at(w[l]);
-                    (re[l], im[l]) = (x.re, x.im);
-                }
-            }
+            PreparedDispersion::Table(t) => return t.lanes(w),
             PreparedDispersion::Formula { .. } => {
                 for l in 0..L {
                     let x = self.at(w[l]);
@@ -483,7 +511,7 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn reflectance_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [f64]) {
-        self.pairs::<f64, LANES, false, f64, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f64, LANES_F32, false, f64, _>(cos_theta, wavelengths_nm, out, |r| r.r())
     }
 
     /// The full [`Response`] for a batch of (cos θᵢ, λᵢ) pairs.
