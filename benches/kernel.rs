@@ -2,8 +2,10 @@
 //! instruction set, f32, R only), a sweep over layer count, and a degenerate input (every angle on
 //! a singular layer, so every lane falls back to the scalar path).
 //!
-//! Also the per-hit paths of `Coating`: one hit with a hero set of 4 wavelengths (f64 and f32, R
-//! and the full response) and 256 random (cos θ, λ) pairs, on the Teapot with measured Ag and Al.
+//! Also the per-hit paths (group `per_hit`, issue 13) on the Teapot with measured Ag and Al, 1024
+//! random hits per iteration: the ways a renderer had before `Coating` (per-wavelength
+//! `Stack::sample`, fixed `SampledStack`s, `SpectralPlan`, the default table's `Plane::lookup`)
+//! beside `Coating`'s hero and pairs calls and `Plane::lookup_hero`, in one run.
 //!
 //! `cargo bench --bench kernel` (add `--features rayon` for the threaded case).
 
@@ -11,6 +13,7 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use multifilm::kernel::{Isa, Model};
+use multifilm::table::{Channel, SpectralTable, TableSpec};
 use multifilm::{Coating, Layer, Material, Polarized, Response, Stack};
 use multifilm::{KernelOptions, Response32};
 
@@ -113,33 +116,177 @@ fn layer_sweep(c: &mut Criterion) {
     g.finish();
 }
 
+/// 1024 random hits: cos θ uniform in [0, 1], a hero set λ₀ + k·117.5 nm wrapped into
+/// 360–830 nm with λ₀ uniform (pbrt-v4's rotation), from a fixed-seed generator.
+fn hero_hits() -> Vec<(f64, [f64; 4])> {
+    let mut seed = 2026u64;
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    (0..HITS)
+        .map(|_| {
+            let c = uniform();
+            let l0 = 360.0 + 470.0 * uniform();
+            (
+                c,
+                std::array::from_fn(|k| 360.0 + (l0 - 360.0 + k as f64 * 117.5) % 470.0),
+            )
+        })
+        .collect()
+}
+
+const HITS: usize = 1024;
+
+/// The per-hit paths on the Teapot with the library's measured Ag and Al, 1024 random hits per
+/// iteration (criterion's time / 1024 = ns per hit): first the ways a renderer had before
+/// `Coating` (issue 13's table), then `Coating`'s hero and pairs calls and the table lookups.
 fn per_hit(c: &mut Criterion) {
-    let coating = Coating::new(&multifilm::paper::teapot().unwrap()).unwrap();
-    let hero = [412.3, 529.8, 647.3, 764.8];
-    let hero32 = hero.map(|w| w as f32);
+    let stack = multifilm::paper::teapot().unwrap();
+    let coating = Coating::new(&stack).unwrap();
+    let hits = hero_hits();
+    let hits32: Vec<(f32, [f32; 4])> = hits
+        .iter()
+        .map(|(c, w)| (*c as f32, w.map(|x| x as f32)))
+        .collect();
     let mut g = c.benchmark_group("per_hit");
-    g.throughput(Throughput::Elements(1));
+    g.throughput(Throughput::Elements(HITS as u64));
+    // Before: the only way for random wavelengths.
+    g.bench_function("old: Stack::sample(λ).reflectance(cos) x4", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for (c, w) in black_box(&hits) {
+                for &w in w {
+                    let r = stack.sample(w).unwrap().reflectance(*c);
+                    acc += 0.5 * (r.s + r.p);
+                }
+            }
+            acc
+        })
+    });
+    let fixed = hits[0].1;
+    let sampled: Vec<_> = fixed.iter().map(|&w| stack.sample(w).unwrap()).collect();
+    g.bench_function("old: 4 SampledStacks at fixed λ", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for (c, _) in black_box(&hits) {
+                for s in &sampled {
+                    let r = s.reflectance(*c);
+                    acc += 0.5 * (r.s + r.p);
+                }
+            }
+            acc
+        })
+    });
+    let plan = stack.plan(&fixed).unwrap();
+    g.bench_function("old: SpectralPlan::reflectance_into, 4 λ x 1 angle", |b| {
+        let mut out = [Polarized::both(0.0); 4];
+        b.iter(|| {
+            let mut acc = 0.0;
+            for (c, _) in black_box(&hits) {
+                plan.reflectance_into(std::slice::from_ref(c), &mut out);
+                acc += out[0].s;
+            }
+            acc
+        })
+    });
+    let cos: Vec<f64> = hits.iter().map(|h| h.0).collect();
+    g.bench_function(
+        "old: SpectralPlan::reflectance_into, 1024 hits sharing 4 λ",
+        |b| {
+            let mut out = vec![Polarized::both(0.0); 4 * HITS];
+            b.iter(|| plan.reflectance_into(black_box(&cos), &mut out))
+        },
+    );
+    let table = SpectralTable::<f32>::build(&stack, &TableSpec::reflectance()).unwrap();
+    let plane = table.plane(Channel::R).unwrap();
+    g.bench_function("old: default SpectralTable, 4 x Plane::lookup", |b| {
+        b.iter(|| {
+            let mut acc = 0.0f32;
+            for (c, w) in black_box(&hits) {
+                acc += w.iter().map(|&w| plane.lookup(*c, w)).sum::<f32>();
+            }
+            acc
+        })
+    });
+    // After: the prepared coating and the hero lookup.
     g.bench_function("hero4-f64-R", |b| {
         let mut r = [0.0; 4];
-        b.iter(|| coating.reflectance(black_box(0.73), black_box(&hero), &mut r))
+        b.iter(|| {
+            for (c, w) in black_box(&hits) {
+                coating.reflectance(*c, w, &mut r);
+                black_box(&r);
+            }
+        })
     });
     g.bench_function("hero4-f64-full", |b| {
         let mut r = [Response::default(); 4];
-        b.iter(|| coating.evaluate(black_box(0.73), black_box(&hero), &mut r))
+        b.iter(|| {
+            for (c, w) in black_box(&hits) {
+                coating.evaluate(*c, w, &mut r);
+                black_box(&r);
+            }
+        })
     });
     g.bench_function("hero4-f32-R", |b| {
         let mut r = [0.0f32; 4];
-        b.iter(|| coating.reflectance_f32(black_box(0.73), black_box(&hero32), &mut r))
+        b.iter(|| {
+            for (c, w) in black_box(&hits32) {
+                coating.reflectance_f32(*c, w, &mut r);
+                black_box(&r);
+            }
+        })
     });
-    let cos: Vec<f64> = (0..256).map(|i| (i as f64 * 0.618).fract()).collect();
-    let wl: Vec<f64> = (0..256)
-        .map(|i| 360.0 + 470.0 * (i as f64 * 0.414).fract())
-        .collect();
-    g.throughput(Throughput::Elements(256));
-    g.bench_function("pairs256-f64-R", |b| {
-        let mut r = vec![0.0; 256];
+    g.bench_function("hero4-f32-full", |b| {
+        let mut r = [Response32::default(); 4];
+        b.iter(|| {
+            for (c, w) in black_box(&hits32) {
+                coating.evaluate_f32(*c, w, &mut r);
+                black_box(&r);
+            }
+        })
+    });
+    let wl: Vec<f64> = hits.iter().map(|h| h.1[0]).collect();
+    let cos32: Vec<f32> = cos.iter().map(|&c| c as f32).collect();
+    let wl32: Vec<f32> = wl.iter().map(|&w| w as f32).collect();
+    g.bench_function("pairs-f64-R", |b| {
+        let mut r = vec![0.0; HITS];
         b.iter(|| coating.reflectance_pairs(black_box(&cos), black_box(&wl), &mut r))
     });
+    g.bench_function("pairs-f64-full", |b| {
+        let mut r = vec![Response::default(); HITS];
+        b.iter(|| coating.evaluate_pairs(black_box(&cos), black_box(&wl), &mut r))
+    });
+    g.bench_function("pairs-f32-R", |b| {
+        let mut r = vec![0.0f32; HITS];
+        b.iter(|| coating.reflectance_pairs_f32(black_box(&cos32), black_box(&wl32), &mut r))
+    });
+    g.bench_function("pairs-f32-full", |b| {
+        let mut r = vec![Response32::default(); HITS];
+        b.iter(|| coating.evaluate_pairs_f32(black_box(&cos32), black_box(&wl32), &mut r))
+    });
+    let small =
+        SpectralTable::<f32>::build(&stack, &TableSpec::reflectance().with_uniform_nodes(90, 81))
+            .unwrap();
+    for (name, plane) in [
+        (
+            "table-hero4 uniform 90x81",
+            small.plane(Channel::R).unwrap(),
+        ),
+        ("table-hero4 default", plane),
+    ] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let mut acc = 0.0f32;
+                for (c, w) in black_box(&hits) {
+                    acc += plane.lookup_hero(*c, *w).iter().sum::<f32>();
+                }
+                acc
+            })
+        });
+    }
     g.finish();
 }
 
