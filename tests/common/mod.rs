@@ -2,6 +2,8 @@
 //! Random stacks that lean towards hard cases, shared by the integration tests that compare an
 //! evaluation path with the scalar reference.
 
+pub mod bsdf;
+
 use multifilm::{Layer, Material, Stack};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
