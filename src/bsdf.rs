@@ -5,9 +5,9 @@
 //! prepared wavelength range (as [`crate::Coating`], 360–830 nm by default):
 //! - [`smooth::SmoothFilm`]: the paper's Eq. 7, a delta reflection of weight k_r = R and, on a
 //!   transparent substrate, a delta transmission of weight k_t along the refracted direction;
-//! - [`he_torrance::HeTorranceFilm`]: the paper's Eq. 8 on a rough substrate, the rough specular
+//! - [`he_torrance`] (`HeTorranceFilm`): the paper's Eq. 8 on a rough substrate, the rough specular
 //!   k_r (Eqs. 9–10) as a delta plus the diffuse BRDF k_d (Eqs. 15–17) as a continuous lobe;
-//! - [`microfacet::MicrofacetFilm`]: GGX microfacets whose Fresnel term is the film's R at the
+//! - [`microfacet`] (`MicrofacetFilm`): GGX microfacets whose Fresnel term is the film's R at the
 //!   microfacet normal (beyond the paper).
 //!
 //! # Conventions (`docs/bsdf.md` has the whole list)
@@ -31,7 +31,7 @@
 //!   from [`Hit::wavelengths_nm`] panics.
 
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::Sqrt;
 
 pub mod he_torrance;
 pub mod microfacet;
@@ -67,6 +67,19 @@ impl<'a> Hit<'a> {
             ..self
         }
     }
+}
+
+/// Which quantity a path carries through a transmission (pbrt-v4's `TransportMode`): radiance
+/// is compressed by (η_o/η_i)² on crossing into ωo's medium from ωi's, importance (and flux) is
+/// not. Reflection weights are the same in both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Transport {
+    /// Radiance (paths from the camera): a transmission weight k_t carries (n_o/n_i)², n_o the
+    /// index on ωo's side and n_i on ωi's.
+    #[default]
+    Radiance,
+    /// Importance (paths from the lights, photons): the transmission weight is k_t itself.
+    Importance,
 }
 
 /// Which lobe a sample came from.

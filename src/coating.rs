@@ -624,6 +624,25 @@ impl Coating {
     }
 }
 
+/// The indices of the bounding media (for the BSDFs of [`crate::bsdf`]: refracted directions,
+/// the radiance factor η²).
+impl Coating {
+    /// The ambient medium's (real) index at a wavelength after the per-hit wavelength policy.
+    pub fn ambient_index_at(&self, wavelength_nm: f64) -> f64 {
+        self.ambient
+            .at(self.lane(1.0, wavelength_nm, 1.0).wavelength_nm)
+            .re
+    }
+
+    /// The substrate's index n + ik at a wavelength after the per-hit wavelength policy.
+    pub fn substrate_index_at(&self, wavelength_nm: f64) -> Complex64 {
+        let last = self.media.len() - 1;
+        self.media[last]
+            .index
+            .at(self.lane(1.0, wavelength_nm, 1.0).wavelength_nm)
+    }
+}
+
 /// `run` over blocks of pairs on all of rayon's threads.
 ///
 /// # Panics

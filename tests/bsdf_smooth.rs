@@ -180,3 +180,502 @@ fn harness_furnace_agreement_and_sweep_on_a_mock() {
     let s = sweep(&m, 20_000, 4);
     assert_eq!(s.violations, 0, "{:?}", s.first);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The smooth film
+
+use common::bsdf::{CASE_ANGLES_DEG, hero};
+use multifilm::bsdf::Transport;
+use multifilm::bsdf::smooth::{SmoothFilm, SmoothOptions, SubstrateRule};
+use multifilm::{Coating, Error, Layer, Material, Roughness, Stack, library, paper};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn constant(n: f64, k: f64) -> Material {
+    Material::constant(n, k).unwrap()
+}
+
+/// The lossless film of the furnace tests: n = 1.4, 300 nm, on glass n = 1.5.
+fn lossless_stack(thickness_nm: f64) -> Stack {
+    let film = Layer::new(constant(1.4, 0.0), thickness_nm);
+    Stack::with_ambient_index(1.0, vec![film], constant(1.5, 0.0)).unwrap()
+}
+
+fn importance(stack: &Stack) -> SmoothFilm {
+    let options = SmoothOptions {
+        transport: Transport::Importance,
+        ..SmoothOptions::default()
+    };
+    SmoothFilm::with_options(stack, options).unwrap()
+}
+
+/// ωo on either side: z ≥ 0 from the ambient, z < 0 from inside the substrate.
+fn both_sides() -> Vec<Vec3> {
+    CASE_ANGLES_DEG
+        .iter()
+        .flat_map(|&t| [dir(t, 30.0), dir(180.0 - t, 200.0)])
+        .collect()
+}
+
+#[test]
+fn furnace_is_one_for_a_lossless_film_on_glass_both_sides() {
+    let stack = lossless_stack(300.0);
+    let hit = Hit::new(&HERO);
+    // Importance: flux is conserved, R + T = 1 in a white furnace.
+    let bsdf = importance(&stack);
+    for (i, wo) in both_sides().into_iter().enumerate() {
+        let e = furnace(&bsdf, &hit, wo, 20_000, 10 + i as u64, &|_| 1.0);
+        assert!(
+            (e.mean - 1.0).abs() <= 4.0 * e.std_error + 1e-12,
+            "wo {wo:?}: {e:?}"
+        );
+        for &p in &e.per_wavelength {
+            assert!((p - 1.0).abs() < 0.05, "wo {wo:?}: {e:?}");
+        }
+    }
+    // Radiance (the default): in equilibrium the radiance inside a medium of index n is n² times
+    // the vacuum's, and the film keeps that equilibrium: the furnace with that environment is 1.
+    let bsdf = SmoothFilm::new(&stack).unwrap();
+    assert_eq!(bsdf.transport(), Transport::Radiance);
+    let n2 = |w: Vec3| if w[2] < 0.0 { 1.5f64 * 1.5 } else { 1.0 };
+    for (i, wo) in both_sides().into_iter().enumerate() {
+        let env = |wi: Vec3| n2(wi) / n2(wo);
+        let e = furnace(&bsdf, &hit, wo, 20_000, 40 + i as u64, &env);
+        assert!(
+            (e.mean - 1.0).abs() <= 4.0 * e.std_error + 1e-12,
+            "wo {wo:?}: {e:?}"
+        );
+        // Without the n² environment the radiance furnace is not 1 where light transmits.
+        let plain = furnace(&bsdf, &hit, wo, 20_000, 40 + i as u64, &|_| 1.0);
+        let mut kr = [0.0; 4];
+        let mut kt = [0.0; 4];
+        if bsdf
+            .deltas(&hit, wo, &mut kr, &mut kt)
+            .transmission
+            .is_some()
+        {
+            assert!(
+                (plain.mean - 1.0).abs() > 10.0 * plain.std_error,
+                "{plain:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn energy_and_reciprocity_of_the_weights() {
+    let stack = lossless_stack(300.0);
+    let bsdf = importance(&stack);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (mut kr, mut kt) = (vec![0.0; 4], vec![0.0; 4]);
+    let (mut kr2, mut kt2) = (vec![0.0; 4], vec![0.0; 4]);
+    let mut tir = 0;
+    for _ in 0..2000 {
+        let w = hero(&mut rng, 4);
+        let hit = Hit::new(&w);
+        let wo = common::bsdf::uniform_sphere(&mut rng);
+        let d = bsdf.deltas(&hit, wo, &mut kr, &mut kt);
+        // Lossless: R + T = 1 on both sides (T = 0 under total internal reflection).
+        for i in 0..4 {
+            assert!((kr[i] + kt[i] - 1.0).abs() < 1e-12, "wo {wo:?} λ {w:?}");
+        }
+        assert_eq!(d.reflection, Some(mirror(unit(wo).unwrap())));
+        let Some(wt) = d.transmission else {
+            tir += 1;
+            assert!(wo[2] < 0.0 && kt.iter().all(|&t| t == 0.0));
+            continue;
+        };
+        assert!(wt[2] * wo[2] < 0.0);
+        // Reciprocity: the path reversed (ωo ↔ ωi) has the same T (importance) and, the film
+        // being lossless, the same R (Stokes).
+        bsdf.deltas(&hit, wt, &mut kr2, &mut kt2);
+        for i in 0..4 {
+            assert!((kt[i] - kt2[i]).abs() < 1e-12, "T {} vs {}", kt[i], kt2[i]);
+            assert!((kr[i] - kr2[i]).abs() < 1e-12, "R {} vs {}", kr[i], kr2[i]);
+        }
+    }
+    assert!(tir > 100, "{tir} TIR cases");
+    // Radiance k_t = importance k_t · (n_o/n_i)².
+    let radiance = SmoothFilm::new(&stack).unwrap();
+    let hit = Hit::new(&HERO);
+    for wo in both_sides() {
+        let (mut r2, mut t2) = ([0.0; 4], [0.0; 4]);
+        bsdf.deltas(&hit, wo, &mut kr, &mut kt);
+        radiance.deltas(&hit, wo, &mut r2, &mut t2);
+        let eta2 = if wo[2] < 0.0 {
+            1.5f64 * 1.5
+        } else {
+            1.0 / 2.25
+        };
+        for i in 0..4 {
+            assert_eq!(kr[i], r2[i]);
+            assert!((t2[i] - kt[i] * eta2).abs() < 1e-15);
+        }
+    }
+}
+
+#[test]
+fn weights_are_the_coatings_r_and_t_at_the_scaled_thickness() {
+    let scale = 1.7;
+    let bsdf = importance(&lossless_stack(300.0));
+    let scaled = Coating::new(&lossless_stack(300.0 * scale)).unwrap();
+    let reversed = Coating::new(&lossless_stack(300.0 * scale).reversed().unwrap()).unwrap();
+    let hit = Hit::new(&HERO).with_thickness_scale(scale);
+    for wo in both_sides() {
+        let (mut kr, mut kt) = ([0.0; 4], [0.0; 4]);
+        let d = bsdf.deltas(&hit, wo, &mut kr, &mut kt);
+        let mut resp = [multifilm::Response::default(); 4];
+        let coating = if wo[2] < 0.0 { &reversed } else { &scaled };
+        coating.evaluate(wo[2].abs(), &HERO, &mut resp);
+        for i in 0..4 {
+            assert!((kr[i] - resp[i].r()).abs() < 1e-13);
+            let t = if d.transmission.is_some() {
+                resp[i].kt()
+            } else {
+                0.0
+            };
+            assert!((kt[i] - t).abs() < 1e-13);
+        }
+    }
+}
+
+#[test]
+fn samples_agree_with_deltas_and_their_fractions_with_the_selection_probability() {
+    let stacks = [
+        lossless_stack(300.0),
+        paper::teapot().unwrap(),
+        Stack::with_ambient_index(
+            1.0,
+            vec![Layer::new(constant(1.33, 0.0), 500.0)],
+            library::from_name("BK7").unwrap(),
+        )
+        .unwrap(),
+    ];
+    let hit = Hit::new(&HERO);
+    let cases = stacks.len() * 2 * CASE_ANGLES_DEG.len();
+    let alpha = sidak_alpha(0.01, cases);
+    let cfg = Chi2Config {
+        cos_bins: 4,
+        phi_bins: 4,
+        ..Chi2Config::new(20_000)
+    };
+    for stack in &stacks {
+        let bsdf = SmoothFilm::new(stack).unwrap();
+        for wo in both_sides() {
+            let a = agreement(&bsdf, &hit, wo, 2000, 3, 1e-14);
+            assert_eq!(a.delta_mismatches, 0, "{a:?}");
+            assert_eq!(a.checked, 0);
+            let r = chi2(&bsdf, &hit, wo, &cfg);
+            assert!(r.passes(alpha), "wo {wo:?}: {r:?}");
+            assert_eq!(r.continuous, 0);
+            if wo[2] < 0.0 && !bsdf.transmits() {
+                assert_eq!(r.none, cfg.samples);
+            } else {
+                assert_eq!(a.delta_samples, 2000);
+            }
+        }
+    }
+}
+
+/// The large version: 10⁶ samples per case (`cargo test --release --all-features --test
+/// bsdf_smooth -- --ignored`).
+#[test]
+#[ignore]
+fn chi2_large_smooth_cases() {
+    let soap = Stack::with_ambient_index(
+        1.0,
+        vec![Layer::new(constant(1.33, 0.0), 500.0)],
+        library::from_name("BK7").unwrap(),
+    )
+    .unwrap();
+    let aluminium =
+        Stack::with_ambient_index(1.0, vec![], library::from_name("Al").unwrap()).unwrap();
+    let stacks = [
+        paper::teapot().unwrap(),
+        aluminium,
+        soap,
+        lossless_stack(300.0),
+    ];
+    let hit = Hit::new(&HERO);
+    let wos = both_sides();
+    let alpha = sidak_alpha(0.01, stacks.len() * wos.len());
+    let cfg = Chi2Config {
+        cos_bins: 4,
+        phi_bins: 4,
+        ..Chi2Config::new(1_000_000)
+    };
+    for stack in &stacks {
+        let bsdf = SmoothFilm::new(stack).unwrap();
+        for &wo in &wos {
+            let r = chi2(&bsdf, &hit, wo, &cfg);
+            println!(
+                "wo {wo:.3?}: p {:.3} delta p {:.3} {:?}",
+                r.p_value, r.delta_p_value, r.deltas
+            );
+            assert!(r.passes(alpha), "wo {wo:?}: {r:?}");
+        }
+    }
+}
+
+#[test]
+fn no_nan_on_random_and_degenerate_inputs() {
+    let stacks = [
+        lossless_stack(300.0),
+        paper::teapot().unwrap(),
+        Stack::with_ambient_index(
+            1.0,
+            vec![Layer::new(library::from_name("TiO2").unwrap(), 120.0)],
+            library::from_name("BK7").unwrap(),
+        )
+        .unwrap(),
+        // Oil on water, seen from air.
+        Stack::with_ambient_index(
+            1.0,
+            vec![Layer::new(constant(1.47, 0.0), 400.0)],
+            library::from_name("water").unwrap(),
+        )
+        .unwrap(),
+        // A substrate below the ambient index (TIR from the ambient side).
+        Stack::with_ambient_index(
+            1.5,
+            vec![Layer::new(constant(2.0, 0.0), 80.0)],
+            constant(1.0, 0.0),
+        )
+        .unwrap(),
+    ];
+    for (i, stack) in stacks.iter().enumerate() {
+        for transport in [Transport::Radiance, Transport::Importance] {
+            let options = SmoothOptions {
+                transport,
+                ..SmoothOptions::default()
+            };
+            let bsdf = SmoothFilm::with_options(stack, options).unwrap();
+            let s = sweep(&bsdf, 25_000, i as u64);
+            assert_eq!(s.violations, 0, "stack {i}: {:?}", s.first);
+        }
+    }
+}
+
+#[test]
+fn glass_and_water_transmit_metals_do_not() {
+    let film = || vec![Layer::new(constant(1.38, 0.0), 110.0)];
+    let on = |sub: Material| Stack::with_ambient_index(1.0, film(), sub).unwrap();
+    let bk7 = library::from_name("BK7").unwrap();
+    let water = library::from_name("water").unwrap();
+    // Today's Stack cannot see through them: the reversal fails for the library's BK7.
+    assert!(matches!(
+        on(bk7.clone()).reversed().and_then(|s| Coating::new(&s)),
+        Err(Error::AbsorbingAmbient { .. })
+    ));
+    let hit = Hit::new(&HERO);
+    let wo = dir(30.0, 0.0);
+    for sub in [bk7.clone(), water.clone()] {
+        let stack = on(sub.clone());
+        let bsdf = SmoothFilm::new(&stack).unwrap();
+        assert!(bsdf.transmits(), "{}", sub.name());
+        assert!(bsdf.dropped_substrate_k() <= 1e-4);
+        let (mut kr, mut kt) = ([0.0; 4], [0.0; 4]);
+        let d = bsdf.deltas(&hit, wo, &mut kr, &mut kt);
+        // Radiance: k_t = T/n², T > 0.9 through a film of n = 1.38 at 30°.
+        assert!(d.transmission.is_some());
+        for (t, &w) in kt.iter().zip(&HERO) {
+            assert!(t * sub.index_at(w).unwrap().re.powi(2) > 0.9, "{kt:?}");
+        }
+        // From inside too, and the reflectance is the absorbing stack's to the dropped k's order.
+        assert!(
+            bsdf.deltas(&hit, dir(160.0, 0.0), &mut kr, &mut kt)
+                .transmission
+                .is_some()
+        );
+        let mut r_abs = [0.0; 4];
+        Coating::new(&stack)
+            .unwrap()
+            .reflectance(wo[2], &HERO, &mut r_abs);
+        bsdf.deltas(&hit, wo, &mut kr, &mut kt);
+        for i in 0..4 {
+            assert!(
+                (kr[i] - r_abs[i]).abs() < 1e-6,
+                "{} {} {}",
+                sub.name(),
+                kr[i],
+                r_abs[i]
+            );
+        }
+    }
+    assert!(
+        SmoothFilm::new(&on(bk7.clone()))
+            .unwrap()
+            .dropped_substrate_k()
+            > 0.0
+    );
+    // Metals and silicon stay opaque; the threshold and the per-stack choice are honoured.
+    for name in ["Al", "Ag", "Au", "Si"] {
+        let bsdf = SmoothFilm::new(&on(library::from_name(name).unwrap())).unwrap();
+        assert!(!bsdf.transmits(), "{name}");
+    }
+    let with = |sub: Material, rule| {
+        let options = SmoothOptions {
+            substrate: rule,
+            ..SmoothOptions::default()
+        };
+        SmoothFilm::with_options(&on(sub), options)
+    };
+    let weak = constant(1.5, 2e-4);
+    assert!(
+        !with(weak.clone(), SubstrateRule::default())
+            .unwrap()
+            .transmits()
+    );
+    assert!(
+        with(weak, SubstrateRule::TransparentBelowK(1e-3))
+            .unwrap()
+            .transmits()
+    );
+    assert!(
+        !with(bk7.clone(), SubstrateRule::TransparentBelowK(0.0))
+            .unwrap()
+            .transmits()
+    );
+    assert!(
+        !with(constant(1.5, 0.0), SubstrateRule::Opaque)
+            .unwrap()
+            .transmits()
+    );
+    assert!(
+        with(constant(1.5, 0.0), SubstrateRule::TransparentBelowK(0.0))
+            .unwrap()
+            .transmits()
+    );
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        assert!(matches!(
+            with(bk7.clone(), SubstrateRule::TransparentBelowK(bad)),
+            Err(Error::InvalidParameter { .. })
+        ));
+    }
+}
+
+#[test]
+fn dropping_a_substrate_k_at_the_threshold_changes_r_by_its_order() {
+    // The film's R with the substrate's k = 1e-4 and with it dropped (what the default rule does
+    // at its threshold), over random films, angles and wavelengths.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut worst: f64 = 0.0;
+    for _ in 0..200 {
+        let layers = (0..rng.gen_range(1..4))
+            .map(|_| {
+                Layer::new(
+                    constant(rng.gen_range(1.3..2.4), 0.0),
+                    rng.gen_range(20.0..600.0),
+                )
+            })
+            .collect::<Vec<_>>();
+        let n = rng.gen_range(1.4..1.9);
+        let stack = |k| Stack::with_ambient_index(1.0, layers.clone(), constant(n, k)).unwrap();
+        let absorbing = Coating::new(&stack(1e-4)).unwrap();
+        let film = SmoothFilm::new(&stack(1e-4)).unwrap();
+        assert!(film.transmits() && film.dropped_substrate_k() == 1e-4);
+        let w = hero(&mut rng, 4);
+        let cos: f64 = rng.gen_range(0.05..1.0);
+        let (mut r0, mut kr, mut kt) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+        absorbing.reflectance(cos, &w, &mut r0);
+        let wo = [(1.0 - cos * cos).sqrt(), 0.0, cos];
+        film.deltas(&Hit::new(&w), wo, &mut kr, &mut kt);
+        for i in 0..4 {
+            worst = worst.max((kr[i] - r0[i]).abs());
+        }
+    }
+    println!("largest |ΔR| from dropping k = 1e-4: {worst:.2e}");
+    assert!(worst > 0.0 && worst < 1e-3, "{worst:e}");
+}
+
+#[test]
+fn transmission_direction_is_snell_at_the_hero_wavelength() {
+    let stack = Stack::with_ambient_index(
+        1.0,
+        vec![Layer::new(constant(1.38, 0.0), 100.0)],
+        library::from_name("BK7").unwrap(),
+    )
+    .unwrap();
+    let bsdf = SmoothFilm::new(&stack).unwrap();
+    let bk7 = library::from_name("BK7").unwrap();
+    let wo = dir(50.0, 40.0);
+    let hit = Hit::new(&HERO);
+    let mut f = [0.0; 4];
+    let s = bsdf
+        .sample(&hit, wo, [0.999_999, 0.0, 0.0], &mut f)
+        .unwrap();
+    assert_eq!(s.lobe, Lobe::DeltaTransmission);
+    assert_eq!(Some(s.wi), bsdf.refracted(wo, HERO[0]));
+    // sin θi = sin θo / n(λ₀), in the plane of incidence, on the other side.
+    let n0 = bk7.index_at(HERO[0]).unwrap().re;
+    let sin_i = (s.wi[0] * s.wi[0] + s.wi[1] * s.wi[1]).sqrt();
+    assert!((sin_i - 50f64.to_radians().sin() / n0).abs() < 1e-14);
+    assert!((s.wi[1] / s.wi[0] - wo[1] / wo[0]).abs() < 1e-12 && s.wi[0] * wo[0] < 0.0);
+    // Dispersion: the last hero wavelength refracts elsewhere.
+    let other = bsdf.refracted(wo, HERO[3]).unwrap();
+    assert!((other[2] - s.wi[2]).abs() > 1e-4);
+    // From inside beyond the critical angle: total internal reflection, R = 1.
+    let inside = dir(180.0 - 60.0, 0.0);
+    assert_eq!(bsdf.refracted(inside, HERO[0]), None);
+    let s = bsdf
+        .sample(&hit, inside, [0.999, 0.5, 0.5], &mut f)
+        .unwrap();
+    assert_eq!((s.lobe, s.pdf), (Lobe::DeltaReflection, 1.0));
+    assert!(f.iter().all(|&r| (r - 1.0).abs() < 1e-12), "{f:?}");
+}
+
+#[test]
+fn rough_stacks_are_an_error_and_opaque_substrates_have_no_inside() {
+    let rough = paper::roughened(paper::teapot().unwrap()).unwrap();
+    assert!(matches!(
+        SmoothFilm::new(&rough),
+        Err(Error::InvalidParameter { .. })
+    ));
+    let smooth = SmoothFilm::new(&rough.clone().smooth()).unwrap();
+    assert!(!smooth.transmits());
+    let _ = Roughness::new(25.0, 300.0).unwrap();
+    let hit = Hit::new(&HERO);
+    let mut f = [1.0; 4];
+    assert!(
+        smooth
+            .sample(&hit, dir(120.0, 0.0), [0.5; 3], &mut f)
+            .is_none()
+    );
+    assert_eq!(f, [0.0; 4]);
+    let (mut kr, mut kt) = ([1.0; 4], [1.0; 4]);
+    let d = smooth.deltas(&hit, dir(120.0, 0.0), &mut kr, &mut kt);
+    assert_eq!(
+        (d, kr, kt),
+        (DeltaDirections::default(), [0.0; 4], [0.0; 4])
+    );
+    // Above it: one delta reflection of weight R, chosen with probability 1.
+    let s = smooth
+        .sample(&hit, dir(30.0, 0.0), [0.5; 3], &mut f)
+        .unwrap();
+    assert_eq!((s.lobe, s.pdf), (Lobe::DeltaReflection, 1.0));
+    let mut r = [0.0; 4];
+    Coating::new(&paper::teapot().unwrap())
+        .unwrap()
+        .reflectance(dir(30.0, 0.0)[2], &HERO, &mut r);
+    assert_eq!(f, r);
+    // More wavelengths than one group, and none.
+    let many: Vec<f64> = (0..11).map(|i| 380.0 + 37.0 * i as f64).collect();
+    let lossless = importance(&lossless_stack(300.0));
+    let mut f = vec![0.0; 11];
+    let s = lossless
+        .sample(
+            &Hit::new(&many),
+            dir(20.0, 0.0),
+            [0.999_999, 0.0, 0.0],
+            &mut f,
+        )
+        .unwrap();
+    let (mut kr, mut kt) = (vec![0.0; 11], vec![0.0; 11]);
+    lossless.deltas(&Hit::new(&many), dir(20.0, 0.0), &mut kr, &mut kt);
+    assert_eq!((s.lobe, &f), (Lobe::DeltaTransmission, &kt));
+    assert!(
+        lossless
+            .sample(&Hit::new(&[]), dir(20.0, 0.0), [0.5; 3], &mut [])
+            .is_none()
+    );
+}
