@@ -3,6 +3,7 @@
 //! ```text
 //! cargo run --release --example eval -- examples/stacks/teapot.json --angles 0:89:1 --wavelengths 380:780:5
 //! cargo run --release --example eval -- --cases cases.jsonl [--amplitudes]
+//! cargo run --release --example eval -- examples/stacks/teapot.json --bsdf smooth --bsdf-cases lines.jsonl
 //! ```
 //! Run with `--help` for everything.
 
@@ -30,6 +31,7 @@ USAGE:
   eval STACK.json [--angles A] [--wavelengths W] [--from-substrate]
   eval STACK.json --colour ILLUMINANT [--angles A] [--bins N] [--observer 1931|1964] [--adapt]
   eval --cases FILE|- [--amplitudes] [--path P]
+  eval STACK.json --bsdf MODEL --bsdf-cases FILE|- [--transport T] [--range MIN:MAX]
   eval --list-materials
   eval --help
 
@@ -81,6 +83,25 @@ CASES MODE (--cases FILE, or - for standard input):
   light-side-only energy-consistent form and in the literal Eq. 17 form. A stack without
   \"roughness\" is evaluated as a smooth one there (k_d = 0).
 
+BSDF MODE (STACK.json --bsdf MODEL --bsdf-cases FILE, or - for standard input):
+  The stack as a BSDF of multifilm::bsdf (docs/bsdf.md), built once. MODEL is smooth (the
+  smooth film, Eq. 7), he-torrance (the paper's rough model, Eq. 8, exact), he-torrance-fast
+  (its fast mode) or microfacet:ALPHA (GGX alpha with the film as its Fresnel term, direct).
+  Directions are [x, y, z] in the local frame (z = the normal), both pointing away from the
+  surface; z < 0 is the substrate side. Each input line is one of
+    {\"wavelength_nm\": l, \"wo\": [x,y,z], \"wi\": [x,y,z]}  -> {\"f\": .., \"pdf\": ..}
+    {\"wavelength_nm\": l, \"wo\": [x,y,z], \"u\": [u0,u1,u2]} -> {\"wi\": [x,y,z], \"f\": ..,
+                                                          \"pdf\": .., \"delta\": true|false}
+                                                          or {\"sample\": null}
+  f is in 1/sr without the cosine for the continuous lobes (eval covers those only: 0 for a
+  smooth film); a delta sample prints its weight (k_r or k_t) as f and its lobe's selection
+  probability as pdf. u0 chooses the lobe, u1 and u2 the direction, each in [0, 1).
+  \"wavelengths_nm\": [..] (1 to 64, a hero set) instead of wavelength_nm makes f an array;
+  \"thickness_scale\": s scales every layer thickness for that line (default 1). Wavelengths
+  must lie in the model's range. Bad lines print {\"error\": \"line N: ...\"} as in cases mode.
+  --transport T     radiance (default: k_t carries (n_o/n_i)^2) or importance (smooth only).
+  --range MIN:MAX   the prepared wavelength range in nm (default 360:830).
+
 QUANTITIES:
   R = |gamma|^2 (Eq. 5 of Hirayama et al. 2000, per polarization; R is the mean of s and p),
   T = power flux into the substrate over incident flux, A = 1 - R - T (absorbed in the layers).
@@ -121,6 +142,10 @@ struct Options {
     bins: Option<String>,
     observer: Option<String>,
     adapt: bool,
+    bsdf: Option<String>,
+    bsdf_cases: Option<String>,
+    transport: Option<String>,
+    range: Option<String>,
 }
 
 fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
@@ -141,6 +166,10 @@ fn parse_args(args: &[String]) -> Result<Option<Options>, String> {
             "--bins" => o.bins = Some(value("--bins")?),
             "--observer" => o.observer = Some(value("--observer")?),
             "--adapt" => o.adapt = true,
+            "--bsdf" => o.bsdf = Some(value("--bsdf")?),
+            "--bsdf-cases" => o.bsdf_cases = Some(value("--bsdf-cases")?),
+            "--transport" => o.transport = Some(value("--transport")?),
+            "--range" => o.range = Some(value("--range")?),
             s if s.starts_with('-') && s != "-" => return Err(format!("unknown option '{s}'")),
             s => set_stack_file(&mut o.stack, s)?,
         }
@@ -158,6 +187,12 @@ pub fn run(args: &[String], input: &mut dyn BufRead, out: &mut dyn Write) -> Res
     if o.list_materials {
         list_materials(out);
         return Ok(0);
+    }
+    if o.bsdf.is_some() || o.bsdf_cases.is_some() {
+        return run_bsdf(&o, input, out);
+    }
+    if o.transport.is_some() || o.range.is_some() {
+        return Err("--transport and --range go with --bsdf".into());
     }
     if let Some(cases) = &o.cases {
         if o.stack.is_some() || o.angles.is_some() || o.wavelengths.is_some() || o.colour.is_some()
@@ -208,6 +243,67 @@ pub fn run(args: &[String], input: &mut dyn BufRead, out: &mut dyn Write) -> Res
     }
     run_grid(&stack, &angles, &wavelengths, out).map_err(|e| e.to_string())?;
     Ok(0)
+}
+
+/// BSDF mode: one output line per input line (see HELP).
+fn run_bsdf(o: &Options, input: &mut dyn BufRead, out: &mut dyn Write) -> Result<u8, String> {
+    let (Some(model), Some(source)) = (&o.bsdf, &o.bsdf_cases) else {
+        return Err("--bsdf MODEL and --bsdf-cases FILE go together".into());
+    };
+    if o.cases.is_some() || o.angles.is_some() || o.wavelengths.is_some() || o.colour.is_some() {
+        return Err("--bsdf takes no --cases, --angles, --wavelengths or --colour".into());
+    }
+    if o.path.is_some() || o.amplitudes || o.from_substrate {
+        return Err("--path, --amplitudes and --from-substrate do not apply to --bsdf".into());
+    }
+    let Some(path) = &o.stack else {
+        return Err("--bsdf needs a stack file".into());
+    };
+    let model = eval_paths::BsdfModel::parse(model)?;
+    let transport = match o.transport.as_deref() {
+        None | Some("radiance") => multifilm::bsdf::Transport::Radiance,
+        Some("importance") => multifilm::bsdf::Transport::Importance,
+        Some(t) => return Err(format!("--transport: '{t}' (radiance or importance)")),
+    };
+    let range = match &o.range {
+        None => multifilm::coating::DEFAULT_RANGE_NM,
+        Some(text) => {
+            let v: Vec<f64> = text
+                .split(':')
+                .map(|s| s.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| format!("--range: '{text}' is not MIN:MAX in nm"))?;
+            match v[..] {
+                [a, b] => (a, b),
+                _ => return Err(format!("--range: '{text}' is not MIN:MAX in nm")),
+            }
+        }
+    };
+    let stack = multifilm::json::load_stack(path).map_err(|e| e.to_string())?;
+    let bsdf = model.build(&stack, range, transport)?;
+    let mut file_reader;
+    let reader: &mut dyn BufRead = if source == "-" {
+        input
+    } else {
+        let file = std::fs::File::open(source)
+            .map_err(|e| format!("cannot read BSDF cases file '{source}': {e}"))?;
+        file_reader = std::io::BufReader::new(file);
+        &mut file_reader
+    };
+    let mut failed = false;
+    for (i, line) in reader.lines().enumerate() {
+        let result = match line {
+            Ok(l) if l.trim().is_empty() => continue,
+            Ok(l) => eval_paths::bsdf_line(bsdf.as_ref(), &l),
+            Err(e) => Err(format!("cannot read: {e}")),
+        };
+        let text = result.unwrap_or_else(|message| {
+            failed = true;
+            error_line(i + 1, &message)
+        });
+        let _ = writeln!(out, "{text}");
+    }
+    Ok(if failed { 1 } else { 0 })
 }
 
 /// Colour mode: one CSV row per angle (see HELP).

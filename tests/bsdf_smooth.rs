@@ -679,3 +679,122 @@ fn rough_stacks_are_an_error_and_opaque_substrates_have_no_inside() {
             .is_none()
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// `eval STACK.json --bsdf smooth --bsdf-cases FILE`
+
+#[cfg(feature = "serde")]
+#[path = "../examples/eval.rs"]
+#[allow(dead_code)]
+mod eval;
+
+#[cfg(feature = "serde")]
+mod cli {
+    use super::*;
+
+    const TEAPOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/stacks/teapot.json");
+    const AR: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/stacks/mgf2-ar-bk7.json"
+    );
+
+    fn run(args: &[&str], stdin: &str) -> Result<(u8, String), String> {
+        let args: Vec<String> = args.iter().map(|s| s.to_string()).collect();
+        let mut input = std::io::Cursor::new(stdin.as_bytes().to_vec());
+        let mut out = Vec::new();
+        let code = eval::run(&args, &mut input, &mut out)?;
+        Ok((code, String::from_utf8(out).unwrap()))
+    }
+
+    fn json(line: &str) -> serde_json::Value {
+        serde_json::from_str(line).unwrap()
+    }
+
+    #[test]
+    fn bsdf_lines_print_what_the_library_computes() {
+        let input = concat!(
+            r#"{"wavelength_nm": 550, "wo": [0.5, 0, 0.8660254037844386], "wi": [-0.5, 0, 0.8660254037844386]}"#,
+            "\n\n",
+            r#"{"wavelengths_nm": [400, 517.5, 635, 752.5], "wo": [0.5, 0, 0.8660254037844386], "u": [0.99, 0.5, 0.5]}"#,
+            "\n",
+            r#"{"wavelength_nm": 550, "wo": [0.5, 0, 0.8660254037844386], "u": [0.99, 0.5, 0.5], "thickness_scale": 0.5}"#,
+            "\n",
+            r#"{"wavelength_nm": 550, "wo": [0, 0, 0], "u": [0.5, 0.5, 0.5]}"#,
+            "\n",
+        );
+        let (code, out) = run(&[AR, "--bsdf", "smooth", "--bsdf-cases", "-"], input).unwrap();
+        assert_eq!(code, 0, "{out}");
+        let lines: Vec<&str> = out.lines().collect();
+        assert_eq!(lines.len(), 4, "{out}");
+        assert_eq!(json(lines[0]), json(r#"{"f": 0.0, "pdf": 0.0}"#));
+        assert_eq!(json(lines[3]), json(r#"{"sample": null}"#));
+        // The sample lines against the library directly.
+        let stack = multifilm::json::load_stack(std::path::Path::new(AR)).unwrap();
+        let bsdf = SmoothFilm::new(&stack).unwrap();
+        let wo = [0.5, 0.0, 0.8660254037844386];
+        for (line, w, scale) in [(lines[1], &HERO[..], 1.0), (lines[2], &[550.0][..], 0.5)] {
+            let mut f = vec![0.0; w.len()];
+            let hit = Hit::new(w).with_thickness_scale(scale);
+            let s = bsdf.sample(&hit, wo, [0.99, 0.5, 0.5], &mut f).unwrap();
+            let v = json(line);
+            assert_eq!(v["delta"], serde_json::Value::Bool(true));
+            assert_eq!(v["pdf"].as_f64().unwrap(), s.pdf);
+            let wi: Vec<f64> = serde_json::from_value(v["wi"].clone()).unwrap();
+            assert_eq!(wi, s.wi.to_vec());
+            let got: Vec<f64> = if w.len() > 1 {
+                serde_json::from_value(v["f"].clone()).unwrap()
+            } else {
+                vec![v["f"].as_f64().unwrap()]
+            };
+            assert_eq!(got, f);
+        }
+    }
+
+    #[test]
+    fn bsdf_mode_reports_bad_lines_and_bad_options() {
+        let input = concat!(
+            "not json\n",
+            r#"{"wavelength_nm": 950, "wo": [0, 0, 1], "u": [0.5, 0.5, 0.5]}"#,
+            "\n",
+            r#"{"wavelength_nm": 550, "wo": [0, 0, 1], "u": [1.0, 0.5, 0.5]}"#,
+            "\n",
+            r#"{"wavelength_nm": 550, "wo": [0, 1], "wi": [0, 0, 1]}"#,
+            "\n",
+            r#"{"wavelength_nm": 550, "wo": [0, 0, 1], "wi": [0, 0, 1], "u": [0, 0, 0]}"#,
+            "\n",
+            r#"{"wavelength_nm": 550, "wo": [0, 0, 1], "x": 1}"#,
+            "\n",
+            r#"{"wavelength_nm": 550, "wo": [0, 0, 1], "u": [0.5, 0.5, 0.5]}"#,
+            "\n",
+        );
+        let (code, out) = run(&[TEAPOT, "--bsdf", "smooth", "--bsdf-cases", "-"], input).unwrap();
+        assert_eq!(code, 1);
+        let lines: Vec<&str> = out.lines().collect();
+        assert_eq!(lines.len(), 7);
+        for (i, l) in lines[..6].iter().enumerate() {
+            assert!(
+                l.starts_with(&format!("{{\"error\":\"line {}: ", i + 1)),
+                "{l}"
+            );
+        }
+        assert!(lines[1].contains("outside the model's range"));
+        assert!(lines[6].contains("\"delta\":true"));
+        let err = |args: &[&str]| run(args, "").expect_err("a usage error");
+        assert!(err(&[TEAPOT, "--bsdf", "glossy", "--bsdf-cases", "-"]).contains("unknown model"));
+        assert!(err(&[TEAPOT, "--bsdf", "microfacet:-1", "--bsdf-cases", "-"]).contains("alpha"));
+        assert!(err(&[TEAPOT, "--bsdf", "smooth"]).contains("go together"));
+        assert!(err(&["--bsdf", "smooth", "--bsdf-cases", "-"]).contains("stack file"));
+        assert!(err(&[TEAPOT, "--transport", "radiance"]).contains("go with --bsdf"));
+        let rough = std::env::temp_dir().join("multifilm-bsdf-smooth-rough.json");
+        std::fs::write(
+            &rough,
+            r#"{"ambient": 1, "layers": [{"material": {"n": 1.4}, "thickness_nm": 300}],
+                "substrate": "Al", "roughness": {"rms_height_nm": 25, "correlation_length_nm": 300}}"#,
+        )
+        .unwrap();
+        let rough = rough.to_str().unwrap();
+        assert!(err(&[rough, "--bsdf", "smooth", "--bsdf-cases", "-"]).contains("rough"));
+        let (_, help) = run(&["--help"], "").unwrap();
+        assert!(help.contains("--bsdf MODEL") && help.contains("microfacet:ALPHA"));
+    }
+}

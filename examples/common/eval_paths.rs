@@ -257,3 +257,200 @@ fn line(fields: &[(&str, Vec<f64>)]) -> String {
         .collect();
     format!("{{{}}}", body.join(","))
 }
+
+// ---------------------------------------------------------------------------------------------
+// `eval STACK.json --bsdf MODEL --bsdf-cases FILE`: the BSDFs of `multifilm::bsdf` (issue 14)
+
+/// The model of `--bsdf`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BsdfModel {
+    /// `bsdf::smooth::SmoothFilm` (Eq. 7).
+    Smooth,
+    /// `bsdf::he_torrance::HeTorranceFilm`, exact mode (Eq. 8).
+    HeTorrance,
+    /// `bsdf::he_torrance::HeTorranceFilm`, fast mode.
+    HeTorranceFast,
+    /// `bsdf::microfacet::MicrofacetFilm` with GGX α (direct Fresnel).
+    Microfacet(f64),
+}
+
+impl BsdfModel {
+    /// From its `--bsdf` name: `smooth`, `he-torrance`, `he-torrance-fast` or `microfacet:ALPHA`.
+    pub fn parse(name: &str) -> Result<Self, String> {
+        Ok(match name {
+            "smooth" => Self::Smooth,
+            "he-torrance" => Self::HeTorrance,
+            "he-torrance-fast" => Self::HeTorranceFast,
+            _ => match name.strip_prefix("microfacet:") {
+                Some(alpha) => {
+                    let a: f64 = alpha.trim().parse().map_err(|_| {
+                        format!("--bsdf: '{alpha}' in '{name}' is not a number (GGX alpha)")
+                    })?;
+                    if !(a.is_finite() && a > 0.0) {
+                        return Err(format!("--bsdf: GGX alpha {a} must be finite and > 0"));
+                    }
+                    Self::Microfacet(a)
+                }
+                None => {
+                    return Err(format!(
+                        "--bsdf: unknown model '{name}' (smooth, he-torrance, he-torrance-fast, \
+                         microfacet:ALPHA)"
+                    ));
+                }
+            },
+        })
+    }
+
+    /// The model built from `stack` over `range_nm` (`transport` applies to the smooth film's
+    /// transmission).
+    pub fn build(
+        self,
+        stack: &Stack,
+        range_nm: (f64, f64),
+        transport: multifilm::bsdf::Transport,
+    ) -> Result<Box<dyn multifilm::bsdf::Bsdf>, String> {
+        use multifilm::bsdf::smooth::{SmoothFilm, SmoothOptions};
+        let not_yet = |what: &str| {
+            Err(format!(
+                "--bsdf {what}: this build has no such model yet (issue 14, in progress)"
+            ))
+        };
+        match self {
+            Self::Smooth => {
+                let options = SmoothOptions {
+                    range_nm,
+                    transport,
+                    ..SmoothOptions::default()
+                };
+                let film = SmoothFilm::with_options(stack, options).map_err(|e| e.to_string())?;
+                Ok(Box::new(film))
+            }
+            // Wiring: `HeTorranceFilm::new(stack, mode)` (exact / fast) and
+            // `MicrofacetFilm::new(stack, alpha)` once they are on main.
+            Self::HeTorrance => not_yet("he-torrance"),
+            Self::HeTorranceFast => not_yet("he-torrance-fast"),
+            Self::Microfacet(_) => not_yet("microfacet"),
+        }
+    }
+}
+
+/// Fields a `--bsdf-cases` line may have.
+pub const BSDF_FIELDS: [&str; 6] = [
+    "wavelength_nm",
+    "wavelengths_nm",
+    "wo",
+    "wi",
+    "u",
+    "thickness_scale",
+];
+
+/// The most wavelengths a `--bsdf-cases` line may give.
+pub const MAX_BSDF_WAVELENGTHS: usize = 64;
+
+/// One `--bsdf-cases` line through `bsdf`: `{"f", "pdf"}` for an eval line (`wi`), `{"wi", "f",
+/// "pdf", "delta"}` or `{"sample": null}` for a sample line (`u`).
+pub fn bsdf_line(bsdf: &dyn multifilm::bsdf::Bsdf, line: &str) -> Result<String, String> {
+    use multifilm::bsdf::Hit;
+    let value: Value = serde_json::from_str(line)
+        .map_err(|e| format!("malformed JSON at column {}: {e}", e.column()))?;
+    let map = value.as_object().ok_or("expected a JSON object")?;
+    if let Some(key) = map.keys().find(|k| !BSDF_FIELDS.contains(&k.as_str())) {
+        return Err(format!(
+            "unknown field '{key}' (expected wavelength_nm or wavelengths_nm, wo, wi or u, \
+             thickness_scale)"
+        ));
+    }
+    let numbers = |key: &str, len: Option<usize>| -> Result<Option<Vec<f64>>, String> {
+        let Some(v) = map.get(key) else {
+            return Ok(None);
+        };
+        let list = v
+            .as_array()
+            .ok_or_else(|| format!("{key}: expected an array of numbers"))?;
+        let values = list
+            .iter()
+            .map(|x| x.as_f64().filter(|x| x.is_finite()))
+            .collect::<Option<Vec<f64>>>()
+            .ok_or_else(|| format!("{key}: expected finite numbers"))?;
+        match len {
+            Some(n) if values.len() != n => {
+                Err(format!("{key}: {} values ({n} expected)", values.len()))
+            }
+            _ => Ok(Some(values)),
+        }
+    };
+    let (lo, hi) = bsdf.range_nm();
+    let wavelengths = match (map.get("wavelength_nm"), numbers("wavelengths_nm", None)?) {
+        (Some(w), None) => {
+            let w = w
+                .as_f64()
+                .filter(|x| x.is_finite())
+                .ok_or("wavelength_nm: expected a finite number")?;
+            vec![w]
+        }
+        (None, Some(list)) if (1..=MAX_BSDF_WAVELENGTHS).contains(&list.len()) => list,
+        (None, Some(list)) => {
+            return Err(format!(
+                "wavelengths_nm: {} values (1 to {MAX_BSDF_WAVELENGTHS} allowed)",
+                list.len()
+            ));
+        }
+        (Some(_), Some(_)) => return Err("give wavelength_nm or wavelengths_nm, not both".into()),
+        (None, None) => return Err("missing field 'wavelength_nm' (or 'wavelengths_nm')".into()),
+    };
+    if let Some(w) = wavelengths.iter().find(|w| !(lo..=hi).contains(*w)) {
+        return Err(format!(
+            "wavelength {w} nm is outside the model's range {lo}-{hi} nm (see --range)"
+        ));
+    }
+    let scale = match map.get("thickness_scale") {
+        None => 1.0,
+        Some(v) => v
+            .as_f64()
+            .filter(|s| {
+                s.is_finite() && (0.0..=multifilm::coating::MAX_THICKNESS_SCALE).contains(s)
+            })
+            .ok_or("thickness_scale: expected a number in 0..=1e6")?,
+    };
+    let vec3 = |key: &str| -> Result<Option<[f64; 3]>, String> {
+        Ok(numbers(key, Some(3))?.map(|v| [v[0], v[1], v[2]]))
+    };
+    let wo = vec3("wo")?.ok_or("missing field 'wo'")?;
+    let hit = Hit::new(&wavelengths).with_thickness_scale(scale);
+    let spectrum = |f: &[f64]| {
+        if map.contains_key("wavelengths_nm") {
+            Value::from(f.to_vec())
+        } else {
+            Value::from(f[0])
+        }
+    };
+    let mut f = vec![0.0; wavelengths.len()];
+    match (vec3("wi")?, vec3("u")?) {
+        (Some(wi), None) => {
+            bsdf.eval(&hit, wo, wi, &mut f);
+            let pdf = bsdf.pdf(&hit, wo, wi);
+            Ok(format!(
+                "{{\"f\":{},\"pdf\":{}}}",
+                spectrum(&f),
+                Value::from(pdf)
+            ))
+        }
+        (None, Some(u)) => {
+            if let Some(x) = u.iter().find(|x| !(0.0..1.0).contains(*x)) {
+                return Err(format!("u: {x} is outside [0, 1)"));
+            }
+            Ok(match bsdf.sample(&hit, wo, u, &mut f) {
+                None => "{\"sample\":null}".to_string(),
+                Some(s) => format!(
+                    "{{\"wi\":{},\"f\":{},\"pdf\":{},\"delta\":{}}}",
+                    Value::from(s.wi.to_vec()),
+                    spectrum(&f),
+                    Value::from(s.pdf),
+                    s.is_delta()
+                ),
+            })
+        }
+        (Some(_), Some(_)) => Err("give wi (eval) or u (sample), not both".into()),
+        (None, None) => Err("missing field 'wi' (eval) or 'u' (sample)".into()),
+    }
+}
