@@ -16,6 +16,13 @@
 //! multi-threaded lines add `cpu_busy` (process CPU time / wall time: 2 means both cores were
 //! ours) and `samples_per_cpu_s` (samples per CPU-second summed over threads: equal to the
 //! single-threaded CPU rate when threading costs nothing).
+//!
+//! Per-hit workloads (one core): `teapot-hero4-random` and `pairs-random` (the prepared
+//! coating), and the BSDFs of `multifilm::bsdf` on the Teapot with the library's measured Ag and
+//! Al (`bsdf-smooth-hero4`, and `bsdf-microfacet-hero4` / `bsdf-he-torrance-hero4` once those
+//! models exist): 10⁶ hits, each a random ωo (cos θ uniform in [0, 1), φ uniform), random sample
+//! numbers, a random ωi for `eval` and a hero set of 4 (λ₀ uniform in 360–830 nm, then +117.5 nm
+//! wrapped); `ns_per_hit` for `sample`, `eval` and `eval+sample`.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -329,6 +336,7 @@ fn main() {
         }
     }
     per_hit(only.as_deref(), runs, min_s);
+    bsdf_hits(only.as_deref(), runs, min_s);
 }
 
 /// 10⁶ random hits on the Teapot (measured Ag and Al): each a random cos θ and a hero set of 4
@@ -445,5 +453,111 @@ fn per_hit(only: Option<&str>, runs: usize, min_s: f64) {
             min_s,
         );
         hit_line(name, "f32", "full", "samples_per_s", HITS as f64, t);
+    }
+}
+
+/// One BSDF hit of the `bsdf-*-hero4` workloads.
+struct BsdfHit {
+    wo: [f64; 3],
+    wi: [f64; 3],
+    u: [f64; 3],
+    hero: [f64; 4],
+}
+
+fn upper_hemisphere(rng: &mut ChaCha8Rng) -> [f64; 3] {
+    let z: f64 = rng.gen_range(0.0..1.0);
+    let phi = rng.gen_range(0.0..std::f64::consts::TAU);
+    let s = (1.0 - z * z).sqrt();
+    [s * phi.cos(), s * phi.sin(), z]
+}
+
+/// The BSDF models timed per hit, by workload name (a model is one line here).
+fn bsdf_models() -> Vec<(&'static str, Box<dyn multifilm::bsdf::Bsdf>)> {
+    use multifilm::bsdf::smooth::SmoothFilm;
+    let teapot = multifilm::paper::teapot().unwrap();
+    vec![
+        (
+            "bsdf-smooth-hero4",
+            Box::new(SmoothFilm::new(&teapot).unwrap()),
+        ),
+        // ("bsdf-microfacet-hero4", Box::new(MicrofacetFilm::new(&teapot, 0.3).unwrap())),
+        // ("bsdf-he-torrance-hero4", Box::new(HeTorranceFilm::new(&paper::roughened(teapot)?, fast)?)),
+    ]
+}
+
+fn bsdf_hits(only: Option<&str>, runs: usize, min_s: f64) {
+    use multifilm::bsdf::Hit;
+    let wanted = |name: &str| only.is_none_or(|o| name.starts_with(o));
+    let models = bsdf_models();
+    if !models.iter().any(|(name, _)| wanted(name)) {
+        return;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let hits: Vec<BsdfHit> = (0..HITS)
+        .map(|_| {
+            let l0 = rng.gen_range(360.0..830.0);
+            BsdfHit {
+                wo: upper_hemisphere(&mut rng),
+                wi: upper_hemisphere(&mut rng),
+                u: [rng.r#gen(), rng.r#gen(), rng.r#gen()],
+                hero: core::array::from_fn(|k| 360.0 + (l0 - 360.0 + k as f64 * 117.5) % 470.0),
+            }
+        })
+        .collect();
+    let (runs, min_s) = (runs.min(5), min_s.min(0.05));
+    for (name, bsdf) in &models {
+        if !wanted(name) {
+            continue;
+        }
+        let bsdf = bsdf.as_ref();
+        let mut f = [0.0; 4];
+        let sample = || {
+            let mut f = [0.0; 4];
+            for h in &hits {
+                let s = bsdf.sample(&Hit::new(&h.hero), black_box(h.wo), h.u, &mut f);
+                black_box((&s, &f));
+            }
+        };
+        hit_line(
+            name,
+            "f64",
+            "sample",
+            "ns_per_hit",
+            HITS as f64,
+            time(sample, runs, min_s),
+        );
+        let eval = || {
+            let mut f = [0.0; 4];
+            for h in &hits {
+                let hit = Hit::new(&h.hero);
+                bsdf.eval(&hit, black_box(h.wo), h.wi, &mut f);
+                black_box((bsdf.pdf(&hit, h.wo, h.wi), &f));
+            }
+        };
+        hit_line(
+            name,
+            "f64",
+            "eval",
+            "ns_per_hit",
+            HITS as f64,
+            time(eval, runs, min_s),
+        );
+        let both = || {
+            for h in &hits {
+                let hit = Hit::new(&h.hero);
+                bsdf.eval(&hit, black_box(h.wo), h.wi, &mut f);
+                black_box((bsdf.pdf(&hit, h.wo, h.wi), &f));
+                let s = bsdf.sample(&hit, h.wo, h.u, &mut f);
+                black_box((&s, &f));
+            }
+        };
+        hit_line(
+            name,
+            "f64",
+            "eval+sample",
+            "ns_per_hit",
+            HITS as f64,
+            time(both, runs, min_s),
+        );
     }
 }
