@@ -1,6 +1,9 @@
 //! The microfacet film (`multifilm::bsdf::microfacet`, issue 14): reciprocity, eval/sample/pdf
 //! agreement, the sampler's goodness of fit, the white furnace, the Fresnel sources and no NaN.
 
+mod common;
+
+use common::bsdf::{CASE_ANGLES_DEG, Chi2Config, agreement, chi2, furnace, sidak_alpha, sweep};
 use multifilm::bsdf::microfacet::{FresnelSource, MAX_ALPHA, MIN_ALPHA, MicrofacetFilm};
 use multifilm::bsdf::{Bsdf, Hit, Vec3, unit};
 use multifilm::library::from_name;
@@ -60,10 +63,6 @@ fn random_direction(rng: &mut ChaCha8Rng) -> Vec3 {
 fn random_upper(rng: &mut ChaCha8Rng) -> Vec3 {
     let w = random_direction(rng);
     [w[0], w[1], w[2].abs()]
-}
-
-fn u3(rng: &mut ChaCha8Rng) -> [f64; 3] {
-    [rng.r#gen(), rng.r#gen(), rng.r#gen()]
 }
 
 #[test]
@@ -167,36 +166,22 @@ fn below_the_horizon_and_degenerate_inputs_give_zero() {
 
 #[test]
 fn sample_f_and_pdf_agree_with_eval_and_pdf() {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
     for (name, stack) in stacks() {
         for alpha in [0.05, 0.3, 0.8] {
             for ms in [false, true] {
                 let bsdf = MicrofacetFilm::new(&stack, alpha)
                     .unwrap()
                     .with_multiple_scattering(ms);
-                let mut drawn = 0;
-                for _ in 0..500 {
-                    let wo = random_upper(&mut rng);
-                    let hit = Hit::new(&HERO).with_thickness_scale(rng.gen_range(0.8..1.2));
-                    let (mut f, mut g) = ([0.0; 4], [0.0; 4]);
-                    let Some(s) = bsdf.sample(&hit, wo, u3(&mut rng), &mut f) else {
-                        continue;
-                    };
-                    drawn += 1;
-                    assert!(!s.is_delta());
-                    assert!((unit(s.wi).unwrap()[2] - s.wi[2]).abs() < 1e-15);
-                    bsdf.eval(&hit, wo, s.wi, &mut g);
-                    let p = bsdf.pdf(&hit, wo, s.wi);
+                for (i, &theta) in CASE_ANGLES_DEG.iter().enumerate() {
+                    let hit = Hit::new(&HERO).with_thickness_scale(0.9);
+                    let a = agreement(&bsdf, &hit, direction(theta, 30.0), 400, i as u64, 1e-12);
+                    assert!(a.checked > 100, "{name} {alpha} {theta}: {a:?}");
+                    assert_eq!(a.delta_samples, 0);
                     assert!(
-                        (s.pdf - p).abs() <= 1e-12 * p,
-                        "{name} {alpha}: {} {p}",
-                        s.pdf
+                        a.max_f_error <= 1e-12 && a.max_pdf_error <= 1e-12,
+                        "{name} {alpha} {ms} {theta}: {a:?}"
                     );
-                    for k in 0..4 {
-                        assert!((f[k] - g[k]).abs() <= 1e-12 * g[k], "{name} {alpha}");
-                    }
                 }
-                assert!(drawn > 250, "{name} {alpha}: {drawn} of 500 drawn");
             }
         }
     }
@@ -267,31 +252,6 @@ fn eval_is_the_ggx_formula_with_the_film_reflectance() {
     }
 }
 
-/// The white-furnace estimate with the sampler's own estimator: the mean of f·cos θi/pdf per
-/// wavelength and its standard error, over `n` samples at ωo.
-fn furnace(bsdf: &MicrofacetFilm, wo: Vec3, n: usize, seed: u64) -> ([f64; 4], [f64; 4]) {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (mut s1, mut s2) = ([0.0; 4], [0.0; 4]);
-    let hit = Hit::new(&HERO);
-    let mut f = [0.0; 4];
-    for _ in 0..n {
-        if let Some(s) = bsdf.sample(&hit, wo, u3(&mut rng), &mut f) {
-            for k in 0..4 {
-                let w = f[k] * s.wi[2] / s.pdf;
-                s1[k] += w;
-                s2[k] += w * w;
-            }
-        }
-    }
-    let nf = n as f64;
-    let mean = s1.map(|s| s / nf);
-    let mut err = [0.0; 4];
-    for k in 0..4 {
-        err[k] = ((s2[k] / nf - mean[k] * mean[k]).max(0.0) / nf).sqrt();
-    }
-    (mean, err)
-}
-
 #[test]
 fn white_furnace_single_scattering_is_at_most_one_and_equals_the_albedo() {
     let stack = furnace_stack();
@@ -299,22 +259,15 @@ fn white_furnace_single_scattering_is_at_most_one_and_equals_the_albedo() {
         let bsdf = MicrofacetFilm::new(&stack, alpha).unwrap();
         for theta in [0.0, 45.0, 75.0, 85.0] {
             let wo = direction(theta, 20.0);
-            let (mean, err) = furnace(&bsdf, wo, 40_000, 3);
+            let e = furnace(&bsdf, &Hit::new(&HERO), wo, 40_000, 3, &|_| 1.0);
             let albedo = bsdf.white_albedo(wo[2]);
-            for k in 0..4 {
-                assert!(
-                    mean[k] <= 1.0 + 4.0 * err[k],
-                    "{alpha} {theta}: {}",
-                    mean[k]
-                );
-                // F = 1 − O(1e-11) here: the estimate is the white albedo E(μo).
-                assert!(
-                    (mean[k] - albedo).abs() <= 4.0 * err[k] + 2e-4,
-                    "{alpha} {theta}: {} ± {} against E = {albedo}",
-                    mean[k],
-                    err[k]
-                );
-            }
+            assert!(e.mean <= 1.0 + 4.0 * e.std_error, "{alpha} {theta}: {e:?}");
+            // F = 1 − O(1e-11) here: the estimate is the white albedo E(μo), the loss 1 − E
+            // of docs/bsdf.md's table (examples/microfacet_furnace.rs).
+            assert!(
+                (e.mean - albedo).abs() <= 4.0 * e.std_error + 2e-4,
+                "{alpha} {theta}: {e:?} against E = {albedo}"
+            );
         }
     }
 }
@@ -329,15 +282,13 @@ fn white_furnace_with_multiple_scattering_is_one() {
         assert!(bsdf.multiple_scattering());
         for theta in [0.0, 45.0, 75.0, 85.0] {
             let wo = direction(theta, 20.0);
-            let (mean, err) = furnace(&bsdf, wo, 40_000, 5);
-            for k in 0..4 {
-                assert!(
-                    (mean[k] - 1.0).abs() <= 4.0 * err[k] + 5e-3,
-                    "{alpha} {theta}: {} ± {}",
-                    mean[k],
-                    err[k]
-                );
-            }
+            let e = furnace(&bsdf, &Hit::new(&HERO), wo, 40_000, 5, &|_| 1.0);
+            // The albedo table's interpolation and quadrature leave a few 1e-4 (the table in
+            // docs/bsdf.md is within 2σ of 1 everywhere).
+            assert!(
+                (e.mean - 1.0).abs() <= 4.0 * e.std_error + 2e-3,
+                "{alpha} {theta}: {e:?}"
+            );
         }
     }
 }
@@ -486,4 +437,120 @@ fn no_nan_on_random_grazing_and_below_horizon_inputs() {
             }
         }
     }
+}
+
+#[test]
+fn the_shared_sweep_finds_no_nan() {
+    for (name, stack) in stacks() {
+        for alpha in [MIN_ALPHA, 0.3, MAX_ALPHA] {
+            for ms in [false, true] {
+                let bsdf = MicrofacetFilm::new(&stack, alpha)
+                    .unwrap()
+                    .with_multiple_scattering(ms);
+                let r = sweep(&bsdf, 20_000, 11);
+                assert_eq!(r.violations, 0, "{name} {alpha} {ms}: {:?}", r.first);
+            }
+        }
+    }
+}
+
+/// One chi-square case list: every (stack, α, multiple scattering, ωo) with `samples` samples;
+/// the p-values against 0.01 with a Šidák correction over all cases.
+fn chi2_cases(stacks: &[(&str, Stack)], alphas: &[f64], samples: usize) {
+    let mut cases = Vec::new();
+    for (name, stack) in stacks {
+        for &alpha in alphas {
+            for ms in [false, true] {
+                let bsdf = MicrofacetFilm::new(stack, alpha)
+                    .unwrap()
+                    .with_multiple_scattering(ms);
+                for &theta in &CASE_ANGLES_DEG {
+                    cases.push((*name, alpha, ms, theta, bsdf.clone()));
+                }
+            }
+        }
+    }
+    let level = sidak_alpha(0.01, cases.len());
+    let mut cfg = Chi2Config::new(samples);
+    let mut worst = (1.0, String::new());
+    for (i, (name, alpha, ms, theta, bsdf)) in cases.iter().enumerate() {
+        // The narrow lobes get finer cos θ bins.
+        cfg.cos_bins = if *alpha < 0.15 { 160 } else { 40 };
+        cfg.seed = 0xc412 + i as u64;
+        let r = chi2(bsdf, &Hit::new(&HERO), direction(*theta, 30.0), &cfg);
+        let what = format!(
+            "{name} α {alpha} ms {ms} θo {theta}°: p {:.3e} {r:?}",
+            r.p_value
+        );
+        assert!(r.passes(level), "{what}");
+        assert!(r.none < samples / 2 || *theta > 70.0, "{what}");
+        if r.p_value < worst.0 {
+            worst = (r.p_value, what);
+        }
+    }
+    println!(
+        "{} cases, per-case level {level:.2e}; smallest p-value: {}",
+        cases.len(),
+        worst.1
+    );
+}
+
+#[test]
+fn chi_square_of_the_sampler_small() {
+    // The pdf and the sampler do not depend on the film (only F does): one stack in CI.
+    chi2_cases(&stacks()[..1], &[0.05, 0.2, 0.5, 0.8], 20_000);
+}
+
+/// `cargo test --release --all-features --test bsdf_microfacet -- --ignored`
+#[test]
+#[ignore = "10^6 samples per case (release mode, about a minute)"]
+fn chi_square_of_the_sampler_large() {
+    chi2_cases(&stacks(), &[0.05, 0.1, 0.3, 0.5, 0.8], 1_000_000);
+}
+
+/// The chi-square has power here: a sampler of α = 0.3 judged against the pdf of α = 0.33.
+#[test]
+fn chi_square_rejects_a_slightly_wrong_roughness() {
+    struct Mismatch(MicrofacetFilm, MicrofacetFilm);
+    impl Bsdf for Mismatch {
+        fn eval(&self, hit: &Hit<'_>, wo: Vec3, wi: Vec3, f: &mut [f64]) {
+            self.1.eval(hit, wo, wi, f)
+        }
+        fn pdf(&self, hit: &Hit<'_>, wo: Vec3, wi: Vec3) -> f64 {
+            self.1.pdf(hit, wo, wi)
+        }
+        fn sample(
+            &self,
+            hit: &Hit<'_>,
+            wo: Vec3,
+            u: [f64; 3],
+            f: &mut [f64],
+        ) -> Option<multifilm::bsdf::Sample> {
+            self.0.sample(hit, wo, u, f)
+        }
+        fn deltas(
+            &self,
+            hit: &Hit<'_>,
+            wo: Vec3,
+            r: &mut [f64],
+            t: &mut [f64],
+        ) -> multifilm::bsdf::DeltaDirections {
+            self.1.deltas(hit, wo, r, t)
+        }
+        fn range_nm(&self) -> (f64, f64) {
+            self.1.range_nm()
+        }
+    }
+    let stack = furnace_stack();
+    let wrong = Mismatch(
+        MicrofacetFilm::new(&stack, 0.3).unwrap(),
+        MicrofacetFilm::new(&stack, 0.33).unwrap(),
+    );
+    let r = chi2(
+        &wrong,
+        &Hit::new(&HERO),
+        direction(40.0, 0.0),
+        &Chi2Config::new(100_000),
+    );
+    assert!(r.p_value < 1e-6, "{r:?}");
 }
