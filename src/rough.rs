@@ -73,6 +73,7 @@
 //!   φ = 0). Results are finite and ≥ 0 for every valid stack and every input.
 
 pub mod albedo;
+pub mod fast;
 pub mod he_torrance;
 mod special;
 
@@ -386,6 +387,34 @@ impl RoughSample {
         if seed == 0.0 {
             return DiffuseTerms::default();
         }
+        self.diffuse_product(&light, &view, (ml, mi), (tl, ti), seed)
+    }
+
+    /// The boundary product of k_d in the reciprocal form without the He–Torrance seed (Eq. 16
+    /// with η_d² = 1): per polarization, Φ(l)·Φ(v) of the factorisation k_d = η_d²·½Σ Φ(l)Φ(v)
+    /// (`bsdf::he_torrance`); 0 if either direction is evanescent in medium N.
+    pub(crate) fn reciprocal_product(&self, cos_light: f64, cos_view: f64) -> Polarized<f64> {
+        let light = self.direction(cos_light);
+        let view = self.direction(cos_view);
+        let (Some(ml), Some(mi)) = (self.in_medium_n(&light), self.in_medium_n(&view)) else {
+            return Polarized::both(0.0);
+        };
+        let tl = self.interface.terms(ml.0, ml.1);
+        let ti = self.interface.terms(mi.0, mi.1);
+        self.diffuse_product(&light, &view, (ml, mi), (tl, ti), 1.0)
+            .reciprocal
+    }
+
+    /// The diffuse product of Eq. 16 from the seed η_d² (see [`RoughSample::diffuse_terms`]).
+    fn diffuse_product(
+        &self,
+        light: &Incidence<f64>,
+        view: &Incidence<f64>,
+        (ml, mi): ((f64, f64), (f64, f64)),
+        (tl, ti): (he_torrance::DirectionTerms, he_torrance::DirectionTerms),
+        seed: f64,
+    ) -> DiffuseTerms {
+        let (light, view) = (*light, *view);
         let atten = (
             self.interface.specular_attenuation_terms(ml.0, tl),
             self.interface.specular_attenuation_terms(mi.0, ti),

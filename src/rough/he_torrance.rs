@@ -525,9 +525,28 @@ const STRIDE_FROM_WIDTH: f64 = 48.0;
 /// # Edge cases
 /// 0 for g ≤ 0 or non-finite g or A; 0 when the peak term is below 1e-340 (it underflows).
 pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
+    match series_parts(g, a, -800.0) {
+        Some((ln_peak, sum, stride)) if sum > 0.0 => (ln_peak.exp() * sum) * stride,
+        _ => 0.0,
+    }
+}
+
+/// ln of [`directional_diffuse_series`] without its underflow to 0 (−∞ for invalid g or A): what
+/// a table of the series stores (`rough::fast`).
+pub(crate) fn ln_directional_diffuse_series(g: f64, a: f64) -> f64 {
+    match series_parts(g, a, f64::NEG_INFINITY) {
+        Some((ln_peak, sum, stride)) => ln_peak + (sum * stride).ln(),
+        None => f64::NEG_INFINITY,
+    }
+}
+
+/// The series as (ln of its peak term, the sum relative to the peak term, the stride that
+/// multiplies it), `None` for invalid g or A (see [`directional_diffuse_series`]); the sum is not
+/// formed (0) when the peak's log is below `min_ln_peak`.
+fn series_parts(g: f64, a: f64, min_ln_peak: f64) -> Option<(f64, f64, f64)> {
     let valid = g > 0.0 && g.is_finite() && a >= 0.0 && a.is_finite();
     if !valid {
-        return 0.0;
+        return None;
     }
     let peak = series_peak(g.ln(), a);
     let ln_term = |m: u64| {
@@ -535,8 +554,8 @@ pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
         ln_poisson_weight(m, g) - mf.ln() - a / mf
     };
     let ln_peak = ln_term(peak);
-    if ln_peak < -800.0 {
-        return 0.0;
+    if ln_peak < min_ln_peak {
+        return Some((ln_peak, 0.0, 1.0));
     }
     let p = peak as f64;
     // −(ln t)'' ≈ 1/(p + ½) − 1/p² + 2A/p³ (the first two from ln m! and ln m).
@@ -549,9 +568,9 @@ pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
     };
     if width >= STRIDE_FROM_WIDTH {
         let h = (width / 6.0).floor() as u64;
-        return (ln_peak.exp() * strided_sum(peak, h, ln_peak, ln_term)) * h as f64;
+        return Some((ln_peak, strided_sum(peak, h, ln_peak, ln_term), h as f64));
     }
-    ln_peak.exp() * ratio_sum(g, a, p)
+    Some((ln_peak, ratio_sum(g, a, p), 1.0))
 }
 
 /// The index m ≥ 1 of the series' largest term: the first m where ln(t_{m+1}/t_m) =

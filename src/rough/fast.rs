@@ -1,0 +1,640 @@
+//! Tabulated rough-film terms for per-hit evaluation (issue 14): the He–Torrance seed of k_d
+//! (Eq. 15) without its erfc, z₀ root and D series per hit, and the film's factors of the
+//! reciprocal k_d (Eq. 16) and k_r (Eqs. 9–10) over (cos θ₀, λ).
+//!
+//! # What is tabulated, and why it factorises
+//! In the reciprocal form the diffuse BRDF is, per polarization, a product of the seed and one
+//! factor per direction (`DiffuseProduct::boundary` in the rough module): k_d(l, v, φ, λ) =
+//! η_d²(l, v, φ, λ) · ½ Σ_{s,p} Φ_pol(l, λ) Φ_pol(v, λ), with η_d² = ρ_dd + ρ_ud. Φ carries all
+//! the interference (and the specular seeds S1·e^{−g/2} of Eq. 9 inside the denominators); the
+//! seed carries none. [`FilmFactors`] tabulates Φ_s, Φ_p and k_r on a grid over cos θ₀ and λ
+//! (4-point Lagrange interpolation in both, for one set of thicknesses). [`FastSeed`] evaluates
+//! ρ_dd = |F(θ_b)|²·G·S·D/(π c_l c_i) (He et al. 1991, as in [`super::HeTorrance`]) from
+//! - S1 and erfc(a), a = τ cot θ/(2σ₀), on a grid over a (the λ-independent direction terms);
+//! - σ/σ₀ = 1/√(1 + u²), u the root of u e^{u²/2} = b, on a grid over ln b (the z₀ equation);
+//! - ln D(g, A) on a grid over (ln g, √A), 4×4-point Lagrange (the series, the costly part);
+//! - the substrate's Fresnel reflectance at θ_b on a grid over (cos θ_b, λ);
+//! - n₀ and n_N at the wavelength nodes (linear in λ; exact for constant indices).
+//!
+//! Outside its grids (g below e^−30, A beyond the largest √A a direction pair reaches at the
+//! shortest wavelength, b beyond e^40 within ~1e-15° of grazing) the seed is evaluated exactly.
+//! The error of both against the exact model is measured in `tests/bsdf_he_torrance.rs` and
+//! stated in `docs/bsdf.md` ("Rough film").
+//!
+//! # Edge cases
+//! As [`super::RoughSample`]: a direction evanescent in medium N gives k_d = 0; cosines are
+//! clamped to [0, 1] (NaN counts as grazing), cos φ to [−1, 1] (NaN as 1); wavelengths are clamped
+//! to the prepared range (NaN as its start). Every output is finite and ≥ 0.
+
+#[cfg(not(feature = "std"))]
+use crate::float::FloatFuncs;
+use crate::prelude::*;
+use core::f64::consts::PI;
+
+use super::RoughSample;
+use super::he_torrance::{
+    azimuth_cos, directional_diffuse_series, hxy2_of, ln_directional_diffuse_series, smith_lambda,
+    unit_cos, z0_ratio,
+};
+use super::special::erfc;
+use crate::error::{Error, Result};
+use crate::{Polarized, Stack};
+
+/// √(π/2).
+const SQRT_FRAC_PI_2: f64 = 1.253_314_137_315_500_3;
+
+/// Above this a = τ cot θ/(2σ₀), S1 = 1 and erfc(a) = 0 to rounding (erfc(6) = 2e-17).
+const A_MAX: f64 = 6.0;
+/// Nodes of the direction table over a ∈ [0, A_MAX].
+const A_NODES: usize = 2049;
+/// The z₀ table's range of ln b (beyond: u ≈ b below, the exact root above).
+const LN_B_RANGE: (f64, f64) = (-20.0, 40.0);
+/// Nodes of the z₀ table.
+const LN_B_NODES: usize = 2401;
+/// Below ln g = −30 the series is evaluated exactly.
+const LN_G_MIN: f64 = -25.0;
+/// Node spacing of the series table in ln g.
+const LN_G_STEP: f64 = 0.06;
+/// Node spacing of the series table in √A (at most [`SQRT_A_MAX_NODES`] nodes).
+const SQRT_A_STEP: f64 = 0.03;
+/// The most nodes of the series table along √A.
+const SQRT_A_MAX_NODES: usize = 2048;
+/// Nodes of the Fresnel table over cos θ_b.
+const FRESNEL_COS_NODES: usize = 129;
+/// The factor table's cos θ₀ axis: two uniform blocks, a fine one toward grazing (where the
+/// top boundary's reflection from inside medium 1 approaches 1 and Φ_p peaks) and the main one.
+const FACTOR_GRAZING_END: f64 = 0.0625;
+/// Nodes of the grazing block over cos θ₀ ∈ [0, FACTOR_GRAZING_END].
+const FACTOR_GRAZING_NODES: usize = 65;
+/// Nodes of the main block over cos θ₀ ∈ [FACTOR_GRAZING_END, 1].
+const FACTOR_MAIN_NODES: usize = 241;
+/// Wavelength spacing (nm) of the λ grids, at most.
+pub const WAVELENGTH_STEP_NM: f64 = 0.5;
+
+/// A uniform axis x₀ + i·h, i = 0..n.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Axis {
+    x0: f64,
+    h: f64,
+    n: usize,
+}
+
+impl Axis {
+    /// `n ≥ 4` nodes from `x0` to `x1`.
+    fn new(x0: f64, x1: f64, n: usize) -> Self {
+        let n = n.max(4);
+        Self {
+            x0,
+            h: (x1 - x0) / (n - 1) as f64,
+            n,
+        }
+    }
+
+    fn node(&self, i: usize) -> f64 {
+        self.x0 + self.h * i as f64
+    }
+
+    fn end(&self) -> f64 {
+        self.node(self.n - 1)
+    }
+
+    /// The first of the 4 nodes around x (clamped to the axis) and their Lagrange weights.
+    #[inline(always)]
+    fn cubic(&self, x: f64) -> (usize, [f64; 4]) {
+        let u = if self.h > 0.0 {
+            (x - self.x0) / self.h
+        } else {
+            0.0
+        };
+        let u = if u > 0.0 {
+            u.min((self.n - 1) as f64)
+        } else {
+            0.0
+        };
+        let base = (u as usize).clamp(1, self.n - 3);
+        let t = u - base as f64;
+        let (tm, t1, t2) = (t + 1.0, t - 1.0, t - 2.0);
+        let w = [
+            -t * t1 * t2 * (1.0 / 6.0),
+            tm * t1 * t2 * 0.5,
+            -tm * t * t2 * 0.5,
+            tm * t * t1 * (1.0 / 6.0),
+        ];
+        (base - 1, w)
+    }
+
+    /// The node at or below x (clamped) and the linear weights of it and the next.
+    #[inline(always)]
+    fn linear(&self, x: f64) -> (usize, [f64; 2]) {
+        let u = if self.h > 0.0 {
+            (x - self.x0) / self.h
+        } else {
+            0.0
+        };
+        let u = if u > 0.0 {
+            u.min((self.n - 1) as f64)
+        } else {
+            0.0
+        };
+        let i = (u as usize).min(self.n - 2);
+        let t = u - i as f64;
+        (i, [1.0 - t, t])
+    }
+}
+
+/// The wavelength grid of a prepared range: uniform in λ, nodes at most [`WAVELENGTH_STEP_NM`]
+/// apart (on whole multiples of it from the range's start, so that a range with whole-nm ends
+/// has nodes on the measured materials' data nodes, where their linear interpolation kinks).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Wavelengths {
+    axis: Axis,
+    range_nm: (f64, f64),
+}
+
+impl Wavelengths {
+    pub(crate) fn new((lo, hi): (f64, f64)) -> Self {
+        let n = (((hi - lo) / WAVELENGTH_STEP_NM).ceil() as usize + 1).max(4);
+        Self {
+            axis: Axis::new(lo, hi, n),
+            range_nm: (lo, hi),
+        }
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.axis.n
+    }
+
+    /// The wavelength of node i (inside the range).
+    pub(crate) fn node_nm(&self, i: usize) -> f64 {
+        clamp_wavelength(self.axis.node(i), self.range_nm)
+    }
+
+    #[inline(always)]
+    fn cubic(&self, wavelength_nm: f64) -> (usize, [f64; 4]) {
+        self.axis
+            .cubic(clamp_wavelength(wavelength_nm, self.range_nm))
+    }
+
+    #[inline(always)]
+    fn linear(&self, wavelength_nm: f64) -> (usize, [f64; 2]) {
+        self.axis
+            .linear(clamp_wavelength(wavelength_nm, self.range_nm))
+    }
+}
+
+/// `x` clamped to the prepared range, NaN as its start.
+#[inline]
+pub(crate) fn clamp_wavelength(x: f64, (lo, hi): (f64, f64)) -> f64 {
+    if x >= lo { x.min(hi) } else { lo }
+}
+
+/// The stack's roughness parameters (σ₀ = 0 without one): (σ₀, τ, ρ_ud = a/π).
+pub(crate) fn roughness_of(stack: &Stack) -> (f64, f64, f64) {
+    stack.roughness().map_or((0.0, 1.0, 0.0), |r| {
+        (
+            r.rms_height_nm,
+            r.correlation_length_nm,
+            r.uniform_diffuse_albedo / PI,
+        )
+    })
+}
+
+/// The stack sampled on the λ grid (the errors of [`RoughSample::from_stack`] at the first node
+/// that fails), with n₀ at each node.
+pub(crate) fn samples_on(stack: &Stack, axis: &Wavelengths) -> Result<Vec<(RoughSample, f64)>> {
+    (0..axis.len())
+        .map(|i| {
+            let w = axis.node_nm(i);
+            let s = RoughSample::from_stack(stack, w)?;
+            let n0 = stack.ambient().index_at(w)?.re;
+            Ok((s, n0))
+        })
+        .collect()
+}
+
+/// Φ_s, Φ_p (the per-direction factors of the reciprocal k_d) and k_r of a rough stack over
+/// (cos θ₀, λ), for the stack's own thicknesses (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FilmFactors {
+    cos: CosAxis,
+    lambda: Wavelengths,
+    /// [Φ_s, Φ_p, k_r, 0] per node, λ-major.
+    values: Vec<[f64; 4]>,
+}
+
+impl FilmFactors {
+    /// The factors of `stack` over `range_nm`.
+    ///
+    /// # Errors
+    /// As [`RoughSample::from_stack`] at the first wavelength node that fails.
+    pub fn new(stack: &Stack, range_nm: (f64, f64)) -> Result<Self> {
+        let lambda = Wavelengths::new(range_nm);
+        Self::from_samples(&samples_on(stack, &lambda)?, lambda)
+    }
+
+    pub(crate) fn from_samples(
+        samples: &[(RoughSample, f64)],
+        lambda: Wavelengths,
+    ) -> Result<Self> {
+        let cos = CosAxis {
+            grazing: Axis::new(0.0, FACTOR_GRAZING_END, FACTOR_GRAZING_NODES),
+            main: Axis::new(FACTOR_GRAZING_END, 1.0, FACTOR_MAIN_NODES),
+        };
+        let mut values = Vec::with_capacity(cos.n() * lambda.len());
+        for (s, _) in samples {
+            for i in 0..cos.n() {
+                let c = cos.node(i);
+                let p = s.reciprocal_product(c, c);
+                values.push([p.s.max(0.0).sqrt(), p.p.max(0.0).sqrt(), s.kr(c), 0.0]);
+            }
+        }
+        if values.iter().flatten().any(|x| !x.is_finite()) {
+            return Err(Error::InvalidParameter {
+                what: "rough film factors".into(),
+                reason: "a tabulated factor is not finite".into(),
+            });
+        }
+        Ok(Self {
+            cos,
+            lambda,
+            values,
+        })
+    }
+
+    /// The cos θ₀ weights of a direction (pass to [`FilmFactors::at`]).
+    #[inline(always)]
+    pub(crate) fn cos_weights(&self, cos_theta: f64) -> (usize, [f64; 4]) {
+        self.cos.cubic(unit_cos(cos_theta))
+    }
+
+    /// The λ weights of a wavelength.
+    #[inline(always)]
+    pub(crate) fn lambda_weights(&self, wavelength_nm: f64) -> (usize, [f64; 4]) {
+        self.lambda.cubic(wavelength_nm)
+    }
+
+    /// [Φ_s, Φ_p, k_r] at the weights of a direction and a wavelength.
+    #[inline(always)]
+    pub(crate) fn at(&self, (ic, wc): (usize, [f64; 4]), (il, wl): (usize, [f64; 4])) -> [f64; 3] {
+        let mut acc = [0.0; 4];
+        for (a, &wa) in wl.iter().enumerate() {
+            let row = &self.values[(il + a) * self.cos.n() + ic..][..4];
+            let mut r = [0.0; 4];
+            for (b, &wb) in wc.iter().enumerate() {
+                for k in 0..4 {
+                    r[k] += wb * row[b][k];
+                }
+            }
+            for k in 0..4 {
+                acc[k] += wa * r[k];
+            }
+        }
+        [acc[0].max(0.0), acc[1].max(0.0), acc[2].clamp(0.0, 1.0)]
+    }
+
+    /// (Φ per polarization, k_r) at cos θ₀ and λ.
+    pub fn factors(&self, cos_theta: f64, wavelength_nm: f64) -> (Polarized<f64>, f64) {
+        let v = self.at(
+            self.cos_weights(cos_theta),
+            self.lambda_weights(wavelength_nm),
+        );
+        (Polarized { s: v[0], p: v[1] }, v[2])
+    }
+}
+
+/// Two uniform blocks of cos θ₀ nodes side by side (see [`FACTOR_GRAZING_END`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CosAxis {
+    grazing: Axis,
+    main: Axis,
+}
+
+impl CosAxis {
+    fn n(&self) -> usize {
+        self.grazing.n + self.main.n
+    }
+
+    fn node(&self, i: usize) -> f64 {
+        if i < self.grazing.n {
+            self.grazing.node(i)
+        } else {
+            self.main.node(i - self.grazing.n)
+        }
+    }
+
+    /// The first of 4 nodes in one block and their weights.
+    #[inline(always)]
+    fn cubic(&self, c: f64) -> (usize, [f64; 4]) {
+        if c < self.main.x0 {
+            self.grazing.cubic(c)
+        } else {
+            let (i, w) = self.main.cubic(c);
+            (i + self.grazing.n, w)
+        }
+    }
+}
+
+/// The per-direction terms of the seed in medium N.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Direction {
+    /// cos and sin in medium N.
+    pub c: f64,
+    pub s: f64,
+    s1: f64,
+    k: f64,
+}
+
+/// The He–Torrance seed η_d² = ρ_dd + ρ_ud (Eq. 15) of a rough stack from tables (see the
+/// module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FastSeed {
+    sigma0: f64,
+    tau: f64,
+    uniform_diffuse: f64,
+    lambda: Wavelengths,
+    /// n₀/n_N and n_N at each λ node.
+    ratio_and_n: Vec<[f64; 2]>,
+    /// n₀/n_N where it is the same at every node.
+    constant_ratio: Option<f64>,
+    /// [S1, erfc] over a.
+    dir_axis: Axis,
+    dir: Vec<[f64; 2]>,
+    /// σ/σ₀ over ln b.
+    z0_axis: Axis,
+    z0: Vec<f64>,
+    /// ln D over (ln g, √A), ln g-major.
+    ln_g: Axis,
+    sqrt_a: Axis,
+    series: Vec<f64>,
+    /// Unpolarized substrate Fresnel reflectance over (cos θ_b, λ), λ-major.
+    fresnel_cos: Axis,
+    fresnel: Vec<f64>,
+}
+
+impl FastSeed {
+    /// The seed of `stack` (σ₀ = 0 without a roughness: then η_d² = 0) over `range_nm`.
+    ///
+    /// # Errors
+    /// As [`RoughSample::from_stack`] at the first wavelength node that fails.
+    pub fn new(stack: &Stack, range_nm: (f64, f64)) -> Result<Self> {
+        let lambda = Wavelengths::new(range_nm);
+        Ok(Self::from_samples(
+            stack,
+            &samples_on(stack, &lambda)?,
+            lambda,
+        ))
+    }
+
+    pub(crate) fn from_samples(
+        stack: &Stack,
+        samples: &[(RoughSample, f64)],
+        lambda: Wavelengths,
+    ) -> Self {
+        let (sigma0, tau, uniform_diffuse) = roughness_of(stack);
+        let ratio_and_n: Vec<[f64; 2]> = samples
+            .iter()
+            .map(|(s, n0)| {
+                let n = s.interface().index_above();
+                [n0 / n, n]
+            })
+            .collect();
+        let first = ratio_and_n[0][0];
+        let constant_ratio = ratio_and_n.iter().all(|r| r[0] == first).then_some(first);
+        let dir_axis = Axis::new(0.0, A_MAX, A_NODES);
+        let dir = (0..dir_axis.n)
+            .map(|i| {
+                let a = dir_axis.node(i);
+                let e = erfc(a);
+                let s1 = if a == 0.0 {
+                    0.0
+                } else {
+                    (1.0 - 0.5 * e) / (smith_lambda(a) + 1.0)
+                };
+                [s1, e]
+            })
+            .collect();
+        let z0_axis = Axis::new(LN_B_RANGE.0, LN_B_RANGE.1, LN_B_NODES);
+        let z0 = (0..z0_axis.n)
+            .map(|i| {
+                let u = z0_ratio(z0_axis.node(i).exp());
+                1.0 / (1.0 + u * u).sqrt()
+            })
+            .collect();
+        // The largest k = 2π n_N/λ over the range bounds g = (kσ h_z)² ≤ (2kσ₀)² and
+        // √A = kτ|h_xy|/2 ≤ kτ.
+        let k_max = samples
+            .iter()
+            .map(|(s, _)| s.interface().wavenumber_per_nm())
+            .fold(0.0, f64::max);
+        let ln_g_max = if sigma0 > 0.0 {
+            (2.0 * k_max * sigma0).powi(2).ln() + 2.0 * LN_G_STEP
+        } else {
+            LN_G_MIN + 4.0 * LN_G_STEP
+        };
+        let ln_g_max = ln_g_max.max(LN_G_MIN + 4.0 * LN_G_STEP);
+        let ln_g = Axis::new(
+            LN_G_MIN,
+            ln_g_max,
+            ((ln_g_max - LN_G_MIN) / LN_G_STEP).ceil() as usize + 1,
+        );
+        let sqrt_a_max = (k_max * tau * 1.000_001).max(4.0 * SQRT_A_STEP);
+        let sqrt_a_nodes = ((sqrt_a_max / SQRT_A_STEP).ceil() as usize + 1).min(SQRT_A_MAX_NODES);
+        let sqrt_a = Axis::new(0.0, sqrt_a_max, sqrt_a_nodes);
+        let mut series = Vec::with_capacity(ln_g.n * sqrt_a.n);
+        for i in 0..ln_g.n {
+            let g = ln_g.node(i).exp();
+            for j in 0..sqrt_a.n {
+                let y = sqrt_a.node(j);
+                series.push(ln_directional_diffuse_series(g, y * y));
+            }
+        }
+        let fresnel_cos = Axis::new(0.0, 1.0, FRESNEL_COS_NODES);
+        let mut fresnel = Vec::with_capacity(fresnel_cos.n * lambda.len());
+        for (s, _) in samples {
+            for i in 0..fresnel_cos.n {
+                fresnel.push(s.interface().fresnel_reflectance(fresnel_cos.node(i)));
+            }
+        }
+        Self {
+            sigma0,
+            tau,
+            uniform_diffuse,
+            lambda,
+            ratio_and_n,
+            constant_ratio,
+            dir_axis,
+            dir,
+            z0_axis,
+            z0,
+            ln_g,
+            sqrt_a,
+            series,
+            fresnel_cos,
+            fresnel,
+        }
+    }
+
+    /// ρ_ud = a/π.
+    pub fn uniform_diffuse(&self) -> f64 {
+        self.uniform_diffuse
+    }
+
+    /// The rms height σ₀ (nm).
+    pub fn rms_height_nm(&self) -> f64 {
+        self.sigma0
+    }
+
+    /// n₀/n_N where it does not depend on λ.
+    pub(crate) fn constant_ratio(&self) -> Option<f64> {
+        self.constant_ratio
+    }
+
+    /// (n₀/n_N, n_N) at a wavelength (clamped to the range).
+    #[inline(always)]
+    pub(crate) fn ratio_and_n(&self, wavelength_nm: f64) -> (f64, f64) {
+        let (i, w) = self.lambda.linear(wavelength_nm);
+        let (a, b) = (self.ratio_and_n[i], self.ratio_and_n[i + 1]);
+        (w[0] * a[0] + w[1] * b[0], w[0] * a[1] + w[1] * b[1])
+    }
+
+    /// The direction terms of an ambient cosine for n₀/n_N = `ratio`, or `None` if the direction
+    /// is evanescent in medium N.
+    #[inline(always)]
+    pub(crate) fn direction(&self, cos_ambient: f64, ratio: f64) -> Option<Direction> {
+        let c0 = unit_cos(cos_ambient);
+        let s = ratio * ((1.0 - c0) * (1.0 + c0)).sqrt();
+        if s > 1.0 {
+            return None;
+        }
+        let c = ((1.0 - s) * (1.0 + s)).sqrt();
+        let (s1, k) = if self.sigma0 == 0.0 || s == 0.0 {
+            (1.0, 0.0)
+        } else if c == 0.0 {
+            (0.0, f64::INFINITY)
+        } else {
+            let a = self.tau * c / (2.0 * self.sigma0 * s);
+            if a >= A_MAX {
+                (1.0, 0.0)
+            } else {
+                let (i, w) = self.dir_axis.cubic(a);
+                let d = &self.dir[i..i + 4];
+                let mut v = [0.0; 2];
+                for (q, &wq) in w.iter().enumerate() {
+                    v[0] += wq * d[q][0];
+                    v[1] += wq * d[q][1];
+                }
+                (v[0].clamp(0.0, 1.0), s / c * v[1].max(0.0))
+            }
+        };
+        Some(Direction { c, s, s1, k })
+    }
+
+    /// σ for a pair of directions (the z₀ equation).
+    #[inline(always)]
+    fn sigma(&self, l: &Direction, v: &Direction) -> f64 {
+        let b = (l.k + v.k) / (4.0 * SQRT_FRAC_PI_2);
+        if b.is_nan() || b <= 0.0 {
+            return self.sigma0;
+        }
+        if b.is_infinite() {
+            return 0.0;
+        }
+        let x = b.ln();
+        let ratio = if x < LN_B_RANGE.0 {
+            1.0 / (1.0 + b * b).sqrt()
+        } else if x > LN_B_RANGE.1 {
+            let u = z0_ratio(b);
+            1.0 / (1.0 + u * u).sqrt()
+        } else {
+            let (i, w) = self.z0_axis.cubic(x);
+            let z = &self.z0[i..i + 4];
+            w[0] * z[0] + w[1] * z[1] + w[2] * z[2] + w[3] * z[3]
+        };
+        self.sigma0 * ratio
+    }
+
+    /// The part of ρ_dd common to all wavelengths for a pair of directions in medium N:
+    /// (σ h_z, τ|h_xy|/2, cos θ_b, G·S1·S1/(π c_l c_i)·τ²/16), or `None` where ρ_dd = 0.
+    #[inline(always)]
+    pub(crate) fn pair(&self, l: &Direction, v: &Direction, cos_azimuth: f64) -> Option<PairTerms> {
+        let hxy2 = hxy2_of(l.s, v.s, l.s - v.s, 1.0 + azimuth_cos(cos_azimuth));
+        let hz = l.c + v.c;
+        let h2 = hxy2 + hz * hz;
+        let cos_b = (0.5 * h2.sqrt()).min(1.0);
+        if self.sigma0 == 0.0 || l.c == 0.0 || v.c == 0.0 {
+            return None;
+        }
+        let sigma = self.sigma(l, v);
+        let geometry = h2 / hz;
+        let front =
+            geometry * geometry * l.s1 * v.s1 / (PI * l.c * v.c) * self.tau * self.tau / 16.0;
+        Some(PairTerms {
+            sigma_hz: sigma * hz,
+            half_tau_hxy: 0.5 * self.tau * hxy2.sqrt(),
+            cos_b,
+            front,
+        })
+    }
+
+    /// ρ_dd at a wavelength from the pair's terms, with k = 2π n_N/λ.
+    #[inline(always)]
+    pub(crate) fn rho_dd(&self, p: &PairTerms, k: f64, wavelength_nm: f64) -> f64 {
+        let x = k * p.sigma_hz;
+        let g = x * x;
+        let y = k * p.half_tau_hxy;
+        if g.is_nan() || g <= 0.0 {
+            return 0.0;
+        }
+        let ln_g = g.ln();
+        let series = if ln_g >= LN_G_MIN && ln_g <= self.ln_g.end() && y <= self.sqrt_a.end() {
+            let (i, wi) = self.ln_g.cubic(ln_g);
+            let (j, wj) = self.sqrt_a.cubic(y);
+            let mut acc = 0.0;
+            for (a, &wa) in wi.iter().enumerate() {
+                let row = &self.series[(i + a) * self.sqrt_a.n + j..][..4];
+                acc += wa * (wj[0] * row[0] + wj[1] * row[1] + wj[2] * row[2] + wj[3] * row[3]);
+            }
+            acc.exp()
+        } else {
+            directional_diffuse_series(g, y * y)
+        };
+        if series.is_nan() || series <= 0.0 {
+            return 0.0;
+        }
+        let (i, wl) = self.lambda.linear(wavelength_nm);
+        let (ic, wc) = self.fresnel_cos.cubic(p.cos_b);
+        let mut f = 0.0;
+        for (a, &wa) in wl.iter().enumerate() {
+            let row = &self.fresnel[(i + a) * self.fresnel_cos.n + ic..][..4];
+            f += wa * (wc[0] * row[0] + wc[1] * row[1] + wc[2] * row[2] + wc[3] * row[3]);
+        }
+        let rho = p.front * k * k * series * f.clamp(0.0, 1.0);
+        if rho.is_finite() { rho.max(0.0) } else { 0.0 }
+    }
+
+    /// η_d²(l, v, φ) = ρ_dd + ρ_ud at one wavelength, for light and view cosines in the ambient
+    /// medium and the cosine of their relative azimuth (0 if either is evanescent in medium N).
+    pub fn seed(&self, cos_light: f64, cos_view: f64, cos_azimuth: f64, wavelength_nm: f64) -> f64 {
+        let (ratio, n) = self.ratio_and_n(wavelength_nm);
+        let (Some(l), Some(v)) = (
+            self.direction(cos_light, ratio),
+            self.direction(cos_view, ratio),
+        ) else {
+            return 0.0;
+        };
+        let w = clamp_wavelength(wavelength_nm, self.lambda.range_nm);
+        let rho = self
+            .pair(&l, &v, cos_azimuth)
+            .map_or(0.0, |p| self.rho_dd(&p, 2.0 * PI * n / w, w));
+        rho + self.uniform_diffuse
+    }
+}
+
+/// The wavelength-independent part of ρ_dd for one direction pair ([`FastSeed::pair`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PairTerms {
+    sigma_hz: f64,
+    half_tau_hxy: f64,
+    cos_b: f64,
+    front: f64,
+}
