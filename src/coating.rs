@@ -1055,7 +1055,8 @@ fn lanes_generic<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool>
         q_lo.set(l, step::wave_number::<A<F, FMA>>(false, &m, &inc.get(l)).0);
     }
     let q_sub = q_lo;
-    let mut lo = sub;
+    // Of the medium below the next boundary only ε is needed.
+    let mut eps_lo = sub.eps;
     let unset = RatioLanes {
         n: Soa::filled(F::ZERO),
         d: Soa::filled(F::ONE),
@@ -1069,20 +1070,20 @@ fn lanes_generic<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool>
         // square root and, below its critical angle everywhere, a pure rotation for the phase.
         let real = (0..L).all(|l| hi.n.im[l] == F::ZERO);
         q_lo = match (real, seed) {
-            (true, true) => {
-                layer::<F, L, FMA, WITH_TAU, true, true>(&hi, &lo, &inc, &q_lo, &mut st, &mut bad)
-            }
-            (true, false) => {
-                layer::<F, L, FMA, WITH_TAU, true, false>(&hi, &lo, &inc, &q_lo, &mut st, &mut bad)
-            }
-            (false, true) => {
-                layer::<F, L, FMA, WITH_TAU, false, true>(&hi, &lo, &inc, &q_lo, &mut st, &mut bad)
-            }
-            (false, false) => {
-                layer::<F, L, FMA, WITH_TAU, false, false>(&hi, &lo, &inc, &q_lo, &mut st, &mut bad)
-            }
+            (true, true) => layer::<F, L, FMA, WITH_TAU, true, true>(
+                &hi, &eps_lo, &inc, &q_lo, &mut st, &mut bad,
+            ),
+            (true, false) => layer::<F, L, FMA, WITH_TAU, true, false>(
+                &hi, &eps_lo, &inc, &q_lo, &mut st, &mut bad,
+            ),
+            (false, true) => layer::<F, L, FMA, WITH_TAU, false, true>(
+                &hi, &eps_lo, &inc, &q_lo, &mut st, &mut bad,
+            ),
+            (false, false) => layer::<F, L, FMA, WITH_TAU, false, false>(
+                &hi, &eps_lo, &inc, &q_lo, &mut st, &mut bad,
+            ),
         };
-        lo = hi;
+        eps_lo = hi.eps;
         if (last - j).is_multiple_of(RESCALE_EVERY) {
             rescale_lanes::<F, L, WITH_TAU>(&mut st);
         }
@@ -1096,9 +1097,9 @@ fn lanes_generic<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool>
         eps_top.set(l, Cx::real(n0 * n0));
     }
     if last == 0 {
-        boundary::<F, L, FMA, WITH_TAU, true>(&q_top, &eps_top, &q_lo, &lo.eps, &mut st);
+        boundary::<F, L, FMA, WITH_TAU, true>(&q_top, &eps_top, &q_lo, &eps_lo, &mut st);
     } else {
-        boundary::<F, L, FMA, WITH_TAU, false>(&q_top, &eps_top, &q_lo, &lo.eps, &mut st);
+        boundary::<F, L, FMA, WITH_TAU, false>(&q_top, &eps_top, &q_lo, &eps_lo, &mut st);
     }
     rescale_lanes::<F, L, WITH_TAU>(&mut st);
     let mut r = [Polarized::both(F::ZERO); L];
@@ -1126,7 +1127,7 @@ fn lanes_generic<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool>
     }
 }
 
-/// One layer `hi` above the medium `lo` for every lane: q, the lanes to recompute, the boundary
+/// One layer `hi` above a medium of ε `eps_lo` for every lane: q, the lanes to recompute, the boundary
 /// below the layer (`SEED`: the substrate's) and the phase through it. Returns q.
 #[inline(always)]
 fn layer<
@@ -1138,7 +1139,7 @@ fn layer<
     const SEED: bool,
 >(
     hi: &MediaLanes<F, L>,
-    lo: &MediaLanes<F, L>,
+    eps_lo: &Soa<F, L>,
     inc: &IncidenceLanes<F, L>,
     q_lo: &Soa<F, L>,
     st: &mut Polarized<RatioLanes<F, L>>,
@@ -1155,7 +1156,7 @@ fn layer<
         lossy |= ql.im != F::ZERO;
         q.set(l, ql);
     }
-    boundary::<F, L, FMA, WITH_TAU, SEED>(&q, &hi.eps, q_lo, &lo.eps, st);
+    boundary::<F, L, FMA, WITH_TAU, SEED>(&q, &hi.eps, q_lo, eps_lo, st);
     if !REAL || lossy {
         phase::<F, L, FMA, WITH_TAU, true>(&q, &hi.k0d, st);
     } else {
