@@ -359,12 +359,14 @@ impl Index {
     }
 }
 
-/// One hit's inputs after the per-hit policy (see the module docs).
-#[derive(Debug, Clone, Copy)]
-struct Lane {
-    cos_theta: f64,
-    wavelength_nm: f64,
-    thickness_scale: f64,
+/// A thickness scale after the per-hit policy: clamped to [0, [`MAX_THICKNESS_SCALE`]], NaN to 1.
+#[inline(always)]
+fn clamp_scale(thickness_scale: f64) -> f64 {
+    if thickness_scale.is_nan() {
+        1.0
+    } else {
+        thickness_scale.clamp(0.0, MAX_THICKNESS_SCALE)
+    }
 }
 
 impl Coating {
@@ -654,34 +656,28 @@ impl Coating {
         Ok(())
     }
 
-    /// A lane after the per-hit policy.
-    #[inline]
-    fn lane(&self, cos_theta: f64, wavelength_nm: f64, thickness_scale: f64) -> Lane {
+    /// A wavelength after the per-hit policy: clamped to the range, NaN to its start.
+    #[inline(always)]
+    fn clamp_wavelength(&self, wavelength_nm: f64) -> f64 {
         let (lo, hi) = self.range_nm;
         let w = if wavelength_nm >= lo {
-            wavelength_nm.min(hi)
+            wavelength_nm
         } else {
             lo
         };
-        let scale = if thickness_scale.is_nan() {
-            1.0
-        } else {
-            thickness_scale.clamp(0.0, MAX_THICKNESS_SCALE)
-        };
-        Lane {
-            cos_theta: step::clamp_cos(cos_theta),
-            wavelength_nm: w,
-            thickness_scale: scale,
-        }
+        if w < hi { w } else { hi }
     }
 
-    /// Runs `out.len()` lanes in groups of `L` in precision `F`: lane `i` is `lane_of(i)` (a
+    /// Runs `out.len()` lanes in groups of `L` in precision `F`: lane `i` is at `cos_of(i)` and
+    /// `w_of(i)` after the per-hit policy, with the thickness scale `scale` (policy applied; a
     /// group's tail repeats its last lane), and `pick` takes what the caller wants.
     #[inline(always)]
     fn groups<F: Lanes, const L: usize, const WITH_TAU: bool, O>(
         &self,
         out: &mut [O],
-        lane_of: impl Fn(usize) -> Lane,
+        cos_of: impl Fn(usize) -> f64,
+        w_of: impl Fn(usize) -> f64,
+        scale: f64,
         pick: impl Fn(F::Out) -> O,
     ) {
         let n = out.len();
@@ -689,17 +685,14 @@ impl Coating {
             let mut group = Group {
                 cos: [0.0; L],
                 w: [0.0; L],
-                scale: [0.0; L],
+                scale: [scale; L],
             };
             for l in 0..L {
-                let lane = lane_of((g * L + l).min(n - 1));
-                group.cos[l] = lane.cos_theta;
-                group.w[l] = lane.wavelength_nm;
-                group.scale[l] = lane.thickness_scale;
+                let i = (g * L + l).min(n - 1);
+                group.cos[l] = step::clamp_cos(cos_of(i));
+                group.w[l] = self.clamp_wavelength(w_of(i));
             }
-            for (o, r) in o.iter_mut().zip(F::run::<L, WITH_TAU>(self, &group)) {
-                *o = pick(r);
-            }
+            F::run::<L, WITH_TAU>(self, &group, o.len(), |l, r| o[l] = pick(r));
         }
     }
 
@@ -711,8 +704,9 @@ impl Coating {
         out: &mut [O],
         pick: impl Fn(F::Out) -> O,
     ) {
-        let lane = |i: usize| self.lane(cos_theta, wavelengths_nm[i], thickness_scale);
-        self.groups::<F, LANES, WITH_TAU, O>(out, lane, pick)
+        let (cos, w) = (|_| cos_theta, |i: usize| wavelengths_nm[i]);
+        let scale = clamp_scale(thickness_scale);
+        self.groups::<F, LANES, WITH_TAU, O>(out, cos, w, scale, pick)
     }
 
     fn hero_f32<const WITH_TAU: bool, O>(
@@ -723,13 +717,13 @@ impl Coating {
         out: &mut [O],
         pick: impl Fn(Response32) -> O,
     ) {
-        let lane =
-            |i: usize| self.lane(cos_theta as f64, wavelengths_nm[i] as f64, thickness_scale);
+        let (cos, w) = (|_| cos_theta as f64, |i: usize| wavelengths_nm[i] as f64);
+        let scale = clamp_scale(thickness_scale);
         // Hero sets of up to 4 in one group of 4 (half a vector), larger ones in groups of 8.
         if out.len() <= LANES {
-            self.groups::<f32, LANES, WITH_TAU, O>(out, lane, pick)
+            self.groups::<f32, LANES, WITH_TAU, O>(out, cos, w, scale, pick)
         } else {
-            self.groups::<f32, LANES_F32, WITH_TAU, O>(out, lane, pick)
+            self.groups::<f32, LANES_F32, WITH_TAU, O>(out, cos, w, scale, pick)
         }
     }
 
@@ -744,8 +738,11 @@ impl Coating {
             cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
             "one cos θ and one output per wavelength"
         );
-        let lane = |i: usize| self.lane(cos_theta[i].into(), wavelengths_nm[i].into(), 1.0);
-        self.groups::<F, L, WITH_TAU, O>(out, lane, pick)
+        let (cos, w) = (
+            |i: usize| cos_theta[i].into(),
+            |i: usize| wavelengths_nm[i].into(),
+        );
+        self.groups::<F, L, WITH_TAU, O>(out, cos, w, 1.0, pick)
     }
 
     /// The exact scalar recurrence for one lane (the fallback of the vectorised lanes).
@@ -789,9 +786,7 @@ impl Coating {
 impl Coating {
     /// The ambient medium's (real) index at a wavelength after the per-hit wavelength policy.
     pub fn ambient_index_at(&self, wavelength_nm: f64) -> f64 {
-        self.ambient
-            .at(self.lane(1.0, wavelength_nm, 1.0).wavelength_nm)
-            .re
+        self.ambient.at(self.clamp_wavelength(wavelength_nm)).re
     }
 
     /// The substrate's index n + ik at a wavelength after the per-hit wavelength policy.
@@ -799,7 +794,7 @@ impl Coating {
         let last = self.media.len() - 1;
         self.media[last]
             .index
-            .at(self.lane(1.0, wavelength_nm, 1.0).wavelength_nm)
+            .at(self.clamp_wavelength(wavelength_nm))
     }
 }
 
@@ -849,16 +844,27 @@ fn ambient_check_points(ambient: &Index, (lo, hi): (f64, f64)) -> Vec<f64> {
 /// The precisions of the per-hit lanes.
 trait Lanes: Real {
     type Out: Copy;
-    fn run<const L: usize, const WITH_TAU: bool>(c: &Coating, g: &Group<L>) -> [Self::Out; L];
+    /// Runs the group and hands the first `count` lanes' results to `emit`.
+    fn run<const L: usize, const WITH_TAU: bool>(
+        c: &Coating,
+        g: &Group<L>,
+        count: usize,
+        emit: impl FnMut(usize, Self::Out),
+    );
 }
 
 impl Lanes for f64 {
     type Out = Response;
     #[inline]
-    fn run<const L: usize, const WITH_TAU: bool>(c: &Coating, g: &Group<L>) -> [Response; L] {
+    fn run<const L: usize, const WITH_TAU: bool>(
+        c: &Coating,
+        g: &Group<L>,
+        count: usize,
+        mut emit: impl FnMut(usize, Response),
+    ) {
         let r = dispatch::<f64, L, WITH_TAU>(c, g);
-        core::array::from_fn(|l| {
-            if r.bad[l] {
+        for l in 0..count.min(L) {
+            let out = if r.bad[l] {
                 c.exact::<WITH_TAU>(g.cos[l], g.w[l], g.scale[l])
             } else {
                 Response {
@@ -866,18 +872,24 @@ impl Lanes for f64 {
                     transmittance: r.t[l],
                     substrate_absorbs: r.absorbs[l],
                 }
-            }
-        })
+            };
+            emit(l, out);
+        }
     }
 }
 
 impl Lanes for f32 {
     type Out = Response32;
     #[inline]
-    fn run<const L: usize, const WITH_TAU: bool>(c: &Coating, g: &Group<L>) -> [Response32; L] {
+    fn run<const L: usize, const WITH_TAU: bool>(
+        c: &Coating,
+        g: &Group<L>,
+        count: usize,
+        mut emit: impl FnMut(usize, Response32),
+    ) {
         let r = dispatch::<f32, L, WITH_TAU>(c, g);
-        core::array::from_fn(|l| {
-            if r.bad[l] {
+        for l in 0..count.min(L) {
+            let out = if r.bad[l] {
                 let e = c.exact::<WITH_TAU>(g.cos[l], g.w[l], g.scale[l]);
                 Response32 {
                     reflectance: e.reflectance.map(|x| x as f32),
@@ -890,8 +902,9 @@ impl Lanes for f32 {
                     transmittance: r.t[l],
                     substrate_absorbs: r.absorbs[l],
                 }
-            }
-        })
+            };
+            emit(l, out);
+        }
     }
 }
 
