@@ -19,8 +19,10 @@
 //!
 //! Per-hit workloads (one core): `teapot-hero4-random` and `pairs-random` (the prepared
 //! coating), and the BSDFs of `multifilm::bsdf` on the Teapot with the library's measured Ag and
-//! Al (`bsdf-smooth-hero4`, and `bsdf-microfacet-hero4` / `bsdf-he-torrance-hero4` once those
-//! models exist): 10⁶ hits, each a random ωo (cos θ uniform in [0, 1), φ uniform), random sample
+//! Al (`bsdf-smooth-hero4`; `bsdf-microfacet-hero4`, GGX α = 0.3 with the direct Fresnel, and
+//! `bsdf-microfacet-table-hero4` with the default spectral table; `bsdf-he-torrance-hero4`, the
+//! rough Teapot σ₀ = 50 nm, τ = 300 nm in the fast mode, and `bsdf-he-torrance-exact-hero4` on
+//! 10⁵ of the hits): 10⁶ hits, each a random ωo (cos θ uniform in [0, 1), φ uniform), random sample
 //! numbers, a random ωi for `eval` and a hero set of 4 (λ₀ uniform in 360–830 nm, then +117.5 nm
 //! wrapped); `ns_per_hit` for `sample`, `eval` and `eval+sample`.
 
@@ -471,25 +473,60 @@ fn upper_hemisphere(rng: &mut ChaCha8Rng) -> [f64; 3] {
     [s * phi.cos(), s * phi.sin(), z]
 }
 
-/// The BSDF models timed per hit, by workload name (a model is one line here).
-fn bsdf_models() -> Vec<(&'static str, Box<dyn multifilm::bsdf::Bsdf>)> {
+/// The BSDF models timed per hit, by workload name (a model is one line here): the smooth film
+/// on the Teapot, GGX (α = 0.3) with the Teapot as its Fresnel term directly and through the
+/// default spectral table, and the paper's rough Teapot (σ₀ = 50 nm, τ = 300 nm, Fig. 9(b)) in
+/// the fast and the exact mode.
+fn bsdf_models(
+    wanted: &dyn Fn(&str) -> bool,
+) -> Vec<(&'static str, Box<dyn multifilm::bsdf::Bsdf>)> {
+    use multifilm::bsdf::Bsdf;
+    use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
+    use multifilm::bsdf::microfacet::{FresnelSource, MicrofacetFilm};
     use multifilm::bsdf::smooth::SmoothFilm;
+    use multifilm::table::{SpectralTable, TableSpec};
     let teapot = multifilm::paper::teapot().unwrap();
-    vec![
+    let rough = multifilm::paper::roughened(teapot.clone()).unwrap();
+    type Build<'a> = Box<dyn Fn() -> Box<dyn Bsdf> + 'a>;
+    let models: Vec<(&'static str, Build)> = vec![
         (
             "bsdf-smooth-hero4",
-            Box::new(SmoothFilm::new(&teapot).unwrap()),
+            Box::new(|| Box::new(SmoothFilm::new(&teapot).unwrap())),
         ),
-        // ("bsdf-microfacet-hero4", Box::new(MicrofacetFilm::new(&teapot, 0.3).unwrap())),
-        // ("bsdf-he-torrance-hero4", Box::new(HeTorranceFilm::new(&paper::roughened(teapot)?, fast)?)),
-    ]
+        (
+            "bsdf-microfacet-hero4",
+            Box::new(|| Box::new(MicrofacetFilm::new(&teapot, 0.3).unwrap())),
+        ),
+        (
+            "bsdf-microfacet-table-hero4",
+            Box::new(|| {
+                let table: SpectralTable =
+                    SpectralTable::build(&teapot, &TableSpec::reflectance()).unwrap();
+                let fresnel = FresnelSource::spectral(table).unwrap();
+                Box::new(MicrofacetFilm::with_fresnel(fresnel, 0.3).unwrap())
+            }),
+        ),
+        (
+            "bsdf-he-torrance-hero4",
+            Box::new(|| Box::new(HeTorranceFilm::new(&rough, Mode::Fast).unwrap())),
+        ),
+        (
+            "bsdf-he-torrance-exact-hero4",
+            Box::new(|| Box::new(HeTorranceFilm::new(&rough, Mode::Exact).unwrap())),
+        ),
+    ];
+    models
+        .into_iter()
+        .filter(|(name, _)| wanted(name))
+        .map(|(name, build)| (name, build()))
+        .collect()
 }
 
 fn bsdf_hits(only: Option<&str>, runs: usize, min_s: f64) {
     use multifilm::bsdf::Hit;
     let wanted = |name: &str| only.is_none_or(|o| name.starts_with(o));
-    let models = bsdf_models();
-    if !models.iter().any(|(name, _)| wanted(name)) {
+    let models = bsdf_models(&wanted);
+    if models.is_empty() {
         return;
     }
     let mut rng = ChaCha8Rng::seed_from_u64(14);
@@ -506,14 +543,18 @@ fn bsdf_hits(only: Option<&str>, runs: usize, min_s: f64) {
         .collect();
     let (runs, min_s) = (runs.min(5), min_s.min(0.05));
     for (name, bsdf) in &models {
-        if !wanted(name) {
-            continue;
-        }
+        // The exact rough mode costs microseconds per hit: 10⁵ of the hits.
+        let hits = &hits[..if name.contains("exact") {
+            HITS / 10
+        } else {
+            HITS
+        }];
+        let per = hits.len() as f64;
         let bsdf = bsdf.as_ref();
         let mut f = [0.0; 4];
         let sample = || {
             let mut f = [0.0; 4];
-            for h in &hits {
+            for h in hits {
                 let s = bsdf.sample(&Hit::new(&h.hero), black_box(h.wo), h.u, &mut f);
                 black_box((&s, &f));
             }
@@ -523,12 +564,12 @@ fn bsdf_hits(only: Option<&str>, runs: usize, min_s: f64) {
             "f64",
             "sample",
             "ns_per_hit",
-            HITS as f64,
+            per,
             time(sample, runs, min_s),
         );
         let eval = || {
             let mut f = [0.0; 4];
-            for h in &hits {
+            for h in hits {
                 let hit = Hit::new(&h.hero);
                 bsdf.eval(&hit, black_box(h.wo), h.wi, &mut f);
                 black_box((bsdf.pdf(&hit, h.wo, h.wi), &f));
@@ -539,11 +580,11 @@ fn bsdf_hits(only: Option<&str>, runs: usize, min_s: f64) {
             "f64",
             "eval",
             "ns_per_hit",
-            HITS as f64,
+            per,
             time(eval, runs, min_s),
         );
         let both = || {
-            for h in &hits {
+            for h in hits {
                 let hit = Hit::new(&h.hero);
                 bsdf.eval(&hit, black_box(h.wo), h.wi, &mut f);
                 black_box((bsdf.pdf(&hit, h.wo, h.wi), &f));
@@ -556,7 +597,7 @@ fn bsdf_hits(only: Option<&str>, runs: usize, min_s: f64) {
             "f64",
             "eval+sample",
             "ns_per_hit",
-            HITS as f64,
+            per,
             time(both, runs, min_s),
         );
     }

@@ -751,6 +751,63 @@ mod cli {
     }
 
     #[test]
+    fn every_model_prints_what_the_library_computes() {
+        use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
+        use multifilm::bsdf::microfacet::MicrofacetFilm;
+        let rough = std::env::temp_dir().join("multifilm-bsdf-cli-rough-teapot.json");
+        std::fs::write(
+            &rough,
+            r#"{"ambient": 1, "layers": [{"material": {"n": 1.4}, "thickness_nm": 1000},
+                {"material": "Ag", "thickness_nm": 5}, {"material": {"n": 1.4}, "thickness_nm": 1000}],
+                "substrate": "Al", "roughness": {"rms_height_nm": 50, "correlation_length_nm": 300}}"#,
+        )
+        .unwrap();
+        let rough_path = rough.to_str().unwrap();
+        let rough_stack = multifilm::json::load_stack(&rough).unwrap();
+        let teapot = multifilm::json::load_stack(std::path::Path::new(TEAPOT)).unwrap();
+        let models: [(&str, &str, Box<dyn Bsdf>); 3] = [
+            (
+                rough_path,
+                "he-torrance",
+                Box::new(HeTorranceFilm::new(&rough_stack, Mode::Exact).unwrap()),
+            ),
+            (
+                rough_path,
+                "he-torrance-fast",
+                Box::new(HeTorranceFilm::new(&rough_stack, Mode::Fast).unwrap()),
+            ),
+            (
+                TEAPOT,
+                "microfacet:0.3",
+                Box::new(MicrofacetFilm::new(&teapot, 0.3).unwrap()),
+            ),
+        ];
+        let (wo, wi) = (dir(30.0, 0.0), dir(50.0, 160.0));
+        let input = format!(
+            "{{\"wavelengths_nm\": {HERO:?}, \"wo\": {wo:?}, \"wi\": {wi:?}}}\n\
+             {{\"wavelengths_nm\": {HERO:?}, \"wo\": {wo:?}, \"u\": [0.9, 0.3, 0.7]}}\n"
+        );
+        for (file, model, bsdf) in &models {
+            let (code, out) = run(&[file, "--bsdf", model, "--bsdf-cases", "-"], &input).unwrap();
+            assert_eq!(code, 0, "{model}: {out}");
+            let lines: Vec<serde_json::Value> = out.lines().map(json).collect();
+            let hit = Hit::new(&HERO);
+            let mut f = [0.0; 4];
+            bsdf.eval(&hit, wo, wi, &mut f);
+            let got: Vec<f64> = serde_json::from_value(lines[0]["f"].clone()).unwrap();
+            assert_eq!(got, f.to_vec(), "{model}");
+            assert!(f.iter().all(|&v| v > 0.0), "{model}: {f:?}");
+            assert_eq!(lines[0]["pdf"].as_f64().unwrap(), bsdf.pdf(&hit, wo, wi));
+            let s = bsdf.sample(&hit, wo, [0.9, 0.3, 0.7], &mut f).unwrap();
+            let got: Vec<f64> = serde_json::from_value(lines[1]["f"].clone()).unwrap();
+            assert_eq!(got, f.to_vec(), "{model}");
+            let wi_out: Vec<f64> = serde_json::from_value(lines[1]["wi"].clone()).unwrap();
+            assert_eq!(wi_out, s.wi.to_vec());
+            assert_eq!(lines[1]["delta"].as_bool().unwrap(), s.is_delta());
+        }
+    }
+
+    #[test]
     fn bsdf_mode_reports_bad_lines_and_bad_options() {
         let input = concat!(
             "not json\n",

@@ -309,28 +309,32 @@ impl BsdfModel {
         range_nm: (f64, f64),
         transport: multifilm::bsdf::Transport,
     ) -> Result<Box<dyn multifilm::bsdf::Bsdf>, String> {
+        use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
+        use multifilm::bsdf::microfacet::{FresnelSource, MicrofacetFilm};
         use multifilm::bsdf::smooth::{SmoothFilm, SmoothOptions};
-        let not_yet = |what: &str| {
-            Err(format!(
-                "--bsdf {what}: this build has no such model yet (issue 14, in progress)"
-            ))
-        };
-        match self {
+        let e = |e: multifilm::Error| e.to_string();
+        let (lo, hi) = range_nm;
+        Ok(match self {
             Self::Smooth => {
                 let options = SmoothOptions {
                     range_nm,
                     transport,
                     ..SmoothOptions::default()
                 };
-                let film = SmoothFilm::with_options(stack, options).map_err(|e| e.to_string())?;
-                Ok(Box::new(film))
+                Box::new(SmoothFilm::with_options(stack, options).map_err(e)?)
             }
-            // Wiring: `HeTorranceFilm::new(stack, mode)` (exact / fast) and
-            // `MicrofacetFilm::new(stack, alpha)` once they are on main.
-            Self::HeTorrance => not_yet("he-torrance"),
-            Self::HeTorranceFast => not_yet("he-torrance-fast"),
-            Self::Microfacet(_) => not_yet("microfacet"),
-        }
+            Self::HeTorrance => {
+                Box::new(HeTorranceFilm::with_range_nm(stack, Mode::Exact, lo, hi).map_err(e)?)
+            }
+            Self::HeTorranceFast => {
+                Box::new(HeTorranceFilm::with_range_nm(stack, Mode::Fast, lo, hi).map_err(e)?)
+            }
+            Self::Microfacet(alpha) => {
+                let coating = multifilm::Coating::with_range_nm(stack, lo, hi).map_err(e)?;
+                let fresnel = FresnelSource::from_coating(coating);
+                Box::new(MicrofacetFilm::with_fresnel(fresnel, alpha).map_err(e)?)
+            }
+        })
     }
 }
 
