@@ -2,6 +2,9 @@
 //! random hits per iteration (ωo cos θ uniform in [0, 1), φ uniform; random sample numbers and ωi;
 //! λ₀ uniform in 360–830 nm, then +117.5 nm wrapped), reported per hit.
 //!
+//! Models: the smooth film on the Teapot (measured Ag, Al) and on glass, GGX α = 0.3 on the
+//! Teapot (direct Fresnel), the rough Teapot of Fig. 9(b) in the fast He–Torrance mode.
+//!
 //! `cargo bench --bench bsdf -- --warm-up-time 1 --measurement-time 3 smooth`
 
 use std::hint::black_box;
@@ -109,10 +112,29 @@ fn smooth(c: &mut Criterion) {
     bench_model(c, "smooth-glass", &SmoothFilm::new(&glass).unwrap());
 }
 
+fn others(c: &mut Criterion) {
+    use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
+    use multifilm::bsdf::microfacet::MicrofacetFilm;
+    let teapot = multifilm::paper::teapot().unwrap();
+    // GGX α = 0.3 with the Teapot as its Fresnel term (direct).
+    bench_model(
+        c,
+        "microfacet-teapot",
+        &MicrofacetFilm::new(&teapot, 0.3).unwrap(),
+    );
+    // The rough Teapot of Fig. 9(b) (σ₀ = 50 nm, τ = 300 nm), fast mode.
+    let rough = multifilm::paper::roughened(teapot).unwrap();
+    bench_model(
+        c,
+        "he-torrance-fast-teapot",
+        &HeTorranceFilm::new(&rough, Mode::Fast).unwrap(),
+    );
+}
+
 mod group {
     #![allow(missing_docs)]
     use super::*;
-    criterion_group!(benches, smooth);
+    criterion_group!(benches, smooth, others);
 }
 
 criterion_main!(group::benches);

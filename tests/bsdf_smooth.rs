@@ -225,6 +225,10 @@ fn furnace_is_one_for_a_lossless_film_on_glass_both_sides() {
     let bsdf = importance(&stack);
     for (i, wo) in both_sides().into_iter().enumerate() {
         let e = furnace(&bsdf, &hit, wo, 20_000, 10 + i as u64, &|_| 1.0);
+        println!(
+            "importance furnace, wo z {:+.3}: {:.6} ± {:.6} (variance per sample {:.2e})",
+            wo[2], e.mean, e.std_error, e.variance
+        );
         assert!(
             (e.mean - 1.0).abs() <= 4.0 * e.std_error + 1e-12,
             "wo {wo:?}: {e:?}"
