@@ -19,7 +19,8 @@
 //!
 //! Per-hit workloads (one core): `teapot-hero4-random` and `pairs-random` (the prepared
 //! coating), and the BSDFs of `multifilm::bsdf` on the Teapot with the library's measured Ag and
-//! Al (`bsdf-smooth-hero4`; `bsdf-microfacet-hero4`, GGX α = 0.3 with the direct Fresnel, and
+//! Al (`bsdf-smooth-hero4`, and `bsdf-smooth-table-hero4` through R tables of tolerance 10⁻³;
+//! `bsdf-microfacet-hero4`, GGX α = 0.3 with the direct Fresnel, and
 //! `bsdf-microfacet-table-hero4` with the default spectral table; `bsdf-he-torrance-hero4`, the
 //! rough Teapot σ₀ = 50 nm, τ = 300 nm in the fast mode, and `bsdf-he-torrance-exact-hero4` on
 //! 10⁵ of the hits): 10⁶ hits, each a random ωo (cos θ uniform in [0, 1), φ uniform), random sample
@@ -474,7 +475,7 @@ fn upper_hemisphere(rng: &mut ChaCha8Rng) -> [f64; 3] {
 }
 
 /// The BSDF models timed per hit, by workload name (a model is one line here): the smooth film
-/// on the Teapot, GGX (α = 0.3) with the Teapot as its Fresnel term directly and through the
+/// on the Teapot (direct, and through tables of tolerance 10⁻³), GGX (α = 0.3) with the Teapot as its Fresnel term directly and through the
 /// default spectral table, and the paper's rough Teapot (σ₀ = 50 nm, τ = 300 nm, Fig. 9(b)) in
 /// the fast and the exact mode.
 fn bsdf_models(
@@ -492,6 +493,18 @@ fn bsdf_models(
         (
             "bsdf-smooth-hero4",
             Box::new(|| Box::new(SmoothFilm::new(&teapot).unwrap())),
+        ),
+        (
+            "bsdf-smooth-table-hero4",
+            Box::new(|| {
+                let spec = TableSpec::reflectance().with_tolerance(1e-3);
+                let film = SmoothFilm::new(&teapot).unwrap().with_table(&spec).unwrap();
+                eprintln!(
+                    "bsdf-smooth-table-hero4: table error {:.2e} (build report)",
+                    film.table_max_error().unwrap_or(f64::NAN)
+                );
+                Box::new(film)
+            }),
         ),
         (
             "bsdf-microfacet-hero4",

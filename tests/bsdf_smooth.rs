@@ -859,3 +859,52 @@ mod cli {
         assert!(help.contains("--bsdf MODEL") && help.contains("microfacet:ALPHA"));
     }
 }
+
+#[test]
+fn tabulated_weights_are_within_the_tables_error_and_other_thicknesses_stay_direct() {
+    use multifilm::table::TableSpec;
+    let glass_film = Stack::with_ambient_index(
+        1.0,
+        vec![Layer::new(library::from_name("TiO2").unwrap(), 120.0)],
+        library::from_name("BK7").unwrap(),
+    )
+    .unwrap();
+    for stack in [paper::teapot().unwrap(), glass_film] {
+        let direct = SmoothFilm::new(&stack).unwrap();
+        let spec = TableSpec::reflectance();
+        let tabulated = SmoothFilm::new(&stack).unwrap().with_table(&spec).unwrap();
+        let bound = tabulated.table_max_error().unwrap();
+        assert!(direct.table_max_error().is_none());
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let mut worst: f64 = 0.0;
+        let (mut a, mut b, mut c, mut d) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+        for _ in 0..20_000 {
+            let w = hero(&mut rng, 4);
+            let wo = common::bsdf::uniform_sphere(&mut rng);
+            let hit = Hit::new(&w);
+            let d1 = direct.deltas(&hit, wo, &mut a, &mut b);
+            let d2 = tabulated.deltas(&hit, wo, &mut c, &mut d);
+            assert_eq!(d1, d2);
+            for i in 0..4 {
+                worst = worst.max((a[i] - c[i]).abs()).max((b[i] - d[i]).abs());
+            }
+            // Another thickness: the direct path, bit for bit.
+            let scaled = hit.with_thickness_scale(0.9);
+            direct.deltas(&scaled, wo, &mut a, &mut b);
+            tabulated.deltas(&scaled, wo, &mut c, &mut d);
+            assert_eq!((a, b), (c, d));
+        }
+        println!(
+            "{} layers: table vs direct {worst:.2e} (build report: {bound:.2e})",
+            stack.layers().len()
+        );
+        assert!(
+            worst > 0.0 && worst <= 2.0 * bound.max(1e-3),
+            "{worst:e} vs {bound:e}"
+        );
+        let s = sweep(&tabulated, 10_000, 5);
+        assert_eq!(s.violations, 0, "{:?}", s.first);
+        let a = agreement(&tabulated, &Hit::new(&HERO), dir(40.0, 0.0), 2000, 3, 1e-14);
+        assert_eq!(a.delta_mismatches, 0);
+    }
+}

@@ -65,6 +65,7 @@ use alloc::borrow::Cow;
 use super::{Bsdf, DeltaDirections, Hit, Lobe, Sample, Transport, Vec3, mirror, unit};
 use crate::coating::DEFAULT_RANGE_NM;
 use crate::error::{Error, Result};
+use crate::table::{Channel, SpectralTable, TableSpec};
 use crate::{Coating, Dispersion, Material, NkTable, OutOfRange, Response, Stack};
 
 /// The largest substrate k (over the prepared range) for which [`SubstrateRule`]'s default
@@ -119,6 +120,25 @@ pub struct SmoothFilm {
     back: Option<Coating>,
     transport: Transport,
     dropped_k: f64,
+    /// The stack the coatings were built from (the substrate's k dropped where it transmits).
+    stack: Stack,
+    /// Tables of R (and T) for the front and the back ([`SmoothFilm::with_table`]).
+    tables: Option<Tables>,
+}
+
+/// The tables of [`SmoothFilm::with_table`]: channel 0 is R, channel 1 T (where it transmits).
+#[derive(Debug, Clone)]
+struct Tables {
+    front: SpectralTable<f64>,
+    back: Option<SpectralTable<f64>>,
+}
+
+/// What one side of the film is evaluated with at one hit: its coating, or its table when the
+/// film has one and the hit keeps the stack's own thickness.
+#[derive(Clone, Copy)]
+struct Facing<'a> {
+    coating: &'a Coating,
+    table: Option<&'a SpectralTable<f64>>,
 }
 
 /// Wavelengths per evaluation group (the coating's SIMD group of 4).
@@ -180,7 +200,7 @@ impl SmoothFilm {
             }
         };
         let substrate_k = max_k(stack.substrate(), options.range_nm)?;
-        let (front, back, dropped_k) = match k_max {
+        let (front, back, dropped_k, stack) = match k_max {
             Some(k) if substrate_k <= k => {
                 let clear = Stack::new(
                     stack.ambient().clone(),
@@ -191,16 +211,61 @@ impl SmoothFilm {
                     Coating::with_range_nm(&clear, lo, hi)?,
                     Some(Coating::with_range_nm(&clear.reversed()?, lo, hi)?),
                     substrate_k,
+                    clear,
                 )
             }
-            _ => (front, None, 0.0),
+            _ => (front, None, 0.0, stack.clone()),
         };
         Ok(Self {
             front,
             back,
             transport: options.transport,
             dropped_k,
+            stack,
+            tables: None,
         })
+    }
+
+    /// The same film with R and T also tabulated over (cos θ, λ) by [`SpectralTable::build`] with
+    /// `spec`'s grid and tolerance (its channels and wavelength range are set here: R, T where
+    /// the substrate transmits, the film's range), for the front and, where the substrate
+    /// transmits, the back. A hit with the stack's own thickness (scale 1) then looks its weights
+    /// up in the tables (bilinear; their error is [`SmoothFilm::table_max_error`]); a hit with
+    /// another thickness scale is still evaluated directly (a table is for one thickness). The
+    /// lobe choice and directions are unchanged.
+    ///
+    /// # Errors
+    /// As [`SpectralTable::build`].
+    pub fn with_table(mut self, spec: &TableSpec) -> Result<Self> {
+        let (lo, hi) = self.front.range_nm();
+        let channels: &[Channel] = if self.back.is_some() {
+            &[Channel::R, Channel::T]
+        } else {
+            &[Channel::R]
+        };
+        let spec = spec
+            .clone()
+            .with_channels(channels)
+            .with_wavelength_range_nm(lo, hi);
+        let front = SpectralTable::build(&self.stack, &spec)?;
+        let back = match self.back {
+            Some(_) => Some(SpectralTable::build(&self.stack.reversed()?, &spec)?),
+            None => None,
+        };
+        self.tables = Some(Tables { front, back });
+        Ok(self)
+    }
+
+    /// The largest |table − direct| the tables' builds found at their check points (front and
+    /// back; see [`crate::table::BuildReport::max_error_checked`]); `None` without tables or
+    /// where a build did not check.
+    pub fn table_max_error(&self) -> Option<f64> {
+        let t = self.tables.as_ref()?;
+        let front = t.front.report().max_error_checked?;
+        match &t.back {
+            Some(b) => Some(front.max(b.report().max_error_checked?)),
+            None => Some(front),
+        }
     }
 
     /// Whether the substrate transmits (a delta transmission exists, and light from inside
@@ -225,21 +290,26 @@ impl SmoothFilm {
     /// substrate or total internal reflection): what a renderer tracing dispersion uses per
     /// wavelength.
     pub fn refracted(&self, wo: Vec3, wavelength_nm: f64) -> Option<Vec3> {
-        let (wo, coating) = self.side(wo)?;
+        let (wo, facing) = self.side(wo, 1.0)?;
         self.back.as_ref()?;
-        refract(wo, coating, wavelength_nm)
+        refract(wo, facing.coating, wavelength_nm)
     }
 
-    /// ωo normalised and the coating it sees; `None` for a degenerate ωo or below an opaque
-    /// substrate.
+    /// ωo normalised and what the side it is on is evaluated with at thickness scale `scale`;
+    /// `None` for a degenerate ωo or below an opaque substrate.
     #[inline]
-    fn side(&self, wo: Vec3) -> Option<(Vec3, &Coating)> {
+    fn side(&self, wo: Vec3, scale: f64) -> Option<(Vec3, Facing<'_>)> {
         let wo = unit(wo)?;
-        if wo[2] < 0.0 {
-            Some((wo, self.back.as_ref()?))
+        let tables = self.tables.as_ref().filter(|_| scale == 1.0);
+        Some(if wo[2] < 0.0 {
+            let coating = self.back.as_ref()?;
+            let table = tables.and_then(|t| t.back.as_ref());
+            (wo, Facing { coating, table })
         } else {
-            Some((wo, &self.front))
-        }
+            let table = tables.map(|t| &t.front);
+            let coating = &self.front;
+            (wo, Facing { coating, table })
+        })
     }
 
     /// The radiance factor (n_o/n_i)² at one wavelength for the coating ωo sees.
@@ -255,40 +325,65 @@ impl SmoothFilm {
         }
     }
 
-    /// R into `kr` and, where `with_t`, k_t into `kt` (same chunking as `hit`'s wavelengths,
-    /// starting at wavelength `from`); returns ΣR and ΣT (flux) over the chunk.
+    /// R into `kr` and k_t into `kt` (from wavelength `from` of the hit on; `kt` may be shorter
+    /// than `kr`: the rest are summed only); returns ΣR and ΣT (flux) over `kr`'s wavelengths.
     #[inline]
     fn weights(
         &self,
-        coating: &Coating,
+        facing: Facing<'_>,
         cos: f64,
         hit: &Hit<'_>,
         from: usize,
         kr: &mut [f64],
         kt: &mut [f64],
-        with_t: bool,
     ) -> (f64, f64) {
         let (mut sr, mut st) = (0.0, 0.0);
         let mut buf = [Response::default(); GROUP];
+        let (mut r, mut t) = ([0.0; GROUP], [0.0; GROUP]);
         let lambdas = &hit.wavelengths_nm[from..from + kr.len()];
         for (g, w) in lambdas.chunks(GROUP).enumerate() {
-            let r = &mut buf[..w.len()];
-            coating.evaluate_scaled(cos, hit.thickness_scale, w, r);
-            for (l, (resp, &lambda)) in r.iter().zip(w).enumerate() {
-                let i = g * GROUP + l;
-                let rr = resp.r();
-                kr[i] = rr;
-                sr += rr;
-                if with_t {
-                    let t = resp.t_into_substrate();
-                    st += t;
-                    if i < kt.len() {
-                        kt[i] = t * self.factor(coating, lambda);
+            let n = w.len();
+            match facing.table {
+                Some(table) => {
+                    table.plane_at(0).lookup_hero_into(cos, w, &mut r[..n]);
+                    table.plane_at(1).lookup_hero_into(cos, w, &mut t[..n]);
+                }
+                None => {
+                    let resp = &mut buf[..n];
+                    facing
+                        .coating
+                        .evaluate_scaled(cos, hit.thickness_scale, w, resp);
+                    for (l, x) in resp.iter().enumerate() {
+                        (r[l], t[l]) = (x.r(), x.t_into_substrate());
                     }
+                }
+            }
+            for l in 0..n {
+                let i = g * GROUP + l;
+                kr[i] = r[l];
+                sr += r[l];
+                st += t[l];
+                if i < kt.len() {
+                    kt[i] = t[l] * self.factor(facing.coating, w[l]);
                 }
             }
         }
         (sr, st)
+    }
+
+    /// R alone into `out`.
+    #[inline]
+    fn reflectance(&self, facing: Facing<'_>, cos: f64, hit: &Hit<'_>, out: &mut [f64]) {
+        match facing.table {
+            Some(table) => table
+                .plane_at(0)
+                .lookup_hero_into(cos, hit.wavelengths_nm, out),
+            None => {
+                facing
+                    .coating
+                    .reflectance_scaled(cos, hit.thickness_scale, hit.wavelengths_nm, out)
+            }
+        }
     }
 }
 
@@ -324,7 +419,7 @@ impl Bsdf for SmoothFilm {
     fn sample(&self, hit: &Hit<'_>, wo: Vec3, u: [f64; 3], f: &mut [f64]) -> Option<Sample> {
         let m = hit.wavelengths_nm.len();
         assert_eq!(f.len(), m, "one f per wavelength");
-        let Some((wo, coating)) = self.side(wo).filter(|_| m > 0) else {
+        let Some((wo, facing)) = self.side(wo, hit.thickness_scale).filter(|_| m > 0) else {
             f.fill(0.0);
             return None;
         };
@@ -335,16 +430,16 @@ impl Bsdf for SmoothFilm {
             lobe: Lobe::DeltaReflection,
         };
         let refracted = match self.back {
-            Some(_) => refract(wo, coating, hit.wavelengths_nm[0]),
+            Some(_) => refract(wo, facing.coating, hit.wavelengths_nm[0]),
             None => None,
         };
         let Some(wt) = refracted else {
-            coating.reflectance_scaled(cos, hit.thickness_scale, hit.wavelengths_nm, f);
+            self.reflectance(facing, cos, hit, f);
             return Some(reflection);
         };
         let mut kt = [0.0; KEPT];
         let kept = m.min(KEPT);
-        let (sr, st) = self.weights(coating, cos, hit, 0, f, &mut kt[..kept], true);
+        let (sr, st) = self.weights(facing, cos, hit, 0, f, &mut kt[..kept]);
         let p_r = if sr + st > 0.0 { sr / (sr + st) } else { 1.0 };
         if u[0] < p_r {
             return Some(Sample {
@@ -358,7 +453,7 @@ impl Bsdf for SmoothFilm {
             let mut scratch = [0.0; GROUP];
             for (g, out) in f.chunks_mut(GROUP).enumerate() {
                 let r = &mut scratch[..out.len()];
-                self.weights(coating, cos, hit, g * GROUP, r, out, true);
+                self.weights(facing, cos, hit, g * GROUP, r, out);
             }
         }
         Some(Sample {
@@ -381,19 +476,19 @@ impl Bsdf for SmoothFilm {
             "one weight per wavelength and lobe"
         );
         transmission.fill(0.0);
-        let Some((wo, coating)) = self.side(wo) else {
+        let Some((wo, facing)) = self.side(wo, hit.thickness_scale) else {
             reflection.fill(0.0);
             return DeltaDirections::default();
         };
         let cos = wo[2].abs();
         let refracted = match (&self.back, m) {
-            (Some(_), 1..) => refract(wo, coating, hit.wavelengths_nm[0]),
+            (Some(_), 1..) => refract(wo, facing.coating, hit.wavelengths_nm[0]),
             _ => None,
         };
         if refracted.is_some() {
-            self.weights(coating, cos, hit, 0, reflection, transmission, true);
+            self.weights(facing, cos, hit, 0, reflection, transmission);
         } else {
-            coating.reflectance_scaled(cos, hit.thickness_scale, hit.wavelengths_nm, reflection);
+            self.reflectance(facing, cos, hit, reflection);
         }
         DeltaDirections {
             reflection: Some(mirror(wo)),
