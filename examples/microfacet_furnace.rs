@@ -11,6 +11,12 @@
 //!
 //! Run with `cargo run --release --example microfacet_furnace [-- SAMPLES]` (default 10⁵ per
 //! cell; fixed seeds).
+//!
+//! `-- --speed SOURCE HITS` instead runs HITS random hits of `eval` + `sample` on the Teapot
+//! (4 hero wavelengths, α = 0.3; SOURCE `direct`, `spectral`, `colour`, `spectral-ms` or
+//! `direct-ms`) and prints the wall time per hit: a loop for instruction counts
+//! (`valgrind --tool=callgrind`, two HITS values subtracted); criterion has the timings
+//! (`benches/bsdf_microfacet.rs`).
 
 use multifilm::bsdf::microfacet::MicrofacetFilm;
 use multifilm::bsdf::{Bsdf, Hit, Vec3};
@@ -83,7 +89,96 @@ fn header(first: &str) {
     println!();
 }
 
+/// The `--speed` loop (module docs).
+fn speed(source: &str, hits: usize) {
+    use multifilm::bsdf::microfacet::FresnelSource;
+    use multifilm::colour::{Illuminant, Observer, Sampling, StackColour};
+    use multifilm::table::{ColourTable, ColourTableSpec, SpectralTable, TableSpec};
+    let stack = multifilm::paper::teapot().expect("valid stack");
+    let spectral = || {
+        let t: SpectralTable =
+            SpectralTable::build(&stack, &TableSpec::reflectance()).expect("table");
+        MicrofacetFilm::with_fresnel(FresnelSource::spectral(t).expect("R"), 0.3).expect("alpha")
+    };
+    let film = match source {
+        "direct" => MicrofacetFilm::new(&stack, 0.3).expect("alpha"),
+        "direct-ms" => MicrofacetFilm::new(&stack, 0.3)
+            .expect("alpha")
+            .with_multiple_scattering(true),
+        "spectral" => spectral(),
+        "spectral-ms" => spectral().with_multiple_scattering(true),
+        "spectral-uniform" => {
+            use multifilm::table::TableGrid;
+            let spec = TableSpec::reflectance()
+                .with_grid(TableGrid::default().with_uniform_nodes(512, 471));
+            let t: SpectralTable = SpectralTable::build(&stack, &spec).expect("table");
+            println!(
+                "uniform table: {} x {}, {} bytes, max error checked {:?}",
+                t.angle_axis().len(),
+                t.wavelength_axis().len(),
+                t.bytes(),
+                t.report().max_error_checked
+            );
+            MicrofacetFilm::with_fresnel(FresnelSource::spectral(t).expect("R"), 0.3)
+                .expect("alpha")
+        }
+        "colour" => {
+            let c = StackColour::new(
+                &stack,
+                Illuminant::d65(),
+                Observer::Cie1931,
+                Sampling::Points(32),
+            )
+            .expect("colour");
+            let t = ColourTable::build(&c, &ColourTableSpec::recommended()).expect("table");
+            MicrofacetFilm::with_fresnel(FresnelSource::colour(t).expect("R"), 0.3).expect("alpha")
+        }
+        other => panic!("unknown source {other}"),
+    };
+    let channels = if source == "colour" { 3 } else { 4 };
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let upper = |rng: &mut ChaCha8Rng| {
+        let z: f64 = rng.gen_range(0.0..1.0);
+        let phi: f64 = rng.gen_range(0.0..core::f64::consts::TAU);
+        let r = (1.0 - z * z).sqrt();
+        [r * phi.cos(), r * phi.sin(), z]
+    };
+    let cases: Vec<(Vec3, Vec3, [f64; 3], [f64; 4])> = (0..1024)
+        .map(|_| {
+            let l0: f64 = rng.gen_range(360.0..830.0);
+            (
+                upper(&mut rng),
+                upper(&mut rng),
+                [rng.r#gen(), rng.r#gen(), rng.r#gen()],
+                core::array::from_fn(|k| 360.0 + (l0 - 360.0 + k as f64 * 117.5) % 470.0),
+            )
+        })
+        .collect();
+    let mut f = [0.0; 4];
+    let mut acc = 0.0;
+    let start = std::time::Instant::now();
+    for i in 0..hits {
+        let (wo, wi, u, hero) = &cases[i % cases.len()];
+        let hit = Hit::new(&hero[..channels]);
+        film.eval(&hit, *wo, *wi, &mut f[..channels]);
+        acc += f[0];
+        if let Some(s) = film.sample(&hit, *wo, *u, &mut f[..channels]) {
+            acc += s.pdf;
+        }
+    }
+    let ns = start.elapsed().as_secs_f64() * 1e9 / hits as f64;
+    println!("{source}: {ns:.1} ns per hit (eval + sample), checksum {acc:.6e}");
+}
+
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("--speed") {
+        let source = args.get(2).map_or("spectral", String::as_str);
+        let hits = args
+            .get(3)
+            .map_or(1_000_000, |h| h.parse().expect("HITS: an integer"));
+        return speed(source, hits);
+    }
     let n: usize = std::env::args()
         .nth(1)
         .map(|a| a.parse().expect("SAMPLES: a positive integer"))
