@@ -26,8 +26,8 @@
 //!   lobe and scales it by the film's hemispherical average reflectance.
 //! - **Reflection only**: ωo or ωi with cos θ ≤ 0 gives f = 0 (and no sample); rough
 //!   transmission through a film on glass is a later step. There are no delta lobes.
-//! - α ∈ [[`MIN_ALPHA`], [`MAX_ALPHA`]] (checked; a smoother surface is the smooth film's delta
-//!   reflection, `bsdf::smooth`).
+//! - α ∈ [[`MIN_ALPHA`], [`MAX_ALPHA`]] (checked; a smoother surface is the delta reflection of
+//!   [`super::smooth::SmoothFilm`]).
 //!
 //! # Example
 //! ```
@@ -275,10 +275,26 @@ struct Compensation {
     /// Gauss–Legendre nodes and weights on s = μ² ∈ [0, 1] (F_avg = ∫ F(√s) ds).
     mu: [f64; FAVG_POINTS],
     weight: [f64; FAVG_POINTS],
+    /// F_avg precomputed where the source does not depend on the thickness scale.
+    cache: FavgCache,
+}
+
+/// F_avg of a table source, computed once: a spectral table's R is linear in λ between its
+/// wavelength nodes at any cos θ, so F_avg at the nodes, interpolated linearly, is the per-hit
+/// quadrature (to rounding); a colour table's is one value per channel.
+#[derive(Debug, Clone)]
+enum FavgCache {
+    /// Per hit by quadrature (the direct source and the thickness colour table).
+    None,
+    Spectral {
+        nodes: Vec<f64>,
+        values: Vec<f64>,
+    },
+    Colour([f64; 3]),
 }
 
 impl Compensation {
-    fn new(alpha: f64) -> Self {
+    fn new(alpha: f64, fresnel: &FresnelSource) -> Self {
         let n = ALBEDO_NODES - 1;
         let albedo: Vec<f64> = (0..=n)
             .map(|i| white_albedo_grid(alpha, i as f64 / n as f64, ALBEDO_GRID))
@@ -303,11 +319,55 @@ impl Compensation {
             mu[k] = (0.5 * (x[k] + 1.0)).sqrt();
             weight[k] = 0.5 * w[k];
         }
-        Self {
+        let mut c = Self {
             albedo,
             e_avg: e_avg.min(1.0),
             mu,
             weight,
+            cache: FavgCache::None,
+        };
+        c.cache = match &fresnel.kind {
+            Kind::Direct(_) | Kind::ThicknessColour(_) => FavgCache::None,
+            Kind::Spectral32 { table, .. } => {
+                c.node_cache(fresnel, table.wavelength_axis().nodes())
+            }
+            Kind::Spectral64 { table, .. } => {
+                c.node_cache(fresnel, table.wavelength_axis().nodes())
+            }
+            Kind::Colour(_) => {
+                let mut rgb = [0.0; 3];
+                c.favg_quadrature(fresnel, &Hit::new(&[0.0; 3]), &mut rgb);
+                FavgCache::Colour(rgb)
+            }
+        };
+        c
+    }
+
+    fn node_cache(&self, fresnel: &FresnelSource, nodes: &[f64]) -> FavgCache {
+        let mut values = vec![0.0; nodes.len()];
+        self.favg_quadrature(fresnel, &Hit::new(nodes), &mut values);
+        FavgCache::Spectral {
+            nodes: nodes.to_vec(),
+            values,
+        }
+    }
+
+    /// F_avg = ∫₀¹ F(√s) ds per wavelength of `hit` by Gauss–Legendre (any length).
+    fn favg_quadrature(&self, fresnel: &FresnelSource, hit: &Hit<'_>, out: &mut [f64]) {
+        let mut buf = [0.0; CHUNK];
+        for (wc, oc) in hit.wavelengths_nm.chunks(CHUNK).zip(out.chunks_mut(CHUNK)) {
+            let sub = Hit {
+                wavelengths_nm: wc,
+                thickness_scale: hit.thickness_scale,
+            };
+            oc.fill(0.0);
+            let b = &mut buf[..wc.len()];
+            for k in 0..FAVG_POINTS {
+                fresnel.reflectance(&sub, self.mu[k], b);
+                for (o, &r) in oc.iter_mut().zip(b.iter()) {
+                    *o += self.weight[k] * r;
+                }
+            }
         }
     }
 
@@ -338,27 +398,40 @@ impl Compensation {
     /// F_ms per wavelength into `out`: F_avg² E_avg / (1 − F_avg (1 − E_avg)), F_avg the film's
     /// hemispherical average reflectance at the hit.
     fn fresnel(&self, fresnel: &FresnelSource, hit: &Hit<'_>, out: &mut [f64]) {
-        let mut buf = [0.0; CHUNK];
-        for (wc, oc) in hit.wavelengths_nm.chunks(CHUNK).zip(out.chunks_mut(CHUNK)) {
-            let sub = Hit {
-                wavelengths_nm: wc,
-                thickness_scale: hit.thickness_scale,
-            };
-            oc.fill(0.0);
-            let b = &mut buf[..wc.len()];
-            for k in 0..FAVG_POINTS {
-                fresnel.reflectance(&sub, self.mu[k], b);
-                for (o, &r) in oc.iter_mut().zip(b.iter()) {
-                    *o += self.weight[k] * r;
+        match &self.cache {
+            FavgCache::None => self.favg_quadrature(fresnel, hit, out),
+            FavgCache::Colour(rgb) => {
+                for (k, o) in out.iter_mut().enumerate() {
+                    *o = rgb[k % 3];
                 }
             }
-            let e = self.e_avg;
-            for o in oc.iter_mut() {
-                let fa = o.clamp(0.0, 1.0);
-                *o = fa * fa * e / (1.0 - fa * (1.0 - e));
+            FavgCache::Spectral { nodes, values } => {
+                for (o, &w) in out.iter_mut().zip(hit.wavelengths_nm) {
+                    *o = lerp_nodes(nodes, values, w);
+                }
             }
         }
+        let e = self.e_avg;
+        for o in out.iter_mut() {
+            let fa = o.clamp(0.0, 1.0);
+            *o = fa * fa * e / (1.0 - fa * (1.0 - e));
+        }
     }
+}
+
+/// `values` (at increasing `nodes`) interpolated linearly at `x`, clamped to the ends (NaN to
+/// the first).
+fn lerp_nodes(nodes: &[f64], values: &[f64], x: f64) -> f64 {
+    let last = nodes.len() - 1;
+    if x.is_nan() || x <= nodes[0] {
+        return values[0];
+    }
+    if x >= nodes[last] {
+        return values[last];
+    }
+    let i = nodes.partition_point(|&n| n <= x).clamp(1, last) - 1;
+    let t = (x - nodes[i]) / (nodes[i + 1] - nodes[i]);
+    values[i] + (values[i + 1] - values[i]) * t
 }
 
 /// The GGX distribution of one α: D, Smith Λ through s(ω), visible-normal sampling.
@@ -467,7 +540,7 @@ impl MicrofacetFilm {
     /// lobe is reciprocal; a white furnace gives 1 to the table's accuracy (`docs/bsdf.md`).
     pub fn with_multiple_scattering(mut self, on: bool) -> Self {
         self.compensation = if on {
-            let c = Compensation::new(self.ggx.alpha);
+            let c = Compensation::new(self.ggx.alpha, &self.fresnel);
             // A lobe that loses (almost) nothing needs no compensation (and 1 − E_avg → 0).
             (1.0 - c.e_avg > 1e-9).then_some(c)
         } else {
@@ -712,5 +785,44 @@ impl MicrofacetFilm {
             ])?
         };
         (wi[2] > 0.0).then_some((wo, wi))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::table::TableSpec;
+    use crate::{Layer, Material};
+
+    /// The cached F_avg of a spectral table equals the per-hit quadrature of its lookups.
+    #[test]
+    fn cached_favg_is_the_quadrature_of_the_table() {
+        let film = Layer::new(Material::constant(1.4, 0.0).unwrap(), 700.0);
+        let stack =
+            Stack::with_ambient_index(1.0, vec![film], Material::constant(1.0, 6.9).unwrap())
+                .unwrap();
+        let table: SpectralTable = SpectralTable::build(&stack, &TableSpec::reflectance()).unwrap();
+        let source = FresnelSource::spectral(table).unwrap();
+        let c = Compensation::new(0.5, &source);
+        assert!(matches!(c.cache, FavgCache::Spectral { .. }));
+        let hero = [
+            360.0, 401.3, 517.77, 655.5, 829.9, 830.0, 300.0, 900.0, 600.0,
+        ];
+        let hit = Hit::new(&hero);
+        let (mut cached, mut direct) = ([0.0; 9], [0.0; 9]);
+        c.fresnel(&source, &hit, &mut cached);
+        let quadrature = Compensation {
+            cache: FavgCache::None,
+            ..c.clone()
+        };
+        quadrature.fresnel(&source, &hit, &mut direct);
+        for k in 0..hero.len() {
+            assert!(
+                (cached[k] - direct[k]).abs() < 1e-6,
+                "{k}: {} {}",
+                cached[k],
+                direct[k]
+            );
+        }
     }
 }
