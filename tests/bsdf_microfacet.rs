@@ -554,3 +554,21 @@ fn chi_square_rejects_a_slightly_wrong_roughness() {
     );
     assert!(r.p_value < 1e-6, "{r:?}");
 }
+
+/// The per-hit example of docs/bsdf.md's microfacet section, line for line.
+#[test]
+fn the_docs_example_runs() -> Result<(), multifilm::Error> {
+    let teapot = multifilm::paper::teapot()?;
+    let table: SpectralTable = SpectralTable::build(&teapot, &TableSpec::reflectance())?;
+    let film = MicrofacetFilm::with_fresnel(FresnelSource::spectral(table)?, 0.3)?;
+    // Per hit: 4 hero wavelengths, the directions in the shading frame, 3 sample numbers.
+    let hero = [400.0, 517.5, 635.0, 752.5];
+    let (wo, wi, u) = ([0.3, 0.1, 0.9], [-0.2, 0.4, 0.8], [0.1, 0.5, 0.7]);
+    let hit = Hit::new(&hero);
+    let mut f = [0.0; 4];
+    film.eval(&hit, wo, wi, &mut f);
+    assert!(f.iter().all(|&f| f > 0.0));
+    let sample = film.sample(&hit, wo, u, &mut f);
+    assert!(sample.is_some());
+    Ok(())
+}
