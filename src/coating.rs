@@ -733,7 +733,7 @@ fn layer_lanes<F: Real, const FMA: bool, const WITH_TAU: bool, const REAL: bool>
     for l in 0..LANES {
         let h = hi.get(l);
         let (ql, mag) = step::wave_number::<A<F, FMA>>(REAL, &boundary(&h, h.eps), &inc.get(l));
-        bad[l] |= step::is_singular(mag, h.eps_abs, ql.im * h.k0d)
+        bad[l] |= step::is_singular(mag, h.eps_abs, h.k0d, ql.im * h.k0d)
             | ((ql.re * h.k0d).abs() > F::PHASE_LIMIT);
         lossy |= ql.im != F::ZERO;
         q.set(l, ql);

@@ -294,7 +294,7 @@ pub(crate) fn run_exact<const WITH_TAU: bool>(
     for m in media {
         let (q, q_mag2) = step::wave_number::<Exact>(m.real, &m, inc);
         let beta = q.scale(m.k0d);
-        if step::is_singular(q_mag2, m.eps_abs, beta.im) {
+        if step::is_singular(q_mag2, m.eps_abs, m.k0d, beta.im) {
             let (mut f, t_entry) = fields
                 .take()
                 .unwrap_or_else(|| (enter_fields(g, q_lo, lo.eps), t));
@@ -413,13 +413,21 @@ fn exit_fields<const WITH_TAU: bool>(
         if den == zero {
             (Cx::new(0.0, 0.0), t)
         } else {
-            let inv = 1.0 / den;
+            // 1/den of a den scaled by a power of two to order one (exact): |den|² underflows
+            // when a = q₀ is tiny near grazing (q₀ = 1e-300 under a 1e-200 nm layer).
+            let m = den.re.abs().max(den.im.abs());
+            let scale = if m.is_finite() {
+                (-m.log2().floor()).clamp(-1000.0, 1000.0).exp2()
+            } else {
+                1.0
+            };
+            let inv = 1.0 / (den * scale);
             let tau = if WITH_TAU {
-                (2.0 * a * inv * Complex64::from(t)).into()
+                (2.0 * (a * scale) * inv * Complex64::from(t)).into()
             } else {
                 t
             };
-            (((a * f.e - f.h) * inv).into(), tau)
+            (((a * f.e - f.h) * scale * inv).into(), tau)
         }
     };
     let (gs, ts) = step(f.s, a.s, t_entry.s);

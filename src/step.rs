@@ -23,8 +23,8 @@
 //!   substrate, whose index the He–Torrance interface needs.
 //! - **A boundary whose denominator vanishes** (both media at q = 0, or |D|² underflowing near
 //!   grazing) is absent: Γ = G, τ = T ([`cross`], exact path).
-//! - **The singular layer** (|q_j| < 0.1 |ñ_j| and Im β_j < 20, [`is_singular`]): the smooth
-//!   paths carry a run of such layers by their characteristic matrix
+//! - **The singular or thin layer** (|q_j| < 0.1 |ñ_j| and Im β_j < 20, or |β_j| < 1e-4,
+//!   [`is_singular`]): the smooth paths carry a run of such layers by their characteristic matrix
 //!   ([`crate::recurrence`]); the rough composites, whose seed sits on the boundary of medium N and
 //!   whose diffuse product multiplies per-boundary factors that are 0·∞ at q = 0, move the
 //!   Snell invariant off a real layer's critical point instead ([`nudge_off_critical`]).
@@ -487,11 +487,22 @@ pub(crate) const SINGULAR_Q2: f64 = 0.01;
 /// Above this Im β a singular layer is opaque enough for Eqs. 3–4 to be exact to rounding.
 pub(crate) const SINGULAR_MAX_IM_BETA: f64 = 20.0;
 
-/// Whether a layer with |q|² = `q_mag2`, |ε| = `eps_abs` and Im β = `beta_im` is singular: Eqs. 3–4
-/// approach 0/0 there (q → 0 makes r = ∓1 at both of its boundaries and e^{2iβ} → 1).
+/// Below this |β| = |q| k₀d a layer is optically thin and carried by its characteristic matrix.
+pub(crate) const THIN_BETA: f64 = 1e-4;
+
+/// Whether a layer with |q|² = `q_mag2`, |ε| = `eps_abs`, phase thickness k₀d = `k0d` and Im β =
+/// `beta_im` is carried by its characteristic matrix rather than by Eqs. 3–4: it is *singular*
+/// (Eqs. 3–4 approach 0/0 there: q → 0 makes r = ∓1 at both of its boundaries and e^{2iβ} → 1) or
+/// *thin* (|β| < [`THIN_BETA`]). Across a thin layer the matrix tends to the identity and keeps
+/// every digit, while Eqs. 3–4 form r ≈ ±1 at both of its boundaries and lose the digits of
+/// 1 + r G: by up to the boundaries' contrast (17 layers of ñ ≈ 3935 + i, 4e-236 nm each, gave
+/// 5e-13 and s ≠ p at normal incidence) or near grazing (R_p off by 2.8e-13 from a 5e-6-phase layer
+/// over n = 3934 at cos θ₀ = 2.6e-6, and R + T = 2 under a 1e-200 nm layer at cos θ₀ = 1e-300).
 #[inline(always)]
-pub(crate) fn is_singular<F: Real>(q_mag2: F, eps_abs: F, beta_im: F) -> bool {
-    (q_mag2 < F::of(SINGULAR_Q2) * eps_abs) & (beta_im < F::of(SINGULAR_MAX_IM_BETA))
+pub(crate) fn is_singular<F: Real>(q_mag2: F, eps_abs: F, k0d: F, beta_im: F) -> bool {
+    let singular =
+        (q_mag2 < F::of(SINGULAR_Q2) * eps_abs) & (beta_im < F::of(SINGULAR_MAX_IM_BETA));
+    singular | (q_mag2 * (k0d * k0d) < F::of(THIN_BETA * THIN_BETA))
 }
 
 /// Crosses the boundary at the top of medium `lo` (normal wave number `q_lo`) up into a medium of
@@ -617,7 +628,9 @@ pub(crate) fn born_wolf_tau(tau_p: Complex64, n0: f64, substrate: Complex64) -> 
 
 /// Reflectance and transmittance per polarization from the composite amplitudes (Eqs. 5–6):
 /// R = |γ|², T_s = Re q_B/q₀ |τ_s|², T_p = Re(q_B ε̄_B) n₀²/(q₀ |ε_B|²) |τ_p|² (the telescoped
-/// ñ₀/ñ_B of [`cross`]'s τ_p included), each clamped to [0, 1]; T = 0 at grazing (q₀ = 0). With
+/// ñ₀/ñ_B of [`cross`]'s τ_p included), each clamped to [0, 1]; T = 0 at grazing (q₀ = 0), except
+/// on the exact path into a substrate of the ambient's index, whose flux factors are 1 (q_B = q₀
+/// identically: an all-ambient stack at cos θ₀ = 0 gives R = 0, T = 1, its limit). With
 /// `WITH_TAU = false` T is 0.
 #[inline(always)]
 pub(crate) fn energies<A: Arith, const WITH_TAU: bool>(
@@ -641,8 +654,15 @@ pub(crate) fn energies<A: Arith, const WITH_TAU: bool>(
     }
     let pos = q0 > zero;
     let inv_q0 = select(pos, A::F::ONE / select(pos, q0, A::F::ONE), zero);
-    let fs = lane::max(q_sub.re, zero) * inv_q0;
-    let fp = lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * sub.flux_p * inv_q0;
+    let (fs, fp) = if A::GUARD && sub.ambient_index {
+        // q_B = q₀ identically: both flux factors are 1, also in the limit q₀ → 0.
+        (A::F::ONE, A::F::ONE)
+    } else {
+        (
+            lane::max(q_sub.re, zero) * inv_q0,
+            lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * sub.flux_p * inv_q0,
+        )
+    };
     let t = Polarized {
         s: clamp01(fs * A::norm_sqr(tau.s)),
         p: clamp01(fp * A::norm_sqr(tau.p)),

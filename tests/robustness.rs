@@ -66,10 +66,9 @@ fn a_wavelength_whose_wavenumber_overflows_is_an_error() {
 
 /// `evaluate`, lossless R + T = 1: at exactly cos θ₀ = 0 a stack whose media all have the ambient
 /// index gives R = T = 0 (the flux convention T = 0 at q₀ = 0), not its limit R = 0, T = 1.
-/// Where: `SampledStack::response_from` (src/recurrence.rs) sets the flux factor to 0 at q₀ = 0;
-/// for a substrate of the ambient index q_B = q₀ exactly, so the factor is 1.
+/// Fixed: `step::energies` (src/step.rs) takes the flux factors of a substrate of the ambient's
+/// index as 1 (q_B = q₀ identically), also at q₀ = 0.
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn grazing_on_a_matched_stack_conserves_energy() {
     let stack = bare(1.0, (1.0, 0.0));
     let r = stack.sample(202.66778292196517).unwrap().evaluate(0.0);
@@ -171,9 +170,10 @@ fn a_thickness_whose_phase_overflows_is_an_error() {
 /// main by the ambient-index rule q = q₀); under a layer of n = 2.1372549019607843, 1e-200 nm
 /// (or 2.27070525599316e-310 nm, found by `colour`) it gave NaN also at cos θ₀ = 0, and after
 /// that fix R = T = 1 at cos θ₀ = 1e-300 (R + T = 2); R + T − 1 = −1.7e-7 at cos θ₀ = 1e-10
-/// (the 1 + r₀₁r₁₂ denominator cancels). Where: src/recurrence.rs / src/step.rs.
+/// (the 1 + r₀₁r₁₂ denominator cancels). Fixed: a layer of |β| < 1e-4 is carried by its
+/// characteristic matrix (`step::is_singular`, src/step.rs), and the matrix's exit divides by a
+/// denominator scaled to order one (src/recurrence.rs; |den|² underflowed at q₀ = 1e-300).
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn matched_substrate_near_grazing_is_finite() {
     let air = bare(1.0, (1.0, 0.0)).sample(1999.9913834035376).unwrap();
     for c in [1e-200, 1e-300] {
@@ -387,9 +387,10 @@ fn a_table_file_whose_nodes_coincide_is_an_error() {
 /// `tools/reference/mpmath_reference.py`'s `solve`); but the scalar path gives R_p =
 /// 0.9607043543493343 (2.8e-13 off) and the AVX2 kernel 0.9607043543496935 (6.4e-13 off). The
 /// digits go near grazing (r ≈ −1 + O(q₀)) with a high-index substrate (the p admittance
-/// q/ñ² ≈ 2.5e-4). Where: src/step.rs / src/kernel.rs.
+/// q/ñ² ≈ 2.5e-4). Fixed: the layer's phase is 5e-6, and a layer of |β| < 1e-4 is carried by its
+/// characteristic matrix (`step::is_singular`, src/step.rs; the kernel sends such lanes to the
+/// exact path).
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn near_grazing_p_reflectance_on_a_high_index_substrate_keeps_its_digits() {
     use multifilm::KernelOptions;
     use multifilm::kernel::{Isa, Model};
@@ -432,10 +433,9 @@ fn near_grazing_p_reflectance_on_a_high_index_substrate_keeps_its_digits() {
 /// interface's |(1 − ñ)/(1 + ñ)|² = 0.31318912549448844657 (mpmath); the scalar path gives R_s =
 /// 0.3131891254939626 and R_p = 0.3131891254950429 (±5e-13, s ≠ p by 3.4e-12 relative):
 /// crossing boundaries of contrast ~3935 amplifies rounding although the layers are vanishingly
-/// thin. Where: src/step.rs (a layer whose phase is below rounding could be crossed as absent,
-/// as zero-thickness layers are, or by its characteristic matrix, which tends to the identity).
+/// thin. Fixed: a layer of |β| < 1e-4 is carried by its characteristic matrix, which tends to
+/// the identity (`step::is_singular`, src/step.rs).
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn vanishing_high_contrast_layers_keep_the_digits() {
     let layer = || {
         let m = Material::constant(3935.4870511801537, 1.0000000000000002).unwrap();
@@ -485,10 +485,10 @@ fn a_correlation_length_whose_lobe_overflows_is_an_error() {
 /// 1e-310, or cos θ one ulp either way, are finite), and the smooth path on that boundary gives
 /// R = T = 0 where R ≈ 1. Not a contrived k: the library's TiO2_Siefke2016 interpolates to k =
 /// 6.8e-319 (tests/materials.rs), so refusing tiny k in validation would break library data.
-/// Where: src/step.rs (q of a medium whose imaginary part underflows in the products; the NaN
-/// becomes 0 in the flux factor's `max(0.0)`).
+/// Cause: q² = 0 + 5e-324i there, and the exact square root's half-angle formula halved the
+/// subnormal |q²| to 0 (0/0). Fixed: `lane::sqrt_branch_exact` (src/step/lane.rs) scales a
+/// subnormal or huge argument by an even power of two first.
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn fresnel_at_a_critical_angle_with_an_underflowing_extinction_is_finite() {
     use multifilm::Complex64;
     let f = multifilm::fresnel::interface(

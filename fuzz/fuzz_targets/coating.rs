@@ -106,9 +106,6 @@ fn run(data: &[u8]) -> Result<()> {
         let Some((case, want)) = reference(&base, clamp_scale(scale), w, cc) else {
             continue;
         };
-        if invariants::known_issue(&case, cc) {
-            continue;
-        }
         invariants::response_of(&case, cc, &full[i]);
         let d = invariants::max_diff(&full[i], &want).max((r[i] - want.r()).abs());
         if d > invariants::KERNEL_F64 {
@@ -138,9 +135,6 @@ fn run(data: &[u8]) -> Result<()> {
         let Some((case, want)) = reference(&base, 1.0, w, ci) else {
             continue;
         };
-        if invariants::known_issue(&case, ci) {
-            continue;
-        }
         invariants::response_of(&case, ci, &pairs[i]);
         let d = invariants::max_diff(&pairs[i], &want);
         if d > invariants::KERNEL_F64 {
@@ -156,9 +150,7 @@ fn run(data: &[u8]) -> Result<()> {
         let c32 = f64::from(cos32[i]);
         let c32 = if c32 > 0.0 { c32.min(1.0) } else { 0.0 };
         let w32 = clamp_nm(f64::from(wl32[i]), range);
-        if let Some((case32, want32)) = reference(&base, 1.0, w32, c32)
-            && !invariants::known_issue(&case32, c32)
-        {
+        if let Some((case32, want32)) = reference(&base, 1.0, w32, c32) {
             let d = (x - want32.r()).abs();
             let b = bound(
                 &case32,

@@ -92,15 +92,7 @@ fn run(data: &[u8]) -> Result<()> {
     };
     let points = u.int_in_range(1usize..=24)?;
     if let Ok(colour) = StackColour::new(&stack, illuminant, observer, Sampling::Points(points)) {
-        let mut c = cosine(&mut u)?;
-        if stack
-            .substrate()
-            .index_at(550.0)
-            .is_ok_and(|n| n == multifilm::Complex64::new(1.0, 0.0))
-        {
-            // The known issue of `invariants::known_issue` (a substrate matched to the ambient).
-            c = c.max(1e-4);
-        }
+        let c = cosine(&mut u)?;
         let xyz = colour.reflectance_xyz(c);
         let what = format!("{stack:?} ({points} points) at {c:e}");
         finite_xyz(&xyz, &what);

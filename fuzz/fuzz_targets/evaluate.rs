@@ -68,7 +68,6 @@ fn run(data: &[u8]) -> Result<()> {
     for _ in 1..n {
         cos.push(cosine(&mut u)?);
     }
-    cos.retain(|&c| !invariants::known_issue(&case, c));
     for &c in &cos {
         let r = sample.evaluate(c);
         invariants::response_of(&case, c, &r);

@@ -104,9 +104,6 @@ fn run(data: &[u8]) -> Result<()> {
         };
         let kr = sample.kr(ci);
         rough_value(kr, 1.0 + F64_SLACK, &format_args!("{what}: k_r({ci:e})"));
-        // The known issue of `invariants::known_issue` (a substrate of the ambient's index).
-        let matched = stack.substrate().index_at(wavelength).ok()
-            == stack.ambient().index_at(wavelength).ok();
         // The two paths differ in rounding only: the allowances of `invariants` (boundary
         // contrast, grazing) bound how far that rounding can be amplified.
         let case = Case {
@@ -118,7 +115,7 @@ fn run(data: &[u8]) -> Result<()> {
         let tol = 1e-13
             + 4.0 * case.contrast_allowance(f64::EPSILON)
             + invariants::grazing_allowance(f64::EPSILON, ci);
-        if sigma == 0.0 && !near_singular(&stack, &sample, ci) && !(matched && ci < 1e-4) {
+        if sigma == 0.0 && !near_singular(&stack, &sample, ci) {
             let smooth_r = smooth.sample(wavelength).map(|s| s.evaluate(ci).r());
             if let Ok(r) = smooth_r {
                 assert!(

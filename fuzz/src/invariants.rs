@@ -55,12 +55,7 @@ fn energies(r: &Response, lossless: bool, slack: f64, lossless_slack: f64) -> Re
         if rr + tt > 1.0 + slack {
             return Err(format!("{name}: R + T = {:e} > 1", rr + tt));
         }
-        // KNOWN ISSUE (reported; tests/robustness.rs
-        // `grazing_on_a_matched_stack_conserves_energy`, ignored until fixed): at exactly
-        // cos θ₀ = 0 a stack whose every medium has the ambient index gives R = T = 0 (the flux
-        // convention T = 0 at q₀ = 0), not the limit T = 1.
-        let grazing_0_0 = rr == 0.0 && tt == 0.0;
-        if lossless && !grazing_0_0 && (rr + tt - 1.0).abs() > lossless_slack {
+        if lossless && (rr + tt - 1.0).abs() > lossless_slack {
             return Err(format!(
                 "{name}: lossless but R + T − 1 = {:e} (R = {rr:e}, T = {tt:e})",
                 rr + tt - 1.0
@@ -256,17 +251,9 @@ pub fn kernel_f64(case: &Case, stack: &Stack, cos: &[f64]) {
     let want: Vec<Response> = cos.iter().map(|&c| sample.evaluate(c)).collect();
     let mut got = vec![Response::default(); cos.len()];
     let mut refl = vec![Polarized::<f64>::default(); cos.len()];
-    // KNOWN ISSUE (reported; tests/robustness.rs
-    // `complete_model_matches_scalar_with_a_zero_thickness_layer`, ignored until fixed): the
-    // Complete model crosses zero-thickness layers and then misses the bound near grazing.
-    let zero_layer = case.layers.iter().any(|l| l.2 == 0.0);
-    let models: &[Model] = if zero_layer {
-        &[Model::Minimal]
-    } else {
-        &[Model::Minimal, Model::Complete]
-    };
+    let models = [Model::Minimal, Model::Complete];
     for isa in Isa::available() {
-        for &model in models {
+        for model in models {
             let options = KernelOptions { isa, model };
             plan.evaluate_with(cos, &mut got, &options).unwrap();
             plan.reflectance_with(cos, &mut refl, &options).unwrap();
@@ -363,9 +350,6 @@ pub fn loaded_stack(stack: &Stack) {
         };
         let case = Case::from_sample(&sample);
         for c in [1.0, 0.7, 1e-3, 0.0] {
-            if known_issue(&case, c) {
-                continue;
-            }
             let r = sample.evaluate(c);
             response_of(&case, c, &r);
             if c == 1.0 {
@@ -388,14 +372,4 @@ pub fn loaded_stack(stack: &Stack) {
             }
         }
     }
-}
-
-/// KNOWN ISSUE (reported; tests/robustness.rs `matched_substrate_near_grazing_is_finite`,
-/// ignored until fixed): a substrate of exactly the ambient index gave NaN R and T for
-/// 0 < cos θ₀ ≲ 1e-154 (fixed on main); under a layer of thickness ≲ 1e-200 nm it gives NaN at
-/// cos θ₀ = 0 and R = T = 1 at 1e-300, and R + T − 1 = −1.7e-7 at cos θ₀ = 1e-10 (the
-/// denominator 1 + r₀₁r₁₂ cancels). In src/step.rs. Cosines below 1e-4 on such stacks are
-/// skipped.
-pub fn known_issue(case: &Case, c: f64) -> bool {
-    case.substrate == (case.n0, 0.0) && c < 1e-4
 }

@@ -108,7 +108,7 @@ fn layer<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const R
     let mut lossy = false;
     for l in 0..L {
         let (ql, mag) = step::wave_number::<Fast<F, FMA>>(REAL, me, &inc.get(l));
-        let singular = step::is_singular(mag, me.eps_abs, ql.im * me.k0d);
+        let singular = step::is_singular(mag, me.eps_abs, me.k0d, ql.im * me.k0d);
         bad[l] |= singular | ((ql.re * me.k0d).abs() > F::PHASE_LIMIT);
         lossy |= ql.im != F::ZERO;
         q.set(l, ql);

@@ -319,11 +319,19 @@ pub(crate) fn sqrt_branch<F: Real, const FMA: bool>(x: F, y: F) -> (Cx<F>, F) {
 #[inline]
 pub(crate) fn sqrt_branch_exact(z: Cx<f64>) -> Cx<f64> {
     let (x, y) = (z.re, z.im);
-    let mut m = (x * x + y * y).sqrt();
+    let m = (x * x + y * y).sqrt();
     if !(m > 1e-300 && m < 1e300) {
-        m = x.hypot(y);
+        // Scaled by 2^{2k} (exact) into the normal range and back by 2^{−k}: with |z| subnormal
+        // the halvings below would round to 0 and give 0/0 (√(5e-324 i) was NaN).
+        let m = x.hypot(y);
         if m == 0.0 {
             return Cx::new(0.0, 0.0);
+        }
+        if m.is_finite() {
+            let k = -(m.log2() * 0.5).round();
+            let (up, down) = (k.exp2(), (-k).exp2());
+            let w = sqrt_branch_exact(Cx::new(x * up * up, y * up * up));
+            return Cx::new(w.re * down, w.im * down);
         }
     }
     let w = if x >= 0.0 {
