@@ -187,7 +187,6 @@ pub fn spectral<T: TableValue>(table: &SpectralTable<T>, cos: &[f64], wl: &[f64]
             continue;
         }
         let mut spectrum = vec![T::default(); nw];
-        let scale = values.iter().fold(0.0f64, |m, v| m.max(v.to_f64().abs()));
         for (i, (&c, &w)) in cos.iter().zip(wl).enumerate() {
             let u = clamp_to(
                 table.angle_axis(),
@@ -217,14 +216,10 @@ pub fn spectral<T: TableValue>(table: &SpectralTable<T>, cos: &[f64], wl: &[f64]
                 plane.lookup_spectrum_into(c, &mut spectrum);
                 for (j, &node) in table.wavelength_axis().nodes().iter().enumerate() {
                     let want = plane.lookup(c, node);
-                    // Documented as bit for bit; KNOWN ISSUE (reported, tests/robustness.rs
-                    // `lookup_at_a_node_is_the_stored_value`, ignored until fixed): the axis's
-                    // fraction at a node is not always exactly 0, so this allows 4 ulps.
-                    // The fraction's error is up to ~1e-16 × the scaled coordinate (≤ 2²⁰), so
-                    // this allows 1e-9 of the plane's largest value.
+                    // Bit for bit (tests/robustness.rs `lookup_at_a_node_is_the_stored_value`).
                     let (x, y) = (spectrum[j].to_f64(), want.to_f64());
                     assert!(
-                        (x - y).abs() <= 1e-9 * scale,
+                        x == y,
                         "{}: spectrum at cos {c:e}, node {node}: {:e} vs lookup {:e}",
                         channel.name(),
                         spectrum[j].to_f64(),

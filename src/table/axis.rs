@@ -11,9 +11,13 @@
 //! # Edge cases
 //! Coordinates outside the axis clamp to its ends; NaN goes to the first node; ±∞ clamp to the
 //! ends. Every node is placed (within a few ulps of its ideal position) where the scaled
-//! coordinate `(node − start)·(1/step)` is exactly an integer, so a query at a node gets fraction
-//! exactly 0 (or 1 at the last node) and the lookup returns the node's value exactly. A lookup
-//! never panics and never returns a NaN fraction.
+//! coordinate `(node − start)·(1/step)` is exactly an integer where such an f64 exists. Where it
+//! does not (a step small against |start|: 45 of the 58 nodes of 400–700 nm, 992 of the 1001 of
+//! 1000–1001 nm), the axis records the largest distance of a node's scaled coordinate from its
+//! integer, and a fraction within twice that of 0 or 1 is taken as 0 or 1 (the *snap*, 0 on most
+//! axes; a snap of the order of a node's own rounding). So a query at a node gets fraction exactly
+//! 0 or 1 and the lookup returns the node's value exactly (the lerps are exact at 0 and 1). A
+//! lookup never panics and never returns a NaN fraction.
 
 use crate::prelude::*;
 
@@ -37,6 +41,8 @@ pub struct Axis {
     start: f64,
     /// The last cell index (`len − 2`) or the last map entry (`map.len() − 1`).
     last: usize,
+    /// Fractions within this of 0 or 1 are 0 or 1 (see the module's edge cases).
+    snap: f64,
 }
 
 /// The first and last node of an [`Axis`].
@@ -86,6 +92,7 @@ impl Axis {
             .map(|i| exact_node(start + step * i as f64, start, inv_step, i as f64))
             .collect();
         nodes[0] = start;
+        let snap = snap_of(&nodes, start, inv_step, (0..count).map(|i| i as f64));
         Self {
             recipe: Recipe::Uniform { start, end, count },
             nodes,
@@ -95,6 +102,7 @@ impl Axis {
             inv_step,
             start,
             last: cells - 1,
+            snap,
         }
     }
 
@@ -132,6 +140,7 @@ impl Axis {
                 map.push(cell as u32);
             }
         }
+        let snap = snap_of(&nodes, start, inv_fine, positions.iter().map(|&p| p as f64));
         Self {
             recipe: Recipe::Dyadic {
                 start,
@@ -139,6 +148,7 @@ impl Axis {
                 levels,
                 positions: positions.to_vec(),
             },
+            snap,
             nodes,
             cell_start,
             inv_width,
@@ -260,6 +270,7 @@ impl Axis {
             map: &self.map,
             cell_start: &self.cell_start,
             inv_width: &self.inv_width,
+            snap: self.snap,
         }
     }
 }
@@ -284,6 +295,25 @@ fn exact_node(ideal: f64, start: f64, inv_step: f64, index: f64) -> f64 {
     ideal
 }
 
+/// Twice the largest distance of a node's scaled coordinate `(node − start)·inv_step` from its
+/// integer position: the fraction error a lookup at a node can have (the axis's snap). A cell's
+/// fraction scales it by 1/width ≤ 1 on dyadic axes, so it bounds theirs too.
+fn snap_of(nodes: &[f64], start: f64, inv_step: f64, at: impl Iterator<Item = f64>) -> f64 {
+    let worst = nodes
+        .iter()
+        .zip(at)
+        .map(|(&x, i)| ((x - start) * inv_step - i).abs())
+        .fold(0.0, f64::max);
+    2.0 * worst
+}
+
+/// A cell fraction within `snap` of 0 or 1 made exactly 0 or 1 (0 first; NaN-free input).
+#[inline(always)]
+pub(crate) fn snap_fraction(t: f64, snap: f64) -> f64 {
+    let t = if t > snap { t } else { 0.0 };
+    if t < 1.0 - snap { t } else { 1.0 }
+}
+
 /// `x` clamped to [0, `hi`], NaN to 0, in two compare-and-selects (`f64::clamp` keeps NaN, and
 /// `f64::max`/`min` pay for NaN symmetry we do not need).
 #[inline(always)]
@@ -303,6 +333,8 @@ pub(crate) struct Locator<'a> {
     pub(super) map: &'a [u32],
     pub(super) cell_start: &'a [f64],
     pub(super) inv_width: &'a [f64],
+    /// See [`Axis`]'s snap.
+    pub(super) snap: f64,
 }
 
 impl Locator<'_> {
@@ -318,7 +350,7 @@ impl Locator<'_> {
         const MAGIC: f64 = 6_755_399_441_055_744.0;
         let x = clamp_fast((u - self.start) * self.inv_step, self.last_plus_one);
         let c = (((x - 0.5) + MAGIC).to_bits() as u32 as usize).min(self.last);
-        (c, x - c as f64)
+        (c, snap_fraction(x - c as f64, self.snap))
     }
 
     /// See [`Axis::locate`].
@@ -327,13 +359,11 @@ impl Locator<'_> {
         let x = (u - self.start) * self.inv_step;
         let c = (x as u32 as usize).min(self.last);
         if self.map.is_empty() {
-            (c, clamp_fast(x - c as f64, 1.0))
+            (c, snap_fraction(clamp_fast(x - c as f64, 1.0), self.snap))
         } else {
             let i = self.map[c] as usize;
-            (
-                i,
-                clamp_fast((x - self.cell_start[i]) * self.inv_width[i], 1.0),
-            )
+            let t = clamp_fast((x - self.cell_start[i]) * self.inv_width[i], 1.0);
+            (i, snap_fraction(t, self.snap))
         }
     }
 }
