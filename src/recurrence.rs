@@ -279,9 +279,34 @@ impl SampledStack {
 pub(crate) fn run_exact<const WITH_TAU: bool>(
     n0: f64,
     inc: &Incidence<f64>,
+    media: impl Iterator<Item = Medium<f64>>,
+) -> (Polarized<Cx<f64>>, Polarized<Cx<f64>>, Cx<f64>, Medium<f64>) {
+    run_exact_seeded::<WITH_TAU>(n0, inc, media, 1.0)
+}
+
+/// [`run_exact`] with the reflection at the substrate's boundary scaled by `seed` (the rough
+/// specular seed η = r_{N+1}·S1·e^{−g/2} of Eq. 9, `seed` = S1·e^{−g/2} ≤ 1; 1 for a smooth
+/// substrate). τ is not meaningful for `seed` ≠ 1.
+///
+/// Where the medium above the substrate is carried by its characteristic matrix (singular or
+/// thin), the fields there are entered from η without forming it: with a, b the admittances of
+/// that medium and of the substrate, E ∝ a(1 + seed) + b(1 − seed) and H ∝ a(a(1 − seed) +
+/// b(1 + seed)), the fields of 1 + η and a(1 − η) times (a + b), which stay regular where a → 0.
+/// With `seed` ≠ 1 a layer of the ambient's index is crossed by Eqs. 3–4 (q = q₀ exactly, so its
+/// boundaries with other such media have r = 0 exactly): γ_s can be tiny where the smooth R is
+/// not (k_r ~ 1e-31 over a rough metal at cos θ = 6e-17), and the fields of the matrix carry Γ
+/// to ~ε absolute, not relative.
+#[inline]
+#[allow(clippy::type_complexity)]
+pub(crate) fn run_exact_seeded<const WITH_TAU: bool>(
+    n0: f64,
+    inc: &Incidence<f64>,
     mut media: impl Iterator<Item = Medium<f64>>,
+    seed: f64,
 ) -> (Polarized<Cx<f64>>, Polarized<Cx<f64>>, Cx<f64>, Medium<f64>) {
     let (zero, one) = (Cx::new(0.0, 0.0), Cx::new(1.0, 0.0));
+    let seeded = seed != 1.0;
+    let mut at_substrate = true;
     let sub = media.next().expect("a substrate");
     let mut lo = sub;
     let (q_sub, _) = step::wave_number::<Exact>(lo.real, &lo, inc);
@@ -294,31 +319,64 @@ pub(crate) fn run_exact<const WITH_TAU: bool>(
     for m in media {
         let (q, q_mag2) = step::wave_number::<Exact>(m.real, &m, inc);
         let beta = q.scale(m.k0d);
-        if step::is_singular(q_mag2, m.eps_abs, m.k0d, beta.im) {
-            let (mut f, t_entry) = fields
-                .take()
-                .unwrap_or_else(|| (enter_fields(g, q_lo, lo.eps), t));
+        let matched = seeded && m.ambient_index;
+        if !matched && step::is_singular(q_mag2, m.eps_abs, m.k0d, beta.im) {
+            let (mut f, t_entry) = fields.take().unwrap_or_else(|| {
+                if seeded && at_substrate {
+                    (seeded_fields(q, m.eps, q_lo, lo.eps, seed), t)
+                } else {
+                    (enter_fields(g, q_lo, lo.eps), t)
+                }
+            });
             apply_layer_matrix(&mut f, q.into(), m.eps.into(), m.k0d, beta.into());
             let t_entry = rescale::<WITH_TAU>(&mut f, t_entry);
             fields = Some((f, t_entry));
         } else {
-            let (gamma, tau) = match fields.take() {
+            let (mut gamma, tau) = match fields.take() {
                 Some((f, t_entry)) => exit_fields::<WITH_TAU>(f, t_entry, q, m.eps),
                 None => step::cross::<Exact, WITH_TAU>(q, q_lo, &lo, g, t),
             };
+            if seeded && at_substrate {
+                gamma = gamma.map(|x| x.scale(seed));
+            }
             let lossy = !m.real || q.im != 0.0;
             (g, t) =
                 step::propagate::<Exact, WITH_TAU>(gamma, tau, step::phase::<Exact>(lossy, beta));
         }
         lo = m;
         q_lo = q;
+        at_substrate = false;
     }
     let q0 = Cx::new(inc.q0, 0.0);
-    let (gamma, tau) = match fields {
+    let (mut gamma, tau) = match fields {
         Some((f, t_entry)) => exit_fields::<WITH_TAU>(f, t_entry, q0, Cx::new(n0 * n0, 0.0)),
         None => step::cross::<Exact, WITH_TAU>(q0, q_lo, &lo, g, t),
     };
+    if seeded && at_substrate {
+        gamma = gamma.map(|x| x.scale(seed));
+    }
     (gamma, tau, q_sub, sub)
+}
+
+/// The tangential fields at the bottom of the medium above the substrate (normal wave number
+/// `q_hi`) for a substrate reflection scaled by `seed` (see [`run_exact_seeded`]).
+fn seeded_fields(
+    q_hi: Cx<f64>,
+    eps_hi: Cx<f64>,
+    q_sub: Cx<f64>,
+    eps_sub: Cx<f64>,
+    seed: f64,
+) -> Polarized<Fields> {
+    let a = admittances(q_hi.into(), eps_hi.into());
+    let b = admittances(q_sub.into(), eps_sub.into());
+    let fields = |a: Complex64, b: Complex64| Fields {
+        e: a * (1.0 + seed) + b * (1.0 - seed),
+        h: a * (a * (1.0 - seed) + b * (1.0 + seed)),
+    };
+    Polarized {
+        s: fields(a.s, b.s),
+        p: fields(a.p, b.p),
+    }
 }
 
 /// The admittance-like quantity a with r = (a₁ − a₂)/(a₁ + a₂): q for s, q/ñ² for p.

@@ -57,12 +57,12 @@
 //!   Just below it the direction in medium N is near grazing, S1 → 0 and the specular seed goes
 //!   to 0; just beyond it the direction is evanescent and the seed is the full Fresnel r_{N+1}.
 //!   This is the model as specified, not smoothed over.
-//! - A layer j < N+1 with a real index whose q_j is within 1e-5·n_j of 0 (its critical angle),
-//!   under a medium of a different index, makes the recurrence a 0/0 form; there the Snell
-//!   invariant is moved to |q_j| = 1e-5·n_j on the same side (a change of s by 5e-11 relative;
-//!   the crate's step module names this policy). Results there agree with the exact limit to about
-//!   1e-10 relative; elsewhere, at σ₀ = 0, k_r equals [`SampledStack::evaluate`] (q, the crossing
-//!   and the layer phase are the same step functions).
+//! - k_r runs the smooth path's recurrence with the rough seed (singular and thin layers by their
+//!   characteristic matrix), so at σ₀ = 0 it equals [`SampledStack::evaluate`]'s R bit for bit.
+//! - For k_d, a layer j < N+1 with a real index whose q_j is within 1e-5·n_j of 0 (its critical
+//!   angle), under a medium of a different index, makes the diffuse product a 0/0 form; there the
+//!   Snell invariant is moved to |q_j| = 1e-5·n_j on the same side (a change of s by 5e-11
+//!   relative; the crate's step module names this policy).
 //! - A medium whose index equals the ambient one exactly takes q = q₀ = n₀ cos θ₀, and a boundary
 //!   whose denominator vanishes or underflows is absent, so an index-matched layer changes nothing,
 //!   even at cos θ = 1e-300. Zero-thickness layers are absent too, except layer N (the medium the
@@ -251,35 +251,18 @@ impl RoughSample {
 
     /// The rough specular composite γ_s (Eqs. 9–10) per polarization, for a view direction.
     pub fn specular_amplitudes(&self, cos_view: f64) -> Polarized<Complex64> {
-        let dir = self.direction(cos_view);
-        self.gamma_specular(&dir).map(Complex64::from)
+        self.gamma_specular(&Incidence::new(self.n0, cos_view))
+            .map(Complex64::from)
     }
 
-    /// Eq. 10: the smooth recurrence for γ (the step's crossing and phase) seeded by
-    /// η_s = r_{N+1}·S1·e^{−g/2} (Eq. 9) at the rough boundary.
+    /// Eq. 10: the smooth recurrence for γ — the smooth path's own, singular and thin layers by
+    /// their characteristic matrix included — seeded by η_s = r_{N+1}·S1·e^{−g/2} (Eq. 9) at the
+    /// rough boundary. No nudge of the direction: at σ₀ = 0 (S1·e^{−g/2} = 1) this is the smooth
+    /// γ bit for bit.
     fn gamma_specular(&self, dir: &Incidence<f64>) -> Polarized<Cx<f64>> {
         let atten = self.seed_attenuation(dir);
-        let last = self.media.len() - 1;
-        let mut lo = &self.media[last];
-        let mut q_lo = self.q(lo, dir);
-        let mut g = Polarized::both(Cx::new(0.0, 0.0));
-        let seed = |gamma: Polarized<Cx<f64>>| gamma.map(|x| x.scale(atten));
-        let mut seeded = false;
-        for m in self.media[..last].iter().rev().filter(|m| m.present) {
-            let q = self.q(m, dir);
-            let (mut gamma, _) = step::cross::<Exact, false>(q, q_lo, lo, g, g);
-            if !seeded {
-                gamma = seed(gamma);
-                seeded = true;
-            }
-            let lossy = !m.real || q.im != 0.0;
-            let phase = step::phase::<Exact>(lossy, q.scale(m.k0d));
-            g = step::propagate::<Exact, false>(gamma, gamma, phase).0;
-            lo = m;
-            q_lo = q;
-        }
-        let (gamma, _) = step::cross::<Exact, false>(Cx::real(dir.q0), q_lo, lo, g, g);
-        if seeded { gamma } else { seed(gamma) }
+        let media = self.media.iter().rev().filter(|m| m.present).copied();
+        crate::recurrence::run_exact_seeded::<false>(self.n0, dir, media, atten).0
     }
 
     /// The specular reflectance per polarization, |γ_s|² (Eq. 10, before Eq. 5's average).
@@ -327,7 +310,16 @@ impl RoughSample {
             .unpolarized()
     }
 
-    /// k_d for angles in degrees (light polar angle, view polar angle, relative azimuth).
+    /// k_d for angles in degrees in the ambient medium (light polar angle, view polar angle,
+    /// relative azimuth with the mirror direction at 180°), keeping the digits that cosines lose
+    /// near the mirror direction as [`HeTorrance::directional_diffuse_degrees`] does: |h_xy|² of
+    /// the seed is formed from the sines of the angles, their difference
+    /// 2 cos((θ_l + θ_i)/2) sin((θ_l − θ_i)/2) and 1 + cos φ = 2 sin²((180° − φ)/2), each carried
+    /// into medium N by Snell's factor n₀/n_N (tests/he_torrance_digits.rs).
+    ///
+    /// # Edge cases
+    /// Polar angles are clamped to [0°, 90°] (NaN counts as 90°, grazing); a NaN or infinite
+    /// azimuth counts as 0°.
     pub fn kd_degrees(
         &self,
         light_angle_deg: f64,
@@ -335,12 +327,21 @@ impl RoughSample {
         azimuth_deg: f64,
         form: DiffuseForm,
     ) -> f64 {
-        self.kd(
-            light_angle_deg.to_radians().cos(),
-            view_angle_deg.to_radians().cos(),
-            azimuth_deg.to_radians().cos(),
-            form,
-        )
+        let (al, ai) = (
+            he_torrance::unit_angle_deg(light_angle_deg),
+            he_torrance::unit_angle_deg(view_angle_deg),
+        );
+        let ((sl, cl), (si, ci)) = (he_torrance::sin_cos_deg(al), he_torrance::sin_cos_deg(ai));
+        let snell = self.n0 / self.n_above;
+        let hxy2 = he_torrance::hxy2_of(
+            snell * sl,
+            snell * si,
+            snell * he_torrance::sine_difference_deg(al, ai),
+            he_torrance::one_plus_cos_deg(azimuth_deg),
+        );
+        self.diffuse_terms_with(cl, ci, Seed::Hxy2(hxy2))
+            .get(form)
+            .unpolarized()
     }
 
     /// The diffuse seed η_d² = ρ_dd + ρ_ud (Eq. 15) at the directions in medium N ((cos, sin) and
@@ -365,6 +366,24 @@ impl RoughSample {
         rho_dd + self.uniform_diffuse
     }
 
+    /// [`RoughSample::seed_diffuse`] from |h_xy|² computed by the caller (see [`Seed`]).
+    #[inline]
+    fn seed_diffuse_hxy2(
+        &self,
+        (cl, ci): (f64, f64),
+        hxy2: f64,
+        tl: he_torrance::DirectionTerms,
+        ti: he_torrance::DirectionTerms,
+    ) -> f64 {
+        let (unit, cos_b) = self.interface.unit_from_hxy2(cl, ci, hxy2, tl, ti);
+        let rho_dd = if unit == 0.0 {
+            0.0
+        } else {
+            unit * self.interface.fresnel_reflectance(cos_b)
+        };
+        rho_dd + self.uniform_diffuse
+    }
+
     /// k_d per polarization in all three forms (Eqs. 15–17).
     ///
     /// The diffuse composite is a product over the boundaries j = N..1, so k_d = |γ_d|² is
@@ -374,6 +393,11 @@ impl RoughSample {
     /// moduli, |n_{j−1}/n_j|·√(|q_j(i) q_j(l)| / |q_{j−1}(i) q_{j−1}(l)|), which is the factor
     /// for real media and telescopes over absorbing layers to (n₀/n_N)·√(q_N(i)q_N(l)/(q_0(i)q_0(l))).
     pub fn diffuse_terms(&self, cos_light: f64, cos_view: f64, cos_azimuth: f64) -> DiffuseTerms {
+        self.diffuse_terms_with(cos_light, cos_view, Seed::CosAzimuth(cos_azimuth))
+    }
+
+    /// [`RoughSample::diffuse_terms`] with the azimuth given as a [`Seed`].
+    fn diffuse_terms_with(&self, cos_light: f64, cos_view: f64, azimuth: Seed) -> DiffuseTerms {
         let light = self.direction(cos_light);
         let view = self.direction(cos_view);
         // Either direction evanescent in medium N: no light reaches the rough interface, k_d = 0.
@@ -382,7 +406,10 @@ impl RoughSample {
         };
         let tl = self.interface.terms(ml.0, ml.1);
         let ti = self.interface.terms(mi.0, mi.1);
-        let seed = self.seed_diffuse(ml, mi, tl, ti, cos_azimuth);
+        let seed = match azimuth {
+            Seed::CosAzimuth(cos_azimuth) => self.seed_diffuse(ml, mi, tl, ti, cos_azimuth),
+            Seed::Hxy2(hxy2) => self.seed_diffuse_hxy2((ml.0, mi.0), hxy2, tl, ti),
+        };
         if seed == 0.0 {
             return DiffuseTerms::default();
         }
@@ -419,6 +446,16 @@ impl RoughSample {
             paper_eq17: finite(acc.paper),
         }
     }
+}
+
+/// How the diffuse seed gets the relative azimuth of the light and the view.
+#[derive(Clone, Copy)]
+enum Seed {
+    /// From cos φ (and the sines in medium N).
+    CosAzimuth(f64),
+    /// From |h_xy|² in medium N, formed by a caller that keeps the digits near the mirror
+    /// direction ([`RoughSample::kd_degrees`]).
+    Hxy2(f64),
 }
 
 /// The running product of the diffuse composite (Eq. 16) for a light and a view direction: γ_s

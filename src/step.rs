@@ -25,9 +25,10 @@
 //!   grazing) is absent: Γ = G, τ = T ([`cross`], exact path).
 //! - **The singular or thin layer** (|q_j| < 0.1 |ñ_j| and Im β_j < 20, or |β_j| < 1e-4,
 //!   [`is_singular`]): the smooth paths carry a run of such layers by their characteristic matrix
-//!   ([`crate::recurrence`]); the rough composites, whose seed sits on the boundary of medium N and
-//!   whose diffuse product multiplies per-boundary factors that are 0·∞ at q = 0, move the
-//!   Snell invariant off a real layer's critical point instead ([`nudge_off_critical`]).
+//!   ([`crate::recurrence`]), and so does the rough specular composite (the same recurrence with
+//!   its seed, `recurrence::run_exact_seeded`); the rough diffuse composite, whose product
+//!   multiplies per-boundary factors that are 0·∞ at q = 0, moves the Snell invariant off a real
+//!   layer's critical point instead ([`nudge_off_critical`]).
 //! - **A SIMD lane goes to the exact path** when a layer is singular there, a phase exceeds the
 //!   argument reduction's range ([`Real::PHASE_LIMIT`]), the incidence is grazing (q₀ = 0) or the
 //!   result is not finite ([`Fast`] lanes only).

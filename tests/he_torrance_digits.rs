@@ -102,16 +102,15 @@ fn degrees_path_edge_cases() {
     );
 }
 
-/// `RoughSample::kd_degrees` converts the angles to cosines first (src/rough.rs), so it inherits
-/// the cosines' conditioning: up to 3.3e-9 relative off here (610× to 8.6e6× the spread of its
-/// inputs). Where: `kd_degrees` → `kd(cos …)` → `diffuse_terms` → `seed_diffuse` →
-/// `HeTorrance::directional_diffuse_unit(cl, sl, ci, si, cos φ, …)`. The fix: carry the angles
-/// to the seed — s = n₀ sin θ from the angle, the sine difference in medium N as
-/// (n₀/n_N)·`he_torrance::sine_difference_deg`, 1 + cos φ as `he_torrance::one_plus_cos_deg`, into
-/// `HeTorrance::unit_from_hxy2` with `he_torrance::hxy2_of` (all pub(crate), written for this).
+/// `RoughSample::kd_degrees` keeps the digits as `HeTorrance::directional_diffuse_degrees` does
+/// (issue 16's known bug: it converted the angles to cosines first and was up to 3.3e-9 relative
+/// off here, 610× to 8.6e6× the spread of its inputs). Fixed in src/rough.rs: |h_xy|² of the seed
+/// comes from the angles (`he_torrance::sine_difference_deg`, `one_plus_cos_deg`, `hxy2_of`, times
+/// Snell's n₀/n_N) into `HeTorrance::unit_from_hxy2`: within 1e-14 (measured 1.0e-15); the issue
+/// asks for 1e-10.
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn kd_degrees_keeps_its_digits() {
+    let mut worst: f64 = 0.0;
     for (x, p, want, spread) in cases("deg") {
         let sub = Material::constant(p[4], p[5]).unwrap();
         let stack = Stack::with_ambient_index(p[3], vec![], sub)
@@ -121,6 +120,8 @@ fn kd_degrees_keeps_its_digits() {
         let sample = RoughSample::from_stack(&stack, p[2]).unwrap();
         let got = sample.kd_degrees(x[0], x[1], x[2], DiffuseForm::Reciprocal);
         let rel = (got / want - 1.0).abs();
-        assert!(rel <= 1e-10, "{x:?}: {rel:e} (spread {spread:e})");
+        worst = worst.max(rel);
+        assert!(rel <= 1e-14, "{x:?}: {rel:e} (spread {spread:e})");
     }
+    eprintln!("kd_degrees: worst relative error {worst:e}");
 }

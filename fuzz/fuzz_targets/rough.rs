@@ -11,27 +11,6 @@ use multifilm_fuzz::chance;
 use multifilm_fuzz::invariants::{self, Case, F64_SLACK, rough_value};
 use multifilm_fuzz::{cosine, num};
 
-/// KNOWN ISSUE (reported; tests/robustness.rs `rough_kr_at_zero_roughness_is_smooth_near_a_singular_layer`,
-/// ignored until fixed): where a real layer's q_j is within 1e-5·n_j of 0, RoughSample moves the
-/// Snell invariant (src/rough.rs) and k_r at σ₀ = 0 then differs from the smooth R by up to
-/// 2e-5 (documented: 1e-10); inside the smooth path's characteristic-matrix window
-/// (|q_j| < 0.1·n_j) by 1.1e-13 (documented: 1e-13). Such directions skip the σ₀ = 0 comparison.
-fn near_singular(stack: &Stack, sample: &RoughSample, cos: f64) -> bool {
-    let n0 = stack
-        .ambient()
-        .index_at(sample.wavelength_nm())
-        .map_or(1.0, |n| n.re);
-    let c = if cos >= 0.0 { cos.min(1.0) } else { 0.0 };
-    let s = n0 * ((1.0 - c) * (1.0 + c)).sqrt();
-    stack.layers().iter().any(|l| {
-        let n = l
-            .material
-            .index_at(sample.wavelength_nm())
-            .map_or(1.0, |n| n.re);
-        ((n - s) * (n + s)).abs() < 0.01 * n * n
-    })
-}
-
 fn run(data: &[u8]) -> Result<()> {
     let mut u = Unstructured::new(data);
     let count = u.int_in_range(0usize..=3)?;
@@ -115,7 +94,7 @@ fn run(data: &[u8]) -> Result<()> {
         let tol = 1e-13
             + 4.0 * case.contrast_allowance(f64::EPSILON)
             + invariants::grazing_allowance(f64::EPSILON, ci);
-        if sigma == 0.0 && !near_singular(&stack, &sample, ci) {
+        if sigma == 0.0 {
             let smooth_r = smooth.sample(wavelength).map(|s| s.evaluate(ci).r());
             if let Ok(r) = smooth_r {
                 assert!(
