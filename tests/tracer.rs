@@ -8,6 +8,8 @@ mod camera;
 mod cli;
 #[path = "../examples/tracer/geometry.rs"]
 mod geometry;
+#[path = "../examples/tracer/mesh.rs"]
+mod mesh;
 #[path = "../examples/tracer/optics.rs"]
 mod optics;
 #[path = "../examples/tracer/render.rs"]
@@ -16,6 +18,8 @@ mod render;
 mod scene;
 #[path = "../examples/tracer/shading.rs"]
 mod shading;
+#[path = "../examples/tracer/teapot.rs"]
+mod teapot;
 
 use geometry::{Ray, Shape, Vec3};
 use optics::Evaluation;
@@ -23,7 +27,16 @@ use render::{Colour, Image, ObjectStats, object_stats};
 use scene::{Figure, Layout, Role};
 
 fn layout(figure: Figure, rough: bool, panel: Option<usize>, w: usize, h: usize) -> Layout {
-    scene::build(figure, rough, panel, w, h, Evaluation::Table).expect("the scenes build")
+    scene::build(
+        figure,
+        rough,
+        panel,
+        w,
+        h,
+        Evaluation::Table,
+        scene::Teapot::Newell,
+    )
+    .expect("the scenes build")
 }
 
 fn draw(layout: &Layout, spp: usize) -> Image {
@@ -378,4 +391,86 @@ fn a_clear_glass_sphere_in_a_uniform_sky_passes_the_sky_on() {
             }
         }
     }
+}
+
+#[test]
+fn the_teapot_mesh_follows_its_bezier_patches() {
+    // The Newell data set: 32 patches of 16 control points, 306 points; every point is used
+    // except four within 0.002 of the lid's pole (0, 0, 3.15), which the data set carries but
+    // no patch refers to (the lid's patches repeat the pole itself instead).
+    let mut used = vec![false; teapot::POINTS.len()];
+    for p in &teapot::PATCHES {
+        for &i in p {
+            used[i as usize - 1] = true;
+        }
+    }
+    assert_eq!((teapot::PATCHES.len(), teapot::POINTS.len()), (32, 306));
+    for (i, &u) in used.iter().enumerate() {
+        let [x, y, z] = teapot::POINTS[i];
+        let near_pole = x.hypot(y) <= 0.002 && z == 3.15 && (x, y) != (0.0, 0.0);
+        assert_eq!(u, !near_pole, "point {}: used {u}", i + 1);
+    }
+    // The rim's top faces up; the body patches (4–11) face away from the vertical (z) axis.
+    for p in 0..4 {
+        assert!(teapot::patch_normal(p, 0.5, 0.5).z > 0.5, "rim patch {p}");
+    }
+    for p in 4..12 {
+        let (x, _, _) = teapot::patch_point(p, 0.5, 0.5);
+        let n = teapot::patch_normal(p, 0.5, 0.5);
+        assert!(n.x * x.x + n.y * x.y > 0.0, "patch {p} faces inward");
+    }
+    // The knob (20–23) faces away from the axis, the lid (24–27) up, the bottom (28–31) down.
+    for p in 20..32 {
+        let (x, _, _) = teapot::patch_point(p, 0.5, 0.5);
+        let n = teapot::patch_normal(p, 0.5, 0.5);
+        let ok = match p {
+            20..=23 => n.x * x.x + n.y * x.y > 0.0,
+            24..=27 => n.z > 0.5,
+            _ => n.z < -0.5,
+        };
+        assert!(ok, "patch {p}: normal {n:?}");
+    }
+    // Rays aimed along the exact patch normal at points of every patch meet the mesh within the
+    // tessellation's chord error of the exact surface; the hierarchy finds the same nearest hit
+    // as testing every triangle, and the shading normal is close to the patch's.
+    let mesh = teapot::mesh(teapot::DEFAULT_DIVISIONS, |p| p, |n| n);
+    assert!(mesh.len() > 30_000, "{} triangles", mesh.len());
+    let mut worst_distance = 0f64;
+    let mut worst_angle = 0f64;
+    for p in 0..32 {
+        for (u, v) in [(0.31, 0.47), (0.73, 0.12), (0.5, 0.9)] {
+            let (x, _, _) = teapot::patch_point(p, u, v);
+            let n = teapot::patch_normal(p, u, v);
+            let ray = Ray::new(x + n * 0.05, -n);
+            let hit = mesh
+                .intersect(&ray, 0.0, f64::INFINITY)
+                .expect("a ray aimed at the surface hits it");
+            let brute = mesh
+                .intersect_every_triangle(&ray, 0.0, f64::INFINITY)
+                .unwrap();
+            assert!(
+                (hit.t - brute).abs() < 1e-12,
+                "patch {p}: BVH {} vs all {brute}",
+                hit.t
+            );
+            // Where the spout or handle meets the body a ray may hit the other part first.
+            if hit.t > 0.04 {
+                worst_distance = worst_distance.max((hit.t - 0.05).abs());
+                worst_angle = worst_angle.max(hit.shading.dot(n).clamp(-1.0, 1.0).acos());
+            }
+        }
+    }
+    // Data units; Fig. 9 scales them by 0.45 at about 130 pixels a scene unit: 3e-3 is 0.2 px.
+    assert!(worst_distance < 3e-3, "surface off by {worst_distance}");
+    // Linear interpolation of the normals across a triangle: a few degrees where the patches
+    // bend fastest (the knob's rim turns its normal by more than 180° over 24 steps).
+    assert!(
+        worst_angle.to_degrees() < 4.0,
+        "normal off by {worst_angle}"
+    );
+    println!(
+        "teapot mesh: {} triangles, |Δt| ≤ {worst_distance:.2e}, normal ≤ {:.3}°",
+        mesh.len(),
+        worst_angle.to_degrees()
+    );
 }

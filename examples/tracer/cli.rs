@@ -1,7 +1,7 @@
 //! Command-line options of the tracer.
 
 use crate::optics::Evaluation;
-use crate::scene::Figure;
+use crate::scene::{Figure, Teapot};
 
 /// The usage text printed by `--help`.
 pub const USAGE: &str = "\
@@ -20,6 +20,10 @@ OPTIONS:
     --width W           image width in pixels                                        [default: 800]
     --height H          image height in pixels                                       [default: 533]
     --spp N             samples per pixel; a square number gives an n x n grid       [default: 4]
+    --teapot newell|standin
+                        fig9: the Newell teapot (32 Bezier patches) or the stand-in of earlier
+                        versions (ellipsoid, sphere, cylinder; for --compare with old renders)
+                                                                             [default: newell]
     --direct            evaluate the crate at every hit instead of interpolating tables
     --threads N         worker threads                                 [default: all cores]
     --out FILE.png      output PNG                         [default: target/<scene>.png]
@@ -33,6 +37,7 @@ OPTIONS:
 pub struct Options {
     pub figure: Figure,
     pub rough: bool,
+    pub teapot: Teapot,
     pub panel: Option<usize>,
     pub width: usize,
     pub height: usize,
@@ -64,6 +69,7 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
     let mut o = Options {
         figure: Figure::Fig9,
         rough: false,
+        teapot: Teapot::Newell,
         panel: None,
         width: 800,
         height: 533,
@@ -89,6 +95,16 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
                 }
             }
             "--rough" => o.rough = true,
+            "--teapot" => {
+                o.teapot = match it.next().map(String::as_str) {
+                    Some("newell") => Teapot::Newell,
+                    Some("standin") => Teapot::StandIn,
+                    Some(other) => {
+                        return Err(format!("--teapot expects newell or standin, got '{other}'"));
+                    }
+                    None => return Err("--teapot needs a value (newell or standin)".into()),
+                }
+            }
             "--panel" => {
                 let v = it
                     .next()

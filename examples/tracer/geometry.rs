@@ -5,6 +5,8 @@
 
 use std::ops::{Add, Mul, Neg, Sub};
 
+use crate::mesh::Mesh;
+
 /// A 3-vector of f64 (positions and directions, in scene units).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Vec3 {
@@ -121,12 +123,26 @@ impl Ray {
 pub struct Hit {
     /// Distance along the ray.
     pub t: f64,
-    /// Outward unit normal of the shape at the hit point.
+    /// Outward unit (geometric) normal of the shape at the hit point.
     pub normal: Vec3,
+    /// The unit shading normal (the geometric one except on meshes, where it is interpolated
+    /// from the vertices' normals; on the same side as `normal`).
+    pub shading: Vec3,
+}
+
+impl Hit {
+    /// A hit on an analytic shape, whose shading normal is its geometric normal.
+    pub fn exact(t: f64, normal: Vec3) -> Self {
+        Self {
+            t,
+            normal,
+            shading: normal,
+        }
+    }
 }
 
 /// The shapes a scene is made of.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum Shape {
     Sphere {
         centre: Vec3,
@@ -149,6 +165,8 @@ pub enum Shape {
         point: Vec3,
         normal: Vec3,
     },
+    /// A triangle mesh with its bounding-volume hierarchy (the teapot).
+    Mesh(std::sync::Arc<Mesh>),
 }
 
 /// The roots of a t² + 2 b t + c = 0 (a > 0), smaller first.
@@ -182,10 +200,7 @@ impl Shape {
                 let oc = ray.origin - centre;
                 let roots = quadratic(1.0, oc.dot(ray.dir), oc.dot(oc) - radius * radius)?;
                 let t = first_in(roots, t_min, t_max)?;
-                Some(Hit {
-                    t,
-                    normal: (ray.at(t) - centre) * (1.0 / radius),
-                })
+                Some(Hit::exact(t, (ray.at(t) - centre) * (1.0 / radius)))
             }
             Shape::Ellipsoid { centre, radii } => {
                 // Scale space so the ellipsoid becomes the unit sphere; t is unchanged.
@@ -195,7 +210,7 @@ impl Shape {
                 let t = first_in(roots, t_min, t_max)?;
                 let p = ray.at(t) - centre;
                 let normal = p.divide(radii.scale(radii)).normalized();
-                Some(Hit { t, normal })
+                Some(Hit::exact(t, normal))
             }
             Shape::Cylinder {
                 base,
@@ -209,8 +224,9 @@ impl Shape {
                     return None;
                 }
                 let t = (point - ray.origin).dot(normal) / denom;
-                (t > t_min && t < t_max).then_some(Hit { t, normal })
+                (t > t_min && t < t_max).then_some(Hit::exact(t, normal))
             }
+            Shape::Mesh(ref mesh) => mesh.intersect(ray, t_min, t_max),
         }
     }
 }
@@ -227,7 +243,7 @@ fn cylinder(
     let mut best: Option<Hit> = None;
     let mut consider = |t: f64, normal: Vec3| {
         if t > t_min && t < t_max && best.is_none_or(|b| t < b.t) {
-            best = Some(Hit { t, normal });
+            best = Some(Hit::exact(t, normal));
         }
     };
     // The side: the components perpendicular to the axis.

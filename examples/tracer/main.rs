@@ -10,10 +10,12 @@
 mod camera;
 mod cli;
 mod geometry;
+mod mesh;
 mod optics;
 mod render;
 mod scene;
 mod shading;
+mod teapot;
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -48,7 +50,17 @@ fn run(o: &cli::Options) -> Result<(), String> {
     let pool = pool.build().map_err(|e| format!("thread pool: {e}"))?;
     let started = Instant::now();
     let layout = pool
-        .install(|| scene::build(o.figure, o.rough, o.panel, o.width, o.height, o.evaluation))
+        .install(|| {
+            scene::build(
+                o.figure,
+                o.rough,
+                o.panel,
+                o.width,
+                o.height,
+                o.evaluation,
+                o.teapot,
+            )
+        })
         .map_err(|e| e.to_string())?;
     let setup_s = started.elapsed().as_secs_f64();
     let colour = render::Colour::new();

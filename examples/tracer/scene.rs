@@ -151,6 +151,16 @@ pub struct Layout {
     pub panels: Vec<Panel>,
 }
 
+/// Which teapot Fig. 9 shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Teapot {
+    /// The Newell teapot (32 Bézier patches, tessellated).
+    Newell,
+    /// The stand-in of earlier versions (an ellipsoid, a sphere and a cylinder), kept so that
+    /// renders can be compared with the reference images made before the teapot changed.
+    StandIn,
+}
+
 /// Which figure to render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Figure {
@@ -198,6 +208,7 @@ pub fn build(
     width: usize,
     height: usize,
     evaluation: Evaluation,
+    teapot: Teapot,
 ) -> Result<Layout, Error> {
     let panels = match figure {
         Figure::Fig8 => {
@@ -245,7 +256,7 @@ pub fn build(
                 x1: width,
                 y1: height,
                 caption: format!("Fig. 9 ({})", if rough { "rough" } else { "smooth" }),
-                scene: fig9(sigma, aspect, evaluation)?,
+                scene: fig9(sigma, aspect, evaluation, teapot)?,
             }]
         }
     };
@@ -308,7 +319,7 @@ fn fig8_panel(
     Ok(scene)
 }
 
-fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation) -> Result<Scene, Error> {
+fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation, pot: Teapot) -> Result<Scene, Error> {
     let camera = Camera::look_at(
         Vec3::new(0.0, 2.4, 8.0),
         Vec3::new(0.0, 0.9, 0.0),
@@ -328,31 +339,61 @@ fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation) -> Result<Scene, Error>
     let f_teapot = scene.add_film(Film::new(teapot_name, &teapot, evaluation)?);
     let f_cyl = scene.add_film(Film::new(cyl_name, &cylinder, evaluation)?);
     let f_sphere = scene.add_film(Film::new(sphere_name, &sphere, evaluation)?);
-    // The teapot stand-in: a squat body, a lid knob and a spout, all with the teapot's film.
-    let body_centre = Vec3::new(-2.1, 0.8, 0.2);
-    let pot = [
-        Shape::Ellipsoid {
-            centre: body_centre,
-            radii: Vec3::new(1.15, 0.8, 1.15),
-        },
-        Shape::Sphere {
-            centre: body_centre + Vec3::new(0.0, 0.88, 0.0),
-            radius: 0.2,
-        },
-        Shape::Cylinder {
-            base: body_centre + Vec3::new(0.75, -0.1, 0.0),
-            axis: Vec3::new(0.8, 0.6, 0.0).normalized(),
-            radius: 0.14,
-            height: 0.95,
-        },
-    ];
-    for shape in pot {
-        scene.add(
-            shape,
-            Surface::Film(f_teapot),
-            Role::Coated,
-            "teapot (stand-in)",
-        );
+    match pot {
+        Teapot::Newell => {
+            // The Newell teapot at 0.45 scale (3.15 data units tall → 1.42), in profile with the
+            // handle turned 20° away from the camera, standing on the floor.
+            let (scale, turn) = (0.45, (-20f64).to_radians());
+            let at = Vec3::new(-1.85, 0.0, 0.3);
+            let rotate = move |v: Vec3| {
+                // Data z up → scene y up (x, y, z) → (x, z, −y), then a turn about y.
+                let (x, y, z) = (v.x, v.z, -v.y);
+                Vec3::new(
+                    x * turn.cos() + z * turn.sin(),
+                    y,
+                    -x * turn.sin() + z * turn.cos(),
+                )
+            };
+            let mesh = crate::teapot::mesh(
+                crate::teapot::DEFAULT_DIVISIONS,
+                move |p| at + rotate(p) * scale,
+                rotate,
+            );
+            scene.add(
+                Shape::Mesh(std::sync::Arc::new(mesh)),
+                Surface::Film(f_teapot),
+                Role::Coated,
+                "teapot",
+            );
+        }
+        Teapot::StandIn => {
+            // The stand-in of earlier versions: a squat body, a lid knob and a spout.
+            let body_centre = Vec3::new(-2.1, 0.8, 0.2);
+            let pot = [
+                Shape::Ellipsoid {
+                    centre: body_centre,
+                    radii: Vec3::new(1.15, 0.8, 1.15),
+                },
+                Shape::Sphere {
+                    centre: body_centre + Vec3::new(0.0, 0.88, 0.0),
+                    radius: 0.2,
+                },
+                Shape::Cylinder {
+                    base: body_centre + Vec3::new(0.75, -0.1, 0.0),
+                    axis: Vec3::new(0.8, 0.6, 0.0).normalized(),
+                    radius: 0.14,
+                    height: 0.95,
+                },
+            ];
+            for shape in pot {
+                scene.add(
+                    shape,
+                    Surface::Film(f_teapot),
+                    Role::Coated,
+                    "teapot (stand-in)",
+                );
+            }
+        }
     }
     scene.add(
         Shape::Cylinder {

@@ -56,7 +56,7 @@ pub fn trace(scene: &Scene, ray: &Ray, depth: u32, weight: f32) -> Spectrum {
     let object = &scene.objects[index];
     let p = ray.at(hit.t);
     let entering = ray.dir.dot(hit.normal) < 0.0;
-    let normal = if entering { hit.normal } else { -hit.normal };
+    let normal = if entering { hit.shading } else { -hit.shading };
     match object.surface {
         Surface::Lamp { radiance } => Spectrum::splat(radiance),
         Surface::Matte { albedo } => lambert(scene, p, normal, albedo),
