@@ -8,10 +8,14 @@ mod camera;
 mod cli;
 #[path = "../examples/tracer/geometry.rs"]
 mod geometry;
+#[path = "../examples/tracer/interim.rs"]
+mod interim;
 #[path = "../examples/tracer/mesh.rs"]
 mod mesh;
 #[path = "../examples/tracer/optics.rs"]
 mod optics;
+#[path = "../examples/tracer/path.rs"]
+mod path;
 #[path = "../examples/tracer/render.rs"]
 mod render;
 #[path = "../examples/tracer/scene.rs"]
@@ -27,15 +31,11 @@ use render::{Colour, Image, ObjectStats, object_stats};
 use scene::{Figure, Layout, Role};
 
 fn layout(figure: Figure, rough: bool, panel: Option<usize>, w: usize, h: usize) -> Layout {
-    scene::build(
-        figure,
+    scene::build(&scene::Setup {
         rough,
         panel,
-        w,
-        h,
-        Evaluation::Table,
-        scene::Teapot::Newell,
-    )
+        ..scene::Setup::new(figure, w, h)
+    })
     .expect("the scenes build")
 }
 
@@ -311,7 +311,15 @@ fn every_option_parses_and_bad_arguments_are_clear_errors() {
     assert_eq!((d.width, d.height, d.spp), (800, 533, 4));
     assert_eq!(d.figure, Figure::Fig9);
     for (bad, says) in [
-        (&["--scene", "fig7"][..], "fig8 or fig9"),
+        (&["--scene", "fig7"][..], "fig8, fig9, furnace or bubble"),
+        (&["--scene", "furnace"], "needs --stack"),
+        (&["--stack", "x.json"], "furnace only"),
+        (&["--model", "microfacet:0"], "0 < ALPHA <= 1"),
+        (
+            &["--model", "ggx"],
+            "smooth, he-torrance or microfacet:ALPHA",
+        ),
+        (&["--teapot", "utah"], "newell or standin"),
         (&["--width", "0"], "between 1 and"),
         (&["--width", "-3"], "positive whole number"),
         (&["--spp"], "needs a value"),
@@ -376,12 +384,14 @@ fn a_clear_glass_sphere_in_a_uniform_sky_passes_the_sky_on() {
                 role: Role::Coated,
                 label: "glass".into(),
                 casts_shadow: true,
+                thickness: scene::Thickness::Uniform,
             }],
             lights: Vec::new(),
             films: vec![film],
             sky_horizon: 1.0,
             sky_zenith: 1.0,
             ambient: 0.0,
+            emission: scene::Emission::Lamp,
         };
         for offset in [0.0, 0.3, 0.7, 0.95] {
             let ray = Ray::new(Vec3::new(offset, 0.1, 5.0), Vec3::new(0.0, 0.0, -1.0));

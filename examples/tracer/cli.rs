@@ -1,6 +1,6 @@
 //! Command-line options of the tracer.
 
-use crate::optics::Evaluation;
+use crate::optics::{Evaluation, Model};
 use crate::scene::{Figure, Teapot};
 
 /// The usage text printed by `--help`.
@@ -11,15 +11,27 @@ USAGE:
     cargo run --release --example tracer -- [OPTIONS]
 
 OPTIONS:
-    --scene fig8|fig9   fig8: 3x3 panels of coated (left) and bare (right) spheres, rows Si / Al / Al,
-                        columns sigma0 = 0, 25, 50 nm (tau = 300 nm); fig9: the Table 1 objects
-                        (teapot stand-in, cylinder, sphere)                          [default: fig9]
+    --scene fig8|fig9|furnace|bubble
+                        fig8: 3x3 panels of coated (left) and bare (right) spheres, rows Si / Al /
+                        Al, columns sigma0 = 0, 25, 50 nm (tau = 300 nm); fig9: the Table 1
+                        objects (Newell teapot, cylinder, sphere); furnace: one sphere with the
+                        --stack film in a white environment of radiance 1, no lamps (implies
+                        --path); bubble: a soap bubble whose water film thins from 1000 nm at
+                        the bottom to 100 nm at the top, beside the Table 1 sphere [default: fig9]
+    --path              unbiased path tracing (BSDF sampling, next-event estimation to the
+                        lamps with multiple importance sampling, Russian roulette, 4 hero
+                        wavelengths per path) instead of the paper's Whitted-style model
+    --stack FILE.json   furnace: the film (a JSON stack file; needs --features serde)
+    --model smooth|he-torrance|microfacet:ALPHA
+                        furnace: the BSDF of the film (he-torrance needs a rough stack)
+                                                                            [default: smooth]
     --panel a..i        fig8 only: render just that panel over the whole image
     --rough             fig9 only: rough substrates, sigma0 = 50 nm, tau = 300 nm (Eq. 8)
                         instead of ideally smooth ones (Eq. 7)
     --width W           image width in pixels                                        [default: 800]
     --height H          image height in pixels                                       [default: 533]
-    --spp N             samples per pixel; a square number gives an n x n grid       [default: 4]
+    --spp N             samples per pixel; a square number gives an n x n grid (Whitted)
+                                                          [default: 4; with --path 64]
     --teapot newell|standin
                         fig9: the Newell teapot (32 Bezier patches) or the stand-in of earlier
                         versions (ellipsoid, sphere, cylinder; for --compare with old renders)
@@ -28,7 +40,10 @@ OPTIONS:
     --threads N         worker threads                                 [default: all cores]
     --out FILE.png      output PNG                         [default: target/<scene>.png]
     --compare FILE.png  print the CIEDE2000 difference between this render and FILE.png
-    --stats             print the CIELAB chroma of every coated and bare object (Markdown)
+    --stats             print the CIELAB chroma of every coated and bare object (Markdown);
+                        furnace: then, last, one JSON line {\"furnace_mean\", \"furnace_max\",
+                        \"stderr\", \"pixels\"}: the luminance of the pixels whose every sample hits
+                        the sphere, relative to the environment
     --help              print this text
 ";
 
@@ -42,6 +57,9 @@ pub struct Options {
     pub width: usize,
     pub height: usize,
     pub spp: usize,
+    pub path: bool,
+    pub stack: Option<String>,
+    pub model: Model,
     pub evaluation: Evaluation,
     pub threads: Option<usize>,
     pub out: String,
@@ -73,7 +91,10 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
         panel: None,
         width: 800,
         height: 533,
-        spp: 4,
+        spp: 0,
+        path: false,
+        stack: None,
+        model: Model::Smooth,
         evaluation: Evaluation::Table,
         threads: None,
         out: String::new(),
@@ -88,10 +109,16 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
                 o.figure = match it.next().map(String::as_str) {
                     Some("fig8") => Figure::Fig8,
                     Some("fig9") => Figure::Fig9,
+                    Some("furnace") => Figure::Furnace,
+                    Some("bubble") => Figure::Bubble,
                     Some(other) => {
-                        return Err(format!("--scene expects fig8 or fig9, got '{other}'"));
+                        return Err(format!(
+                            "--scene expects fig8, fig9, furnace or bubble, got '{other}'"
+                        ));
                     }
-                    None => return Err("--scene needs a value (fig8 or fig9)".into()),
+                    None => {
+                        return Err("--scene needs a value (fig8, fig9, furnace, bubble)".into());
+                    }
                 }
             }
             "--rough" => o.rough = true,
@@ -120,6 +147,20 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
             "--spp" => o.spp = number("--spp", it.next(), 4096)?,
             "--threads" => o.threads = Some(number("--threads", it.next(), 1024)?),
             "--direct" => o.evaluation = Evaluation::Direct,
+            "--path" => o.path = true,
+            "--stack" => {
+                let f = it
+                    .next()
+                    .filter(|f| !f.is_empty())
+                    .ok_or_else(|| "--stack needs a file name".to_string())?;
+                o.stack = Some(f.clone());
+            }
+            "--model" => {
+                let v = it
+                    .next()
+                    .ok_or_else(|| "--model needs a value".to_string())?;
+                o.model = model(v)?;
+            }
             "--stats" => o.stats = true,
             "--compare" => {
                 let f = it
@@ -152,12 +193,69 @@ pub fn parse(args: &[String]) -> Result<Options, String> {
     if o.panel.is_some() && o.figure != Figure::Fig8 {
         return Err("--panel applies to --scene fig8 only".into());
     }
+    if o.figure == Figure::Furnace {
+        o.path = true;
+        if o.stack.is_none() {
+            return Err("--scene furnace needs --stack FILE.json".into());
+        }
+    } else if o.stack.is_some() || o.model != Model::Smooth {
+        return Err("--stack and --model apply to --scene furnace only".into());
+    }
+    if o.spp == 0 {
+        o.spp = if o.path { 64 } else { 4 };
+    }
     if o.out.is_empty() {
-        o.out = match (o.figure, o.rough) {
-            (Figure::Fig8, _) => "target/fig8.png".into(),
-            (Figure::Fig9, false) => "target/fig9-smooth.png".into(),
-            (Figure::Fig9, true) => "target/fig9-rough.png".into(),
+        let name = match (o.figure, o.rough) {
+            (Figure::Fig8, _) => "fig8",
+            (Figure::Fig9, false) => "fig9-smooth",
+            (Figure::Fig9, true) => "fig9-rough",
+            (Figure::Furnace, _) => "furnace",
+            (Figure::Bubble, _) => "bubble",
         };
+        let mode = if o.path && o.figure != Figure::Furnace {
+            "-path"
+        } else {
+            ""
+        };
+        o.out = format!("target/{name}{mode}.png");
     }
     Ok(o)
+}
+
+/// `smooth`, `he-torrance` or `microfacet:ALPHA` (0 < α ≤ 1).
+fn model(v: &str) -> Result<Model, String> {
+    match v {
+        "smooth" => Ok(Model::Smooth),
+        "he-torrance" => Ok(Model::HeTorrance),
+        _ => {
+            let alpha = v
+                .strip_prefix("microfacet:")
+                .ok_or_else(|| {
+                    format!("--model expects smooth, he-torrance or microfacet:ALPHA, got '{v}'")
+                })?
+                .parse::<f64>()
+                .map_err(|_| format!("--model microfacet:ALPHA needs a number, got '{v}'"))?;
+            if !(alpha > 0.0 && alpha <= 1.0) {
+                return Err(format!(
+                    "--model microfacet:ALPHA needs 0 < ALPHA <= 1, got {alpha}"
+                ));
+            }
+            Ok(Model::Microfacet(alpha))
+        }
+    }
+}
+
+impl Options {
+    /// The scene setup of these options (the furnace's stack as given).
+    pub fn setup(&self, stack: Option<multifilm::Stack>) -> crate::scene::Setup {
+        crate::scene::Setup {
+            rough: self.rough,
+            panel: self.panel,
+            evaluation: self.evaluation,
+            teapot: self.teapot,
+            stack,
+            model: self.model,
+            ..crate::scene::Setup::new(self.figure, self.width, self.height)
+        }
+    }
 }

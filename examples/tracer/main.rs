@@ -10,8 +10,10 @@
 mod camera;
 mod cli;
 mod geometry;
+mod interim;
 mod mesh;
 mod optics;
+mod path;
 mod render;
 mod scene;
 mod shading;
@@ -49,23 +51,22 @@ fn run(o: &cli::Options) -> Result<(), String> {
     }
     let pool = pool.build().map_err(|e| format!("thread pool: {e}"))?;
     let started = Instant::now();
+    let stack = o.stack.as_deref().map(load_stack).transpose()?;
     let layout = pool
-        .install(|| {
-            scene::build(
-                o.figure,
-                o.rough,
-                o.panel,
-                o.width,
-                o.height,
-                o.evaluation,
-                o.teapot,
-            )
-        })
+        .install(|| scene::build(&o.setup(stack)))
         .map_err(|e| e.to_string())?;
     let setup_s = started.elapsed().as_secs_f64();
-    let colour = render::Colour::new();
     let t = Instant::now();
-    let image = pool.install(|| render::render(&layout, o.spp, &colour, true));
+    let (image, film_samples) = if o.path {
+        let (image, samples) = pool.install(|| path::render(&layout, o.spp, true));
+        (image, Some(samples))
+    } else {
+        let colour = render::Colour::new();
+        (
+            pool.install(|| render::render(&layout, o.spp, &colour, true)),
+            None,
+        )
+    };
     let render_s = t.elapsed().as_secs_f64();
     if image.non_finite {
         return Err("a sample produced a non-finite radiance (a bug: please report)".into());
@@ -81,9 +82,10 @@ fn run(o: &cli::Options) -> Result<(), String> {
         o.width,
         o.height,
         o.spp,
-        match o.evaluation {
-            optics::Evaluation::Table => "tables",
-            optics::Evaluation::Direct => "direct",
+        match (o.path, o.evaluation) {
+            (true, _) => "path tracing",
+            (false, optics::Evaluation::Table) => "tables",
+            (false, optics::Evaluation::Direct) => "direct",
         },
         pool.current_num_threads(),
         setup_s,
@@ -117,6 +119,26 @@ fn run(o: &cli::Options) -> Result<(), String> {
         }
         let stats = render::object_stats(&layout, &image);
         render::print_stats(&stats, &mut std::io::stdout()).map_err(|e| e.to_string())?;
+        if o.figure == scene::Figure::Furnace {
+            if let Some(samples) = &film_samples {
+                println!("{}", samples.json());
+            }
+        }
     }
     Ok(())
+}
+
+/// The furnace's film from a JSON stack file.
+#[cfg(feature = "serde")]
+fn load_stack(path: &str) -> Result<multifilm::Stack, String> {
+    multifilm::json::load_stack(std::path::Path::new(path)).map_err(|e| format!("{path}: {e}"))
+}
+
+/// Without the `serde` feature there is no JSON reader.
+#[cfg(not(feature = "serde"))]
+fn load_stack(path: &str) -> Result<multifilm::Stack, String> {
+    Err(format!(
+        "--stack {path}: reading JSON stacks needs the serde feature \
+         (cargo run --release --features serde --example tracer -- ...)"
+    ))
 }

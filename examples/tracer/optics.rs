@@ -99,6 +99,17 @@ pub trait SideOptics: Send + Sync {
     fn diffuse(&self, cos_l: f64, cos_i: f64, cos_azimuth: f64) -> Spectrum;
 }
 
+/// Which BSDF model `--path` uses for a film (`--model`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Model {
+    /// The paper's Eq. 7: delta reflection and transmission.
+    Smooth,
+    /// The paper's Eq. 8 (He–Torrance) on the stack's rough substrate.
+    HeTorrance,
+    /// GGX microfacets of this α with the film as Fresnel term.
+    Microfacet(f64),
+}
+
 /// A surface: a stack (maybe with no layers) evaluated for the tracer.
 pub struct Film {
     /// A short description, e.g. `air|1.4 1000|Ag 5|1.4 1000|Al`.
@@ -110,6 +121,8 @@ pub struct Film {
     pub transparent: Option<(f64, f64, Box<dyn SideOptics>)>,
     /// The optics seen from the ambient side.
     pub outside: Box<dyn SideOptics>,
+    /// The film for `--path`, on the library's BSDF interface.
+    pub bsdf: Box<dyn multifilm::bsdf::Bsdf + Send + Sync>,
 }
 
 impl Film {
@@ -118,6 +131,36 @@ impl Film {
     /// # Errors
     /// Whatever the crate reports for the stack at the bin wavelengths.
     pub fn new(name: String, stack: &Stack, evaluation: Evaluation) -> Result<Self, Error> {
+        let model = if stack.roughness().is_some_and(|r| r.rms_height_nm > 0.0) {
+            Model::HeTorrance
+        } else {
+            Model::Smooth
+        };
+        Self::with_model(name, stack, evaluation, model)
+    }
+
+    /// [`Film::new`] with the BSDF model of `--path` chosen.
+    ///
+    /// # Errors
+    /// Whatever the crate reports for the stack and model.
+    pub fn with_model(
+        name: String,
+        stack: &Stack,
+        evaluation: Evaluation,
+        model: Model,
+    ) -> Result<Self, Error> {
+        let bsdf: Box<dyn multifilm::bsdf::Bsdf + Send + Sync> = match model {
+            // Until the library's models are on main, every film is the interim smooth one.
+            Model::Smooth | Model::HeTorrance => {
+                Box::new(crate::interim::InterimSmooth::new(stack)?)
+            }
+            Model::Microfacet(_) => {
+                return Err(Error::InvalidParameter {
+                    what: "--model microfacet".into(),
+                    reason: "the microfacet BSDF is not in this build yet".into(),
+                });
+            }
+        };
         let rough = stack.roughness().is_some_and(|r| r.rms_height_nm > 0.0);
         let outside = side_optics(stack, evaluation)?;
         let transparent = match stack.substrate().index_at(550.0) {
@@ -133,6 +176,7 @@ impl Film {
             rough,
             transparent,
             outside,
+            bsdf,
         })
     }
 }

@@ -12,7 +12,7 @@ use multifilm::colour::{
 };
 
 use crate::optics::{BINS, LAMP, Spectrum, bins};
-use crate::scene::{Layout, Role};
+use crate::scene::{Layout, Panel, Role};
 use crate::shading::{intersect, trace};
 
 /// "No single object covers this pixel" in the object-id buffer.
@@ -59,11 +59,13 @@ pub fn sample_offsets(spp: usize) -> Vec<(f64, f64)> {
     }
 }
 
-/// Renders a layout with `spp` samples per pixel on the current rayon pool; a progress bar
-/// appears on stderr once the render has taken a second (if `progress`).
-pub fn render(layout: &Layout, spp: usize, colour: &Colour, progress: bool) -> Image {
-    let (width, height) = (layout.width, layout.height);
-    let offsets = sample_offsets(spp.max(1));
+/// Runs `row` for every row of an image of `height` rows on the current rayon pool, in order; a
+/// progress bar appears on stderr once the work has taken a second (if `progress`).
+pub fn rows_in_parallel<T: Send>(
+    height: usize,
+    progress: bool,
+    row: impl Fn(usize) -> T + Sync + Send,
+) -> Vec<T> {
     let bar = ProgressBar::with_draw_target(Some(height as u64), ProgressDrawTarget::hidden());
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {percent:>3}% rows, {elapsed} elapsed, ETA {eta}")
@@ -71,41 +73,10 @@ pub fn render(layout: &Layout, spp: usize, colour: &Colour, progress: bool) -> I
     );
     let shown = AtomicBool::new(false);
     let start = Instant::now();
-    let rows: Vec<(Vec<[u8; 3]>, Vec<u32>, bool)> = (0..height)
+    let rows = (0..height)
         .into_par_iter()
         .map(|y| {
-            let mut rgb = Vec::with_capacity(width);
-            let mut ids = Vec::with_capacity(width);
-            let mut non_finite = false;
-            for x in 0..width {
-                let (pi, panel) = layout
-                    .panels
-                    .iter()
-                    .enumerate()
-                    .find(|(_, p)| x >= p.x0 && x < p.x1 && y >= p.y0 && y < p.y1)
-                    .expect("the panels tile the image");
-                let (pw, ph) = ((panel.x1 - panel.x0) as f64, (panel.y1 - panel.y0) as f64);
-                let mut sum = Spectrum::ZERO;
-                let mut id = None;
-                for &(dx, dy) in &offsets {
-                    let u = ((x - panel.x0) as f64 + dx) / pw;
-                    let v = ((y - panel.y0) as f64 + dy) / ph;
-                    let ray = panel.scene.camera.ray(u, v);
-                    let hit = intersect(&panel.scene, &ray, f64::INFINITY)
-                        .map_or(NO_OBJECT, |(_, i)| ((pi as u32) << 16) | i as u32);
-                    id = match id {
-                        None => Some(hit),
-                        Some(prev) if prev == hit => Some(hit),
-                        Some(_) => Some(NO_OBJECT),
-                    };
-                    let s = trace(&panel.scene, &ray, 0, 1.0);
-                    non_finite |= !s.is_finite();
-                    sum += s;
-                }
-                let mean = sum.scaled(1.0 / offsets.len() as f32);
-                rgb.push(colour.srgb8(&mean));
-                ids.push(id.unwrap_or(NO_OBJECT));
-            }
+            let out = row(y);
             if progress {
                 bar.inc(1);
                 if !shown.load(Ordering::Relaxed) && start.elapsed() > Duration::from_secs(1) {
@@ -113,10 +84,63 @@ pub fn render(layout: &Layout, spp: usize, colour: &Colour, progress: bool) -> I
                     bar.set_draw_target(ProgressDrawTarget::stderr());
                 }
             }
-            (rgb, ids, non_finite)
+            out
         })
         .collect();
     bar.finish_and_clear();
+    rows
+}
+
+/// The panel that covers pixel (x, y), with its index.
+pub fn panel_at(layout: &Layout, x: usize, y: usize) -> (usize, &Panel) {
+    layout
+        .panels
+        .iter()
+        .enumerate()
+        .find(|(_, p)| x >= p.x0 && x < p.x1 && y >= p.y0 && y < p.y1)
+        .expect("the panels tile the image")
+}
+
+/// Folds one sample's object id into a pixel's: the same object every time, or [`NO_OBJECT`].
+pub fn merge_id(id: Option<u32>, hit: u32) -> Option<u32> {
+    match id {
+        None => Some(hit),
+        Some(prev) if prev == hit => Some(hit),
+        Some(_) => Some(NO_OBJECT),
+    }
+}
+
+/// Renders a layout with `spp` samples per pixel (Whitted mode) on the current rayon pool; a
+/// progress bar appears on stderr once the render has taken a second (if `progress`).
+pub fn render(layout: &Layout, spp: usize, colour: &Colour, progress: bool) -> Image {
+    let (width, height) = (layout.width, layout.height);
+    let offsets = sample_offsets(spp.max(1));
+    let rows = rows_in_parallel(height, progress, |y| {
+        let mut rgb = Vec::with_capacity(width);
+        let mut ids = Vec::with_capacity(width);
+        let mut non_finite = false;
+        for x in 0..width {
+            let (pi, panel) = panel_at(layout, x, y);
+            let (pw, ph) = ((panel.x1 - panel.x0) as f64, (panel.y1 - panel.y0) as f64);
+            let mut sum = Spectrum::ZERO;
+            let mut id = None;
+            for &(dx, dy) in &offsets {
+                let u = ((x - panel.x0) as f64 + dx) / pw;
+                let v = ((y - panel.y0) as f64 + dy) / ph;
+                let ray = panel.scene.camera.ray(u, v);
+                let hit = intersect(&panel.scene, &ray, f64::INFINITY)
+                    .map_or(NO_OBJECT, |(_, i)| ((pi as u32) << 16) | i as u32);
+                id = merge_id(id, hit);
+                let s = trace(&panel.scene, &ray, 0, 1.0);
+                non_finite |= !s.is_finite();
+                sum += s;
+            }
+            let mean = sum.scaled(1.0 / offsets.len() as f32);
+            rgb.push(colour.srgb8(&mean));
+            ids.push(id.unwrap_or(NO_OBJECT));
+        }
+        (rgb, ids, non_finite)
+    });
     let mut image = Image {
         width,
         height,
@@ -216,6 +240,20 @@ pub struct ObjectStats {
     /// How many of the twelve 30° hue sectors hold at least 2% of the object's pixels with
     /// C*ab ≥ 10.
     pub hue_sectors: usize,
+}
+
+/// 8-bit sRGB of `xyz` adapted by the matrix `m` (to D65), out-of-gamut colours desaturated.
+pub fn srgb8_adapted(m: &[[f64; 3]; 3], xyz: Xyz) -> [u8; 3] {
+    let row = |r: &[f64; 3]| r[0] * xyz.x + r[1] * xyz.y + r[2] * xyz.z;
+    let adapted = Xyz::new(row(&m[0]), row(&m[1]), row(&m[2]));
+    LinearSrgb::from_xyz(adapted)
+        .encode(Clamping::Desaturate)
+        .to_u8()
+}
+
+/// The D65 white of the 1931 observer (the white every render is adapted to).
+pub fn d65() -> Xyz {
+    d65_white()
 }
 
 /// CIELAB (D65) of an 8-bit sRGB colour.
@@ -351,13 +389,7 @@ impl Colour {
 
     /// 8-bit sRGB of a spectrum.
     pub fn srgb8(&self, s: &Spectrum) -> [u8; 3] {
-        let xyz = self.xyz(s);
-        let m = &self.adaptation;
-        let row = |r: &[f64; 3]| r[0] * xyz.x + r[1] * xyz.y + r[2] * xyz.z;
-        let adapted = Xyz::new(row(&m[0]), row(&m[1]), row(&m[2]));
-        LinearSrgb::from_xyz(adapted)
-            .encode(Clamping::Desaturate)
-            .to_u8()
+        srgb8_adapted(&self.adaptation, self.xyz(s))
     }
 
     /// CIELAB (D65 white) of an 8-bit sRGB colour.

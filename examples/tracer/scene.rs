@@ -5,7 +5,7 @@ use multifilm::{Error, Material, Roughness, Stack, paper};
 
 use crate::camera::Camera;
 use crate::geometry::{Shape, Vec3};
-use crate::optics::{Evaluation, Film, Spectrum};
+use crate::optics::{Evaluation, Film, Model, Spectrum};
 
 /// How a surface is shaded.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,8 +16,9 @@ pub enum Surface {
     Matte { albedo: f32 },
     /// A Lambertian checkerboard in x–z with cells `size` wide.
     Checker { light: f32, dark: f32, size: f64 },
-    /// The visible bulb of a lamp, radiance relative to the lamp spectrum.
-    Lamp { radiance: f32 },
+    /// The visible bulb of light `light` of [`Scene::lights`], radiance relative to the lamp
+    /// spectrum.
+    Lamp { radiance: f32, light: usize },
 }
 
 /// What an object is in the figure (for the statistics).
@@ -41,13 +42,60 @@ pub struct Object {
     /// A label such as `(b) coated sphere` (objects of one label are measured together).
     pub label: String,
     pub casts_shadow: bool,
+    /// The film thickness over the object (films only).
+    pub thickness: Thickness,
 }
 
-/// A point light: position and intensity (relative to the CIE F8 spectrum).
+/// How a film's thickness varies over an object: every layer's thickness times a scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Thickness {
+    /// The stack's own thicknesses everywhere.
+    Uniform,
+    /// A draining film (a soap bubble): the scale falls from `bottom` at height `y0` to `top`
+    /// at `y1`, geometrically (the same factor per unit of height), constant beyond.
+    Draining {
+        y0: f64,
+        y1: f64,
+        bottom: f64,
+        top: f64,
+    },
+}
+
+impl Thickness {
+    /// The thickness scale at the point `p`.
+    pub fn scale_at(&self, p: Vec3) -> f64 {
+        match *self {
+            Thickness::Uniform => 1.0,
+            Thickness::Draining {
+                y0,
+                y1,
+                bottom,
+                top,
+            } => {
+                let s = ((p.y - y0) / (y1 - y0)).clamp(0.0, 1.0);
+                bottom * (top / bottom).powf(s)
+            }
+        }
+    }
+}
+
+/// The spectrum every emitter of a scene has (radiances are relative to it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Emission {
+    /// The lamps' CIE F8 (the paper's scenes, the bubble).
+    Lamp,
+    /// Equal energy (the white furnace: radiance 1 at every wavelength).
+    EqualEnergy,
+}
+
+/// A lamp: a point light of this intensity (relative to the CIE F8 spectrum) for the Whitted
+/// mode, a sphere of this radius and radiance I/(πr²) (object `object`) for `--path`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Light {
     pub position: Vec3,
     pub intensity: f32,
+    pub radius: f64,
+    pub object: usize,
 }
 
 /// A scene: camera, objects, lights, films and the backdrop's sky and ambient level.
@@ -59,15 +107,22 @@ pub struct Scene {
     /// Sky radiance at the horizon and at the zenith.
     pub sky_horizon: f32,
     pub sky_zenith: f32,
-    /// Ambient irradiance / π added to the Lambertian backdrop.
+    /// Ambient irradiance / π added to the Lambertian backdrop (Whitted mode only).
     pub ambient: f32,
+    /// The emitters' spectrum.
+    pub emission: Emission,
 }
 
 impl Scene {
     /// The graded sky seen by a ray leaving the scene in direction `dir`.
     pub fn sky(&self, dir: Vec3) -> Spectrum {
-        let up = dir.y.clamp(0.0, 1.0) as f32;
-        Spectrum::splat(self.sky_horizon + (self.sky_zenith - self.sky_horizon) * up)
+        Spectrum::splat(self.sky_radiance(dir) as f32)
+    }
+
+    /// The sky's radiance in direction `dir` (flat in λ, relative to the emission spectrum).
+    pub fn sky_radiance(&self, dir: Vec3) -> f64 {
+        let up = dir.y.clamp(0.0, 1.0);
+        self.sky_horizon as f64 + (self.sky_zenith - self.sky_horizon) as f64 * up
     }
 
     fn add_film(&mut self, film: Film) -> usize {
@@ -82,6 +137,7 @@ impl Scene {
             role,
             label: label.to_string(),
             casts_shadow: role != Role::Lamp,
+            thickness: Thickness::Uniform,
         });
     }
 
@@ -95,6 +151,7 @@ impl Scene {
             sky_horizon: 0.35,
             sky_zenith: 0.9,
             ambient: 0.12,
+            emission: Emission::Lamp,
         };
         let floor = Shape::Plane {
             point: Vec3::new(0.0, 0.0, 0.0),
@@ -116,6 +173,8 @@ impl Scene {
             scene.lights.push(Light {
                 position,
                 intensity,
+                radius,
+                object: scene.objects.len(),
             });
             // A sphere of radiance L has intensity L π r², matching the point light.
             let radiance = intensity / (std::f32::consts::PI * (radius * radius) as f32);
@@ -124,7 +183,10 @@ impl Scene {
                     centre: position,
                     radius,
                 },
-                Surface::Lamp { radiance },
+                Surface::Lamp {
+                    radiance,
+                    light: scene.lights.len() - 1,
+                },
                 Role::Lamp,
                 "lamp",
             );
@@ -166,6 +228,10 @@ pub enum Teapot {
 pub enum Figure {
     Fig8,
     Fig9,
+    /// One film sphere in a uniform white environment (`--path`).
+    Furnace,
+    /// A soap bubble whose film thins with height, in the Fig. 9 room.
+    Bubble,
 }
 
 /// The library material `name` (its default dataset, e.g. `Ag` → `Ag_McPeak2015`).
@@ -196,20 +262,62 @@ fn named(stack: Stack, rms_height_nm: f64) -> Result<(String, Stack), Error> {
 /// The correlation length τ of every rough surface (paper, Sec. 6).
 pub const TAU_NM: f64 = paper::CORRELATION_LENGTH_NM;
 
-/// Builds the layout of a figure at `width × height` pixels; for Fig. 8, `panel` = Some(0..9)
-/// renders only that panel (a…i) over the whole image.
+/// What to build: the figure and its options (`panel` = Some(0..9) renders only that Fig. 8
+/// panel over the whole image; `stack` and `model` are the furnace's film).
+#[derive(Debug, Clone)]
+pub struct Setup {
+    pub figure: Figure,
+    pub rough: bool,
+    pub panel: Option<usize>,
+    pub width: usize,
+    pub height: usize,
+    pub evaluation: Evaluation,
+    pub teapot: Teapot,
+    pub stack: Option<Stack>,
+    pub model: Model,
+}
+
+impl Setup {
+    /// A figure at `width × height` with the defaults: smooth, tables, the Newell teapot.
+    pub fn new(figure: Figure, width: usize, height: usize) -> Self {
+        Self {
+            figure,
+            rough: false,
+            panel: None,
+            width,
+            height,
+            evaluation: Evaluation::Table,
+            teapot: Teapot::Newell,
+            stack: None,
+            model: Model::Smooth,
+        }
+    }
+}
+
+/// Builds the layout of a figure.
 ///
 /// # Errors
 /// Whatever the crate reports for the stacks.
-pub fn build(
-    figure: Figure,
-    rough: bool,
-    panel: Option<usize>,
-    width: usize,
-    height: usize,
-    evaluation: Evaluation,
-    teapot: Teapot,
-) -> Result<Layout, Error> {
+pub fn build(setup: &Setup) -> Result<Layout, Error> {
+    let Setup {
+        figure,
+        rough,
+        panel,
+        width,
+        height,
+        evaluation,
+        teapot,
+        ..
+    } = *setup;
+    let aspect = width.max(1) as f64 / height.max(1) as f64;
+    let whole = |caption: &str, scene: Scene| Panel {
+        x0: 0,
+        y0: 0,
+        x1: width,
+        y1: height,
+        caption: caption.to_string(),
+        scene,
+    };
     let panels = match figure {
         Figure::Fig8 => {
             let mut panels = Vec::new();
@@ -244,21 +352,25 @@ pub fn build(
             panels
         }
         Figure::Fig9 => {
-            let aspect = width.max(1) as f64 / height.max(1) as f64;
             let sigma = if rough {
                 paper::FIG9B_RMS_HEIGHT_NM
             } else {
                 0.0
             };
-            vec![Panel {
-                x0: 0,
-                y0: 0,
-                x1: width,
-                y1: height,
-                caption: format!("Fig. 9 ({})", if rough { "rough" } else { "smooth" }),
-                scene: fig9(sigma, aspect, evaluation, teapot)?,
-            }]
+            let caption = format!("Fig. 9 ({})", if rough { "rough" } else { "smooth" });
+            vec![whole(&caption, fig9(sigma, aspect, evaluation, teapot)?)]
         }
+        Figure::Furnace => {
+            let stack = setup.stack.clone().ok_or_else(|| Error::InvalidParameter {
+                what: "furnace scene".into(),
+                reason: "needs a film stack (--stack FILE.json)".into(),
+            })?;
+            vec![whole(
+                "white furnace",
+                furnace(stack, setup.model, aspect, evaluation)?,
+            )]
+        }
+        Figure::Bubble => vec![whole("soap bubble", bubble(aspect, evaluation)?)],
     };
     Ok(Layout {
         width,
@@ -410,6 +522,102 @@ fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation, pot: Teapot) -> Result<
         Shape::Sphere {
             centre: Vec3::new(2.2, 0.9, 0.5),
             radius: 0.9,
+        },
+        Surface::Film(f_sphere),
+        Role::Coated,
+        "sphere",
+    );
+    Ok(scene)
+}
+
+/// The white furnace: one sphere with the film in a uniform environment of radiance 1 at every
+/// wavelength, no lamps, no floor.
+fn furnace(
+    stack: Stack,
+    model: Model,
+    aspect: f64,
+    evaluation: Evaluation,
+) -> Result<Scene, Error> {
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        32.0,
+        aspect,
+    );
+    let mut scene = Scene {
+        camera,
+        objects: Vec::new(),
+        lights: Vec::new(),
+        films: Vec::new(),
+        sky_horizon: 1.0,
+        sky_zenith: 1.0,
+        ambient: 0.0,
+        emission: Emission::EqualEnergy,
+    };
+    let (name, stack) = named(stack, 0.0)?;
+    let f = scene.add_film(Film::with_model(name, &stack, evaluation, model)?);
+    scene.add(
+        Shape::Sphere {
+            centre: Vec3::new(0.0, 0.0, 0.0),
+            radius: 1.0,
+        },
+        Surface::Film(f),
+        Role::Coated,
+        "furnace sphere",
+    );
+    Ok(scene)
+}
+
+/// The soap bubble's film: water between air and air, 1000 nm at the stack's own scale.
+pub const BUBBLE_FILM_NM: f64 = 1000.0;
+
+/// A soap bubble (a water film in air) floating in the Fig. 9 room beside the Table 1 sphere;
+/// its film drains: 1000 nm thick at the bottom, 100 nm at the top.
+fn bubble(aspect: f64, evaluation: Evaluation) -> Result<Scene, Error> {
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 2.0, 7.0),
+        Vec3::new(0.0, 1.3, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        30.0,
+        aspect,
+    );
+    let lamps = [
+        (Vec3::new(-4.5, 7.0, 6.0), 90.0),
+        (Vec3::new(5.5, 6.0, 4.0), 70.0),
+    ];
+    let mut scene = Scene::room(camera, &lamps);
+    let water = multifilm::library::from_name("water")?;
+    let film = Stack::with_ambient_index(
+        1.0,
+        vec![multifilm::Layer::new(water, BUBBLE_FILM_NM)],
+        Material::constant(1.0, 0.0)?,
+    )?;
+    let (name, film) = named(film, 0.0)?;
+    let f = scene.add_film(Film::new(name, &film, evaluation)?);
+    let (centre, radius) = (Vec3::new(-0.4, 1.45, 0.6), 1.1);
+    scene.add(
+        Shape::Sphere { centre, radius },
+        Surface::Film(f),
+        Role::Coated,
+        "soap bubble",
+    );
+    if let Some(o) = scene.objects.last_mut() {
+        // A bubble casts almost no shadow: let the lamps through (its film transmits ~90%).
+        o.casts_shadow = false;
+        o.thickness = Thickness::Draining {
+            y0: centre.y - radius,
+            y1: centre.y + radius,
+            bottom: 1.0,
+            top: 0.1,
+        };
+    }
+    let (sphere_name, sphere) = named(paper::sphere()?, 0.0)?;
+    let f_sphere = scene.add_film(Film::new(sphere_name, &sphere, evaluation)?);
+    scene.add(
+        Shape::Sphere {
+            centre: Vec3::new(2.0, 0.8, -0.6),
+            radius: 0.8,
         },
         Surface::Film(f_sphere),
         Role::Coated,

@@ -11,8 +11,8 @@
 //! gives an irradiance I cos θ / r² in every bin, and the colour conversion multiplies by F8.
 
 use crate::geometry::{Hit, Ray, Vec3};
-use crate::optics::{SideOptics, Spectrum};
-use crate::scene::{Scene, Surface};
+use crate::optics::{BINS, SideOptics, Spectrum, bin_centre_nm};
+use crate::scene::{Scene, Surface, Thickness};
 
 /// Rays are traced to this depth: the primary ray is depth 0, so up to this many bounces follow it
 /// (the paper's recursion; the issue asks for at least 5).
@@ -58,7 +58,7 @@ pub fn trace(scene: &Scene, ray: &Ray, depth: u32, weight: f32) -> Spectrum {
     let entering = ray.dir.dot(hit.normal) < 0.0;
     let normal = if entering { hit.shading } else { -hit.shading };
     match object.surface {
-        Surface::Lamp { radiance } => Spectrum::splat(radiance),
+        Surface::Lamp { radiance, .. } => Spectrum::splat(radiance),
         Surface::Matte { albedo } => lambert(scene, p, normal, albedo),
         Surface::Checker { light, dark, size } => {
             let cell = (p.x / size).floor() as i64 + (p.z / size).floor() as i64;
@@ -76,7 +76,12 @@ pub fn trace(scene: &Scene, ray: &Ray, depth: u32, weight: f32) -> Spectrum {
                 Some((n_out, n_in, _)) => (film.outside.as_ref(), Some(n_out / n_in)),
                 None => (film.outside.as_ref(), None),
             };
-            let (kr, kt) = optics.specular(cos_i);
+            let (kr, kt) = match object.thickness {
+                Thickness::Uniform => optics.specular(cos_i),
+                // A film whose thickness varies: the BSDF's delta weights at the bin centres,
+                // at this hit's thickness.
+                varying => film_deltas(film, varying.scale_at(p), cos_i, !entering),
+            };
             let mut out = Spectrum::ZERO;
             // Eq. 7/8, first term: k_r I_r.
             if depth < MAX_DEPTH && kr.max() * weight > MIN_WEIGHT {
@@ -134,4 +139,22 @@ fn lambert(scene: &Scene, p: Vec3, normal: Vec3, albedo: f32) -> Spectrum {
     }
     let radiance = albedo as f64 * (irradiance / std::f64::consts::PI + scene.ambient as f64);
     Spectrum::splat(radiance as f32)
+}
+
+/// k_r and k_t per bin from the film's BSDF ([`multifilm::bsdf::Bsdf::deltas`]) at the bin
+/// centres, with every layer thickness scaled by `scale`, for a ray at cos θ = `cos_i` from
+/// outside (or from inside the substrate).
+fn film_deltas(
+    film: &crate::optics::Film,
+    scale: f64,
+    cos_i: f64,
+    inside: bool,
+) -> (Spectrum, Spectrum) {
+    let centres: [f64; BINS] = std::array::from_fn(bin_centre_nm);
+    let hit = multifilm::bsdf::Hit::new(&centres).with_thickness_scale(scale);
+    let sin = (1.0 - cos_i * cos_i).max(0.0).sqrt();
+    let wo = [sin, 0.0, if inside { -cos_i } else { cos_i }];
+    let (mut r, mut t) = ([0.0; BINS], [0.0; BINS]);
+    film.bsdf.deltas(&hit, wo, &mut r, &mut t);
+    (Spectrum(r.map(|x| x as f32)), Spectrum(t.map(|x| x as f32)))
 }
