@@ -229,6 +229,14 @@ impl Shape {
             Shape::Mesh(ref mesh) => mesh.intersect(ray, t_min, t_max),
         }
     }
+
+    /// Whether the shape meets `ray` anywhere in (t_min, t_max) (shadow rays).
+    pub fn occludes(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        match self {
+            Shape::Mesh(mesh) => mesh.occludes(ray, t_min, t_max),
+            _ => self.intersect(ray, t_min, t_max).is_some(),
+        }
+    }
 }
 
 fn cylinder(

@@ -49,23 +49,23 @@ impl Aabb {
     }
 
     /// The entry distance of the ray (with precomputed 1/dir) if it meets the box in (0, t_max).
+    #[inline]
     fn enter(&self, origin: Vec3, inv: Vec3, t_max: f64) -> Option<f64> {
-        let (mut t0, mut t1) = (0.0f64, t_max);
-        for (o, i, lo, hi) in [
-            (origin.x, inv.x, self.min.x, self.max.x),
-            (origin.y, inv.y, self.min.y, self.max.y),
-            (origin.z, inv.z, self.min.z, self.max.z),
-        ] {
-            let (a, b) = ((lo - o) * i, (hi - o) * i);
-            let (a, b) = if a <= b { (a, b) } else { (b, a) };
-            // NaN (0 × ∞ on a face) compares false: keep the previous bound.
-            if a > t0 {
-                t0 = a;
-            }
-            if b < t1 {
-                t1 = b;
-            }
-        }
+        let (x0, x1) = (
+            (self.min.x - origin.x) * inv.x,
+            (self.max.x - origin.x) * inv.x,
+        );
+        let (y0, y1) = (
+            (self.min.y - origin.y) * inv.y,
+            (self.max.y - origin.y) * inv.y,
+        );
+        let (z0, z1) = (
+            (self.min.z - origin.z) * inv.z,
+            (self.max.z - origin.z) * inv.z,
+        );
+        // f64::max/min ignore a NaN (0 × ∞ on a face): that slab then does not bound.
+        let t0 = x0.min(x1).max(y0.min(y1)).max(z0.min(z1)).max(0.0);
+        let t1 = x0.max(x1).min(y0.max(y1)).min(z0.max(z1)).min(t_max);
         (t0 <= t1).then_some(t0)
     }
 }
@@ -85,7 +85,6 @@ struct Node {
     bounds: Aabb,
     first: u32,
     count: u32,
-    axis: u8,
 }
 
 /// A triangle mesh with per-vertex shading normals and its hierarchy.
@@ -94,6 +93,8 @@ pub struct Mesh {
     positions: Vec<Vec3>,
     normals: Vec<Vec3>,
     triangles: Vec<[u32; 3]>,
+    /// Per triangle (in the hierarchy's order): a vertex and the two edges from it.
+    edges: Vec<[Vec3; 3]>,
     nodes: Vec<Node>,
 }
 
@@ -124,9 +125,18 @@ impl Mesh {
             positions,
             normals,
             triangles: kept,
+            edges: Vec::new(),
             nodes: Vec::new(),
         };
         mesh.build();
+        mesh.edges = mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                let p = t.map(|i| mesh.positions[i as usize]);
+                [p[0], p[1] - p[0], p[2] - p[0]]
+            })
+            .collect();
         mesh
     }
 
@@ -182,7 +192,6 @@ impl Mesh {
             bounds,
             first: start as u32,
             count: (end - start) as u32,
-            axis: 0,
         });
         if end - start <= LEAF_SIZE {
             return index;
@@ -246,61 +255,22 @@ impl Mesh {
         let node = &mut self.nodes[index];
         node.first = right as u32;
         node.count = 0;
-        node.axis = a as u8;
         index
     }
 
     /// The nearest hit in (t_min, t_max): the geometric normal (unit, the side the shading
     /// normals face) and the interpolated shading normal.
     pub fn intersect(&self, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
-        if self.nodes.is_empty() {
-            return None;
-        }
-        let d = ray.dir;
-        let inv = Vec3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
-        let negative = [d.x < 0.0, d.y < 0.0, d.z < 0.0];
         let mut best: Option<(f64, usize, f64, f64)> = None;
-        let mut limit = t_max;
-        let mut stack = [0u32; 64];
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let node = &self.nodes[stack[top] as usize];
-            if node.bounds.enter(ray.origin, inv, limit).is_none() {
-                continue;
-            }
-            if node.count > 0 {
-                let first = node.first as usize;
-                for k in first..first + node.count as usize {
-                    if let Some((t, u, v)) = self.triangle_hit(k, ray, t_min, limit) {
-                        limit = t;
-                        best = Some((t, k, u, v));
-                    }
-                }
-            } else {
-                // Visit the near child first: push the far one below it.
-                let here = stack[top] as usize;
-                let (near, far) = if negative[node.axis as usize] {
-                    (node.first, here as u32 + 1)
-                } else {
-                    (here as u32 + 1, node.first)
-                };
-                if top + 2 > stack.len() {
-                    continue; // cannot happen for the meshes here (depth < 60)
-                }
-                stack[top] = far;
-                stack[top + 1] = near;
-                top += 2;
-            }
-        }
+        self.traverse(ray, t_max, |k, limit| {
+            let hit = self.triangle_hit(k, ray, t_min, limit)?;
+            best = Some((hit.0, k, hit.1, hit.2));
+            Some(hit.0)
+        });
         let (t, k, u, v) = best?;
         let [a, b, c] = self.triangles[k];
-        let (pa, pb, pc) = (
-            self.positions[a as usize],
-            self.positions[b as usize],
-            self.positions[c as usize],
-        );
-        let normal = (pb - pa).cross(pc - pa).normalized();
+        let [_, e1, e2] = self.edges[k];
+        let normal = e1.cross(e2).normalized();
         let shading = (self.normals[a as usize] * (1.0 - u - v)
             + self.normals[b as usize] * u
             + self.normals[c as usize] * v)
@@ -308,12 +278,82 @@ impl Mesh {
         Some(Hit { t, normal, shading })
     }
 
+    /// Whether any triangle meets the ray in (t_min, t_max) (shadow rays: the first hit found
+    /// ends the search).
+    pub fn occludes(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        let mut found = false;
+        self.traverse(ray, t_max, |k, _| {
+            if self.triangle_hit(k, ray, t_min, t_max).is_some() {
+                found = true;
+                Some(t_min) // shrinks the search to nothing
+            } else {
+                None
+            }
+        });
+        found
+    }
+
+    /// Visits the leaves' triangles whose boxes the ray meets before the current limit, near
+    /// boxes first; `visit(k, limit)` returns a new, smaller limit when it found a hit.
+    fn traverse(&self, ray: &Ray, t_max: f64, mut visit: impl FnMut(usize, f64) -> Option<f64>) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let d = ray.dir;
+        let inv = Vec3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
+        let o = ray.origin;
+        let mut limit = t_max;
+        if self.nodes[0].bounds.enter(o, inv, limit).is_none() {
+            return;
+        }
+        let mut stack = [(0u32, 0f64); 64];
+        stack[0] = (0, 0.0);
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let (index, entry) = stack[top];
+            if entry > limit {
+                continue;
+            }
+            let node = &self.nodes[index as usize];
+            if node.count > 0 {
+                let first = node.first as usize;
+                for k in first..first + node.count as usize {
+                    if let Some(t) = visit(k, limit) {
+                        limit = t;
+                    }
+                }
+                continue;
+            }
+            let (a, b) = (index + 1, node.first);
+            let ta = self.nodes[a as usize].bounds.enter(o, inv, limit);
+            let tb = self.nodes[b as usize].bounds.enter(o, inv, limit);
+            // Push the far child below the near one.
+            let mut push = |n: u32, t: f64| {
+                if top < stack.len() {
+                    stack[top] = (n, t);
+                    top += 1;
+                }
+            };
+            match (ta, tb) {
+                (Some(x), Some(y)) if x <= y => {
+                    push(b, y);
+                    push(a, x);
+                }
+                (Some(x), Some(y)) => {
+                    push(a, x);
+                    push(b, y);
+                }
+                (Some(x), None) => push(a, x),
+                (None, Some(y)) => push(b, y),
+                (None, None) => {}
+            }
+        }
+    }
+
     /// Möller–Trumbore: (t, u, v) of the ray against triangle `k` in (t_min, t_max).
     fn triangle_hit(&self, k: usize, ray: &Ray, t_min: f64, t_max: f64) -> Option<(f64, f64, f64)> {
-        let [a, b, c] = self.triangles[k];
-        let pa = self.positions[a as usize];
-        let e1 = self.positions[b as usize] - pa;
-        let e2 = self.positions[c as usize] - pa;
+        let [pa, e1, e2] = self.edges[k];
         let p = ray.dir.cross(e2);
         let det = e1.dot(p);
         if det.abs() < 1e-18 {

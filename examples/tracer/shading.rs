@@ -44,7 +44,7 @@ fn occluded(scene: &Scene, p: Vec3, target: Vec3) -> bool {
         .objects
         .iter()
         .filter(|o| o.casts_shadow)
-        .any(|o| o.shape.intersect(&ray, 0.0, dist).is_some())
+        .any(|o| o.shape.occludes(&ray, 0.0, dist))
 }
 
 /// The spectral radiance seen along `ray`, relative to the lamp spectrum. `weight` is the largest
