@@ -76,3 +76,97 @@ fn an_absorbing_smooth_film_returns_less() {
         s.stderr()
     );
 }
+
+#[test]
+fn direct_light_from_a_lamp_matches_the_closed_form() {
+    // A Lambertian floor (albedo 0.5) under one spherical lamp of intensity I, no sky: a sphere
+    // of uniform radiance wholly above the horizon gives the irradiance I cos θ / d² of a point
+    // source at its centre (Lambert), so the floor's radiance is 0.5/π · I cos θ / d². The
+    // estimate combines next-event estimation and BSDF sampling by MIS: a wrong weight or pdf
+    // on either side shows as a bias.
+    // A small lamp (NEE does most of the work) and a large, near one (BSDF samples hit it often).
+    for (position, radius) in [
+        (geometry::Vec3::new(0.5, 3.0, -0.2), 0.6),
+        (geometry::Vec3::new(0.3, 1.6, 0.1), 1.2),
+    ] {
+        furnace_floor(position, radius);
+    }
+}
+
+fn furnace_floor(position: geometry::Vec3, radius: f64) {
+    use geometry::{Ray, Shape, Vec3};
+    use scene::{Emission, Light, Object, Role, Scene, Surface, Thickness};
+    let intensity = 10.0f32;
+    let object = |shape, surface, role| Object {
+        shape,
+        surface,
+        role,
+        label: "x".into(),
+        casts_shadow: role != Role::Lamp,
+        thickness: Thickness::Uniform,
+    };
+    let scene = Scene {
+        camera: camera::Camera::look_at(
+            Vec3::new(0.0, 2.0, 3.0),
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            30.0,
+            1.0,
+        ),
+        objects: vec![
+            object(
+                Shape::Plane {
+                    point: Vec3::new(0.0, 0.0, 0.0),
+                    normal: Vec3::new(0.0, 1.0, 0.0),
+                },
+                Surface::Matte { albedo: 0.5 },
+                Role::Backdrop,
+            ),
+            object(
+                Shape::Sphere {
+                    centre: position,
+                    radius,
+                },
+                Surface::Lamp {
+                    radiance: intensity / (std::f32::consts::PI * (radius * radius) as f32),
+                    light: 0,
+                },
+                Role::Lamp,
+            ),
+        ],
+        lights: vec![Light {
+            position,
+            intensity,
+            radius,
+            object: 1,
+        }],
+        films: Vec::new(),
+        sky_horizon: 0.0,
+        sky_zenith: 0.0,
+        ambient: 0.0,
+        emission: Emission::Lamp,
+    };
+    for target in [Vec3::new(0.0, 0.0, 0.0), Vec3::new(-1.5, 0.0, 0.8)] {
+        let eye = Vec3::new(0.0, 2.0, 3.0);
+        let ray = Ray::new(eye, target - eye);
+        let to = position - target;
+        let d2 = to.dot(to);
+        let expected = 0.5 / std::f64::consts::PI * intensity as f64 * (to.y / d2.sqrt()) / d2;
+        let (mut sum, mut sum_sq, n) = (0.0, 0.0, 20_000);
+        for k in 0..n {
+            let mut rng = path::Rng::new(7, k);
+            let w = path::hero_wavelengths(rng.uniform());
+            let r = path::trace(&scene, ray, &w, &mut rng);
+            let l = r.radiance.iter().sum::<f64>() / 4.0;
+            sum += l;
+            sum_sq += l * l;
+        }
+        let mean = sum / n as f64;
+        let stderr = ((sum_sq / n as f64 - mean * mean) / n as f64).sqrt();
+        println!("floor at {target:?}: {mean:.5} ± {stderr:.5}, closed form {expected:.5}");
+        assert!(
+            (mean - expected).abs() <= 3.0 * stderr + 1e-3 * expected,
+            "{mean} ± {stderr} vs {expected}"
+        );
+    }
+}

@@ -587,6 +587,13 @@ fn bubble(aspect: f64, evaluation: Evaluation) -> Result<Scene, Error> {
         (Vec3::new(5.5, 6.0, 4.0), 70.0),
     ];
     let mut scene = Scene::room(camera, &lamps);
+    // A dark back wall, as bubbles are photographed: the film's few percent of reflection
+    // shows against it.
+    for o in &mut scene.objects {
+        if o.label == "wall" {
+            o.surface = Surface::Matte { albedo: 0.06 };
+        }
+    }
     let water = multifilm::library::from_name("water")?;
     let film = Stack::with_ambient_index(
         1.0,
