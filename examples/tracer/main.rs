@@ -112,9 +112,7 @@ fn run(o: &cli::Options) -> Result<(), String> {
         }
         if let Ok(e) = optics::TABLE_MAX_ERROR.lock().map(|e| *e) {
             if e > 0.0 {
-                println!(
-                    "spectral tables: largest |table - direct| checked between nodes = {e:.2e}"
-                );
+                println!("band tables: largest |table - direct bin mean| between nodes = {e:.2e}");
             }
         }
         let stats = render::object_stats(&layout, &image);

@@ -10,8 +10,8 @@ use std::ops::{Add, AddAssign, Mul};
 use multifilm::colour::{BandOptions, BandPlan, Bins};
 use multifilm::rough::{DiffuseForm, RoughPlan, RoughSample};
 use multifilm::table::{
-    Channel, DiffuseFactors, ErrorCheck, Polarization, Quantity, RoughSpecular, SpectralTable,
-    TableSpec,
+    BandTable, BandTableSpec, Channel, DiffuseFactors, Polarization, Quantity, RoughSpecular,
+    SpectralTable, TableSpec,
 };
 use multifilm::{Error, Response, Stack};
 
@@ -189,8 +189,6 @@ pub fn bin_centre_nm(i: usize) -> f64 {
 
 /// Angle nodes of the tables (uniform in cos θ, as the tables module recommends).
 pub const TABLE_ANGLE_NODES: usize = 91;
-/// Wavelength nodes of the spectral tables over [`FIRST_NM`, `LAST_NM`] (1 nm apart).
-pub const TABLE_WAVELENGTH_NODES: usize = 401;
 /// Wavelength nodes of the rough tables (2 nm apart: a rough node costs the He–Torrance terms).
 pub const ROUGH_WAVELENGTH_NODES: usize = 201;
 /// The range of the tracer's bins in nm (the CIE F8 data cover 380–780 nm).
@@ -203,7 +201,7 @@ fn side_optics(stack: &Stack, evaluation: Evaluation) -> Result<Box<dyn SideOpti
     let rough = stack.roughness().is_some_and(|r| r.rms_height_nm > 0.0);
     Ok(match (evaluation, rough) {
         (Evaluation::Direct, false) => Box::new(DirectSmooth { band }),
-        (Evaluation::Table, false) => Box::new(BinnedTable::smooth(stack, &band)?),
+        (Evaluation::Table, false) => Box::new(BandTables::new(stack, &band)?),
         (Evaluation::Direct, true) => Box::new(DirectRough::new(stack, &band)?),
         (Evaluation::Table, true) => Box::new(TableRough::new(stack, &band)?),
     })
@@ -283,50 +281,42 @@ fn subsamples(band: &BandPlan) -> Vec<f64> {
         .collect()
 }
 
-/// Smooth film from tables: per-bin k_r (and k_t) at the angle nodes of the tables module's
-/// [`SpectralTable`] (R and T on 91 cos θ × 401 wavelength nodes, bilinear), each node value the
-/// mean of the table over the bin's band sub-samples. The angle interpolation is linear between
-/// the same nodes, so a lookup equals the bin mean of the module's bilinear lookups at that cos θ.
-struct BinnedTable {
-    kr: AngleTable,
-    kt: Option<AngleTable>,
+/// Smooth film from tables: the library's band tables ([`BandTable`]) of k_r (and k_t on a
+/// transparent substrate), the band-averaged bin means at [`TABLE_ANGLE_NODES`] uniform cos θ
+/// nodes, linear in cos θ between them.
+struct BandTables {
+    kr: BandTable,
+    kt: Option<BandTable>,
 }
 
-/// The largest |table − direct| the spectral-table builds measured between their nodes.
+/// The largest |table − direct bin mean| the band-table builds measured between their nodes.
 pub static TABLE_MAX_ERROR: std::sync::Mutex<f64> = std::sync::Mutex::new(0.0);
 
-impl BinnedTable {
-    fn smooth(stack: &Stack, band: &BandPlan) -> Result<Self, Error> {
+impl BandTables {
+    fn new(stack: &Stack, band: &BandPlan) -> Result<Self, Error> {
         let transparent = stack.substrate().index_at(550.0).is_ok_and(|n| n.im == 0.0);
-        let channels: &[Channel] = if transparent {
-            &[Channel::R, Channel::T]
-        } else {
-            &[Channel::R]
-        };
-        let spec = TableSpec::reflectance()
-            .with_channels(channels)
-            .with_wavelength_range_nm(FIRST_NM, LAST_NM)
-            .with_uniform_nodes(TABLE_ANGLE_NODES, TABLE_WAVELENGTH_NODES)
-            .with_error_check(ErrorCheck::BetweenNodes);
-        let table: SpectralTable = SpectralTable::build(stack, &spec)?;
-        if let Some(e) = table.report().max_error_checked {
+        let build = |channel| -> Result<BandTable, Error> {
+            let table = BandTable::build(band, &BandTableSpec::new(channel, TABLE_ANGLE_NODES))?;
             if let Ok(mut m) = TABLE_MAX_ERROR.lock() {
-                *m = m.max(e);
+                *m = m.max(table.report().max_abs_error);
             }
-        }
-        // R, then T where the substrate is transparent.
-        let mut planes = binned_planes(&table, channels, band)?.into_iter();
+            Ok(table)
+        };
         Ok(Self {
-            kr: planes.next().expect("the R plane"),
-            kt: planes.next(),
+            kr: build(Channel::R)?,
+            kt: transparent.then(|| build(Channel::T)).transpose()?,
         })
     }
 }
 
-impl SideOptics for BinnedTable {
+impl SideOptics for BandTables {
     fn specular(&self, cos_i: f64) -> (Spectrum, Spectrum) {
-        let kt = self.kt.as_ref().map_or(Spectrum::ZERO, |t| t.lookup(cos_i));
-        (self.kr.lookup(cos_i), kt)
+        let (mut kr, mut kt) = (Spectrum::ZERO, Spectrum::ZERO);
+        self.kr.lookup_into(cos_i, &mut kr.0);
+        if let Some(t) = &self.kt {
+            t.lookup_into(cos_i, &mut kt.0);
+        }
+        (kr, kt)
     }
 
     fn diffuse(&self, _: f64, _: f64, _: f64) -> Spectrum {
