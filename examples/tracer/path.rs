@@ -364,10 +364,19 @@ pub fn trace(scene: &Scene, ray: Ray, wavelengths: &[f64; HERO], rng: &mut Rng) 
             if f.iter().all(|&x| x <= 0.0) {
                 continue;
             }
+            // Visible if nothing else (another lamp included) is in front of the lamp.
             let shadow = Ray::new(above(wi_world), wi_world);
-            match intersect(scene, &shadow, f64::INFINITY) {
-                Some((_, seen)) if seen == light.object => {}
-                _ => continue,
+            let lamp = &scene.objects[light.object].shape;
+            let Some(at) = lamp.intersect(&shadow, 0.0, f64::INFINITY) else {
+                continue;
+            };
+            let blocked = scene
+                .objects
+                .iter()
+                .enumerate()
+                .any(|(i, o)| i != light.object && o.shape.occludes(&shadow, 0.0, at.t));
+            if blocked {
+                continue;
             }
             let Surface::Lamp { radiance: le, .. } = scene.objects[light.object].surface else {
                 continue;
