@@ -6,14 +6,12 @@
 mod camera;
 #[path = "../examples/tracer/cli.rs"]
 mod cli;
+#[path = "../examples/tracer/film.rs"]
+mod film;
 #[path = "../examples/tracer/geometry.rs"]
 mod geometry;
-#[path = "../examples/tracer/interim.rs"]
-mod interim;
 #[path = "../examples/tracer/mesh.rs"]
 mod mesh;
-#[path = "../examples/tracer/optics.rs"]
-mod optics;
 #[path = "../examples/tracer/path.rs"]
 mod path;
 #[path = "../examples/tracer/render.rs"]
@@ -22,11 +20,13 @@ mod render;
 mod scene;
 #[path = "../examples/tracer/shading.rs"]
 mod shading;
+#[path = "../examples/tracer/spectrum.rs"]
+mod spectrum;
 #[path = "../examples/tracer/teapot.rs"]
 mod teapot;
 
+use film::{Evaluation, Film};
 use geometry::{Ray, Shape, Vec3};
-use optics::Evaluation;
 use render::{Colour, Image, ObjectStats, object_stats};
 use scene::{Figure, Layout, Role};
 
@@ -112,45 +112,6 @@ fn coated_spheres_span_a_wider_range_of_hues_than_bare_ones() {
     }
 }
 
-/// The paper's Table 1 teapot stack with a rough substrate (σ0 = 50 nm, τ = 300 nm).
-fn rough_teapot() -> multifilm::Stack {
-    multifilm::paper::roughened(multifilm::paper::teapot().unwrap()).unwrap()
-}
-
-#[test]
-fn the_reciprocal_diffuse_term_factorises_into_light_and_view_factors() {
-    // The table path (the tables module's DiffuseFactors) relies on the product form
-    // k_d,pol(l, i, φ) = F_pol(l) F_pol(i) ρ_N(l_N, i_N, φ) of the reciprocal form, so
-    // k_d(l, i, φ)² ρ(l, l, φ')ρ(i, i, φ') = k_d(l, l, φ') k_d(i, i, φ') ρ(l, i, φ)².
-    use multifilm::rough::{DiffuseForm, RoughSample};
-    let stack = rough_teapot();
-    for wavelength in [420.0, 550.0, 700.0] {
-        let s = RoughSample::from_stack(&stack, wavelength).unwrap();
-        let n = s.interface().index_above();
-        let medium = |c: f64| (1.0 - (1.0 - c * c) / (n * n)).sqrt();
-        let rho =
-            |a: f64, b: f64, az: f64| s.interface().directional_diffuse(medium(a), medium(b), az);
-        for (l, i, az) in [
-            (0.9, 0.4, -0.3),
-            (0.3, 0.8, 0.5),
-            (0.7, 0.7, -1.0),
-            (0.2, 0.95, 0.9),
-        ] {
-            let kd = s.diffuse(l, i, az, DiffuseForm::Reciprocal);
-            let kll = s.diffuse(l, l, -1.0, DiffuseForm::Reciprocal);
-            let kii = s.diffuse(i, i, -1.0, DiffuseForm::Reciprocal);
-            for (x, xl, xi) in [(kd.s, kll.s, kii.s), (kd.p, kll.p, kii.p)] {
-                let left = x * x * rho(l, l, -1.0) * rho(i, i, -1.0);
-                let right = xl * xi * rho(l, i, az).powi(2);
-                assert!(
-                    (left - right).abs() <= 1e-9 * right.abs(),
-                    "{wavelength} nm ({l}, {i}, {az}): {left} vs {right}"
-                );
-            }
-        }
-    }
-}
-
 /// The Table 1 stacks: teapot, cylinder, sphere.
 fn table1() -> [(&'static str, multifilm::Stack); 3] {
     multifilm::paper::table1()
@@ -160,10 +121,10 @@ fn table1() -> [(&'static str, multifilm::Stack); 3] {
 
 #[test]
 fn tables_agree_with_direct_evaluation() {
-    // Per bin, table-driven against --direct, over 401 incidence cosines (k_r) and six direction
-    // pairs (k_d, relative to the spectrum's peak). Prints what it measured (--nocapture).
+    // Per bin: the smooth films' band tables against the band plan at every hit (k_r over 401
+    // incidence cosines), and the rough films' fast BSDF against the exact one (k_d over six
+    // direction pairs, relative to the spectrum's peak). Prints what it measured (--nocapture).
     use multifilm::Roughness;
-    use optics::Film;
     for (name, smooth) in table1() {
         let rough = smooth
             .clone()
@@ -175,8 +136,8 @@ fn tables_agree_with_direct_evaluation() {
             let (mut kr_all, mut kr_above) = (0f32, 0f32);
             for i in 0..=400 {
                 let cos = i as f64 / 400.0;
-                let (a, _) = table.outside.specular(cos);
-                let (b, _) = direct.outside.specular(cos);
+                let (a, _) = table.specular(cos, false, 1.0);
+                let (b, _) = direct.specular(cos, false, 1.0);
                 for (x, y) in a.0.iter().zip(b.0) {
                     kr_all = kr_all.max((x - y).abs());
                     if cos >= 0.1 {
@@ -193,8 +154,13 @@ fn tables_agree_with_direct_evaluation() {
                 (0.5, 0.5, -1.0),
                 (0.99, 0.2, 0.3),
             ] {
-                let a = table.outside.diffuse(l, i, az);
-                let b = direct.outside.diffuse(l, i, az);
+                let dir = |c: f64, phi: f64| {
+                    let s = (1.0f64 - c * c).sqrt();
+                    [s * phi.cos(), s * phi.sin(), c]
+                };
+                let (view, light) = (dir(i, 0.0), dir(l, f64::acos(az)));
+                let a = table.diffuse(view, light, 1.0);
+                let b = direct.diffuse(view, light, 1.0);
                 let peak = b.max();
                 if finish == "smooth" {
                     assert_eq!(peak, 0.0, "no k_d on a smooth surface (Eq. 7)");
@@ -206,10 +172,10 @@ fn tables_agree_with_direct_evaluation() {
                 }
             }
             println!(
-                "{name} {finish}: max |k_r table - direct| {kr_all:.4} (cos >= 0.1: {kr_above:.4}), max |k_d table - direct|/peak {kd:.4}"
+                "{name} {finish}: max |k_r table - direct| {kr_all:.4} (cos >= 0.1: {kr_above:.4}), max |k_d fast - exact|/peak {kd:.4}"
             );
             assert!(kr_all < 0.03 && kr_above < 0.015, "{name} {finish}: k_r");
-            assert!(kd < 0.08, "{name} {finish}: k_d");
+            assert!(kd < 0.02, "{name} {finish}: k_d");
         }
     }
 }
@@ -273,16 +239,6 @@ fn shapes_intersect_where_expected() {
     let along = Ray::new(Vec3::new(5.0, 0.0, 0.0), Vec3::new(-1.0, 0.0, 0.0));
     let hit = ellipsoid.intersect(&along, 0.0, f64::INFINITY).unwrap();
     assert!((hit.t - 3.0).abs() < 1e-12 && (hit.normal.x - 1.0).abs() < 1e-12);
-}
-
-#[test]
-fn refraction_obeys_snell_and_reports_total_internal_reflection() {
-    let n = Vec3::new(0.0, 1.0, 0.0);
-    let d = Vec3::new(0.6, -0.8, 0.0); // sin θ = 0.6
-    let t = d.refract(n, 1.0 / 1.5).unwrap();
-    assert!((t.x - 0.4).abs() < 1e-12, "sin θ_t = 0.6/1.5");
-    assert!(d.refract(n, 1.5 / 1.0).is_some()); // sin θ_t = 0.9
-    assert!(Vec3::new(0.8, -0.6, 0.0).refract(n, 1.5).is_none()); // 1.2 > 1
 }
 
 #[test]
@@ -359,14 +315,13 @@ fn a_clear_glass_sphere_in_a_uniform_sky_passes_the_sky_on() {
     // radiance 1 in every direction returns radiance 1 along every ray, minus the paths cut at the
     // recursion depth and the weight threshold.
     use multifilm::{Layer, Material, Stack};
-    use optics::Film;
     use scene::{Object, Scene, Surface};
     let glass = Material::constant(1.5, 0.0).unwrap();
     let coat = Layer::new(Material::constant(2.0, 0.0).unwrap(), 300.0);
     for layers in [vec![], vec![coat]] {
         let stack = Stack::with_ambient_index(1.0, layers, glass.clone()).unwrap();
         let film = Film::new("glass".into(), &stack, Evaluation::Table).unwrap();
-        assert!(film.transparent.is_some());
+        assert!(film.directions([0.0, 0.0, 1.0]).transmission.is_some());
         let scene = Scene {
             camera: camera::Camera::look_at(
                 Vec3::new(0.0, 0.0, 5.0),

@@ -5,14 +5,12 @@
 
 #[path = "../examples/tracer/camera.rs"]
 mod camera;
+#[path = "../examples/tracer/film.rs"]
+mod film;
 #[path = "../examples/tracer/geometry.rs"]
 mod geometry;
-#[path = "../examples/tracer/interim.rs"]
-mod interim;
 #[path = "../examples/tracer/mesh.rs"]
 mod mesh;
-#[path = "../examples/tracer/optics.rs"]
-mod optics;
 #[path = "../examples/tracer/path.rs"]
 mod path;
 #[path = "../examples/tracer/render.rs"]
@@ -21,11 +19,13 @@ mod render;
 mod scene;
 #[path = "../examples/tracer/shading.rs"]
 mod shading;
+#[path = "../examples/tracer/spectrum.rs"]
+mod spectrum;
 #[path = "../examples/tracer/teapot.rs"]
 mod teapot;
 
+use film::Model;
 use multifilm::{Layer, Material, Stack};
-use optics::Model;
 use scene::{Figure, Setup};
 
 /// The furnace statistics of `stack` with `model` at 32×24 pixels, `spp` paths a pixel.
@@ -169,4 +169,76 @@ fn furnace_floor(position: geometry::Vec3, radius: f64) {
             "{mean} ± {stderr} vs {expected}"
         );
     }
+}
+
+/// The film on a near-perfect reflector (n = 1, k = 10⁶), lossless as a whole.
+fn film_on_mirror() -> Stack {
+    Stack::with_ambient_index(1.0, vec![film()], Material::constant(1.0, 1e6).unwrap()).unwrap()
+}
+
+#[test]
+fn the_microfacet_film_loses_only_its_single_scattering_energy() {
+    // On a lossless film over a near-perfect mirror the Fresnel term is 1, so a camera ray at
+    // cos θ keeps the white albedo E(cos θ) of GGX single scattering (rays leave a convex
+    // sphere after one bounce). The expectation is E at each counted pixel's centre (pixels
+    // whose every sample hits the sphere: here, those whose four corners hit).
+    use multifilm::bsdf::microfacet::MicrofacetFilm;
+    for alpha in [0.2, 0.5] {
+        let s = furnace(film_on_mirror(), Model::Microfacet(alpha), 64);
+        let ggx = MicrofacetFilm::new(&film_on_mirror(), alpha).unwrap();
+        let layout = scene::build(&Setup {
+            stack: Some(film_on_mirror()),
+            model: Model::Microfacet(alpha),
+            ..Setup::new(Figure::Furnace, 32, 24)
+        })
+        .unwrap();
+        let scene = &layout.panels[0].scene;
+        let sphere = &scene.objects[0].shape;
+        let hit_at = |u: f64, v: f64| {
+            let ray = scene.camera.ray(u / 32.0, v / 24.0);
+            sphere
+                .intersect(&ray, 0.0, f64::INFINITY)
+                .map(|h| -ray.dir.dot(h.normal))
+        };
+        let mut expected = Vec::new();
+        for y in 0..24 {
+            for x in 0..32 {
+                let (x, y) = (x as f64, y as f64);
+                let corners = [(x, y), (x + 1.0, y), (x, y + 1.0), (x + 1.0, y + 1.0)];
+                if corners.iter().all(|&(u, v)| hit_at(u, v).is_some()) {
+                    let mu = hit_at(x + 0.5, y + 0.5).unwrap();
+                    expected.push(ggx.white_albedo(mu));
+                }
+            }
+        }
+        let expected = expected.iter().sum::<f64>() / expected.len() as f64;
+        println!("GGX α = {alpha}: expected mean E = {expected:.4}");
+        assert!(
+            s.mean() <= 1.0 + 3.0 * s.stderr(),
+            "α {alpha}: {}",
+            s.mean()
+        );
+        assert!(
+            (s.mean() - expected).abs() <= 3.0 * s.stderr() + 0.01,
+            "α {alpha}: mean {} ± {} vs E {expected}",
+            s.mean(),
+            s.stderr()
+        );
+    }
+}
+
+#[test]
+fn the_he_torrance_film_in_the_furnace_is_reported() {
+    // He–Torrance's k_d is not energy-conserving for a near-perfect reflector (docs/bsdf.md
+    // measures albedos above 1); the furnace reports its value, and it must be a finite, sane
+    // fraction of the environment.
+    let stack = film_on_mirror()
+        .with_roughness(multifilm::Roughness::new(25.0, 300.0).unwrap())
+        .unwrap();
+    let s = furnace(stack, Model::HeTorrance, 32);
+    assert!(
+        s.mean().is_finite() && s.mean() > 0.5 && s.mean() < 1.2,
+        "{}",
+        s.json()
+    );
 }

@@ -1,6 +1,6 @@
 //! Command-line options of the tracer.
 
-use crate::optics::{Evaluation, Model};
+use crate::film::{Evaluation, Model};
 use crate::scene::{Figure, Teapot};
 
 /// The usage text printed by `--help`.

@@ -51,23 +51,6 @@ impl Vec3 {
     pub fn divide(self, o: Self) -> Self {
         Self::new(self.x / o.x, self.y / o.y, self.z / o.z)
     }
-
-    /// The mirror direction of `self` (pointing at the surface) about the unit normal `n`.
-    pub fn reflect(self, n: Self) -> Self {
-        self - n * (2.0 * self.dot(n))
-    }
-
-    /// The refracted direction of the unit `self` through a surface with unit normal `n` facing the
-    /// incoming ray, for the index ratio `eta` = n_from / n_to; `None` beyond the critical angle.
-    pub fn refract(self, n: Self, eta: f64) -> Option<Self> {
-        let cos_i = -self.dot(n);
-        let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
-        if sin2_t >= 1.0 {
-            return None;
-        }
-        let cos_t = (1.0 - sin2_t).sqrt();
-        Some((self * eta + n * (eta * cos_i - cos_t)).normalized())
-    }
 }
 
 impl Add for Vec3 {
@@ -283,4 +266,34 @@ fn cylinder(
         }
     }
     best
+}
+
+/// An orthonormal frame around a unit normal (z).
+#[derive(Debug, Clone, Copy)]
+pub struct Frame {
+    t: Vec3,
+    b: Vec3,
+    n: Vec3,
+}
+
+impl Frame {
+    /// A frame whose z axis is the unit `n` (Duff et al.'s branchless basis).
+    pub fn new(n: Vec3) -> Self {
+        let sign = 1f64.copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        Self {
+            t: Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+            b: Vec3::new(b, sign + n.y * n.y * a, -n.y),
+            n,
+        }
+    }
+
+    pub fn to_local(self, v: Vec3) -> [f64; 3] {
+        [v.dot(self.t), v.dot(self.b), v.dot(self.n)]
+    }
+
+    pub fn to_world(self, v: [f64; 3]) -> Vec3 {
+        self.t * v[0] + self.b * v[1] + self.n * v[2]
+    }
 }

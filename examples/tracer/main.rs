@@ -9,14 +9,14 @@
 
 mod camera;
 mod cli;
+mod film;
 mod geometry;
-mod interim;
 mod mesh;
-mod optics;
 mod path;
 mod render;
 mod scene;
 mod shading;
+mod spectrum;
 mod teapot;
 
 use std::process::ExitCode;
@@ -84,8 +84,8 @@ fn run(o: &cli::Options) -> Result<(), String> {
         o.spp,
         match (o.path, o.evaluation) {
             (true, _) => "path tracing",
-            (false, optics::Evaluation::Table) => "tables",
-            (false, optics::Evaluation::Direct) => "direct",
+            (false, film::Evaluation::Table) => "tables",
+            (false, film::Evaluation::Direct) => "direct",
         },
         pool.current_num_threads(),
         setup_s,
@@ -110,10 +110,10 @@ fn run(o: &cli::Options) -> Result<(), String> {
             let films: Vec<&str> = panel.scene.films.iter().map(|f| f.name.as_str()).collect();
             println!("{}: {}", panel.caption, films.join("; "));
         }
-        if let Ok(e) = optics::TABLE_MAX_ERROR.lock().map(|e| *e) {
-            if e > 0.0 {
-                println!("band tables: largest |table - direct bin mean| between nodes = {e:.2e}");
-            }
+        let films = layout.panels.iter().flat_map(|p| &p.scene.films);
+        let e = films.map(film::Film::table_error).fold(0.0, f64::max);
+        if e > 0.0 {
+            println!("band tables: largest |table - direct bin mean| between nodes = {e:.2e}");
         }
         let stats = render::object_stats(&layout, &image);
         render::print_stats(&stats, &mut std::io::stdout()).map_err(|e| e.to_string())?;

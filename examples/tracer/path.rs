@@ -19,7 +19,7 @@
 use multifilm::bsdf::{Bsdf, Hit, Lobe, Sample, Vec3 as Local};
 use multifilm::colour::{Illuminant, Observer};
 
-use crate::geometry::{Ray, Vec3};
+use crate::geometry::{Frame, Ray, Vec3};
 use crate::scene::{Emission, Scene, Surface};
 use crate::shading::intersect;
 
@@ -77,7 +77,7 @@ impl Spectral {
     pub fn new(emission: Emission) -> Self {
         let observer = Observer::Cie1931;
         let spd: Vec<f64> = match emission {
-            Emission::Lamp => Illuminant::from_name(crate::optics::LAMP)
+            Emission::Lamp => Illuminant::from_name(crate::spectrum::LAMP)
                 .expect("the CIE F8 illuminant is built in")
                 .spd()
                 .to_vec(),
@@ -146,36 +146,6 @@ impl Spectral {
             }
         }
         out
-    }
-}
-
-/// An orthonormal frame around a unit normal (z).
-#[derive(Debug, Clone, Copy)]
-pub struct Frame {
-    t: Vec3,
-    b: Vec3,
-    n: Vec3,
-}
-
-impl Frame {
-    /// A frame whose z axis is the unit `n` (Duff et al.'s branchless basis).
-    pub fn new(n: Vec3) -> Self {
-        let sign = 1f64.copysign(n.z);
-        let a = -1.0 / (sign + n.z);
-        let b = n.x * n.y * a;
-        Self {
-            t: Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
-            b: Vec3::new(b, sign + n.y * n.y * a, -n.y),
-            n,
-        }
-    }
-
-    pub fn to_local(self, v: Vec3) -> Local {
-        [v.dot(self.t), v.dot(self.b), v.dot(self.n)]
-    }
-
-    pub fn to_world(self, v: Local) -> Vec3 {
-        self.t * v[0] + self.b * v[1] + self.n * v[2]
     }
 }
 

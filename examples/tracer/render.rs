@@ -11,9 +11,9 @@ use multifilm::colour::{
     Clamping, Illuminant, LinearSrgb, Observer, SpectralWeights, Srgb, Xyz, bradford_matrix,
 };
 
-use crate::optics::{BINS, LAMP, Spectrum, bins};
 use crate::scene::{Layout, Panel, Role};
 use crate::shading::{intersect, trace};
+use crate::spectrum::{BINS, LAMP, Spectrum, bins};
 
 /// "No single object covers this pixel" in the object-id buffer.
 pub const NO_OBJECT: u32 = u32::MAX;

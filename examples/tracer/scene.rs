@@ -2,10 +2,12 @@
 //! Table 1 objects), with a floor, a back wall, two lamps and a graded sky.
 
 use multifilm::{Error, Material, Roughness, Stack, paper};
+use rayon::prelude::*;
 
 use crate::camera::Camera;
+use crate::film::{Evaluation, Film, Model};
 use crate::geometry::{Shape, Vec3};
-use crate::optics::{Evaluation, Film, Model, Spectrum};
+use crate::spectrum::Spectrum;
 
 /// How a surface is shaded.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -320,14 +322,16 @@ pub fn build(setup: &Setup) -> Result<Layout, Error> {
     };
     let panels = match figure {
         Figure::Fig8 => {
-            let mut panels = Vec::new();
             let rows = [("Si", "Ag"), ("Al", "Ag"), ("Al", "Au")];
             let sigmas = paper::FIG8_RMS_HEIGHTS_NM;
-            for (r, (substrate, coat)) in rows.iter().enumerate() {
-                for (c, &sigma) in sigmas.iter().enumerate() {
-                    let index = 3 * r + c;
+            let chosen: Vec<usize> = (0..9).filter(|&i| panel.is_none_or(|p| p == i)).collect();
+            // The panels (and their films) are built on all cores.
+            chosen
+                .into_par_iter()
+                .map(|index| {
+                    let (r, c) = (index / 3, index % 3);
+                    let ((substrate, coat), sigma) = (rows[r], sigmas[c]);
                     let (x0, x1, y0, y1) = match panel {
-                        Some(p) if p != index => continue,
                         Some(_) => (0, width, 0, height),
                         None => (
                             c * width / 3,
@@ -339,17 +343,16 @@ pub fn build(setup: &Setup) -> Result<Layout, Error> {
                     let letter = (b'a' + index as u8) as char;
                     let aspect = (x1 - x0).max(1) as f64 / (y1 - y0).max(1) as f64;
                     let scene = fig8_panel(letter, substrate, coat, sigma, aspect, evaluation)?;
-                    panels.push(Panel {
+                    Ok(Panel {
                         x0,
                         y0,
                         x1,
                         y1,
                         caption: format!("({letter}) {substrate}, σ0 = {sigma} nm"),
                         scene,
-                    });
-                }
-            }
-            panels
+                    })
+                })
+                .collect::<Result<Vec<_>, Error>>()?
         }
         Figure::Fig9 => {
             let sigma = if rough {
@@ -445,12 +448,17 @@ fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation, pot: Teapot) -> Result<
     ];
     let mut scene = Scene::room(camera, &lamps);
     // Table 1.
-    let (teapot_name, teapot) = named(paper::teapot()?, sigma)?;
-    let (cyl_name, cylinder) = named(paper::cylinder()?, sigma)?;
-    let (sphere_name, sphere) = named(paper::sphere()?, sigma)?;
-    let f_teapot = scene.add_film(Film::new(teapot_name, &teapot, evaluation)?);
-    let f_cyl = scene.add_film(Film::new(cyl_name, &cylinder, evaluation)?);
-    let f_sphere = scene.add_film(Film::new(sphere_name, &sphere, evaluation)?);
+    let stacks = [paper::teapot()?, paper::cylinder()?, paper::sphere()?];
+    // The films are built on all cores (the rough ones tabulate their factors).
+    let films: Vec<Film> = stacks
+        .into_par_iter()
+        .map(|stack| {
+            let (name, stack) = named(stack, sigma)?;
+            Film::new(name, &stack, evaluation)
+        })
+        .collect::<Result<_, Error>>()?;
+    let [f_teapot, f_cyl, f_sphere] = [0, 1, 2];
+    scene.films = films;
     match pot {
         Teapot::Newell => {
             // The Newell teapot at 0.45 scale (3.15 data units tall → 1.42), in profile with the

@@ -10,9 +10,10 @@
 //! All radiances are relative to the lamps' spectrum (CIE F8): a lamp of intensity I at distance r
 //! gives an irradiance I cos θ / r² in every bin, and the colour conversion multiplies by F8.
 
+use crate::geometry::Frame;
 use crate::geometry::{Hit, Ray, Vec3};
-use crate::optics::{BINS, SideOptics, Spectrum, bin_centre_nm};
-use crate::scene::{Scene, Surface, Thickness};
+use crate::scene::{Scene, Surface};
+use crate::spectrum::Spectrum;
 
 /// Rays are traced to this depth: the primary ray is depth 0, so up to this many bounces follow it
 /// (the paper's recursion; the issue asks for at least 5).
@@ -68,55 +69,38 @@ pub fn trace(scene: &Scene, ray: &Ray, depth: u32, weight: f32) -> Spectrum {
         Surface::Film(f) => {
             let film = &scene.films[f];
             let cos_i = (-ray.dir.dot(normal)).clamp(0.0, 1.0);
-            let above = p + normal * EPSILON;
-            let below = p - normal * EPSILON;
-            // Which side of the film the ray meets (inside only for a transparent substrate).
-            let (optics, eta): (&dyn SideOptics, Option<f64>) = match &film.transparent {
-                Some((n_out, n_in, inside)) if !entering => (inside.as_ref(), Some(n_in / n_out)),
-                Some((n_out, n_in, _)) => (film.outside.as_ref(), Some(n_out / n_in)),
-                None => (film.outside.as_ref(), None),
-            };
-            let (kr, kt) = match object.thickness {
-                Thickness::Uniform => optics.specular(cos_i),
-                // A film whose thickness varies: the BSDF's delta weights at the bin centres,
-                // at this hit's thickness.
-                varying => film_deltas(film, varying.scale_at(p), cos_i, !entering),
+            let scale = object.thickness.scale_at(p);
+            // The film's frame has the outward normal: a view below it is inside the substrate.
+            let frame = Frame::new(hit.shading);
+            let wo = frame.to_local(-ray.dir);
+            let (kr, kt) = film.specular(cos_i, !entering, scale);
+            let dirs = film.directions(wo);
+            let offset = |d: Vec3| {
+                let side = if d.dot(hit.normal) >= 0.0 { 1.0 } else { -1.0 };
+                p + hit.normal * (EPSILON * side)
             };
             let mut out = Spectrum::ZERO;
-            // Eq. 7/8, first term: k_r I_r.
-            if depth < MAX_DEPTH && kr.max() * weight > MIN_WEIGHT {
-                let reflected = Ray::new(above, ray.dir.reflect(normal));
-                out += kr * trace(scene, &reflected, depth + 1, weight * kr.max());
-            }
-            // Eq. 7, second term: k_t I_t (zero unless the substrate is transparent).
-            if let Some(eta) = eta {
-                if depth < MAX_DEPTH && kt.max() * weight > MIN_WEIGHT {
-                    if let Some(dir) = ray.dir.refract(normal, eta) {
-                        let transmitted = Ray::new(below, dir);
-                        out += kt * trace(scene, &transmitted, depth + 1, weight * kt.max());
+            // Eq. 7/8, first term: k_r I_r; Eq. 7, second term: k_t I_t.
+            for (k, dir) in [(kr, dirs.reflection), (kt, dirs.transmission)] {
+                if let Some(d) = dir {
+                    if depth < MAX_DEPTH && k.max() * weight > MIN_WEIGHT {
+                        let d = frame.to_world(d);
+                        let next = Ray::new(offset(d), d);
+                        out += k * trace(scene, &next, depth + 1, weight * k.max());
                     }
                 }
             }
             // Eq. 8, second term: Σ_m k_d cos θ_l L_m over the unshadowed lights.
             if film.rough && cos_i > 0.0 {
-                let view = -ray.dir;
-                let view_t = view - normal * cos_i;
                 for light in &scene.lights {
                     let to = light.position - p;
                     let r2 = to.dot(to);
                     let l = to * (1.0 / r2.sqrt());
                     let cos_l = l.dot(normal);
-                    if cos_l <= 0.0 || occluded(scene, above, light.position) {
+                    if cos_l <= 0.0 || occluded(scene, offset(l), light.position) {
                         continue;
                     }
-                    let light_t = l - normal * cos_l;
-                    let denom = (light_t.dot(light_t) * view_t.dot(view_t)).sqrt();
-                    let cos_azimuth = if denom > 1e-12 {
-                        (light_t.dot(view_t) / denom).clamp(-1.0, 1.0)
-                    } else {
-                        -1.0
-                    };
-                    let kd = optics.diffuse(cos_l, cos_i, cos_azimuth);
+                    let kd = film.diffuse(wo, frame.to_local(l), scale);
                     out += kd.scaled((cos_l * light.intensity as f64 / r2) as f32);
                 }
             }
@@ -139,22 +123,4 @@ fn lambert(scene: &Scene, p: Vec3, normal: Vec3, albedo: f32) -> Spectrum {
     }
     let radiance = albedo as f64 * (irradiance / std::f64::consts::PI + scene.ambient as f64);
     Spectrum::splat(radiance as f32)
-}
-
-/// k_r and k_t per bin from the film's BSDF ([`multifilm::bsdf::Bsdf::deltas`]) at the bin
-/// centres, with every layer thickness scaled by `scale`, for a ray at cos θ = `cos_i` from
-/// outside (or from inside the substrate).
-fn film_deltas(
-    film: &crate::optics::Film,
-    scale: f64,
-    cos_i: f64,
-    inside: bool,
-) -> (Spectrum, Spectrum) {
-    let centres: [f64; BINS] = std::array::from_fn(bin_centre_nm);
-    let hit = multifilm::bsdf::Hit::new(&centres).with_thickness_scale(scale);
-    let sin = (1.0 - cos_i * cos_i).max(0.0).sqrt();
-    let wo = [sin, 0.0, if inside { -cos_i } else { cos_i }];
-    let (mut r, mut t) = ([0.0; BINS], [0.0; BINS]);
-    film.bsdf.deltas(&hit, wo, &mut r, &mut t);
-    (Spectrum(r.map(|x| x as f32)), Spectrum(t.map(|x| x as f32)))
 }
