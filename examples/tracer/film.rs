@@ -4,7 +4,7 @@
 
 use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
 use multifilm::bsdf::smooth::SmoothFilm;
-use multifilm::bsdf::{Bsdf, DeltaDirections, Hit, Vec3, microfacet::MicrofacetFilm};
+use multifilm::bsdf::{Bsdf, DeltaDirections, Hit, Vec3, microfacet::MicrofacetFilm, mirror, unit};
 use multifilm::colour::{BandOptions, BandPlan};
 use multifilm::table::{BandTable, BandTableSpec, Channel};
 use multifilm::{Error, Response, Stack};
@@ -45,6 +45,9 @@ pub struct Film {
     pub bsdf: Box<dyn Bsdf + Send + Sync>,
     /// Whether the BSDF has a continuous lobe (Eq. 8's k_d).
     pub rough: bool,
+    /// Whether the substrate transmits (a delta transmission exists); an opaque film is
+    /// two-sided (the back of an open mesh shows the film too).
+    pub transmits: bool,
     /// The Whitted mode's band-averaged bins from outside and (transparent substrate) inside;
     /// `None` for a rough film.
     bands: Option<(Bands, Option<Bands>)>,
@@ -111,6 +114,7 @@ impl Film {
             name,
             bsdf,
             rough: model != Model::Smooth,
+            transmits,
             bands,
         })
     }
@@ -167,8 +171,15 @@ impl Film {
             .fold(0.0, f64::max)
     }
 
-    /// The delta lobes' directions at `wo` (local frame), from the BSDF at 550 nm.
+    /// The delta lobes' directions at `wo` (local frame): the mirror direction, and the
+    /// refracted one from the BSDF at 550 nm where the substrate transmits.
     pub fn directions(&self, wo: Vec3) -> DeltaDirections {
+        if !self.transmits {
+            return DeltaDirections {
+                reflection: unit(wo).map(mirror),
+                transmission: None,
+            };
+        }
         let (mut r, mut t) = ([0.0], [0.0]);
         self.bsdf.deltas(&Hit::new(&[550.0]), wo, &mut r, &mut t)
     }

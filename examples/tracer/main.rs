@@ -100,9 +100,10 @@ fn run(o: &cli::Options) -> Result<(), String> {
                 image.width, image.height
             ));
         }
-        let (mean, p99, max) = render::delta_e_2000(&image.rgb, &pixels);
+        let (mean, p99, max, at) = render::delta_e_2000(&image.rgb, &pixels);
+        let (x, y) = (at % image.width, at / image.width);
         println!(
-            "CIEDE2000 against {other}: mean {mean:.3}, 99th percentile {p99:.3}, max {max:.3}"
+            "CIEDE2000 against {other}: mean {mean:.3}, 99th percentile {p99:.3}, max {max:.3} (at {x}, {y})"
         );
     }
     if o.stats {

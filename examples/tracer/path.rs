@@ -289,8 +289,9 @@ pub fn trace(scene: &Scene, ray: Ray, wavelengths: &[f64; HERO], rng: &mut Rng) 
                 let film = &scene.films[film];
                 bsdf = film.bsdf.as_ref();
                 thickness = object.thickness.scale_at(p);
-                // Films see their outward normal: ωo below it is light from inside.
-                frame = Frame::new(hit.shading);
+                // Films see their outward normal: ωo below it is light from inside (an opaque
+                // film faces every ray).
+                frame = Frame::new(if film.transmits { hit.shading } else { outward });
             }
             Surface::Matte { albedo } => {
                 lambert = Lambert {

@@ -206,22 +206,30 @@ pub fn read_png(path: &std::path::Path) -> Result<(usize, usize, Vec<[u8; 3]>), 
     Ok((info.width as usize, info.height as usize, pixels))
 }
 
-/// CIEDE2000 between two images of the same size, pixel by pixel: (mean, 99th percentile, max).
-pub fn delta_e_2000(a: &[[u8; 3]], b: &[[u8; 3]]) -> (f64, f64, f64) {
+/// CIEDE2000 between two images of the same size, pixel by pixel: (mean, 99th percentile, max,
+/// the index of the pixel with the max).
+pub fn delta_e_2000(a: &[[u8; 3]], b: &[[u8; 3]]) -> (f64, f64, f64, usize) {
     let lab = |p: [u8; 3]| {
         let [l, a, b] = lab_of_srgb8(p);
         multifilm::colour::Lab { l, a, b }
     };
-    let mut d: Vec<f64> = a
+    let d: Vec<f64> = a
         .iter()
         .zip(b)
         .map(|(&x, &y)| lab(x).delta_e_2000(&lab(y)))
         .collect();
-    d.sort_by(f64::total_cmp);
-    let n = d.len().max(1);
-    let mean = d.iter().sum::<f64>() / n as f64;
-    let p99 = d.get((n * 99 / 100).min(n - 1)).copied().unwrap_or(0.0);
-    (mean, p99, d.last().copied().unwrap_or(0.0))
+    let worst = (0..d.len())
+        .max_by(|&i, &j| d[i].total_cmp(&d[j]))
+        .unwrap_or(0);
+    let mut sorted = d.clone();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len().max(1);
+    let mean = sorted.iter().sum::<f64>() / n as f64;
+    let p99 = sorted
+        .get((n * 99 / 100).min(n - 1))
+        .copied()
+        .unwrap_or(0.0);
+    (mean, p99, sorted.last().copied().unwrap_or(0.0), worst)
 }
 
 /// Colour statistics of the pixels of one labelled object.

@@ -449,36 +449,23 @@ fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation, pot: Teapot) -> Result<
     let mut scene = Scene::room(camera, &lamps);
     // Table 1.
     let stacks = [paper::teapot()?, paper::cylinder()?, paper::sphere()?];
-    // The films are built on all cores (the rough ones tabulate their factors).
-    let films: Vec<Film> = stacks
-        .into_par_iter()
-        .map(|stack| {
-            let (name, stack) = named(stack, sigma)?;
-            Film::new(name, &stack, evaluation)
-        })
-        .collect::<Result<_, Error>>()?;
+    // The films (the rough ones tabulate their factors) and the teapot's mesh are built on all
+    // cores.
+    let build_films = || {
+        stacks
+            .into_par_iter()
+            .map(|stack| {
+                let (name, stack) = named(stack, sigma)?;
+                Film::new(name, &stack, evaluation)
+            })
+            .collect::<Result<Vec<Film>, Error>>()
+    };
+    let (films, mesh) = rayon::join(build_films, || (pot == Teapot::Newell).then(newell_teapot));
     let [f_teapot, f_cyl, f_sphere] = [0, 1, 2];
-    scene.films = films;
+    scene.films = films?;
     match pot {
         Teapot::Newell => {
-            // The Newell teapot at 0.45 scale (3.15 data units tall → 1.42), in profile with the
-            // handle turned 20° away from the camera, standing on the floor.
-            let (scale, turn) = (0.45, (-20f64).to_radians());
-            let at = Vec3::new(-1.85, 0.0, 0.3);
-            let rotate = move |v: Vec3| {
-                // Data z up → scene y up (x, y, z) → (x, z, −y), then a turn about y.
-                let (x, y, z) = (v.x, v.z, -v.y);
-                Vec3::new(
-                    x * turn.cos() + z * turn.sin(),
-                    y,
-                    -x * turn.sin() + z * turn.cos(),
-                )
-            };
-            let mesh = crate::teapot::mesh(
-                crate::teapot::DEFAULT_DIVISIONS,
-                move |p| at + rotate(p) * scale,
-                rotate,
-            );
+            let mesh = mesh.expect("built above");
             scene.add(
                 Shape::Mesh(std::sync::Arc::new(mesh)),
                 Surface::Film(f_teapot),
@@ -639,4 +626,26 @@ fn bubble(aspect: f64, evaluation: Evaluation) -> Result<Scene, Error> {
         "sphere",
     );
     Ok(scene)
+}
+
+/// The Newell teapot placed in the Fig. 9 room.
+fn newell_teapot() -> crate::mesh::Mesh {
+    // The Newell teapot at 0.45 scale (3.15 data units tall → 1.42), in profile with the
+    // handle turned 20° away from the camera, standing on the floor.
+    let (scale, turn) = (0.45, (-20f64).to_radians());
+    let at = Vec3::new(-1.85, 0.0, 0.3);
+    let rotate = move |v: Vec3| {
+        // Data z up → scene y up (x, y, z) → (x, z, −y), then a turn about y.
+        let (x, y, z) = (v.x, v.z, -v.y);
+        Vec3::new(
+            x * turn.cos() + z * turn.sin(),
+            y,
+            -x * turn.sin() + z * turn.cos(),
+        )
+    };
+    crate::teapot::mesh(
+        crate::teapot::DEFAULT_DIVISIONS,
+        move |p| at + rotate(p) * scale,
+        rotate,
+    )
 }

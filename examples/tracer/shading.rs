@@ -70,10 +70,12 @@ pub fn trace(scene: &Scene, ray: &Ray, depth: u32, weight: f32) -> Spectrum {
             let film = &scene.films[f];
             let cos_i = (-ray.dir.dot(normal)).clamp(0.0, 1.0);
             let scale = object.thickness.scale_at(p);
-            // The film's frame has the outward normal: a view below it is inside the substrate.
-            let frame = Frame::new(hit.shading);
+            // The film's frame has the outward normal: a view below it is inside the substrate
+            // (an opaque film faces every ray).
+            let inside = !entering && film.transmits;
+            let frame = Frame::new(if film.transmits { hit.shading } else { normal });
             let wo = frame.to_local(-ray.dir);
-            let (kr, kt) = film.specular(cos_i, !entering, scale);
+            let (kr, kt) = film.specular(cos_i, inside, scale);
             let dirs = film.directions(wo);
             let offset = |d: Vec3| {
                 let side = if d.dot(hit.normal) >= 0.0 { 1.0 } else { -1.0 };
