@@ -39,6 +39,14 @@ fn layout(figure: Figure, rough: bool, panel: Option<usize>, w: usize, h: usize)
     .expect("the scenes build")
 }
 
+/// The Whitted mode's preparation (its bins' range).
+fn prep(evaluation: Evaluation) -> film::Prep {
+    film::Prep {
+        evaluation,
+        range_nm: (spectrum::FIRST_NM, spectrum::LAST_NM),
+    }
+}
+
 fn draw(layout: &Layout, spp: usize) -> Image {
     render::render(layout, spp, &Colour::new(), false)
 }
@@ -131,8 +139,8 @@ fn tables_agree_with_direct_evaluation() {
             .with_roughness(Roughness::new(50.0, 300.0).unwrap())
             .unwrap();
         for (finish, stack) in [("smooth", &smooth), ("rough", &rough)] {
-            let table = Film::new("t".into(), stack, Evaluation::Table).unwrap();
-            let direct = Film::new("d".into(), stack, Evaluation::Direct).unwrap();
+            let table = Film::new("t".into(), stack, prep(Evaluation::Table)).unwrap();
+            let direct = Film::new("d".into(), stack, prep(Evaluation::Direct)).unwrap();
             let (mut kr_all, mut kr_above) = (0f32, 0f32);
             for i in 0..=400 {
                 let cos = i as f64 / 400.0;
@@ -320,7 +328,7 @@ fn a_clear_glass_sphere_in_a_uniform_sky_passes_the_sky_on() {
     let coat = Layer::new(Material::constant(2.0, 0.0).unwrap(), 300.0);
     for layers in [vec![], vec![coat]] {
         let stack = Stack::with_ambient_index(1.0, layers, glass.clone()).unwrap();
-        let film = Film::new("glass".into(), &stack, Evaluation::Table).unwrap();
+        let film = Film::new("glass".into(), &stack, prep(Evaluation::Table)).unwrap();
         assert!(film.directions([0.0, 0.0, 1.0]).transmission.is_some());
         let scene = Scene {
             camera: camera::Camera::look_at(

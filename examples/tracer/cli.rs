@@ -252,6 +252,12 @@ impl Options {
             rough: self.rough,
             panel: self.panel,
             evaluation: self.evaluation,
+            // The Whitted mode's bins span 380–780 nm (where the lamps emit).
+            range_nm: if self.path {
+                crate::path::RANGE_NM
+            } else {
+                (crate::spectrum::FIRST_NM, crate::spectrum::LAST_NM)
+            },
             teapot: self.teapot,
             stack,
             model: self.model,

@@ -3,11 +3,12 @@
 //! (`multifilm::table::BandTable`) of k_r and k_t for the Whitted mode's smooth films.
 
 use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
+use multifilm::bsdf::microfacet::{FresnelSource, MicrofacetFilm};
 use multifilm::bsdf::smooth::SmoothFilm;
-use multifilm::bsdf::{Bsdf, DeltaDirections, Hit, Vec3, microfacet::MicrofacetFilm, mirror, unit};
+use multifilm::bsdf::{Bsdf, DeltaDirections, Hit, Vec3, mirror, unit};
 use multifilm::colour::{BandOptions, BandPlan};
 use multifilm::table::{BandTable, BandTableSpec, Channel};
-use multifilm::{Error, Response, Stack};
+use multifilm::{Coating, Error, Response, Stack};
 
 use crate::spectrum::{BINS, Spectrum, bin_centre_nm, bins};
 
@@ -18,6 +19,13 @@ pub enum Evaluation {
     Table,
     /// `--direct`: the band plan at every hit; rough films: the exact BSDF.
     Direct,
+}
+
+/// How a film is prepared: the evaluation and the wavelength range of its BSDF.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prep {
+    pub evaluation: Evaluation,
+    pub range_nm: (f64, f64),
 }
 
 /// The BSDF model of a film (`--model`; the paper's scenes: smooth, or He–Torrance if rough).
@@ -58,14 +66,14 @@ impl Film {
     ///
     /// # Errors
     /// Whatever the crate reports for the stack.
-    pub fn new(name: String, stack: &Stack, evaluation: Evaluation) -> Result<Self, Error> {
+    pub fn new(name: String, stack: &Stack, prep: Prep) -> Result<Self, Error> {
         let rough = stack.roughness().is_some_and(|r| r.rms_height_nm > 0.0);
         let model = if rough {
             Model::HeTorrance
         } else {
             Model::Smooth
         };
-        Self::with_model(name, stack, evaluation, model)
+        Self::with_model(name, stack, prep, model)
     }
 
     /// [`Film::new`] with the model chosen.
@@ -75,21 +83,31 @@ impl Film {
     pub fn with_model(
         name: String,
         stack: &Stack,
-        evaluation: Evaluation,
+        prep: Prep,
         model: Model,
     ) -> Result<Self, Error> {
+        let (evaluation, (lo, hi)) = (prep.evaluation, prep.range_nm);
         let mode = match evaluation {
             Evaluation::Table => Mode::Fast,
             Evaluation::Direct => Mode::Exact,
         };
         let (bsdf, transmits): (Box<dyn Bsdf + Send + Sync>, bool) = match model {
             Model::Smooth => {
-                let film = SmoothFilm::new(&stack.clone().smooth())?;
+                let film = SmoothFilm::with_range_nm(&stack.clone().smooth(), lo, hi)?;
                 let transmits = film.transmits();
                 (Box::new(film), transmits)
             }
-            Model::HeTorrance => (Box::new(HeTorranceFilm::new(stack, mode)?), false),
-            Model::Microfacet(alpha) => (Box::new(MicrofacetFilm::new(stack, alpha)?), false),
+            Model::HeTorrance => {
+                let film = HeTorranceFilm::with_range_nm(stack, mode, lo, hi)?;
+                (Box::new(film), false)
+            }
+            Model::Microfacet(alpha) => {
+                let fresnel = FresnelSource::from_coating(Coating::with_range_nm(stack, lo, hi)?);
+                (
+                    Box::new(MicrofacetFilm::with_fresnel(fresnel, alpha)?),
+                    false,
+                )
+            }
         };
         let bands = |s: &Stack, t: bool| -> Result<Bands, Error> {
             let plan = BandPlan::new(s, bins(), BandOptions::default())?;

@@ -5,7 +5,7 @@ use multifilm::{Error, Material, Roughness, Stack, paper};
 use rayon::prelude::*;
 
 use crate::camera::Camera;
-use crate::film::{Evaluation, Film, Model};
+use crate::film::{Evaluation, Film, Model, Prep};
 use crate::geometry::{Shape, Vec3};
 use crate::spectrum::Spectrum;
 
@@ -274,6 +274,9 @@ pub struct Setup {
     pub width: usize,
     pub height: usize,
     pub evaluation: Evaluation,
+    /// The wavelength range the films are prepared for (the path tracer's hero range, or the
+    /// Whitted mode's bins).
+    pub range_nm: (f64, f64),
     pub teapot: Teapot,
     pub stack: Option<Stack>,
     pub model: Model,
@@ -289,6 +292,7 @@ impl Setup {
             width,
             height,
             evaluation: Evaluation::Table,
+            range_nm: crate::path::RANGE_NM,
             teapot: Teapot::Newell,
             stack: None,
             model: Model::Smooth,
@@ -308,9 +312,14 @@ pub fn build(setup: &Setup) -> Result<Layout, Error> {
         width,
         height,
         evaluation,
+        range_nm,
         teapot,
         ..
     } = *setup;
+    let evaluation = Prep {
+        evaluation,
+        range_nm,
+    };
     let aspect = width.max(1) as f64 / height.max(1) as f64;
     let whole = |caption: &str, scene: Scene| Panel {
         x0: 0,
@@ -388,7 +397,7 @@ fn fig8_panel(
     coat: &str,
     sigma: f64,
     aspect: f64,
-    evaluation: Evaluation,
+    evaluation: Prep,
 ) -> Result<Scene, Error> {
     let camera = Camera::look_at(
         Vec3::new(0.0, 1.8, 6.6),
@@ -434,7 +443,7 @@ fn fig8_panel(
     Ok(scene)
 }
 
-fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation, pot: Teapot) -> Result<Scene, Error> {
+fn fig9(sigma: f64, aspect: f64, evaluation: Prep, pot: Teapot) -> Result<Scene, Error> {
     let camera = Camera::look_at(
         Vec3::new(0.0, 2.4, 8.0),
         Vec3::new(0.0, 0.9, 0.0),
@@ -527,12 +536,7 @@ fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation, pot: Teapot) -> Result<
 
 /// The white furnace: one sphere with the film in a uniform environment of radiance 1 at every
 /// wavelength, no lamps, no floor.
-fn furnace(
-    stack: Stack,
-    model: Model,
-    aspect: f64,
-    evaluation: Evaluation,
-) -> Result<Scene, Error> {
+fn furnace(stack: Stack, model: Model, aspect: f64, evaluation: Prep) -> Result<Scene, Error> {
     let camera = Camera::look_at(
         Vec3::new(0.0, 0.0, 4.0),
         Vec3::new(0.0, 0.0, 0.0),
@@ -569,7 +573,7 @@ pub const BUBBLE_FILM_NM: f64 = 1000.0;
 
 /// A soap bubble (a water film in air) floating in the Fig. 9 room beside the Table 1 sphere;
 /// its film drains: 1000 nm thick at the bottom, 100 nm at the top.
-fn bubble(aspect: f64, evaluation: Evaluation) -> Result<Scene, Error> {
+fn bubble(aspect: f64, evaluation: Prep) -> Result<Scene, Error> {
     let camera = Camera::look_at(
         Vec3::new(0.0, 2.0, 7.0),
         Vec3::new(0.0, 1.3, 0.0),
