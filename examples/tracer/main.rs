@@ -9,11 +9,15 @@
 
 mod camera;
 mod cli;
+mod film;
 mod geometry;
-mod optics;
+mod mesh;
+mod path;
 mod render;
 mod scene;
 mod shading;
+mod spectrum;
+mod teapot;
 
 use std::process::ExitCode;
 use std::time::Instant;
@@ -47,13 +51,22 @@ fn run(o: &cli::Options) -> Result<(), String> {
     }
     let pool = pool.build().map_err(|e| format!("thread pool: {e}"))?;
     let started = Instant::now();
+    let stack = o.stack.as_deref().map(load_stack).transpose()?;
     let layout = pool
-        .install(|| scene::build(o.figure, o.rough, o.panel, o.width, o.height, o.evaluation))
+        .install(|| scene::build(&o.setup(stack)))
         .map_err(|e| e.to_string())?;
     let setup_s = started.elapsed().as_secs_f64();
-    let colour = render::Colour::new();
     let t = Instant::now();
-    let image = pool.install(|| render::render(&layout, o.spp, &colour, true));
+    let (image, film_samples) = if o.path {
+        let (image, samples) = pool.install(|| path::render(&layout, o.spp, true));
+        (image, Some(samples))
+    } else {
+        let colour = render::Colour::new();
+        (
+            pool.install(|| render::render(&layout, o.spp, &colour, true)),
+            None,
+        )
+    };
     let render_s = t.elapsed().as_secs_f64();
     if image.non_finite {
         return Err("a sample produced a non-finite radiance (a bug: please report)".into());
@@ -69,9 +82,10 @@ fn run(o: &cli::Options) -> Result<(), String> {
         o.width,
         o.height,
         o.spp,
-        match o.evaluation {
-            optics::Evaluation::Table => "tables",
-            optics::Evaluation::Direct => "direct",
+        match (o.path, o.evaluation) {
+            (true, _) => "path tracing",
+            (false, film::Evaluation::Table) => "tables",
+            (false, film::Evaluation::Direct) => "direct",
         },
         pool.current_num_threads(),
         setup_s,
@@ -86,9 +100,10 @@ fn run(o: &cli::Options) -> Result<(), String> {
                 image.width, image.height
             ));
         }
-        let (mean, p99, max) = render::delta_e_2000(&image.rgb, &pixels);
+        let (mean, p99, max, at) = render::delta_e_2000(&image.rgb, &pixels);
+        let (x, y) = (at % image.width, at / image.width);
         println!(
-            "CIEDE2000 against {other}: mean {mean:.3}, 99th percentile {p99:.3}, max {max:.3}"
+            "CIEDE2000 against {other}: mean {mean:.3}, 99th percentile {p99:.3}, max {max:.3} (at {x}, {y})"
         );
     }
     if o.stats {
@@ -96,15 +111,33 @@ fn run(o: &cli::Options) -> Result<(), String> {
             let films: Vec<&str> = panel.scene.films.iter().map(|f| f.name.as_str()).collect();
             println!("{}: {}", panel.caption, films.join("; "));
         }
-        if let Ok(e) = optics::TABLE_MAX_ERROR.lock().map(|e| *e) {
-            if e > 0.0 {
-                println!(
-                    "spectral tables: largest |table - direct| checked between nodes = {e:.2e}"
-                );
-            }
+        let films = layout.panels.iter().flat_map(|p| &p.scene.films);
+        let e = films.map(film::Film::table_error).fold(0.0, f64::max);
+        if e > 0.0 {
+            println!("band tables: largest |table - direct bin mean| between nodes = {e:.2e}");
         }
         let stats = render::object_stats(&layout, &image);
         render::print_stats(&stats, &mut std::io::stdout()).map_err(|e| e.to_string())?;
+        if o.figure == scene::Figure::Furnace {
+            if let Some(samples) = &film_samples {
+                println!("{}", samples.json());
+            }
+        }
     }
     Ok(())
+}
+
+/// The furnace's film from a JSON stack file.
+#[cfg(feature = "serde")]
+fn load_stack(path: &str) -> Result<multifilm::Stack, String> {
+    multifilm::json::load_stack(std::path::Path::new(path)).map_err(|e| format!("{path}: {e}"))
+}
+
+/// Without the `serde` feature there is no JSON reader.
+#[cfg(not(feature = "serde"))]
+fn load_stack(path: &str) -> Result<multifilm::Stack, String> {
+    Err(format!(
+        "--stack {path}: reading JSON stacks needs the serde feature \
+         (cargo run --release --features serde --example tracer -- ...)"
+    ))
 }
