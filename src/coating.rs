@@ -1164,7 +1164,7 @@ fn layer<
     for l in 0..L {
         let m = hi.medium(l, hi.eps.get(l));
         let (ql, mag) = step::wave_number::<A<F, FMA>>(REAL, &m, &inc.get(l));
-        bad[l] |= step::is_singular(mag, m.eps_abs, ql.im * m.k0d)
+        bad[l] |= step::is_singular(mag, m.eps_abs, m.k0d, ql.im * m.k0d)
             | ((ql.re * m.k0d).abs() > F::PHASE_LIMIT);
         lossy |= ql.im != F::ZERO;
         q.set(l, ql);
