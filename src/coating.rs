@@ -4,12 +4,14 @@
 //!
 //! A [`Coating`] is built once from a [`Stack`] over a wavelength range (360–830 nm by default);
 //! every material is checked over the whole range then, and its dispersion is held so that
-//! ñ(λ) costs O(1) with no allocation and no search (a table's nodes are found through a uniform
-//! index map). Evaluation is infallible, allocation-free and panic-free for any input (only a
-//! slice-length mismatch panics): the wavelengths of a call are the SIMD lanes of the crate's
-//! one recurrence step (paper, Eqs. 1–6) in its vectorisable arithmetic, and a lane it cannot do
-//! exactly (a singular layer, a huge phase, grazing incidence, a non-finite value) is recomputed
-//! by the exact scalar recurrence at that wavelength, as the batch kernel does.
+//! ñ(λ) costs O(1) with no allocation and no search (a table's interval is found through uniform
+//! bins of at most one node each). Evaluation is infallible, allocation-free and panic-free for
+//! any input (only a slice-length mismatch panics): the wavelengths of a call are the SIMD lanes
+//! of the crate's one recurrence step (paper, Eqs. 1–6) in its vectorisable arithmetic and its
+//! ratio form (γ and τ carried as N/D, one division per lane at the end: `step::cross_ratio`),
+//! and a lane it cannot do exactly (a singular layer, a huge phase, grazing incidence, a
+//! non-finite value) is recomputed by the exact scalar recurrence at that wavelength, as the batch
+//! kernel does.
 //!
 //! # Edge cases (one policy for every per-hit path)
 //! - cos θ₀ is clamped to [0, 1], NaN counting as 0 (grazing), as everywhere in the crate.
@@ -45,7 +47,8 @@ pub const MAX_THICKNESS_SCALE: f64 = 1e6;
 /// Lanes per group of wavelengths (one AVX2 vector of f64; hero sets of 4 fill it exactly).
 const LANES: usize = 4;
 
-/// Lanes per group of f32 pairs and of f32 hero sets larger than 4 (one AVX2 vector).
+/// Lanes per group of pairs (one AVX2 vector of f32, two of f64: measured fewer instructions
+/// per pair than groups of 4 in f64 too) and of f32 hero sets larger than 4.
 const LANES_F32: usize = 8;
 
 /// A stack prepared for per-hit evaluation over a wavelength range (see the module docs).
@@ -521,7 +524,7 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn evaluate_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [Response]) {
-        self.pairs::<f64, LANES, true, f64, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f64, LANES_F32, true, f64, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
     /// [`Coating::reflectance_pairs`] in f32 arithmetic.
