@@ -3,9 +3,11 @@
 //! σ₀ = 50 nm, τ = 300 nm, and one degenerate case (a grazing view).
 #![allow(missing_docs)] // criterion's macros generate undocumented functions
 
-use criterion::{BenchmarkId, Criterion, black_box, criterion_group, criterion_main};
-use multifilm::Stack;
+use criterion::{BenchmarkId, Criterion, Throughput, black_box, criterion_group, criterion_main};
+use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
+use multifilm::bsdf::{Bsdf, Hit, Vec3};
 use multifilm::rough::{DiffuseForm, RoughPlan, RoughSample};
+use multifilm::{Roughness, Stack};
 
 fn teapot() -> Stack {
     multifilm::paper::roughened(multifilm::paper::teapot_constant().expect("valid")).expect("valid")
@@ -101,5 +103,71 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// 1024 hits: a random ωo (uniform on the hemisphere), a random ωi for eval, sample numbers and
+/// 4 random hero wavelengths in 360–830 nm (fixed seed).
+fn hits() -> Vec<(Vec3, Vec3, [f64; 3], [f64; 4])> {
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let dir = |next: &mut dyn FnMut() -> f64| {
+        let z: f64 = next();
+        let phi = 2.0 * std::f64::consts::PI * next();
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        [r * phi.cos(), r * phi.sin(), z]
+    };
+    (0..1024)
+        .map(|_| {
+            let wo = dir(&mut next);
+            let wi = dir(&mut next);
+            let u = [next(), next(), next()];
+            let hero = [0, 1, 2, 3].map(|_| 360.0 + 470.0 * next());
+            (wo, wi, u, hero)
+        })
+        .collect()
+}
+
+/// Issue 14's target: eval + sample per hit at 4 hero wavelengths on the Teapot (measured Ag,
+/// Al) with σ₀ = 25 and 50 nm, τ = 300 nm, fast and exact modes.
+fn bench_bsdf(c: &mut Criterion) {
+    let hits = hits();
+    let mut group = c.benchmark_group("bsdf_he_torrance_hero4");
+    group.throughput(Throughput::Elements(hits.len() as u64));
+    for sigma0 in [25.0, 50.0] {
+        let stack = multifilm::paper::teapot()
+            .expect("valid")
+            .with_roughness(Roughness::new(sigma0, 300.0).expect("valid"))
+            .expect("valid");
+        for mode in [Mode::Fast, Mode::Exact] {
+            let film = HeTorranceFilm::new(&stack, mode).expect("valid");
+            let hits = if mode == Mode::Exact {
+                &hits[..64]
+            } else {
+                &hits[..]
+            };
+            group.throughput(Throughput::Elements(hits.len() as u64));
+            group.bench_function(format!("{mode:?}/sigma{sigma0}/eval+sample"), |b| {
+                b.iter(|| {
+                    let mut acc = 0.0;
+                    for (wo, wi, u, hero) in hits {
+                        let hit = Hit::new(hero);
+                        let mut f = [0.0; 4];
+                        film.eval(&hit, black_box(*wo), black_box(*wi), &mut f);
+                        acc += f[0];
+                        if let Some(s) = film.sample(&hit, black_box(*wo), black_box(*u), &mut f) {
+                            acc += f[1] * s.pdf;
+                        }
+                    }
+                    acc
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_bsdf);
 criterion_main!(benches);

@@ -386,3 +386,29 @@ fn bad_ranges_and_uncovered_materials_are_errors() {
     // The library's aluminium does not reach 100 nm.
     assert!(HeTorranceFilm::with_range_nm(&stack, Mode::Exact, 100.0, 400.0).is_err());
 }
+
+/// A fixed workload for instruction counts (`valgrind --tool=callgrind` on this test).
+#[test]
+#[ignore]
+fn workload_for_callgrind() {
+    let film = HeTorranceFilm::new(&teapot(25.0), Mode::Fast).unwrap();
+    let mut rng = Rng(17);
+    let mut acc = 0.0;
+    for _ in 0..20_000 {
+        let hero = [
+            rng.wavelength(),
+            rng.wavelength(),
+            rng.wavelength(),
+            rng.wavelength(),
+        ];
+        let hit = Hit::new(&hero);
+        let (wo, wi) = (rng.direction(), rng.direction());
+        let mut f = [0.0; 4];
+        film.eval(&hit, wo, wi, &mut f);
+        acc += f[0];
+        if let Some(s) = film.sample(&hit, wo, [rng.next(), rng.next(), rng.next()], &mut f) {
+            acc += f[1] * s.pdf;
+        }
+    }
+    assert!(acc.is_finite());
+}

@@ -227,7 +227,7 @@ impl HeTorranceFilm {
         }
         match (&self.factors, self.mode) {
             (Some(factors), Mode::Fast) => {
-                self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f)
+                self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f, None)
             }
             _ => {
                 for (o, &w) in f.iter_mut().zip(hit.wavelengths_nm) {
@@ -240,6 +240,8 @@ impl HeTorranceFilm {
         }
     }
 
+    /// The fast f; `view` holds [Φ_s, Φ_p] at ωo per wavelength where the caller has them
+    /// (from the lookup that gave k_r), else they are looked up.
     #[allow(clippy::too_many_arguments)]
     fn eval_fast(
         &self,
@@ -250,6 +252,7 @@ impl HeTorranceFilm {
         cos_light: f64,
         cos_az: f64,
         f: &mut [f64],
+        view: Option<&[[f64; 2]]>,
     ) {
         let seed = &self.seed;
         let rho_ud = seed.uniform_diffuse();
@@ -265,14 +268,13 @@ impl HeTorranceFilm {
             factors.cos_weights(cos_view),
             factors.cos_weights(cos_light),
         );
-        for (o, &w) in f.iter_mut().zip(hit.wavelengths_nm) {
-            let w = self.wavelength(w);
-            let (ratio, n) = seed.ratio_and_n(w);
+        for (i, (o, &w)) in f.iter_mut().zip(hit.wavelengths_nm).enumerate() {
+            let lw = seed.lambda_weights(w);
             let pair = match shared {
                 Some(p) => p,
                 None => match (
-                    seed.direction(cos_light, ratio),
-                    seed.direction(cos_view, ratio),
+                    seed.direction(cos_light, seed.ratio(&lw)),
+                    seed.direction(cos_view, seed.ratio(&lw)),
                 ) {
                     (Some(l), Some(v)) => Some(seed.pair(&l, &v, cos_az)),
                     _ => None,
@@ -283,38 +285,76 @@ impl HeTorranceFilm {
                 *o = 0.0;
                 continue;
             };
-            let eta = pair.map_or(0.0, |p| seed.rho_dd(&p, 2.0 * PI * n / w, w)) + rho_ud;
+            let eta = pair.map_or(0.0, |p| seed.rho_dd(&p, &lw)) + rho_ud;
             let product = if scale == 1.0 {
-                let lw = factors.lambda_weights(w);
-                let (a, b) = (factors.at(cw_l, lw), factors.at(cw_v, lw));
+                // The factor tables share the seed's λ grid (one set of weights).
+                let a = factors.at(cw_l, &lw);
+                let b = match view {
+                    Some(v) => v[i],
+                    None => {
+                        let b = factors.at(cw_v, &lw);
+                        [b[0], b[1]]
+                    }
+                };
                 0.5 * (a[0] * b[0] + a[1] * b[1])
             } else {
-                self.exact_sample(w, scale).map_or(0.0, |s| {
-                    s.reciprocal_product(cos_light, cos_view).unpolarized()
-                })
+                self.exact_sample(self.wavelength(w), scale)
+                    .map_or(0.0, |s| {
+                        s.reciprocal_product(cos_light, cos_view).unpolarized()
+                    })
             };
             let x = eta * product;
             *o = if x.is_finite() { x.max(0.0) } else { 0.0 };
         }
     }
 
-    /// k_r(ωo) per wavelength.
-    fn kr_unit(&self, hit: &Hit<'_>, cos_view: f64, out: &mut [f64]) {
+    /// k_r(ωo) per wavelength into `out`, and [Φ_s, Φ_p] at ωo into `view` where the tables
+    /// give them with k_r (returns whether they did).
+    fn kr_unit(
+        &self,
+        hit: &Hit<'_>,
+        cos_view: f64,
+        out: &mut [f64],
+        view: &mut [[f64; 2]],
+    ) -> bool {
         let scale = thickness_scale(hit.thickness_scale);
-        for (o, &w) in out.iter_mut().zip(hit.wavelengths_nm) {
-            let w = self.wavelength(w);
-            *o = match &self.factors {
-                Some(factors) if scale == 1.0 => {
-                    factors.at(factors.cos_weights(cos_view), factors.lambda_weights(w))[2]
+        match &self.factors {
+            Some(factors) if scale == 1.0 => {
+                let cw = factors.cos_weights(cos_view);
+                for (i, (o, &w)) in out.iter_mut().zip(hit.wavelengths_nm).enumerate() {
+                    let v = factors.at(cw, &self.seed.lambda_weights(w));
+                    *o = v[2];
+                    if let Some(slot) = view.get_mut(i) {
+                        *slot = [v[0], v[1]];
+                    }
                 }
-                _ => self.exact_sample(w, scale).map_or(0.0, |s| s.kr(cos_view)),
-            };
+                view.len() >= out.len()
+            }
+            _ => {
+                for (o, &w) in out.iter_mut().zip(hit.wavelengths_nm) {
+                    let w = self.wavelength(w);
+                    *o = self.exact_sample(w, scale).map_or(0.0, |s| s.kr(cos_view));
+                }
+                false
+            }
         }
     }
 
-    /// The probability of the delta lobe at this hit (see the module docs).
-    fn p_delta(&self, hit: &Hit<'_>, cos_view: f64, kr: &mut [f64]) -> f64 {
-        self.kr_unit(hit, cos_view, kr);
+    /// The probability of the delta lobe at this hit (see the module docs), with k_r into `kr`
+    /// (and Φ at ωo into `view`, as [`HeTorranceFilm::kr_unit`]).
+    fn p_delta(
+        &self,
+        hit: &Hit<'_>,
+        cos_view: f64,
+        kr: &mut [f64],
+        view: &mut [[f64; 2]],
+    ) -> (f64, bool) {
+        let have_view = self.kr_unit(hit, cos_view, kr, view);
+        (self.p_delta_of(kr), have_view)
+    }
+
+    /// P_δ from k_r per wavelength.
+    fn p_delta_of(&self, kr: &[f64]) -> f64 {
         if !self.continuous {
             return 1.0;
         }
@@ -428,7 +468,9 @@ impl Bsdf for HeTorranceFilm {
         if !self.continuous {
             return 0.0;
         }
-        let p_delta = with_scratch(hit.wavelengths_nm.len(), |kr| self.p_delta(hit, wo[2], kr));
+        let p_delta = with_scratch(hit.wavelengths_nm.len(), |kr| {
+            self.p_delta(hit, wo[2], kr, &mut []).0
+        });
         (1.0 - p_delta) * self.lobe_density(wo, wi)
     }
 
@@ -442,7 +484,8 @@ impl Bsdf for HeTorranceFilm {
             f.fill(0.0);
             return None;
         };
-        let p_delta = self.p_delta(hit, wo[2], f);
+        let mut view = [[0.0; 2]; SCRATCH];
+        let (p_delta, have_view) = self.p_delta(hit, wo[2], f, &mut view);
         let u0 = unit_interval(u[0]);
         if u0 < p_delta {
             // f holds k_r.
@@ -462,7 +505,15 @@ impl Bsdf for HeTorranceFilm {
             f.fill(0.0);
             return None;
         }
-        self.eval_unit(hit, wo, wi, f);
+        match (&self.factors, have_view && self.continuous) {
+            (Some(factors), true) => {
+                let scale = thickness_scale(hit.thickness_scale);
+                let cos_az = cos_azimuth(wo, wi);
+                let view = Some(&view[..f.len()]);
+                self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f, view);
+            }
+            _ => self.eval_unit(hit, wo, wi, f),
+        }
         Some(Sample {
             wi,
             pdf,
@@ -487,7 +538,7 @@ impl Bsdf for HeTorranceFilm {
             reflection.fill(0.0);
             return DeltaDirections::default();
         };
-        self.kr_unit(hit, wo[2], reflection);
+        self.kr_unit(hit, wo[2], reflection, &mut []);
         DeltaDirections {
             reflection: Some(mirror(wo)),
             transmission: None,

@@ -169,17 +169,23 @@ impl Wavelengths {
         clamp_wavelength(self.axis.node(i), self.range_nm)
     }
 
+    /// The interpolation weights of a wavelength (clamped to the range, NaN as its start), for
+    /// every table on this grid.
     #[inline(always)]
-    fn cubic(&self, wavelength_nm: f64) -> (usize, [f64; 4]) {
-        self.axis
-            .cubic(clamp_wavelength(wavelength_nm, self.range_nm))
+    pub(crate) fn weights(&self, wavelength_nm: f64) -> LambdaWeights {
+        let w = clamp_wavelength(wavelength_nm, self.range_nm);
+        LambdaWeights {
+            cubic: self.axis.cubic(w),
+            linear: self.axis.linear(w),
+        }
     }
+}
 
-    #[inline(always)]
-    fn linear(&self, wavelength_nm: f64) -> (usize, [f64; 2]) {
-        self.axis
-            .linear(clamp_wavelength(wavelength_nm, self.range_nm))
-    }
+/// The weights of one wavelength on a [`Wavelengths`] grid: 4-point Lagrange and linear.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LambdaWeights {
+    cubic: (usize, [f64; 4]),
+    linear: (usize, [f64; 2]),
 }
 
 /// `x` clamped to the prepared range, NaN as its start.
@@ -218,8 +224,9 @@ pub(crate) fn samples_on(stack: &Stack, axis: &Wavelengths) -> Result<Vec<(Rough
 pub struct FilmFactors {
     cos: CosAxis,
     lambda: Wavelengths,
-    /// [Φ_s, Φ_p, k_r, 0] per node, λ-major.
-    values: Vec<[f64; 4]>,
+    /// [Φ_s, Φ_p, k_r, 0] per node, λ-major, in f32 (its rounding, 6e-8 relative, is far below
+    /// the interpolation error; half the memory a hit's lookups touch).
+    values: Vec<[f32; 4]>,
 }
 
 impl FilmFactors {
@@ -245,7 +252,8 @@ impl FilmFactors {
             for i in 0..cos.n() {
                 let c = cos.node(i);
                 let p = s.reciprocal_product(c, c);
-                values.push([p.s.max(0.0).sqrt(), p.p.max(0.0).sqrt(), s.kr(c), 0.0]);
+                let v = [p.s.max(0.0).sqrt(), p.p.max(0.0).sqrt(), s.kr(c), 0.0];
+                values.push(v.map(|x| x as f32));
             }
         }
         if values.iter().flatten().any(|x| !x.is_finite()) {
@@ -269,34 +277,46 @@ impl FilmFactors {
 
     /// The λ weights of a wavelength.
     #[inline(always)]
-    pub(crate) fn lambda_weights(&self, wavelength_nm: f64) -> (usize, [f64; 4]) {
-        self.lambda.cubic(wavelength_nm)
+    pub(crate) fn lambda_weights(&self, wavelength_nm: f64) -> LambdaWeights {
+        self.lambda.weights(wavelength_nm)
     }
 
-    /// [Φ_s, Φ_p, k_r] at the weights of a direction and a wavelength.
+    /// [Φ_s, Φ_p, k_r] at the weights of a direction and a wavelength (the 4×4 nodes summed in
+    /// f32, one 4-lane vector per node).
     #[inline(always)]
-    pub(crate) fn at(&self, (ic, wc): (usize, [f64; 4]), (il, wl): (usize, [f64; 4])) -> [f64; 3] {
-        let mut acc = [0.0; 4];
+    pub(crate) fn at(&self, (ic, wc): (usize, [f64; 4]), lw: &LambdaWeights) -> [f64; 3] {
+        let (il, wl) = lw.cubic;
+        let wc = wc.map(|x| x as f32);
+        let n = self.cos.n();
+        let mut acc = [0.0f32; 4];
         for (a, &wa) in wl.iter().enumerate() {
-            let row = &self.values[(il + a) * self.cos.n() + ic..][..4];
-            let mut r = [0.0; 4];
-            for (b, &wb) in wc.iter().enumerate() {
+            let start = (il + a) * n + ic;
+            let Some(row) = self.values.get(start..start + 4) else {
+                return [0.0; 3];
+            };
+            let mut r = [0.0f32; 4];
+            for (node, &wb) in row.iter().zip(&wc) {
                 for k in 0..4 {
-                    r[k] += wb * row[b][k];
+                    r[k] += wb * node[k];
                 }
             }
+            let wa = wa as f32;
             for k in 0..4 {
                 acc[k] += wa * r[k];
             }
         }
-        [acc[0].max(0.0), acc[1].max(0.0), acc[2].clamp(0.0, 1.0)]
+        [
+            f64::from(acc[0]).max(0.0),
+            f64::from(acc[1]).max(0.0),
+            f64::from(acc[2]).clamp(0.0, 1.0),
+        ]
     }
 
     /// (Φ per polarization, k_r) at cos θ₀ and λ.
     pub fn factors(&self, cos_theta: f64, wavelength_nm: f64) -> (Polarized<f64>, f64) {
         let v = self.at(
             self.cos_weights(cos_theta),
-            self.lambda_weights(wavelength_nm),
+            &self.lambda_weights(wavelength_nm),
         );
         (Polarized { s: v[0], p: v[1] }, v[2])
     }
@@ -352,8 +372,8 @@ pub struct FastSeed {
     tau: f64,
     uniform_diffuse: f64,
     lambda: Wavelengths,
-    /// n₀/n_N and n_N at each λ node.
-    ratio_and_n: Vec<[f64; 2]>,
+    /// n₀/n_N, k = 2π n_N/λ and ln k at each λ node.
+    per_lambda: Vec<[f64; 3]>,
     /// n₀/n_N where it is the same at every node.
     constant_ratio: Option<f64>,
     /// [S1, erfc] over a.
@@ -391,15 +411,16 @@ impl FastSeed {
         lambda: Wavelengths,
     ) -> Self {
         let (sigma0, tau, uniform_diffuse) = roughness_of(stack);
-        let ratio_and_n: Vec<[f64; 2]> = samples
+        let per_lambda: Vec<[f64; 3]> = samples
             .iter()
             .map(|(s, n0)| {
-                let n = s.interface().index_above();
-                [n0 / n, n]
+                let i = s.interface();
+                let k = i.wavenumber_per_nm();
+                [n0 / i.index_above(), k, k.ln()]
             })
             .collect();
-        let first = ratio_and_n[0][0];
-        let constant_ratio = ratio_and_n.iter().all(|r| r[0] == first).then_some(first);
+        let first = per_lambda[0][0];
+        let constant_ratio = per_lambda.iter().all(|r| r[0] == first).then_some(first);
         let dir_axis = Axis::new(0.0, A_MAX, A_NODES);
         let dir = (0..dir_axis.n)
             .map(|i| {
@@ -460,7 +481,7 @@ impl FastSeed {
             tau,
             uniform_diffuse,
             lambda,
-            ratio_and_n,
+            per_lambda,
             constant_ratio,
             dir_axis,
             dir,
@@ -489,12 +510,17 @@ impl FastSeed {
         self.constant_ratio
     }
 
-    /// (n₀/n_N, n_N) at a wavelength (clamped to the range).
+    /// The weights of a wavelength on the seed's λ grid.
     #[inline(always)]
-    pub(crate) fn ratio_and_n(&self, wavelength_nm: f64) -> (f64, f64) {
-        let (i, w) = self.lambda.linear(wavelength_nm);
-        let (a, b) = (self.ratio_and_n[i], self.ratio_and_n[i + 1]);
-        (w[0] * a[0] + w[1] * b[0], w[0] * a[1] + w[1] * b[1])
+    pub(crate) fn lambda_weights(&self, wavelength_nm: f64) -> LambdaWeights {
+        self.lambda.weights(wavelength_nm)
+    }
+
+    /// n₀/n_N at a wavelength (linear between the nodes).
+    #[inline(always)]
+    pub(crate) fn ratio(&self, lw: &LambdaWeights) -> f64 {
+        let (i, w) = lw.linear;
+        w[0] * self.per_lambda[i][0] + w[1] * self.per_lambda[i + 1][0]
     }
 
     /// The direction terms of an ambient cosine for n₀/n_N = `ratio`, or `None` if the direction
@@ -565,27 +591,31 @@ impl FastSeed {
             return None;
         }
         let sigma = self.sigma(l, v);
+        if sigma == 0.0 {
+            return None;
+        }
         let geometry = h2 / hz;
         let front =
             geometry * geometry * l.s1 * v.s1 / (PI * l.c * v.c) * self.tau * self.tau / 16.0;
         Some(PairTerms {
-            sigma_hz: sigma * hz,
+            ln_sigma_hz: (sigma * hz).ln(),
             half_tau_hxy: 0.5 * self.tau * hxy2.sqrt(),
             cos_b,
             front,
         })
     }
 
-    /// ρ_dd at a wavelength from the pair's terms, with k = 2π n_N/λ.
+    /// ρ_dd at a wavelength from the pair's terms (k = 2π n_N/λ and ln k linear between the λ
+    /// nodes: 5e-7 relative at 0.5 nm steps).
     #[inline(always)]
-    pub(crate) fn rho_dd(&self, p: &PairTerms, k: f64, wavelength_nm: f64) -> f64 {
-        let x = k * p.sigma_hz;
-        let g = x * x;
+    pub(crate) fn rho_dd(&self, p: &PairTerms, lw: &LambdaWeights) -> f64 {
+        let (i, wl) = lw.linear;
+        let (a, b) = (&self.per_lambda[i], &self.per_lambda[i + 1]);
+        let k = wl[0] * a[1] + wl[1] * b[1];
+        let ln_k = wl[0] * a[2] + wl[1] * b[2];
+        // ln g = 2 ln(kσh_z).
+        let ln_g = 2.0 * (ln_k + p.ln_sigma_hz);
         let y = k * p.half_tau_hxy;
-        if g.is_nan() || g <= 0.0 {
-            return 0.0;
-        }
-        let ln_g = g.ln();
         let series = if ln_g >= LN_G_MIN && ln_g <= self.ln_g.end() && y <= self.sqrt_a.end() {
             let (i, wi) = self.ln_g.cubic(ln_g);
             let (j, wj) = self.sqrt_a.cubic(y);
@@ -596,12 +626,11 @@ impl FastSeed {
             }
             acc.exp()
         } else {
-            directional_diffuse_series(g, y * y)
+            directional_diffuse_series(ln_g.exp(), y * y)
         };
         if series.is_nan() || series <= 0.0 {
             return 0.0;
         }
-        let (i, wl) = self.lambda.linear(wavelength_nm);
         let (ic, wc) = self.fresnel_cos.cubic(p.cos_b);
         let mut f = 0.0;
         for (a, &wa) in wl.iter().enumerate() {
@@ -615,17 +644,17 @@ impl FastSeed {
     /// η_d²(l, v, φ) = ρ_dd + ρ_ud at one wavelength, for light and view cosines in the ambient
     /// medium and the cosine of their relative azimuth (0 if either is evanescent in medium N).
     pub fn seed(&self, cos_light: f64, cos_view: f64, cos_azimuth: f64, wavelength_nm: f64) -> f64 {
-        let (ratio, n) = self.ratio_and_n(wavelength_nm);
+        let lw = self.lambda_weights(wavelength_nm);
+        let ratio = self.ratio(&lw);
         let (Some(l), Some(v)) = (
             self.direction(cos_light, ratio),
             self.direction(cos_view, ratio),
         ) else {
             return 0.0;
         };
-        let w = clamp_wavelength(wavelength_nm, self.lambda.range_nm);
         let rho = self
             .pair(&l, &v, cos_azimuth)
-            .map_or(0.0, |p| self.rho_dd(&p, 2.0 * PI * n / w, w));
+            .map_or(0.0, |p| self.rho_dd(&p, &lw));
         rho + self.uniform_diffuse
     }
 }
@@ -633,7 +662,7 @@ impl FastSeed {
 /// The wavelength-independent part of ρ_dd for one direction pair ([`FastSeed::pair`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PairTerms {
-    sigma_hz: f64,
+    ln_sigma_hz: f64,
     half_tau_hxy: f64,
     cos_b: f64,
     front: f64,
