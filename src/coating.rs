@@ -624,6 +624,25 @@ impl Coating {
     }
 }
 
+/// The indices of the bounding media (for the BSDFs of [`crate::bsdf`]: refracted directions,
+/// the radiance factor η²).
+impl Coating {
+    /// The ambient medium's (real) index at a wavelength after the per-hit wavelength policy.
+    pub fn ambient_index_at(&self, wavelength_nm: f64) -> f64 {
+        self.ambient
+            .at(self.lane(1.0, wavelength_nm, 1.0).wavelength_nm)
+            .re
+    }
+
+    /// The substrate's index n + ik at a wavelength after the per-hit wavelength policy.
+    pub fn substrate_index_at(&self, wavelength_nm: f64) -> Complex64 {
+        let last = self.media.len() - 1;
+        self.media[last]
+            .index
+            .at(self.lane(1.0, wavelength_nm, 1.0).wavelength_nm)
+    }
+}
+
 /// `run` over blocks of pairs on all of rayon's threads.
 ///
 /// # Panics
@@ -733,7 +752,7 @@ fn layer_lanes<F: Real, const FMA: bool, const WITH_TAU: bool, const REAL: bool>
     for l in 0..LANES {
         let h = hi.get(l);
         let (ql, mag) = step::wave_number::<A<F, FMA>>(REAL, &boundary(&h, h.eps), &inc.get(l));
-        bad[l] |= step::is_singular(mag, h.eps_abs, ql.im * h.k0d)
+        bad[l] |= step::is_singular(mag, h.eps_abs, h.k0d, ql.im * h.k0d)
             | ((ql.re * h.k0d).abs() > F::PHASE_LIMIT);
         lossy |= ql.im != F::ZERO;
         q.set(l, ql);

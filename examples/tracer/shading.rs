@@ -10,9 +10,10 @@
 //! All radiances are relative to the lamps' spectrum (CIE F8): a lamp of intensity I at distance r
 //! gives an irradiance I cos θ / r² in every bin, and the colour conversion multiplies by F8.
 
+use crate::geometry::Frame;
 use crate::geometry::{Hit, Ray, Vec3};
-use crate::optics::{SideOptics, Spectrum};
 use crate::scene::{Scene, Surface};
+use crate::spectrum::Spectrum;
 
 /// Rays are traced to this depth: the primary ray is depth 0, so up to this many bounces follow it
 /// (the paper's recursion; the issue asks for at least 5).
@@ -44,7 +45,7 @@ fn occluded(scene: &Scene, p: Vec3, target: Vec3) -> bool {
         .objects
         .iter()
         .filter(|o| o.casts_shadow)
-        .any(|o| o.shape.intersect(&ray, 0.0, dist).is_some())
+        .any(|o| o.shape.occludes(&ray, 0.0, dist))
 }
 
 /// The spectral radiance seen along `ray`, relative to the lamp spectrum. `weight` is the largest
@@ -56,9 +57,9 @@ pub fn trace(scene: &Scene, ray: &Ray, depth: u32, weight: f32) -> Spectrum {
     let object = &scene.objects[index];
     let p = ray.at(hit.t);
     let entering = ray.dir.dot(hit.normal) < 0.0;
-    let normal = if entering { hit.normal } else { -hit.normal };
+    let normal = if entering { hit.shading } else { -hit.shading };
     match object.surface {
-        Surface::Lamp { radiance } => Spectrum::splat(radiance),
+        Surface::Lamp { radiance, .. } => Spectrum::splat(radiance),
         Surface::Matte { albedo } => lambert(scene, p, normal, albedo),
         Surface::Checker { light, dark, size } => {
             let cell = (p.x / size).floor() as i64 + (p.z / size).floor() as i64;
@@ -68,50 +69,40 @@ pub fn trace(scene: &Scene, ray: &Ray, depth: u32, weight: f32) -> Spectrum {
         Surface::Film(f) => {
             let film = &scene.films[f];
             let cos_i = (-ray.dir.dot(normal)).clamp(0.0, 1.0);
-            let above = p + normal * EPSILON;
-            let below = p - normal * EPSILON;
-            // Which side of the film the ray meets (inside only for a transparent substrate).
-            let (optics, eta): (&dyn SideOptics, Option<f64>) = match &film.transparent {
-                Some((n_out, n_in, inside)) if !entering => (inside.as_ref(), Some(n_in / n_out)),
-                Some((n_out, n_in, _)) => (film.outside.as_ref(), Some(n_out / n_in)),
-                None => (film.outside.as_ref(), None),
+            let scale = object.thickness.scale_at(p);
+            // The film's frame has the outward normal: a view below it is inside the substrate
+            // (an opaque film faces every ray).
+            let inside = !entering && film.transmits;
+            let frame = Frame::new(if film.transmits { hit.shading } else { normal });
+            let wo = frame.to_local(-ray.dir);
+            let (kr, kt) = film.specular(cos_i, inside, scale);
+            let dirs = film.directions(wo);
+            let offset = |d: Vec3| {
+                let side = if d.dot(hit.normal) >= 0.0 { 1.0 } else { -1.0 };
+                p + hit.normal * (EPSILON * side)
             };
-            let (kr, kt) = optics.specular(cos_i);
             let mut out = Spectrum::ZERO;
-            // Eq. 7/8, first term: k_r I_r.
-            if depth < MAX_DEPTH && kr.max() * weight > MIN_WEIGHT {
-                let reflected = Ray::new(above, ray.dir.reflect(normal));
-                out += kr * trace(scene, &reflected, depth + 1, weight * kr.max());
-            }
-            // Eq. 7, second term: k_t I_t (zero unless the substrate is transparent).
-            if let Some(eta) = eta {
-                if depth < MAX_DEPTH && kt.max() * weight > MIN_WEIGHT {
-                    if let Some(dir) = ray.dir.refract(normal, eta) {
-                        let transmitted = Ray::new(below, dir);
-                        out += kt * trace(scene, &transmitted, depth + 1, weight * kt.max());
+            // Eq. 7/8, first term: k_r I_r; Eq. 7, second term: k_t I_t.
+            for (k, dir) in [(kr, dirs.reflection), (kt, dirs.transmission)] {
+                if let Some(d) = dir {
+                    if depth < MAX_DEPTH && k.max() * weight > MIN_WEIGHT {
+                        let d = frame.to_world(d);
+                        let next = Ray::new(offset(d), d);
+                        out += k * trace(scene, &next, depth + 1, weight * k.max());
                     }
                 }
             }
             // Eq. 8, second term: Σ_m k_d cos θ_l L_m over the unshadowed lights.
             if film.rough && cos_i > 0.0 {
-                let view = -ray.dir;
-                let view_t = view - normal * cos_i;
                 for light in &scene.lights {
                     let to = light.position - p;
                     let r2 = to.dot(to);
                     let l = to * (1.0 / r2.sqrt());
                     let cos_l = l.dot(normal);
-                    if cos_l <= 0.0 || occluded(scene, above, light.position) {
+                    if cos_l <= 0.0 || occluded(scene, offset(l), light.position) {
                         continue;
                     }
-                    let light_t = l - normal * cos_l;
-                    let denom = (light_t.dot(light_t) * view_t.dot(view_t)).sqrt();
-                    let cos_azimuth = if denom > 1e-12 {
-                        (light_t.dot(view_t) / denom).clamp(-1.0, 1.0)
-                    } else {
-                        -1.0
-                    };
-                    let kd = optics.diffuse(cos_l, cos_i, cos_azimuth);
+                    let kd = film.diffuse(wo, frame.to_local(l), scale);
                     out += kd.scaled((cos_l * light.intensity as f64 / r2) as f32);
                 }
             }
