@@ -1,7 +1,14 @@
 //! The rough film BSDF of the paper's Eq. 8 (`multifilm::bsdf::he_torrance`, issue 14): exact mode
 //! against `RoughSample::kd`, the fast mode's error bound, reciprocity, the delta lobe, a smooth
-//! stack, and no NaN on any input. Fixed seeds throughout.
+//! stack, no NaN on any input; with the shared harness (`tests/common/bsdf.rs`): chi-square of the
+//! sampler, sample/eval/pdf agreement, the white furnace against the crate's quadrature albedo and
+//! the sampler's efficiency. Fixed seeds throughout.
 
+mod common;
+
+use common::bsdf::{
+    CASE_ANGLES_DEG, Chi2Config, agreement, chi2, dir, furnace, furnace_cosine, sidak_alpha, sweep,
+};
 use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
 use multifilm::bsdf::{Bsdf, Hit, Vec3, cos_azimuth, mirror};
 use multifilm::rough::{DiffuseForm, RoughSample};
@@ -411,4 +418,153 @@ fn workload_for_callgrind() {
         }
     }
     assert!(acc.is_finite());
+}
+
+/// A near-perfect reflector: a bare substrate of ñ = 0.05 + 50i (|F|² ≈ 0.9999 at normal).
+fn near_perfect_reflector(sigma0: f64) -> Stack {
+    Stack::new(
+        Material::constant(1.0, 0.0).unwrap(),
+        vec![],
+        Material::constant(0.05, 50.0).unwrap(),
+    )
+    .unwrap()
+    .with_roughness(Roughness::new(sigma0, 300.0).unwrap())
+    .unwrap()
+}
+
+/// The chi-square cases: Teapot σ₀ = 25 and 50 nm, bare aluminium σ₀ = 25 nm; ωo from normal to
+/// 85°; 4 hero wavelengths.
+fn chi2_cases() -> Vec<(&'static str, Stack)> {
+    vec![
+        ("teapot σ0=25", teapot(25.0)),
+        ("teapot σ0=50", teapot(50.0)),
+        ("bare Al σ0=25", bare_aluminium(25.0)),
+    ]
+}
+
+const HERO: [f64; 4] = [420.0, 537.5, 655.0, 772.5];
+
+fn run_chi2(samples: usize, bins: (usize, usize)) {
+    let cases = chi2_cases();
+    let alpha = sidak_alpha(0.01, cases.len() * CASE_ANGLES_DEG.len());
+    let cfg = Chi2Config {
+        cos_bins: bins.0,
+        phi_bins: bins.1,
+        ..Chi2Config::new(samples)
+    };
+    let hit = Hit::new(&HERO);
+    for (name, stack) in &cases {
+        let film = HeTorranceFilm::new(stack, Mode::Fast).unwrap();
+        for &theta in &CASE_ANGLES_DEG {
+            let wo = dir(theta, 30.0);
+            let r = chi2(&film, &hit, wo, &cfg);
+            println!(
+                "{name} θo = {theta}°: p {:.3}, delta p {:.3}, continuous {}, none {}, ∫pdf {:.4}",
+                r.p_value, r.delta_p_value, r.continuous, r.none, r.pdf_integral
+            );
+            assert!(r.passes(alpha), "{name} θo = {theta}°: {r:?}");
+        }
+    }
+}
+
+#[test]
+fn chi2_of_the_sampler_small() {
+    run_chi2(20_000, (10, 20));
+}
+
+/// The large version: 10⁶ samples per case (`cargo test --release --all-features --test
+/// bsdf_he_torrance -- --ignored chi2_large`).
+#[test]
+#[ignore]
+fn chi2_large_he_torrance_cases() {
+    run_chi2(1_000_000, (40, 80));
+}
+
+#[test]
+fn harness_agreement_and_sweep() {
+    for mode in [Mode::Fast, Mode::Exact] {
+        let film = HeTorranceFilm::new(&teapot(25.0), mode).unwrap();
+        let hit = Hit::new(&HERO);
+        let n = if mode == Mode::Fast { 2000 } else { 100 };
+        for &theta in &CASE_ANGLES_DEG {
+            let a = agreement(&film, &hit, dir(theta, 10.0), n, 4, 0.0);
+            assert_eq!(a.max_f_error, 0.0, "{a:?}");
+            assert_eq!(a.max_pdf_error, 0.0, "{a:?}");
+            assert_eq!(a.delta_mismatches, 0, "{a:?}");
+            assert!(a.checked > 0);
+        }
+        let calls = if mode == Mode::Fast { 50_000 } else { 500 };
+        let r = sweep(&film, calls, 5);
+        assert_eq!(r.violations, 0, "{:?}", r.first);
+    }
+}
+
+/// The white furnace at one wavelength with the sampler's own estimator against
+/// `RoughSample::directional_albedo` (16 points per panel), which exceeds 1 for a near-perfect
+/// reflector: agreement within 4 standard errors plus the fast mode's error (relative 1e-3).
+fn furnace_rows(samples: usize, angles: &[f64], print: bool) {
+    for (name, stack) in [
+        ("near-perfect reflector", near_perfect_reflector(25.0)),
+        ("near-perfect reflector", near_perfect_reflector(50.0)),
+        ("teapot", teapot(25.0)),
+        ("teapot", teapot(50.0)),
+    ] {
+        let sigma0 = stack.roughness().unwrap().rms_height_nm;
+        let film = HeTorranceFilm::new(&stack, Mode::Fast).unwrap();
+        let w = [450.0];
+        let hit = Hit::new(&w);
+        let s = RoughSample::from_stack(&stack, 450.0).unwrap();
+        for &theta in angles {
+            let wo = dir(theta, 0.0);
+            let quad = s
+                .directional_albedo(wo[2], DiffuseForm::Reciprocal, 16)
+                .total();
+            let est = furnace(&film, &hit, wo, samples, 9, &|_| 1.0);
+            let cos = furnace_cosine(&film, &hit, wo, samples, 9);
+            let efficiency = cos.variance / est.variance;
+            if print {
+                println!(
+                    "| {name} | {sigma0} | {theta}° | {quad:.4} | {:.4} ± {:.4} | {:.4} ± {:.4} | {efficiency:.1} |",
+                    est.mean, est.std_error, cos.mean, cos.std_error
+                );
+            }
+            let tol = 4.0 * est.std_error + 1e-3 * quad;
+            assert!(
+                (est.mean - quad).abs() <= tol,
+                "{name} σ0 = {sigma0}, θ = {theta}°: {} ± {} vs {quad}",
+                est.mean,
+                est.std_error
+            );
+        }
+    }
+}
+
+#[test]
+fn white_furnace_agrees_with_the_quadrature_albedo() {
+    furnace_rows(20_000, &[0.0, 60.0, 75.0], false);
+}
+
+/// docs/bsdf.md's furnace table (10⁶ samples per row).
+#[test]
+#[ignore]
+fn white_furnace_table() {
+    furnace_rows(1_000_000, &[0.0, 30.0, 60.0, 75.0, 85.0], true);
+}
+
+#[test]
+fn the_near_perfect_reflector_exceeds_1_and_the_sampler_sees_it() {
+    // He–Torrance is not energy conserving (docs/rough.md): the quadrature albedo of a
+    // near-perfect reflector exceeds 1 at 75°, σ₀ = 25 nm, 450 nm, and the sampler's estimate
+    // agrees (it does not hide it).
+    let stack = near_perfect_reflector(25.0);
+    let s = RoughSample::from_stack(&stack, 450.0).unwrap();
+    let wo = dir(75.0, 0.0);
+    let quad = s
+        .directional_albedo(wo[2], DiffuseForm::Reciprocal, 16)
+        .total();
+    assert!(quad > 1.01, "{quad}");
+    let film = HeTorranceFilm::new(&stack, Mode::Fast).unwrap();
+    let w = [450.0];
+    let est = furnace(&film, &Hit::new(&w), wo, 200_000, 10, &|_| 1.0);
+    assert!(est.mean - 4.0 * est.std_error > 1.0, "{est:?}");
 }
