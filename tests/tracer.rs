@@ -25,9 +25,10 @@ mod spectrum;
 #[path = "../examples/tracer/teapot.rs"]
 mod teapot;
 
-use film::{Evaluation, Film};
+use film::Film;
 use geometry::{Ray, Shape, Vec3};
 use render::{Colour, Image, ObjectStats, object_stats};
+use scene::Evaluation;
 use scene::{Figure, Layout, Role};
 
 fn layout(figure: Figure, rough: bool, panel: Option<usize>, w: usize, h: usize) -> Layout {
@@ -40,8 +41,8 @@ fn layout(figure: Figure, rough: bool, panel: Option<usize>, w: usize, h: usize)
 }
 
 /// The Whitted mode's preparation (its bins' range).
-fn prep(evaluation: Evaluation) -> film::Prep {
-    film::Prep {
+fn prep(evaluation: Evaluation) -> scene::Prep {
+    scene::Prep {
         evaluation,
         range_nm: (spectrum::FIRST_NM, spectrum::LAST_NM),
     }

@@ -24,8 +24,8 @@ mod spectrum;
 #[path = "../examples/tracer/teapot.rs"]
 mod teapot;
 
-use film::Model;
 use multifilm::{Layer, Material, Stack};
+use scene::Model;
 use scene::{Figure, Setup};
 
 /// The furnace statistics of `stack` with `model` at 32×24 pixels, `spp` paths a pixel.

@@ -1,7 +1,6 @@
 //! Command-line options of the tracer.
 
-use crate::film::{Evaluation, Model};
-use crate::scene::{Figure, Teapot};
+use crate::scene::{Evaluation, Figure, Model, Teapot};
 
 /// The usage text printed by `--help`.
 pub const USAGE: &str = "\

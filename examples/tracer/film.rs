@@ -10,34 +10,8 @@ use multifilm::colour::{BandOptions, BandPlan};
 use multifilm::table::{BandTable, BandTableSpec, Channel};
 use multifilm::{Coating, Error, Response, Stack};
 
+use crate::scene::{Evaluation, Model, Prep};
 use crate::spectrum::{BINS, Spectrum, bin_centre_nm, bins};
-
-/// How the Whitted mode gets a smooth film's bins.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Evaluation {
-    /// Band tables built before rendering (the paper's Sec. 5); rough films: the fast BSDF.
-    Table,
-    /// `--direct`: the band plan at every hit; rough films: the exact BSDF.
-    Direct,
-}
-
-/// How a film is prepared: the evaluation and the wavelength range of its BSDF.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Prep {
-    pub evaluation: Evaluation,
-    pub range_nm: (f64, f64),
-}
-
-/// The BSDF model of a film (`--model`; the paper's scenes: smooth, or He–Torrance if rough).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Model {
-    /// The paper's Eq. 7: delta reflection and transmission.
-    Smooth,
-    /// The paper's Eq. 8 on the stack's rough substrate.
-    HeTorrance,
-    /// GGX microfacets of this α with the film as Fresnel term.
-    Microfacet(f64),
-}
 
 /// Band-averaged k_r (and k_t) of one side of a smooth film.
 enum Bands {

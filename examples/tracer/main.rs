@@ -84,8 +84,8 @@ fn run(o: &cli::Options) -> Result<(), String> {
         o.spp,
         match (o.path, o.evaluation) {
             (true, _) => "path tracing",
-            (false, film::Evaluation::Table) => "tables",
-            (false, film::Evaluation::Direct) => "direct",
+            (false, scene::Evaluation::Table) => "tables",
+            (false, scene::Evaluation::Direct) => "direct",
         },
         pool.current_num_threads(),
         setup_s,

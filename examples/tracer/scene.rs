@@ -5,7 +5,7 @@ use multifilm::{Error, Material, Roughness, Stack, paper};
 use rayon::prelude::*;
 
 use crate::camera::Camera;
-use crate::film::{Evaluation, Film, Model, Prep};
+use crate::film::Film;
 use crate::geometry::{Shape, Vec3};
 use crate::spectrum::Spectrum;
 
@@ -213,6 +213,33 @@ pub struct Layout {
     pub width: usize,
     pub height: usize,
     pub panels: Vec<Panel>,
+}
+
+/// How the Whitted mode gets a smooth film's bins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Evaluation {
+    /// Band tables built before rendering (the paper's Sec. 5); rough films: the fast BSDF.
+    Table,
+    /// `--direct`: the band plan at every hit; rough films: the exact BSDF.
+    Direct,
+}
+
+/// How a film is prepared: the evaluation and the wavelength range of its BSDF.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prep {
+    pub evaluation: Evaluation,
+    pub range_nm: (f64, f64),
+}
+
+/// The BSDF model of a film (`--model`; the paper's scenes: smooth, or He–Torrance if rough).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Model {
+    /// The paper's Eq. 7: delta reflection and transmission.
+    Smooth,
+    /// The paper's Eq. 8 on the stack's rough substrate.
+    HeTorrance,
+    /// GGX microfacets of this α with the film as Fresnel term.
+    Microfacet(f64),
 }
 
 /// Which teapot Fig. 9 shows.
