@@ -66,10 +66,9 @@ fn a_wavelength_whose_wavenumber_overflows_is_an_error() {
 
 /// `evaluate`, lossless R + T = 1: at exactly cos θ₀ = 0 a stack whose media all have the ambient
 /// index gives R = T = 0 (the flux convention T = 0 at q₀ = 0), not its limit R = 0, T = 1.
-/// Where: `SampledStack::response_from` (src/recurrence.rs) sets the flux factor to 0 at q₀ = 0;
-/// for a substrate of the ambient index q_B = q₀ exactly, so the factor is 1.
+/// Fixed: `step::energies` (src/step.rs) takes the flux factors of a substrate of the ambient's
+/// index as 1 (q_B = q₀ identically), also at q₀ = 0.
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn grazing_on_a_matched_stack_conserves_energy() {
     let stack = bare(1.0, (1.0, 0.0));
     let r = stack.sample(202.66778292196517).unwrap().evaluate(0.0);
@@ -110,10 +109,11 @@ fn tiny_cos_theta_gives_finite_transmittance() {
 /// nodes, 45 nodes have a fraction ≠ 0 (e.g. 1.8e-15) and the lookup there is not the stored
 /// value; 992 of 1001 nodes on 1000–1001 nm. Where: src/table/axis.rs, `exact_node` cannot find
 /// a node whose scaled coordinate (x − start)·(1/step) is an integer when the step is small
-/// against |start| (one ulp of x moves it by many ulps); a fraction (u − nodes[c])·(1/step)
-/// would be exactly 0 at every node.
+/// against |start| (one ulp of x moves it by many ulps). Fixed: the axis records how far its
+/// nodes' scaled coordinates lie from their integers and takes fractions within twice that of 0
+/// or 1 as 0 or 1 (`axis::snap_fraction`, src/table/axis.rs, and the gathers' `snap4`/`snap8`).
+/// The same cause made `table_file_edit` stop on a spectrum ≠ lookup at node 500.0000000002329.
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn lookup_at_a_node_is_the_stored_value() {
     use multifilm::table::{Channel, SpectralTable, TableSpec};
     let film = Layer::new(Material::constant(1.4, 0.0).unwrap(), 300.0);
@@ -171,9 +171,10 @@ fn a_thickness_whose_phase_overflows_is_an_error() {
 /// main by the ambient-index rule q = q₀); under a layer of n = 2.1372549019607843, 1e-200 nm
 /// (or 2.27070525599316e-310 nm, found by `colour`) it gave NaN also at cos θ₀ = 0, and after
 /// that fix R = T = 1 at cos θ₀ = 1e-300 (R + T = 2); R + T − 1 = −1.7e-7 at cos θ₀ = 1e-10
-/// (the 1 + r₀₁r₁₂ denominator cancels). Where: src/recurrence.rs / src/step.rs.
+/// (the 1 + r₀₁r₁₂ denominator cancels). Fixed: a layer of |β| < 1e-4 is carried by its
+/// characteristic matrix (`step::is_singular`, src/step.rs), and the matrix's exit divides by a
+/// denominator scaled to order one (src/recurrence.rs; |den|² underflowed at q₀ = 1e-300).
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn matched_substrate_near_grazing_is_finite() {
     let air = bare(1.0, (1.0, 0.0)).sample(1999.9913834035376).unwrap();
     for c in [1e-200, 1e-300] {
@@ -387,9 +388,10 @@ fn a_table_file_whose_nodes_coincide_is_an_error() {
 /// `tools/reference/mpmath_reference.py`'s `solve`); but the scalar path gives R_p =
 /// 0.9607043543493343 (2.8e-13 off) and the AVX2 kernel 0.9607043543496935 (6.4e-13 off). The
 /// digits go near grazing (r ≈ −1 + O(q₀)) with a high-index substrate (the p admittance
-/// q/ñ² ≈ 2.5e-4). Where: src/step.rs / src/kernel.rs.
+/// q/ñ² ≈ 2.5e-4). Fixed: the layer's phase is 5e-6, and a layer of |β| < 1e-4 is carried by its
+/// characteristic matrix (`step::is_singular`, src/step.rs; the kernel sends such lanes to the
+/// exact path).
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn near_grazing_p_reflectance_on_a_high_index_substrate_keeps_its_digits() {
     use multifilm::KernelOptions;
     use multifilm::kernel::{Isa, Model};
@@ -432,10 +434,9 @@ fn near_grazing_p_reflectance_on_a_high_index_substrate_keeps_its_digits() {
 /// interface's |(1 − ñ)/(1 + ñ)|² = 0.31318912549448844657 (mpmath); the scalar path gives R_s =
 /// 0.3131891254939626 and R_p = 0.3131891254950429 (±5e-13, s ≠ p by 3.4e-12 relative):
 /// crossing boundaries of contrast ~3935 amplifies rounding although the layers are vanishingly
-/// thin. Where: src/step.rs (a layer whose phase is below rounding could be crossed as absent,
-/// as zero-thickness layers are, or by its characteristic matrix, which tends to the identity).
+/// thin. Fixed: a layer of |β| < 1e-4 is carried by its characteristic matrix, which tends to
+/// the identity (`step::is_singular`, src/step.rs).
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn vanishing_high_contrast_layers_keep_the_digits() {
     let layer = || {
         let m = Material::constant(3935.4870511801537, 1.0000000000000002).unwrap();
@@ -485,10 +486,10 @@ fn a_correlation_length_whose_lobe_overflows_is_an_error() {
 /// 1e-310, or cos θ one ulp either way, are finite), and the smooth path on that boundary gives
 /// R = T = 0 where R ≈ 1. Not a contrived k: the library's TiO2_Siefke2016 interpolates to k =
 /// 6.8e-319 (tests/materials.rs), so refusing tiny k in validation would break library data.
-/// Where: src/step.rs (q of a medium whose imaginary part underflows in the products; the NaN
-/// becomes 0 in the flux factor's `max(0.0)`).
+/// Cause: q² = 0 + 5e-324i there, and the exact square root's half-angle formula halved the
+/// subnormal |q²| to 0 (0/0). Fixed: `lane::sqrt_branch_exact` (src/step/lane.rs) scales a
+/// subnormal or huge argument by an even power of two first.
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn fresnel_at_a_critical_angle_with_an_underflowing_extinction_is_finite() {
     use multifilm::Complex64;
     let f = multifilm::fresnel::interface(
@@ -501,4 +502,32 @@ fn fresnel_at_a_critical_angle_with_an_underflowing_extinction_is_finite() {
         "{f:?}"
     );
     assert!((f.r.s.norm_sqr() - 1.0).abs() <= 1e-6, "{f:?}");
+}
+
+/// `table_file_edit`, spectrum = lookup at the wavelength nodes (bit for bit): an edited f64 file
+/// whose dyadic wavelength axis has a step of 4.7e-10 nm at 500 nm (crash-e367ca08 of the last
+/// session's campaign): at cos θ₀ = NaN the spectrum at node 500.0000000002329 was
+/// 0.8397984431661712, the lookup there 0.8398021721733814. The cause and the fix are those of
+/// `lookup_at_a_node_is_the_stored_value` (the axis's snap).
+#[test]
+fn an_edited_table_file_with_a_sub_ulp_wavelength_step_looks_up_its_nodes_exactly() {
+    use multifilm::table::{Channel, Polarization, Quantity, SpectralTable};
+    let file = r#"{"angle_axis":{"base_step":"0.32898992833716556","levels":2,"positions":[0,2,4,5,6,8],"shape":"dyadic","start":"0.3420201433256688"},"angle_param":"cos_theta","channels":["R","T_s"],"checksum_fnv1a64":"371a408f7f6b9e0b","format":"multifilm-table","kind":"spectral","precision":"f64","report":{"angle_nodes":6,"check_points":68,"evaluations":249,"max_error_checked":"0.015403040916947705","passes":4,"tolerance":"0.02","uniform_axes":[false,false],"wavelength_nodes":4},"values_hex":"bca3999b5436ec3f672c14fca0dfea3f208657d836f5e93f512a1ad19023e93f2e085e6f7164ec3f2769bcd0402dec3f4ccef1d930b7eb3fb6181511eeaeea3f7fd491e513ddeb3f8a976160e3feeb3f145efbdb9a2dec3fd8db8c3b2100ec3f84c4359c9747ec3fca0bc2df11cdeb3f5eb8376107f6eb3fe628bcc0d742ec3fe45222710e03ed3fe4628531c31eec3fb3078015e4c2eb3feea285521f39ec3f05756fa40e09ee3f4e5e958a7f84ed3fc408311bc6b5ec3fd67e57a6efbbeb3fb61f3d1bd4ffa93fb264749bce6daa3f336b18613e35b03f8967396a80dfc23f2837f29d6ae6b63f51da741d342cb23ff08497081b51b13f598711005077b73f2623a2d29b9bc13ff2d9436e6fcebd3fa5c9d95504f4b73feee02d44f90cb53fa7f8d88d01ebbd3fdf1d373aa124c13f846a2a61b6ccbd3fd4489ea2dfcdb63fc37356c37794b53f039144671afcbe3f88696ba33ef0c03f859770371e6eba3fefd46516e294aa3f9a245f12ee18b23f4d795eaa8e43b93f51ff7d27cb0cc13f","version":1,"wavelength_axis":{"base_step":"4.658164964866101e-10","levels":1,"positions":[0,1,2,4],"shape":"dyadic","start":"500.0"}}"#;
+    let table = SpectralTable::<f64>::from_json(file).unwrap();
+    let n = table.wavelength_axis().len();
+    let ts = Channel::new(Quantity::Transmittance, Polarization::S);
+    for channel in [Channel::R, ts] {
+        let plane = table.plane(channel).unwrap();
+        let mut spectrum = vec![0.0; n];
+        for c in [f64::NAN, 0.0, 0.3420201433256688, 0.5, 1.0] {
+            plane.lookup_spectrum_into(c, &mut spectrum);
+            for (j, &w) in table.wavelength_axis().nodes().iter().enumerate() {
+                assert_eq!(
+                    spectrum[j],
+                    plane.lookup(c, w),
+                    "{channel:?} cos {c}: node {w}"
+                );
+            }
+        }
+    }
 }
