@@ -74,7 +74,7 @@
 //! ```
 
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::{FloatFuncs, Sqrt};
 use crate::prelude::*;
 use core::f64::consts::PI;
 

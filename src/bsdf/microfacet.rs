@@ -61,7 +61,7 @@
 //! ```
 
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::{FloatFuncs, Sqrt};
 use crate::prelude::*;
 
 use super::{Bsdf, DeltaDirections, Hit, Lobe, Sample, Vec3, unit};

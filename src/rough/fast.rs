@@ -27,7 +27,7 @@
 //! to the prepared range (NaN as its start). Every output is finite and ≥ 0.
 
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::{FloatFuncs, Sqrt};
 use crate::prelude::*;
 use core::f64::consts::PI;
 
