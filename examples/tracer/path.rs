@@ -513,13 +513,7 @@ pub fn render(
         }
         (rgb, ids, stats, non_finite)
     });
-    let mut image = Image {
-        width,
-        height,
-        rgb: Vec::with_capacity(width * height),
-        ids: Vec::with_capacity(width * height),
-        non_finite: false,
-    };
+    let mut image = Image::new(width, height);
     let mut stats = FilmSamples::default();
     for (rgb, ids, s, nf) in rows {
         image.rgb.extend(rgb);

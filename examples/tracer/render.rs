@@ -31,6 +31,19 @@ pub struct Image {
     pub non_finite: bool,
 }
 
+impl Image {
+    /// An empty image of that size, its pixels to be pushed row by row.
+    pub fn new(width: usize, height: usize) -> Self {
+        Self {
+            width,
+            height,
+            rgb: Vec::with_capacity(width * height),
+            ids: Vec::with_capacity(width * height),
+            non_finite: false,
+        }
+    }
+}
+
 /// The sample positions in a pixel: an n×n grid when `spp` is a square (2×2 for 4, like the
 /// paper), else the first `spp` points of the R2 low-discrepancy sequence. Deterministic.
 pub fn sample_offsets(spp: usize) -> Vec<(f64, f64)> {
@@ -141,13 +154,7 @@ pub fn render(layout: &Layout, spp: usize, colour: &Colour, progress: bool) -> I
         }
         (rgb, ids, non_finite)
     });
-    let mut image = Image {
-        width,
-        height,
-        rgb: Vec::with_capacity(width * height),
-        ids: Vec::with_capacity(width * height),
-        non_finite: false,
-    };
+    let mut image = Image::new(width, height);
     for (rgb, ids, nf) in rows {
         image.rgb.extend(rgb);
         image.ids.extend(ids);

@@ -288,6 +288,17 @@ fn named(stack: Stack, rms_height_nm: f64) -> Result<(String, Stack), Error> {
     Ok((name, stack))
 }
 
+/// The Fig. 9 room's lamps (position, intensity), also the bubble's.
+const FIG9_LAMPS: [(Vec3, f32); 2] = [
+    (Vec3::new(-4.5, 7.0, 6.0), 90.0),
+    (Vec3::new(5.5, 6.0, 4.0), 70.0),
+];
+
+/// A camera at `eye` looking at `target` with the scene's y up.
+fn upright(eye: Vec3, target: Vec3, vfov_deg: f64, aspect: f64) -> Camera {
+    Camera::look_at(eye, target, Vec3::new(0.0, 1.0, 0.0), vfov_deg, aspect)
+}
+
 /// The correlation length τ of every rough surface (paper, Sec. 6).
 pub const TAU_NM: f64 = paper::CORRELATION_LENGTH_NM;
 
@@ -426,10 +437,9 @@ fn fig8_panel(
     aspect: f64,
     evaluation: Prep,
 ) -> Result<Scene, Error> {
-    let camera = Camera::look_at(
+    let camera = upright(
         Vec3::new(0.0, 1.8, 6.6),
         Vec3::new(0.0, 0.9, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
         29.0,
         aspect,
     );
@@ -471,18 +481,13 @@ fn fig8_panel(
 }
 
 fn fig9(sigma: f64, aspect: f64, evaluation: Prep, pot: Teapot) -> Result<Scene, Error> {
-    let camera = Camera::look_at(
+    let camera = upright(
         Vec3::new(0.0, 2.4, 8.0),
         Vec3::new(0.0, 0.9, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
         30.0,
         aspect,
     );
-    let lamps = [
-        (Vec3::new(-4.5, 7.0, 6.0), 90.0),
-        (Vec3::new(5.5, 6.0, 4.0), 70.0),
-    ];
-    let mut scene = Scene::room(camera, &lamps);
+    let mut scene = Scene::room(camera, &FIG9_LAMPS);
     // Table 1.
     let stacks = [paper::teapot()?, paper::cylinder()?, paper::sphere()?];
     // The films (the rough ones tabulate their factors) and the teapot's mesh are built on all
@@ -564,13 +569,7 @@ fn fig9(sigma: f64, aspect: f64, evaluation: Prep, pot: Teapot) -> Result<Scene,
 /// The white furnace: one sphere with the film in a uniform environment of radiance 1 at every
 /// wavelength, no lamps, no floor.
 fn furnace(stack: Stack, model: Model, aspect: f64, evaluation: Prep) -> Result<Scene, Error> {
-    let camera = Camera::look_at(
-        Vec3::new(0.0, 0.0, 4.0),
-        Vec3::new(0.0, 0.0, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
-        32.0,
-        aspect,
-    );
+    let camera = upright(Vec3::new(0.0, 0.0, 4.0), Vec3::default(), 32.0, aspect);
     let mut scene = Scene {
         camera,
         objects: Vec::new(),
@@ -601,18 +600,13 @@ pub const BUBBLE_FILM_NM: f64 = 1000.0;
 /// A soap bubble (a water film in air) floating in the Fig. 9 room beside the Table 1 sphere;
 /// its film drains: 1000 nm thick at the bottom, 100 nm at the top.
 fn bubble(aspect: f64, evaluation: Prep) -> Result<Scene, Error> {
-    let camera = Camera::look_at(
+    let camera = upright(
         Vec3::new(0.0, 2.0, 7.0),
         Vec3::new(0.0, 1.3, 0.0),
-        Vec3::new(0.0, 1.0, 0.0),
         30.0,
         aspect,
     );
-    let lamps = [
-        (Vec3::new(-4.5, 7.0, 6.0), 90.0),
-        (Vec3::new(5.5, 6.0, 4.0), 70.0),
-    ];
-    let mut scene = Scene::room(camera, &lamps);
+    let mut scene = Scene::room(camera, &FIG9_LAMPS);
     // A dark back wall, as bubbles are photographed: the film's few percent of reflection
     // shows against it.
     for o in &mut scene.objects {
