@@ -19,7 +19,8 @@
 //!
 //! Per-hit workloads (one core): `teapot-hero4-random` and `pairs-random` (the prepared
 //! coating), and the BSDFs of `multifilm::bsdf` on the Teapot with the library's measured Ag and
-//! Al (`bsdf-smooth-hero4`, and `bsdf-smooth-table-hero4` through R tables of tolerance 10⁻³;
+//! Al (`bsdf-smooth-hero4`, and `bsdf-smooth-table-hero4` / `bsdf-smooth-table1e-3-hero4` through
+//! R tables of the default tolerance 10⁻² / of 10⁻³;
 //! `bsdf-microfacet-hero4`, GGX α = 0.3 with the direct Fresnel, and
 //! `bsdf-microfacet-table-hero4` with the default spectral table; `bsdf-he-torrance-hero4`, the
 //! rough Teapot σ₀ = 50 nm, τ = 300 nm in the fast mode, and `bsdf-he-torrance-exact-hero4` on
@@ -475,7 +476,7 @@ fn upper_hemisphere(rng: &mut ChaCha8Rng) -> [f64; 3] {
 }
 
 /// The BSDF models timed per hit, by workload name (a model is one line here): the smooth film
-/// on the Teapot (direct, and through tables of tolerance 10⁻³), GGX (α = 0.3) with the Teapot as its Fresnel term directly and through the
+/// on the Teapot (direct, and through tables of tolerance 10⁻² and 10⁻³), GGX (α = 0.3) with the Teapot as its Fresnel term directly and through the
 /// default spectral table, and the paper's rough Teapot (σ₀ = 50 nm, τ = 300 nm, Fig. 9(b)) in
 /// the fast and the exact mode.
 fn bsdf_models(
@@ -496,15 +497,11 @@ fn bsdf_models(
         ),
         (
             "bsdf-smooth-table-hero4",
-            Box::new(|| {
-                let spec = TableSpec::reflectance().with_tolerance(1e-3);
-                let film = SmoothFilm::new(&teapot).unwrap().with_table(&spec).unwrap();
-                eprintln!(
-                    "bsdf-smooth-table-hero4: table error {:.2e} (build report)",
-                    film.table_max_error().unwrap_or(f64::NAN)
-                );
-                Box::new(film)
-            }),
+            Box::new(|| smooth_table(&teapot, "bsdf-smooth-table-hero4", None)),
+        ),
+        (
+            "bsdf-smooth-table1e-3-hero4",
+            Box::new(|| smooth_table(&teapot, "bsdf-smooth-table1e-3-hero4", Some(1e-3))),
         ),
         (
             "bsdf-microfacet-hero4",
@@ -533,6 +530,27 @@ fn bsdf_models(
         .filter(|(name, _)| wanted(name))
         .map(|(name, build)| (name, build()))
         .collect()
+}
+
+/// The smooth film with R tables (the default tolerance, or `tolerance`); prints the tables'
+/// error from their build reports.
+fn smooth_table(
+    stack: &Stack,
+    name: &str,
+    tolerance: Option<f64>,
+) -> Box<dyn multifilm::bsdf::Bsdf> {
+    use multifilm::bsdf::smooth::SmoothFilm;
+    use multifilm::table::TableSpec;
+    let spec = match tolerance {
+        Some(t) => TableSpec::reflectance().with_tolerance(t),
+        None => TableSpec::reflectance(),
+    };
+    let film = SmoothFilm::new(stack).unwrap().with_table(&spec).unwrap();
+    eprintln!(
+        "{name}: table error {:.2e} (build report)",
+        film.table_max_error().unwrap_or(f64::NAN)
+    );
+    Box::new(film)
 }
 
 fn bsdf_hits(only: Option<&str>, runs: usize, min_s: f64) {

@@ -26,6 +26,9 @@
 //!   is totally internally reflected there is no transmission lobe at all. A renderer that traces
 //!   dispersion terminates the secondary wavelengths on a transmission (pbrt-v4's
 //!   `TerminateSecondary`), or asks [`SmoothFilm::refracted`] per wavelength.
+//! - **Tables.** [`SmoothFilm::with_table`] looks R and T up in tables over (cos θ, λ) for hits
+//!   at the stack's own thickness (faster, at the tables' stated error); other thickness scales
+//!   stay direct.
 //! - **A rough stack is an error** ([`Error::InvalidParameter`]): render it with
 //!   `HeTorranceFilm` ([`super::he_torrance`]), or pass [`Stack::smooth`] to ignore its roughness
 //!   deliberately.
