@@ -6,24 +6,46 @@
 mod camera;
 #[path = "../examples/tracer/cli.rs"]
 mod cli;
+#[path = "../examples/tracer/film.rs"]
+mod film;
 #[path = "../examples/tracer/geometry.rs"]
 mod geometry;
-#[path = "../examples/tracer/optics.rs"]
-mod optics;
+#[path = "../examples/tracer/mesh.rs"]
+mod mesh;
+#[path = "../examples/tracer/path.rs"]
+mod path;
 #[path = "../examples/tracer/render.rs"]
 mod render;
 #[path = "../examples/tracer/scene.rs"]
 mod scene;
 #[path = "../examples/tracer/shading.rs"]
 mod shading;
+#[path = "../examples/tracer/spectrum.rs"]
+mod spectrum;
+#[path = "../examples/tracer/teapot.rs"]
+mod teapot;
 
+use film::Film;
 use geometry::{Ray, Shape, Vec3};
-use optics::Evaluation;
 use render::{Colour, Image, ObjectStats, object_stats};
+use scene::Evaluation;
 use scene::{Figure, Layout, Role};
 
 fn layout(figure: Figure, rough: bool, panel: Option<usize>, w: usize, h: usize) -> Layout {
-    scene::build(figure, rough, panel, w, h, Evaluation::Table).expect("the scenes build")
+    scene::build(&scene::Setup {
+        rough,
+        panel,
+        ..scene::Setup::new(figure, w, h)
+    })
+    .expect("the scenes build")
+}
+
+/// The Whitted mode's preparation (its bins' range).
+fn prep(evaluation: Evaluation) -> scene::Prep {
+    scene::Prep {
+        evaluation,
+        range_nm: (spectrum::FIRST_NM, spectrum::LAST_NM),
+    }
 }
 
 fn draw(layout: &Layout, spp: usize) -> Image {
@@ -99,45 +121,6 @@ fn coated_spheres_span_a_wider_range_of_hues_than_bare_ones() {
     }
 }
 
-/// The paper's Table 1 teapot stack with a rough substrate (σ0 = 50 nm, τ = 300 nm).
-fn rough_teapot() -> multifilm::Stack {
-    multifilm::paper::roughened(multifilm::paper::teapot().unwrap()).unwrap()
-}
-
-#[test]
-fn the_reciprocal_diffuse_term_factorises_into_light_and_view_factors() {
-    // The table path (the tables module's DiffuseFactors) relies on the product form
-    // k_d,pol(l, i, φ) = F_pol(l) F_pol(i) ρ_N(l_N, i_N, φ) of the reciprocal form, so
-    // k_d(l, i, φ)² ρ(l, l, φ')ρ(i, i, φ') = k_d(l, l, φ') k_d(i, i, φ') ρ(l, i, φ)².
-    use multifilm::rough::{DiffuseForm, RoughSample};
-    let stack = rough_teapot();
-    for wavelength in [420.0, 550.0, 700.0] {
-        let s = RoughSample::from_stack(&stack, wavelength).unwrap();
-        let n = s.interface().index_above();
-        let medium = |c: f64| (1.0 - (1.0 - c * c) / (n * n)).sqrt();
-        let rho =
-            |a: f64, b: f64, az: f64| s.interface().directional_diffuse(medium(a), medium(b), az);
-        for (l, i, az) in [
-            (0.9, 0.4, -0.3),
-            (0.3, 0.8, 0.5),
-            (0.7, 0.7, -1.0),
-            (0.2, 0.95, 0.9),
-        ] {
-            let kd = s.diffuse(l, i, az, DiffuseForm::Reciprocal);
-            let kll = s.diffuse(l, l, -1.0, DiffuseForm::Reciprocal);
-            let kii = s.diffuse(i, i, -1.0, DiffuseForm::Reciprocal);
-            for (x, xl, xi) in [(kd.s, kll.s, kii.s), (kd.p, kll.p, kii.p)] {
-                let left = x * x * rho(l, l, -1.0) * rho(i, i, -1.0);
-                let right = xl * xi * rho(l, i, az).powi(2);
-                assert!(
-                    (left - right).abs() <= 1e-9 * right.abs(),
-                    "{wavelength} nm ({l}, {i}, {az}): {left} vs {right}"
-                );
-            }
-        }
-    }
-}
-
 /// The Table 1 stacks: teapot, cylinder, sphere.
 fn table1() -> [(&'static str, multifilm::Stack); 3] {
     multifilm::paper::table1()
@@ -147,23 +130,23 @@ fn table1() -> [(&'static str, multifilm::Stack); 3] {
 
 #[test]
 fn tables_agree_with_direct_evaluation() {
-    // Per bin, table-driven against --direct, over 401 incidence cosines (k_r) and six direction
-    // pairs (k_d, relative to the spectrum's peak). Prints what it measured (--nocapture).
+    // Per bin: the smooth films' band tables against the band plan at every hit (k_r over 401
+    // incidence cosines), and the rough films' fast BSDF against the exact one (k_d over six
+    // direction pairs, relative to the spectrum's peak). Prints what it measured (--nocapture).
     use multifilm::Roughness;
-    use optics::Film;
     for (name, smooth) in table1() {
         let rough = smooth
             .clone()
             .with_roughness(Roughness::new(50.0, 300.0).unwrap())
             .unwrap();
         for (finish, stack) in [("smooth", &smooth), ("rough", &rough)] {
-            let table = Film::new("t".into(), stack, Evaluation::Table).unwrap();
-            let direct = Film::new("d".into(), stack, Evaluation::Direct).unwrap();
+            let table = Film::new("t".into(), stack, prep(Evaluation::Table)).unwrap();
+            let direct = Film::new("d".into(), stack, prep(Evaluation::Direct)).unwrap();
             let (mut kr_all, mut kr_above) = (0f32, 0f32);
             for i in 0..=400 {
                 let cos = i as f64 / 400.0;
-                let (a, _) = table.outside.specular(cos);
-                let (b, _) = direct.outside.specular(cos);
+                let (a, _) = table.specular(cos, false, 1.0);
+                let (b, _) = direct.specular(cos, false, 1.0);
                 for (x, y) in a.0.iter().zip(b.0) {
                     kr_all = kr_all.max((x - y).abs());
                     if cos >= 0.1 {
@@ -180,8 +163,13 @@ fn tables_agree_with_direct_evaluation() {
                 (0.5, 0.5, -1.0),
                 (0.99, 0.2, 0.3),
             ] {
-                let a = table.outside.diffuse(l, i, az);
-                let b = direct.outside.diffuse(l, i, az);
+                let dir = |c: f64, phi: f64| {
+                    let s = (1.0f64 - c * c).sqrt();
+                    [s * phi.cos(), s * phi.sin(), c]
+                };
+                let (view, light) = (dir(i, 0.0), dir(l, f64::acos(az)));
+                let a = table.diffuse(view, light, 1.0);
+                let b = direct.diffuse(view, light, 1.0);
                 let peak = b.max();
                 if finish == "smooth" {
                     assert_eq!(peak, 0.0, "no k_d on a smooth surface (Eq. 7)");
@@ -193,10 +181,10 @@ fn tables_agree_with_direct_evaluation() {
                 }
             }
             println!(
-                "{name} {finish}: max |k_r table - direct| {kr_all:.4} (cos >= 0.1: {kr_above:.4}), max |k_d table - direct|/peak {kd:.4}"
+                "{name} {finish}: max |k_r table - direct| {kr_all:.4} (cos >= 0.1: {kr_above:.4}), max |k_d fast - exact|/peak {kd:.4}"
             );
             assert!(kr_all < 0.03 && kr_above < 0.015, "{name} {finish}: k_r");
-            assert!(kd < 0.08, "{name} {finish}: k_d");
+            assert!(kd < 0.02, "{name} {finish}: k_d");
         }
     }
 }
@@ -263,16 +251,6 @@ fn shapes_intersect_where_expected() {
 }
 
 #[test]
-fn refraction_obeys_snell_and_reports_total_internal_reflection() {
-    let n = Vec3::new(0.0, 1.0, 0.0);
-    let d = Vec3::new(0.6, -0.8, 0.0); // sin θ = 0.6
-    let t = d.refract(n, 1.0 / 1.5).unwrap();
-    assert!((t.x - 0.4).abs() < 1e-12, "sin θ_t = 0.6/1.5");
-    assert!(d.refract(n, 1.5 / 1.0).is_some()); // sin θ_t = 0.9
-    assert!(Vec3::new(0.8, -0.6, 0.0).refract(n, 1.5).is_none()); // 1.2 > 1
-}
-
-#[test]
 fn every_option_parses_and_bad_arguments_are_clear_errors() {
     let args = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let o = cli::parse(&args(&[
@@ -298,7 +276,15 @@ fn every_option_parses_and_bad_arguments_are_clear_errors() {
     assert_eq!((d.width, d.height, d.spp), (800, 533, 4));
     assert_eq!(d.figure, Figure::Fig9);
     for (bad, says) in [
-        (&["--scene", "fig7"][..], "fig8 or fig9"),
+        (&["--scene", "fig7"][..], "fig8, fig9, furnace or bubble"),
+        (&["--scene", "furnace"], "needs --stack"),
+        (&["--stack", "x.json"], "furnace only"),
+        (&["--model", "microfacet:0"], "0 < ALPHA <= 1"),
+        (
+            &["--model", "ggx"],
+            "smooth, he-torrance or microfacet:ALPHA",
+        ),
+        (&["--teapot", "utah"], "newell or standin"),
         (&["--width", "0"], "between 1 and"),
         (&["--width", "-3"], "positive whole number"),
         (&["--spp"], "needs a value"),
@@ -338,14 +324,13 @@ fn a_clear_glass_sphere_in_a_uniform_sky_passes_the_sky_on() {
     // radiance 1 in every direction returns radiance 1 along every ray, minus the paths cut at the
     // recursion depth and the weight threshold.
     use multifilm::{Layer, Material, Stack};
-    use optics::Film;
     use scene::{Object, Scene, Surface};
     let glass = Material::constant(1.5, 0.0).unwrap();
     let coat = Layer::new(Material::constant(2.0, 0.0).unwrap(), 300.0);
     for layers in [vec![], vec![coat]] {
         let stack = Stack::with_ambient_index(1.0, layers, glass.clone()).unwrap();
-        let film = Film::new("glass".into(), &stack, Evaluation::Table).unwrap();
-        assert!(film.transparent.is_some());
+        let film = Film::new("glass".into(), &stack, prep(Evaluation::Table)).unwrap();
+        assert!(film.directions([0.0, 0.0, 1.0]).transmission.is_some());
         let scene = Scene {
             camera: camera::Camera::look_at(
                 Vec3::new(0.0, 0.0, 5.0),
@@ -363,12 +348,14 @@ fn a_clear_glass_sphere_in_a_uniform_sky_passes_the_sky_on() {
                 role: Role::Coated,
                 label: "glass".into(),
                 casts_shadow: true,
+                thickness: scene::Thickness::Uniform,
             }],
             lights: Vec::new(),
             films: vec![film],
             sky_horizon: 1.0,
             sky_zenith: 1.0,
             ambient: 0.0,
+            emission: scene::Emission::Lamp,
         };
         for offset in [0.0, 0.3, 0.7, 0.95] {
             let ray = Ray::new(Vec3::new(offset, 0.1, 5.0), Vec3::new(0.0, 0.0, -1.0));
@@ -378,4 +365,86 @@ fn a_clear_glass_sphere_in_a_uniform_sky_passes_the_sky_on() {
             }
         }
     }
+}
+
+#[test]
+fn the_teapot_mesh_follows_its_bezier_patches() {
+    // The Newell data set: 32 patches of 16 control points, 306 points; every point is used
+    // except four within 0.002 of the lid's pole (0, 0, 3.15), which the data set carries but
+    // no patch refers to (the lid's patches repeat the pole itself instead).
+    let mut used = vec![false; teapot::POINTS.len()];
+    for p in &teapot::PATCHES {
+        for &i in p {
+            used[i as usize - 1] = true;
+        }
+    }
+    assert_eq!((teapot::PATCHES.len(), teapot::POINTS.len()), (32, 306));
+    for (i, &u) in used.iter().enumerate() {
+        let [x, y, z] = teapot::POINTS[i];
+        let near_pole = x.hypot(y) <= 0.002 && z == 3.15 && (x, y) != (0.0, 0.0);
+        assert_eq!(u, !near_pole, "point {}: used {u}", i + 1);
+    }
+    // The rim's top faces up; the body patches (4–11) face away from the vertical (z) axis.
+    for p in 0..4 {
+        assert!(teapot::patch_normal(p, 0.5, 0.5).z > 0.5, "rim patch {p}");
+    }
+    for p in 4..12 {
+        let (x, _, _) = teapot::patch_point(p, 0.5, 0.5);
+        let n = teapot::patch_normal(p, 0.5, 0.5);
+        assert!(n.x * x.x + n.y * x.y > 0.0, "patch {p} faces inward");
+    }
+    // The knob (20–23) faces away from the axis, the lid (24–27) up, the bottom (28–31) down.
+    for p in 20..32 {
+        let (x, _, _) = teapot::patch_point(p, 0.5, 0.5);
+        let n = teapot::patch_normal(p, 0.5, 0.5);
+        let ok = match p {
+            20..=23 => n.x * x.x + n.y * x.y > 0.0,
+            24..=27 => n.z > 0.5,
+            _ => n.z < -0.5,
+        };
+        assert!(ok, "patch {p}: normal {n:?}");
+    }
+    // Rays aimed along the exact patch normal at points of every patch meet the mesh within the
+    // tessellation's chord error of the exact surface; the hierarchy finds the same nearest hit
+    // as testing every triangle, and the shading normal is close to the patch's.
+    let mesh = teapot::mesh(teapot::DEFAULT_DIVISIONS, |p| p, |n| n);
+    assert!(mesh.len() > 30_000, "{} triangles", mesh.len());
+    let mut worst_distance = 0f64;
+    let mut worst_angle = 0f64;
+    for p in 0..32 {
+        for (u, v) in [(0.31, 0.47), (0.73, 0.12), (0.5, 0.9)] {
+            let (x, _, _) = teapot::patch_point(p, u, v);
+            let n = teapot::patch_normal(p, u, v);
+            let ray = Ray::new(x + n * 0.05, -n);
+            let hit = mesh
+                .intersect(&ray, 0.0, f64::INFINITY)
+                .expect("a ray aimed at the surface hits it");
+            let brute = mesh
+                .intersect_every_triangle(&ray, 0.0, f64::INFINITY)
+                .unwrap();
+            assert!(
+                (hit.t - brute).abs() < 1e-12,
+                "patch {p}: BVH {} vs all {brute}",
+                hit.t
+            );
+            // Where the spout or handle meets the body a ray may hit the other part first.
+            if hit.t > 0.04 {
+                worst_distance = worst_distance.max((hit.t - 0.05).abs());
+                worst_angle = worst_angle.max(hit.shading.dot(n).clamp(-1.0, 1.0).acos());
+            }
+        }
+    }
+    // Data units; Fig. 9 scales them by 0.45 at about 130 pixels a scene unit: 3e-3 is 0.2 px.
+    assert!(worst_distance < 3e-3, "surface off by {worst_distance}");
+    // Linear interpolation of the normals across a triangle: a few degrees where the patches
+    // bend fastest (the knob's rim turns its normal by more than 180° over 24 steps).
+    assert!(
+        worst_angle.to_degrees() < 4.0,
+        "normal off by {worst_angle}"
+    );
+    println!(
+        "teapot mesh: {} triangles, |Δt| ≤ {worst_distance:.2e}, normal ≤ {:.3}°",
+        mesh.len(),
+        worst_angle.to_degrees()
+    );
 }

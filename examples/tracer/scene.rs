@@ -2,10 +2,12 @@
 //! Table 1 objects), with a floor, a back wall, two lamps and a graded sky.
 
 use multifilm::{Error, Material, Roughness, Stack, paper};
+use rayon::prelude::*;
 
 use crate::camera::Camera;
+use crate::film::Film;
 use crate::geometry::{Shape, Vec3};
-use crate::optics::{Evaluation, Film, Spectrum};
+use crate::spectrum::Spectrum;
 
 /// How a surface is shaded.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,8 +18,9 @@ pub enum Surface {
     Matte { albedo: f32 },
     /// A Lambertian checkerboard in x–z with cells `size` wide.
     Checker { light: f32, dark: f32, size: f64 },
-    /// The visible bulb of a lamp, radiance relative to the lamp spectrum.
-    Lamp { radiance: f32 },
+    /// The visible bulb of light `light` of [`Scene::lights`], radiance relative to the lamp
+    /// spectrum.
+    Lamp { radiance: f32, light: usize },
 }
 
 /// What an object is in the figure (for the statistics).
@@ -41,13 +44,60 @@ pub struct Object {
     /// A label such as `(b) coated sphere` (objects of one label are measured together).
     pub label: String,
     pub casts_shadow: bool,
+    /// The film thickness over the object (films only).
+    pub thickness: Thickness,
 }
 
-/// A point light: position and intensity (relative to the CIE F8 spectrum).
+/// How a film's thickness varies over an object: every layer's thickness times a scale.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Thickness {
+    /// The stack's own thicknesses everywhere.
+    Uniform,
+    /// A draining film (a soap bubble): the scale falls from `bottom` at height `y0` to `top`
+    /// at `y1`, geometrically (the same factor per unit of height), constant beyond.
+    Draining {
+        y0: f64,
+        y1: f64,
+        bottom: f64,
+        top: f64,
+    },
+}
+
+impl Thickness {
+    /// The thickness scale at the point `p`.
+    pub fn scale_at(&self, p: Vec3) -> f64 {
+        match *self {
+            Thickness::Uniform => 1.0,
+            Thickness::Draining {
+                y0,
+                y1,
+                bottom,
+                top,
+            } => {
+                let s = ((p.y - y0) / (y1 - y0)).clamp(0.0, 1.0);
+                bottom * (top / bottom).powf(s)
+            }
+        }
+    }
+}
+
+/// The spectrum every emitter of a scene has (radiances are relative to it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Emission {
+    /// The lamps' CIE F8 (the paper's scenes, the bubble).
+    Lamp,
+    /// Equal energy (the white furnace: radiance 1 at every wavelength).
+    EqualEnergy,
+}
+
+/// A lamp: a point light of this intensity (relative to the CIE F8 spectrum) for the Whitted
+/// mode, a sphere of this radius and radiance I/(πr²) (object `object`) for `--path`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Light {
     pub position: Vec3,
     pub intensity: f32,
+    pub radius: f64,
+    pub object: usize,
 }
 
 /// A scene: camera, objects, lights, films and the backdrop's sky and ambient level.
@@ -59,15 +109,22 @@ pub struct Scene {
     /// Sky radiance at the horizon and at the zenith.
     pub sky_horizon: f32,
     pub sky_zenith: f32,
-    /// Ambient irradiance / π added to the Lambertian backdrop.
+    /// Ambient irradiance / π added to the Lambertian backdrop (Whitted mode only).
     pub ambient: f32,
+    /// The emitters' spectrum.
+    pub emission: Emission,
 }
 
 impl Scene {
     /// The graded sky seen by a ray leaving the scene in direction `dir`.
     pub fn sky(&self, dir: Vec3) -> Spectrum {
-        let up = dir.y.clamp(0.0, 1.0) as f32;
-        Spectrum::splat(self.sky_horizon + (self.sky_zenith - self.sky_horizon) * up)
+        Spectrum::splat(self.sky_radiance(dir) as f32)
+    }
+
+    /// The sky's radiance in direction `dir` (flat in λ, relative to the emission spectrum).
+    pub fn sky_radiance(&self, dir: Vec3) -> f64 {
+        let up = dir.y.clamp(0.0, 1.0);
+        self.sky_horizon as f64 + (self.sky_zenith - self.sky_horizon) as f64 * up
     }
 
     fn add_film(&mut self, film: Film) -> usize {
@@ -82,6 +139,7 @@ impl Scene {
             role,
             label: label.to_string(),
             casts_shadow: role != Role::Lamp,
+            thickness: Thickness::Uniform,
         });
     }
 
@@ -95,6 +153,7 @@ impl Scene {
             sky_horizon: 0.35,
             sky_zenith: 0.9,
             ambient: 0.12,
+            emission: Emission::Lamp,
         };
         let floor = Shape::Plane {
             point: Vec3::new(0.0, 0.0, 0.0),
@@ -116,6 +175,8 @@ impl Scene {
             scene.lights.push(Light {
                 position,
                 intensity,
+                radius,
+                object: scene.objects.len(),
             });
             // A sphere of radiance L has intensity L π r², matching the point light.
             let radiance = intensity / (std::f32::consts::PI * (radius * radius) as f32);
@@ -124,7 +185,10 @@ impl Scene {
                     centre: position,
                     radius,
                 },
-                Surface::Lamp { radiance },
+                Surface::Lamp {
+                    radiance,
+                    light: scene.lights.len() - 1,
+                },
                 Role::Lamp,
                 "lamp",
             );
@@ -151,11 +215,52 @@ pub struct Layout {
     pub panels: Vec<Panel>,
 }
 
+/// How the Whitted mode gets a smooth film's bins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Evaluation {
+    /// Band tables built before rendering (the paper's Sec. 5); rough films: the fast BSDF.
+    Table,
+    /// `--direct`: the band plan at every hit; rough films: the exact BSDF.
+    Direct,
+}
+
+/// How a film is prepared: the evaluation and the wavelength range of its BSDF.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prep {
+    pub evaluation: Evaluation,
+    pub range_nm: (f64, f64),
+}
+
+/// The BSDF model of a film (`--model`; the paper's scenes: smooth, or He–Torrance if rough).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Model {
+    /// The paper's Eq. 7: delta reflection and transmission.
+    Smooth,
+    /// The paper's Eq. 8 on the stack's rough substrate.
+    HeTorrance,
+    /// GGX microfacets of this α with the film as Fresnel term.
+    Microfacet(f64),
+}
+
+/// Which teapot Fig. 9 shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Teapot {
+    /// The Newell teapot (32 Bézier patches, tessellated).
+    Newell,
+    /// The stand-in of earlier versions (an ellipsoid, a sphere and a cylinder), kept so that
+    /// renders can be compared with the reference images made before the teapot changed.
+    StandIn,
+}
+
 /// Which figure to render.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Figure {
     Fig8,
     Fig9,
+    /// One film sphere in a uniform white environment (`--path`).
+    Furnace,
+    /// A soap bubble whose film thins with height, in the Fig. 9 room.
+    Bubble,
 }
 
 /// The library material `name` (its default dataset, e.g. `Ag` → `Ag_McPeak2015`).
@@ -186,29 +291,83 @@ fn named(stack: Stack, rms_height_nm: f64) -> Result<(String, Stack), Error> {
 /// The correlation length τ of every rough surface (paper, Sec. 6).
 pub const TAU_NM: f64 = paper::CORRELATION_LENGTH_NM;
 
-/// Builds the layout of a figure at `width × height` pixels; for Fig. 8, `panel` = Some(0..9)
-/// renders only that panel (a…i) over the whole image.
+/// What to build: the figure and its options (`panel` = Some(0..9) renders only that Fig. 8
+/// panel over the whole image; `stack` and `model` are the furnace's film).
+#[derive(Debug, Clone)]
+pub struct Setup {
+    pub figure: Figure,
+    pub rough: bool,
+    pub panel: Option<usize>,
+    pub width: usize,
+    pub height: usize,
+    pub evaluation: Evaluation,
+    /// The wavelength range the films are prepared for (the path tracer's hero range, or the
+    /// Whitted mode's bins).
+    pub range_nm: (f64, f64),
+    pub teapot: Teapot,
+    pub stack: Option<Stack>,
+    pub model: Model,
+}
+
+impl Setup {
+    /// A figure at `width × height` with the defaults: smooth, tables, the Newell teapot.
+    pub fn new(figure: Figure, width: usize, height: usize) -> Self {
+        Self {
+            figure,
+            rough: false,
+            panel: None,
+            width,
+            height,
+            evaluation: Evaluation::Table,
+            range_nm: crate::path::RANGE_NM,
+            teapot: Teapot::Newell,
+            stack: None,
+            model: Model::Smooth,
+        }
+    }
+}
+
+/// Builds the layout of a figure.
 ///
 /// # Errors
 /// Whatever the crate reports for the stacks.
-pub fn build(
-    figure: Figure,
-    rough: bool,
-    panel: Option<usize>,
-    width: usize,
-    height: usize,
-    evaluation: Evaluation,
-) -> Result<Layout, Error> {
+pub fn build(setup: &Setup) -> Result<Layout, Error> {
+    let Setup {
+        figure,
+        rough,
+        panel,
+        width,
+        height,
+        evaluation,
+        range_nm,
+        teapot,
+        ..
+    } = *setup;
+    let evaluation = Prep {
+        evaluation,
+        range_nm,
+    };
+    let aspect = width.max(1) as f64 / height.max(1) as f64;
+    let whole = |caption: &str, scene: Scene| Panel {
+        x0: 0,
+        y0: 0,
+        x1: width,
+        y1: height,
+        caption: caption.to_string(),
+        scene,
+    };
     let panels = match figure {
         Figure::Fig8 => {
-            let mut panels = Vec::new();
             let rows = [("Si", "Ag"), ("Al", "Ag"), ("Al", "Au")];
             let sigmas = paper::FIG8_RMS_HEIGHTS_NM;
-            for (r, (substrate, coat)) in rows.iter().enumerate() {
-                for (c, &sigma) in sigmas.iter().enumerate() {
-                    let index = 3 * r + c;
+            let chosen: Vec<usize> = (0..9).filter(|&i| panel.is_none_or(|p| p == i)).collect();
+            // The panels (and their films) are built on all cores.
+            chosen
+                .into_par_iter()
+                .map(|index| {
+                    let (r, c) = (index / 3, index % 3);
+                    let ((substrate, coat), sigma) = (rows[r], sigmas[c]);
                     let (x0, x1, y0, y1) = match panel {
-                        Some(p) if p != index => continue,
                         Some(_) => (0, width, 0, height),
                         None => (
                             c * width / 3,
@@ -220,34 +379,37 @@ pub fn build(
                     let letter = (b'a' + index as u8) as char;
                     let aspect = (x1 - x0).max(1) as f64 / (y1 - y0).max(1) as f64;
                     let scene = fig8_panel(letter, substrate, coat, sigma, aspect, evaluation)?;
-                    panels.push(Panel {
+                    Ok(Panel {
                         x0,
                         y0,
                         x1,
                         y1,
                         caption: format!("({letter}) {substrate}, σ0 = {sigma} nm"),
                         scene,
-                    });
-                }
-            }
-            panels
+                    })
+                })
+                .collect::<Result<Vec<_>, Error>>()?
         }
         Figure::Fig9 => {
-            let aspect = width.max(1) as f64 / height.max(1) as f64;
             let sigma = if rough {
                 paper::FIG9B_RMS_HEIGHT_NM
             } else {
                 0.0
             };
-            vec![Panel {
-                x0: 0,
-                y0: 0,
-                x1: width,
-                y1: height,
-                caption: format!("Fig. 9 ({})", if rough { "rough" } else { "smooth" }),
-                scene: fig9(sigma, aspect, evaluation)?,
-            }]
+            let caption = format!("Fig. 9 ({})", if rough { "rough" } else { "smooth" });
+            vec![whole(&caption, fig9(sigma, aspect, evaluation, teapot)?)]
         }
+        Figure::Furnace => {
+            let stack = setup.stack.clone().ok_or_else(|| Error::InvalidParameter {
+                what: "furnace scene".into(),
+                reason: "needs a film stack (--stack FILE.json)".into(),
+            })?;
+            vec![whole(
+                "white furnace",
+                furnace(stack, setup.model, aspect, evaluation)?,
+            )]
+        }
+        Figure::Bubble => vec![whole("soap bubble", bubble(aspect, evaluation)?)],
     };
     Ok(Layout {
         width,
@@ -262,7 +424,7 @@ fn fig8_panel(
     coat: &str,
     sigma: f64,
     aspect: f64,
-    evaluation: Evaluation,
+    evaluation: Prep,
 ) -> Result<Scene, Error> {
     let camera = Camera::look_at(
         Vec3::new(0.0, 1.8, 6.6),
@@ -308,7 +470,7 @@ fn fig8_panel(
     Ok(scene)
 }
 
-fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation) -> Result<Scene, Error> {
+fn fig9(sigma: f64, aspect: f64, evaluation: Prep, pot: Teapot) -> Result<Scene, Error> {
     let camera = Camera::look_at(
         Vec3::new(0.0, 2.4, 8.0),
         Vec3::new(0.0, 0.9, 0.0),
@@ -322,37 +484,59 @@ fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation) -> Result<Scene, Error>
     ];
     let mut scene = Scene::room(camera, &lamps);
     // Table 1.
-    let (teapot_name, teapot) = named(paper::teapot()?, sigma)?;
-    let (cyl_name, cylinder) = named(paper::cylinder()?, sigma)?;
-    let (sphere_name, sphere) = named(paper::sphere()?, sigma)?;
-    let f_teapot = scene.add_film(Film::new(teapot_name, &teapot, evaluation)?);
-    let f_cyl = scene.add_film(Film::new(cyl_name, &cylinder, evaluation)?);
-    let f_sphere = scene.add_film(Film::new(sphere_name, &sphere, evaluation)?);
-    // The teapot stand-in: a squat body, a lid knob and a spout, all with the teapot's film.
-    let body_centre = Vec3::new(-2.1, 0.8, 0.2);
-    let pot = [
-        Shape::Ellipsoid {
-            centre: body_centre,
-            radii: Vec3::new(1.15, 0.8, 1.15),
-        },
-        Shape::Sphere {
-            centre: body_centre + Vec3::new(0.0, 0.88, 0.0),
-            radius: 0.2,
-        },
-        Shape::Cylinder {
-            base: body_centre + Vec3::new(0.75, -0.1, 0.0),
-            axis: Vec3::new(0.8, 0.6, 0.0).normalized(),
-            radius: 0.14,
-            height: 0.95,
-        },
-    ];
-    for shape in pot {
-        scene.add(
-            shape,
-            Surface::Film(f_teapot),
-            Role::Coated,
-            "teapot (stand-in)",
-        );
+    let stacks = [paper::teapot()?, paper::cylinder()?, paper::sphere()?];
+    // The films (the rough ones tabulate their factors) and the teapot's mesh are built on all
+    // cores.
+    let build_films = || {
+        stacks
+            .into_par_iter()
+            .map(|stack| {
+                let (name, stack) = named(stack, sigma)?;
+                Film::new(name, &stack, evaluation)
+            })
+            .collect::<Result<Vec<Film>, Error>>()
+    };
+    let (films, mesh) = rayon::join(build_films, || (pot == Teapot::Newell).then(newell_teapot));
+    let [f_teapot, f_cyl, f_sphere] = [0, 1, 2];
+    scene.films = films?;
+    match pot {
+        Teapot::Newell => {
+            let mesh = mesh.expect("built above");
+            scene.add(
+                Shape::Mesh(std::sync::Arc::new(mesh)),
+                Surface::Film(f_teapot),
+                Role::Coated,
+                "teapot",
+            );
+        }
+        Teapot::StandIn => {
+            // The stand-in of earlier versions: a squat body, a lid knob and a spout.
+            let body_centre = Vec3::new(-2.1, 0.8, 0.2);
+            let pot = [
+                Shape::Ellipsoid {
+                    centre: body_centre,
+                    radii: Vec3::new(1.15, 0.8, 1.15),
+                },
+                Shape::Sphere {
+                    centre: body_centre + Vec3::new(0.0, 0.88, 0.0),
+                    radius: 0.2,
+                },
+                Shape::Cylinder {
+                    base: body_centre + Vec3::new(0.75, -0.1, 0.0),
+                    axis: Vec3::new(0.8, 0.6, 0.0).normalized(),
+                    radius: 0.14,
+                    height: 0.95,
+                },
+            ];
+            for shape in pot {
+                scene.add(
+                    shape,
+                    Surface::Film(f_teapot),
+                    Role::Coated,
+                    "teapot (stand-in)",
+                );
+            }
+        }
     }
     scene.add(
         Shape::Cylinder {
@@ -375,4 +559,124 @@ fn fig9(sigma: f64, aspect: f64, evaluation: Evaluation) -> Result<Scene, Error>
         "sphere",
     );
     Ok(scene)
+}
+
+/// The white furnace: one sphere with the film in a uniform environment of radiance 1 at every
+/// wavelength, no lamps, no floor.
+fn furnace(stack: Stack, model: Model, aspect: f64, evaluation: Prep) -> Result<Scene, Error> {
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 0.0, 4.0),
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        32.0,
+        aspect,
+    );
+    let mut scene = Scene {
+        camera,
+        objects: Vec::new(),
+        lights: Vec::new(),
+        films: Vec::new(),
+        sky_horizon: 1.0,
+        sky_zenith: 1.0,
+        ambient: 0.0,
+        emission: Emission::EqualEnergy,
+    };
+    let (name, stack) = named(stack, 0.0)?;
+    let f = scene.add_film(Film::with_model(name, &stack, evaluation, model)?);
+    scene.add(
+        Shape::Sphere {
+            centre: Vec3::new(0.0, 0.0, 0.0),
+            radius: 1.0,
+        },
+        Surface::Film(f),
+        Role::Coated,
+        "furnace sphere",
+    );
+    Ok(scene)
+}
+
+/// The soap bubble's film: water between air and air, 1000 nm at the stack's own scale.
+pub const BUBBLE_FILM_NM: f64 = 1000.0;
+
+/// A soap bubble (a water film in air) floating in the Fig. 9 room beside the Table 1 sphere;
+/// its film drains: 1000 nm thick at the bottom, 100 nm at the top.
+fn bubble(aspect: f64, evaluation: Prep) -> Result<Scene, Error> {
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 2.0, 7.0),
+        Vec3::new(0.0, 1.3, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        30.0,
+        aspect,
+    );
+    let lamps = [
+        (Vec3::new(-4.5, 7.0, 6.0), 90.0),
+        (Vec3::new(5.5, 6.0, 4.0), 70.0),
+    ];
+    let mut scene = Scene::room(camera, &lamps);
+    // A dark back wall, as bubbles are photographed: the film's few percent of reflection
+    // shows against it.
+    for o in &mut scene.objects {
+        if o.label == "wall" {
+            o.surface = Surface::Matte { albedo: 0.06 };
+        }
+    }
+    let water = multifilm::library::from_name("water")?;
+    let film = Stack::with_ambient_index(
+        1.0,
+        vec![multifilm::Layer::new(water, BUBBLE_FILM_NM)],
+        Material::constant(1.0, 0.0)?,
+    )?;
+    let (name, film) = named(film, 0.0)?;
+    let f = scene.add_film(Film::new(name, &film, evaluation)?);
+    let (centre, radius) = (Vec3::new(-0.4, 1.45, 0.6), 1.1);
+    scene.add(
+        Shape::Sphere { centre, radius },
+        Surface::Film(f),
+        Role::Coated,
+        "soap bubble",
+    );
+    if let Some(o) = scene.objects.last_mut() {
+        // A bubble casts almost no shadow: let the lamps through (its film transmits ~90%).
+        o.casts_shadow = false;
+        o.thickness = Thickness::Draining {
+            y0: centre.y - radius,
+            y1: centre.y + radius,
+            bottom: 1.0,
+            top: 0.1,
+        };
+    }
+    let (sphere_name, sphere) = named(paper::sphere()?, 0.0)?;
+    let f_sphere = scene.add_film(Film::new(sphere_name, &sphere, evaluation)?);
+    scene.add(
+        Shape::Sphere {
+            centre: Vec3::new(2.0, 0.8, -0.6),
+            radius: 0.8,
+        },
+        Surface::Film(f_sphere),
+        Role::Coated,
+        "sphere",
+    );
+    Ok(scene)
+}
+
+/// The Newell teapot placed in the Fig. 9 room.
+fn newell_teapot() -> crate::mesh::Mesh {
+    // The Newell teapot at 0.45 scale (3.15 data units tall → 1.42), in profile with the
+    // handle turned 20° away from the camera, standing on the floor.
+    let (scale, turn) = (0.45, (-20f64).to_radians());
+    let at = Vec3::new(-1.85, 0.0, 0.3);
+    let rotate = move |v: Vec3| {
+        // Data z up → scene y up (x, y, z) → (x, z, −y), then a turn about y.
+        let (x, y, z) = (v.x, v.z, -v.y);
+        Vec3::new(
+            x * turn.cos() + z * turn.sin(),
+            y,
+            -x * turn.sin() + z * turn.cos(),
+        )
+    };
+    crate::teapot::mesh(
+        crate::teapot::DEFAULT_DIVISIONS,
+        move |p| at + rotate(p) * scale,
+        rotate,
+    )
 }
