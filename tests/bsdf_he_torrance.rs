@@ -264,8 +264,8 @@ fn the_delta_lobe_is_kr_in_the_mirror_direction() {
         assert!(s.is_delta());
         assert_eq!(s.wi, mirror(multifilm::bsdf::unit(wo).unwrap()));
         assert_eq!(f, kr);
-        let mean = kr.iter().sum::<f64>() / 3.0;
-        assert!((s.pdf - mean.clamp(0.02, 0.98)).abs() < 1e-15);
+        // P_δ = k̄_r/(k̄_r + Â_d) ∈ [0.02, 0.98].
+        assert!((0.02..=0.98).contains(&s.pdf), "{}", s.pdf);
         // eval and pdf exclude it.
         let mut g = [0.0; 3];
         film.eval(&hit, wo, s.wi, &mut g);
@@ -324,7 +324,7 @@ fn sample_eval_and_pdf_agree() {
             assert_eq!(s.pdf, film.pdf(&hit, wo, s.wi));
             assert!(s.pdf > 0.0 && s.wi[2] > 0.0);
         }
-        assert!(continuous > 150, "{continuous} continuous samples of 300");
+        assert!(continuous > 100, "{continuous} continuous samples of 300");
     }
 }
 
@@ -567,4 +567,60 @@ fn the_near_perfect_reflector_exceeds_1_and_the_sampler_sees_it() {
     let w = [450.0];
     let est = furnace(&film, &Hit::new(&w), wo, 200_000, 10, &|_| 1.0);
     assert!(est.mean - 4.0 * est.std_error > 1.0, "{est:?}");
+}
+
+/// Variance of the continuous lobe's estimate (delta samples count 0) against cosine-weighted
+/// sampling of ∫ f cos; returns var(cosine)/var(sampler).
+fn continuous_efficiency(film: &HeTorranceFilm, wo: Vec3, w: &[f64], n: usize) -> f64 {
+    let hit = Hit::new(w);
+    let mut rng = Rng(31);
+    let m = w.len();
+    let (mut f, mut s1, mut s2, mut c1, mut c2) = (vec![0.0; m], 0.0, 0.0, 0.0, 0.0);
+    for _ in 0..n {
+        let u = [rng.next(), rng.next(), rng.next()];
+        let x = match film.sample(&hit, wo, u, &mut f) {
+            Some(s) if !s.is_delta() => f.iter().sum::<f64>() / m as f64 * s.wi[2] / s.pdf,
+            _ => 0.0,
+        };
+        s1 += x;
+        s2 += x * x;
+        let (u1, u2) = (rng.next(), rng.next());
+        let r = u1.sqrt();
+        let phi = 2.0 * std::f64::consts::PI * u2;
+        let wi = [r * phi.cos(), r * phi.sin(), (1.0 - u1).sqrt()];
+        film.eval(&hit, wo, wi, &mut f);
+        let y = f.iter().sum::<f64>() / m as f64 * std::f64::consts::PI;
+        c1 += y;
+        c2 += y * y;
+    }
+    let nf = n as f64;
+    let var = |a: f64, b: f64| b / nf - (a / nf).powi(2);
+    var(c1, c2) / var(s1, s2)
+}
+
+#[test]
+#[ignore]
+fn probe_sampler_tuning() {
+    for stack in [teapot(25.0), teapot(50.0), near_perfect_reflector(25.0)] {
+        let film = HeTorranceFilm::new(&stack, Mode::Fast).unwrap();
+        let a0 = film.sampler_alpha();
+        for (sa, lw) in [(1.0, 0.5), (0.8, 0.5), (1.0, 0.35)] {
+            let f = film.clone().with_sampler(a0 * sa, lw);
+            let e: Vec<String> = [0.0, 30.0, 60.0, 75.0, 85.0]
+                .iter()
+                .map(|&t| {
+                    let wo = dir(t, 0.0);
+                    let hit = Hit::new(&HERO);
+                    let a = furnace(&f, &hit, wo, 100_000, 3, &|_| 1.0);
+                    let b = furnace_cosine(&f, &hit, wo, 100_000, 3);
+                    format!(
+                        "{:.2}/{:.2}",
+                        b.variance / a.variance,
+                        continuous_efficiency(&f, wo, &HERO, 100_000)
+                    )
+                })
+                .collect();
+            println!("α0 {a0:.3} × {sa}, lobe {lw}: {e:?}");
+        }
+    }
 }

@@ -98,7 +98,14 @@ pub enum Mode {
 /// Clamps of the continuous-lobe selection probability P_δ.
 const P_DELTA_RANGE: (f64, f64) = (0.02, 0.98);
 /// Probability of the Beckmann part of the continuous lobe's sampler (where σ₀ > 0).
-const LOBE_WEIGHT: f64 = 0.75;
+const LOBE_WEIGHT: f64 = 0.5;
+/// The sampler's α relative to the estimate √(1 + (2kσ₀)²)/(kτ) (tuned on the Teapot and a
+/// near-perfect reflector by the furnace variance).
+const ALPHA_SCALE: f64 = 0.7;
+/// Nodes of the diffuse-albedo estimate over cos θo (for P_δ).
+const ALBEDO_NODES: usize = 9;
+/// Wavelengths (fractions of the range) the diffuse-albedo estimate averages.
+const ALBEDO_WAVELENGTHS: [f64; 5] = [0.05, 0.275, 0.5, 0.725, 0.95];
 
 /// The rough film of the paper's Eq. 8 as a [`Bsdf`] (see the module docs).
 #[derive(Debug, Clone)]
@@ -116,6 +123,8 @@ pub struct HeTorranceFilm {
     alpha: f64,
     /// Probability of the Beckmann part within the continuous lobe.
     lobe_weight: f64,
+    /// The diffuse albedo estimate at cos θo = i/(ALBEDO_NODES − 1) (for P_δ).
+    diffuse_albedo: [f64; ALBEDO_NODES],
 }
 
 impl HeTorranceFilm {
@@ -163,7 +172,20 @@ impl HeTorranceFilm {
         let k = mid.0.interface().wavenumber_per_nm();
         let ratio = mid.1 / mid.0.interface().index_above();
         let alpha_n = ((1.0 + (2.0 * k * sigma0).powi(2)) / (k * tau).powi(2)).sqrt();
-        let alpha = (alpha_n / ratio).clamp(0.02, 2.0);
+        let alpha = (ALPHA_SCALE * alpha_n / ratio).clamp(0.02, 2.0);
+        // The diffuse albedo ∫ k_d cos dω over cos θo, averaged over a few wavelengths (coarse
+        // quadrature: it only steers P_δ).
+        let mut diffuse_albedo = [0.0; ALBEDO_NODES];
+        if sigma0 > 0.0 || rho_ud > 0.0 {
+            for &t in &ALBEDO_WAVELENGTHS {
+                let s = &samples[((samples.len() - 1) as f64 * t) as usize].0;
+                for (i, a) in diffuse_albedo.iter_mut().enumerate() {
+                    let c = (i as f64 / (ALBEDO_NODES - 1) as f64).max(0.02);
+                    let d = s.directional_albedo(c, DiffuseForm::Reciprocal, 3).diffuse;
+                    *a += d / ALBEDO_WAVELENGTHS.len() as f64;
+                }
+            }
+        }
         Ok(Self {
             stack: stack.clone(),
             roughness,
@@ -174,6 +196,7 @@ impl HeTorranceFilm {
             continuous: sigma0 > 0.0 || rho_ud > 0.0,
             alpha,
             lobe_weight: if sigma0 > 0.0 { LOBE_WEIGHT } else { 0.0 },
+            diffuse_albedo,
         })
     }
 
@@ -195,6 +218,19 @@ impl HeTorranceFilm {
     /// The Beckmann width α of the sampler's half vectors.
     pub fn sampler_alpha(&self) -> f64 {
         self.alpha
+    }
+
+    /// The same film with another sampler: Beckmann width `alpha` (clamped to [0.01, 4]) and
+    /// probability `lobe_weight` (clamped to [0, 1]) of the Beckmann part within the continuous
+    /// lobe. f is unchanged and the pdf stays the exact density of what is sampled.
+    pub fn with_sampler(mut self, alpha: f64, lobe_weight: f64) -> Self {
+        if alpha.is_finite() {
+            self.alpha = alpha.clamp(0.01, 4.0);
+        }
+        if lobe_weight.is_finite() {
+            self.lobe_weight = lobe_weight.clamp(0.0, 1.0);
+        }
+        self
     }
 
     fn wavelength(&self, w: f64) -> f64 {
@@ -350,18 +386,24 @@ impl HeTorranceFilm {
         view: &mut [[f64; 2]],
     ) -> (f64, bool) {
         let have_view = self.kr_unit(hit, cos_view, kr, view);
-        (self.p_delta_of(kr), have_view)
+        (self.p_delta_of(kr, cos_view), have_view)
     }
 
-    /// P_δ from k_r per wavelength.
-    fn p_delta_of(&self, kr: &[f64]) -> f64 {
+    /// P_δ = k̄_r/(k̄_r + Â_d(θo)) from k_r per wavelength (k̄_r their mean) and the diffuse
+    /// albedo estimate, clamped to [0.02, 0.98]; 0 where k_r = 0, 1 without a continuous lobe.
+    fn p_delta_of(&self, kr: &[f64], cos_view: f64) -> f64 {
         if !self.continuous {
             return 1.0;
         }
         let n = kr.len().max(1) as f64;
         let mean = kr.iter().sum::<f64>() / n;
-        if mean > 0.0 {
-            mean.clamp(P_DELTA_RANGE.0, P_DELTA_RANGE.1)
+        let x = cos_view.clamp(0.0, 1.0) * (ALBEDO_NODES - 1) as f64;
+        let i = (x as usize).min(ALBEDO_NODES - 2);
+        let t = x - i as f64;
+        let albedo = (1.0 - t) * self.diffuse_albedo[i] + t * self.diffuse_albedo[i + 1];
+        let p = mean / (mean + albedo.max(0.0));
+        if mean > 0.0 && p.is_finite() {
+            p.clamp(P_DELTA_RANGE.0, P_DELTA_RANGE.1)
         } else {
             0.0
         }
