@@ -13,8 +13,8 @@
 //! cell; fixed seeds).
 //!
 //! `-- --speed SOURCE HITS` instead runs HITS random hits of `eval` + `sample` on the Teapot
-//! (4 hero wavelengths, α = 0.3; SOURCE `direct`, `spectral`, `colour`, `spectral-ms` or
-//! `direct-ms`) and prints the wall time per hit: a loop for instruction counts
+//! (4 hero wavelengths, α = 0.3; SOURCE `direct`, `spectral`, `spectral-f64`,
+//! `spectral-uniform` (512 × 471 nodes), `colour`, `spectral-ms` or `direct-ms`) and prints the wall time per hit: a loop for instruction counts
 //! (`valgrind --tool=callgrind`, two HITS values subtracted); criterion has the timings
 //! (`benches/bsdf_microfacet.rs`).
 
@@ -107,6 +107,12 @@ fn speed(source: &str, hits: usize) {
             .with_multiple_scattering(true),
         "spectral" => spectral(),
         "spectral-ms" => spectral().with_multiple_scattering(true),
+        "spectral-f64" => {
+            let t: SpectralTable<f64> =
+                SpectralTable::build(&stack, &TableSpec::reflectance()).expect("table");
+            MicrofacetFilm::with_fresnel(FresnelSource::spectral_f64(t).expect("R"), 0.3)
+                .expect("alpha")
+        }
         "spectral-uniform" => {
             use multifilm::table::TableGrid;
             let spec = TableSpec::reflectance()

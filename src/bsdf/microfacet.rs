@@ -491,7 +491,7 @@ impl Ggx {
     fn visible_normal(&self, wo: Vec3, u1: f64, u2: f64) -> Option<Vec3> {
         let a = self.alpha;
         let ws = unit([a * wo[0], a * wo[1], wo[2]])?;
-        let (sin_phi, cos_phi) = (2.0 * PI * u1).sin_cos();
+        let (sin_phi, cos_phi) = sin_cos_turn(u1);
         // The cap of the unit sphere below the plane z = −ws_z, seen from ws: z ∈ (−ws_z, 1].
         let z = (1.0 - u2) * (1.0 + ws[2]) - ws[2];
         let r = (1.0 - z * z).max(0.0).sqrt();
@@ -615,6 +615,36 @@ impl MicrofacetFilm {
                 *v += fm * shape;
             }
         }
+    }
+}
+
+/// (sin 2πu, cos 2πu) for u ∈ [0, 1]: the nearest quarter turn q and a remainder
+/// a ∈ [−π/4, π/4], whose sine and cosine are their Taylor polynomials to a¹⁵ and a¹⁶ (truncation
+/// < 10⁻¹⁶), rotated by q. A third of the instructions of the library `sin_cos` call.
+#[inline]
+fn sin_cos_turn(u: f64) -> (f64, f64) {
+    // u ≥ 0 (clamped by the callers): truncation is the floor (no libm call).
+    let x = 4.0 * u.max(0.0);
+    let q = (x + 0.5) as i64;
+    let a = (x - q as f64) * (0.5 * PI);
+    let a2 = a * a;
+    // Horner in a²: sin a = a (1 − a²/3! + a⁴/5! − …), cos a = 1 − a²/2! + a⁴/4! − …
+    let mut s = 1.0;
+    let mut c = 1.0;
+    for k in (1..=7).rev() {
+        let n = 2.0 * k as f64;
+        s = 1.0 - a2 * (1.0 / (n * (n + 1.0))) * s;
+    }
+    for k in (1..=8).rev() {
+        let n = 2.0 * k as f64;
+        c = 1.0 - a2 * (1.0 / (n * (n - 1.0))) * c;
+    }
+    let s = a * s;
+    match q & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
     }
 }
 
@@ -773,7 +803,7 @@ impl MicrofacetFilm {
         };
         let wi = if cosine {
             let r = u1.sqrt();
-            let (s, c) = (2.0 * PI * u2).sin_cos();
+            let (s, c) = sin_cos_turn(u2);
             unit([r * c, r * s, (1.0 - u1).max(0.0).sqrt()])?
         } else {
             let m = self.ggx.visible_normal(wo, u1, u2)?;
@@ -793,6 +823,19 @@ mod tests {
     use super::*;
     use crate::table::TableSpec;
     use crate::{Layer, Material};
+
+    #[test]
+    fn sin_cos_turn_is_the_library_sin_cos() {
+        let mut worst: f64 = 0.0;
+        for i in 0..=100_000 {
+            let u = i as f64 / 100_000.0;
+            let (s, c) = sin_cos_turn(u);
+            let (es, ec) = (2.0 * PI * u).sin_cos();
+            worst = worst.max((s - es).abs()).max((c - ec).abs());
+        }
+        // The reference rounds 2πu itself (up to ~7e-16 in the angle).
+        assert!(worst < 1e-15, "{worst:e}");
+    }
 
     /// The cached F_avg of a spectral table equals the per-hit quadrature of its lookups.
     #[test]

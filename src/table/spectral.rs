@@ -533,6 +533,7 @@ impl<T: TableValue> SpectralTable<T> {
         Ok(self.plane_at(ic))
     }
 
+    #[inline]
     pub(crate) fn plane_at(&self, ic: usize) -> Plane<'_, T> {
         let plane = self.angle.len() * self.wavelength.len();
         Plane {
