@@ -456,12 +456,16 @@ fn the_shared_sweep_finds_no_nan() {
 
 /// One chi-square case list: every (stack, α, multiple scattering, ωo) with `samples` samples;
 /// the p-values against 0.01 with a Šidák correction over all cases.
-fn chi2_cases(stacks: &[(&str, Stack)], alphas: &[f64], samples: usize) {
+fn chi2_cases(stacks: &[(&str, Stack)], alphas: &[f64], samples: usize, cubature_tolerance: f64) {
     let mut cases = Vec::new();
     for (name, stack) in stacks {
+        // The directions drawn and their pdf do not depend on F; a table Fresnel of the stack
+        // keeps 10⁶ samples per case cheap.
+        let table: SpectralTable = SpectralTable::build(stack, &TableSpec::reflectance()).unwrap();
         for &alpha in alphas {
             for ms in [false, true] {
-                let bsdf = MicrofacetFilm::new(stack, alpha)
+                let fresnel = FresnelSource::spectral(table.clone()).unwrap();
+                let bsdf = MicrofacetFilm::with_fresnel(fresnel, alpha)
                     .unwrap()
                     .with_multiple_scattering(ms);
                 for &theta in &CASE_ANGLES_DEG {
@@ -472,6 +476,7 @@ fn chi2_cases(stacks: &[(&str, Stack)], alphas: &[f64], samples: usize) {
     }
     let level = sidak_alpha(0.01, cases.len());
     let mut cfg = Chi2Config::new(samples);
+    cfg.cubature_tolerance = cubature_tolerance;
     let mut worst = (1.0, String::new());
     for (i, (name, alpha, ms, theta, bsdf)) in cases.iter().enumerate() {
         // The narrow lobes get finer cos θ bins.
@@ -498,14 +503,16 @@ fn chi2_cases(stacks: &[(&str, Stack)], alphas: &[f64], samples: usize) {
 #[test]
 fn chi_square_of_the_sampler_small() {
     // The pdf and the sampler do not depend on the film (only F does): one stack in CI.
-    chi2_cases(&stacks()[..1], &[0.05, 0.2, 0.5, 0.8], 20_000);
+    chi2_cases(&stacks()[..1], &[0.05, 0.2, 0.5, 0.8], 20_000, 1e-3);
 }
 
 /// `cargo test --release --all-features --test bsdf_microfacet -- --ignored`
 #[test]
 #[ignore = "10^6 samples per case (release mode, about a minute)"]
 fn chi_square_of_the_sampler_large() {
-    chi2_cases(&stacks(), &[0.05, 0.1, 0.3, 0.5, 0.8], 1_000_000);
+    // Expected counts to 0.05 (a cell of ≥ 5 expected has σ ≥ 2.2): the cubature need not
+    // resolve 10⁻³ of a count at 10⁶ samples.
+    chi2_cases(&stacks(), &[0.05, 0.1, 0.3, 0.5, 0.8], 1_000_000, 0.05);
 }
 
 /// The chi-square has power here: a sampler of α = 0.3 judged against the pdf of α = 0.33.
