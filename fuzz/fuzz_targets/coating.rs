@@ -1,5 +1,6 @@
 //! The per-hit paths (`Coating`): arbitrary stacks, ranges, cos θ, wavelengths (NaN, ±∞, out of
-//! range) and thickness scales through the hero-wavelength and the pair calls, f64 and f32.
+//! range) and thickness scales through the hero-wavelength and the pair calls, f64 and f32, R-only
+//! and full (each R-only call equal to its full call's R bit for bit).
 //! Either a clear `Error` at preparation, or results that are finite, within [0, 1], and equal
 //! to `Stack::sample` at the clamped inputs (the module's one policy) within the kernel's bound
 //! for the input's conditioning (`invariants::kernel_f64`'s allowances); the `checked_*` calls
@@ -165,6 +166,57 @@ fn run(data: &[u8]) -> Result<()> {
             );
         }
     }
+    // R-only pairs equal the full pairs' R bit for bit (f64 and f32).
+    let mut r_pairs = vec![0.0; n];
+    coating.reflectance_pairs(&cos, &wavelengths, &mut r_pairs);
+    let mut pairs32 = vec![multifilm::Response32::default(); n];
+    coating.evaluate_pairs_f32(&cos32, &wl32, &mut pairs32);
+    for i in 0..n {
+        assert_eq!(r_pairs[i], pairs[i].r(), "R-only pair {i} vs the full pair");
+        assert_eq!(
+            r32[i],
+            pairs32[i].r(),
+            "f32 R-only pair {i} vs the full f32 pair"
+        );
+    }
+    // Hero wavelengths in f32 at the stack's own thicknesses (the f32 cos θ and λ are the
+    // rounded ones): finite, in [0, 1] to the f32 bound, and near the f64 reference there.
+    let mut hero32 = vec![0f32; n];
+    let mut full32 = vec![multifilm::Response32::default(); n];
+    let c32 = c as f32;
+    coating.reflectance_f32(c32, &wl32, &mut hero32);
+    coating.evaluate_f32(c32, &wl32, &mut full32);
+    let cc32 = f64::from(c32);
+    let cc32 = if cc32 > 0.0 { cc32.min(1.0) } else { 0.0 };
+    for i in 0..n {
+        let x = f64::from(hero32[i]);
+        assert_eq!(
+            hero32[i],
+            full32[i].r(),
+            "f32 hero R-only {i} vs the full one"
+        );
+        let w32 = clamp_nm(f64::from(wl32[i]), range);
+        if let Some((case32, want32)) = reference(&base, 1.0, w32, cc32) {
+            let d = (x - want32.r()).abs();
+            let b = bound(
+                &case32,
+                cc32,
+                f64::from(f32::EPSILON),
+                invariants::KERNEL_F32,
+            ) + 8.0 * case32.f32_rounding_change(cc32);
+            assert!(
+                x.is_finite() && d <= b,
+                "{case32:?} cos {cc32:e}: f32 hero R {x:e} vs {:e}: {d:e} > {b:e}",
+                want32.r()
+            );
+        }
+    }
+    // The unscaled calls are the scaled ones at scale 1.
+    let mut r1 = vec![0.0; n];
+    let mut r1s = vec![0.0; n];
+    coating.reflectance(c, &wavelengths, &mut r1);
+    coating.reflectance_scaled(c, 1.0, &wavelengths, &mut r1s);
+    assert_eq!(r1, r1s, "reflectance vs reflectance_scaled at 1");
     // The checked calls refuse exactly what the policy clamps.
     let inside = (0.0..=1.0).contains(&c)
         && (0.0..=multifilm::coating::MAX_THICKNESS_SCALE).contains(&scale)

@@ -4,8 +4,8 @@
 //! A check failure is a `panic!` naming the invariant and the values, so libFuzzer records the
 //! input as a crash (`docs/robustness.md`).
 
+pub mod bsdf;
 pub mod invariants;
-pub mod pending;
 pub mod tables;
 
 use arbitrary::{Result, Unstructured};

@@ -1,10 +1,6 @@
-//! PENDING — the BSDFs (issue "BSDFs with sampling") do not exist yet. When they land, add a
-//! target `fuzz_targets/bsdf.rs` (and its `[[bin]]` entry in `Cargo.toml`) that drives them from
-//! arbitrary directions, wavelengths and random numbers, and checks every result with the
-//! functions below. (The per-hit paths, `Coating`, have landed: `fuzz_targets/coating.rs`.)
-//!
-//! The checks are written now so the contract is fixed before the code: f ≥ 0, pdf ≥ 0, both
-//! finite; a sampled direction of unit length, on the side of the surface the sampler documents.
+//! The checks of the BSDF target (`fuzz_targets/bsdf.rs`), written before the BSDFs landed so
+//! that the contract was fixed before the code: f ≥ 0, pdf ≥ 0, both finite; a sampled direction
+//! of unit length, on the side of the surface the sampler documents.
 
 /// Which side of the surface (z = 0, normal +z) a sampled direction must lie on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
