@@ -201,6 +201,12 @@ fn lossless_stack(thickness_nm: f64) -> Stack {
     Stack::with_ambient_index(1.0, vec![film], constant(1.5, 0.0)).unwrap()
 }
 
+/// A 500 nm soap film (n = 1.33) on the library's N-BK7.
+fn soap_on_bk7() -> Stack {
+    let film = Layer::new(constant(1.33, 0.0), 500.0);
+    Stack::with_ambient_index(1.0, vec![film], library::from_name("BK7").unwrap()).unwrap()
+}
+
 fn importance(stack: &Stack) -> SmoothFilm {
     let options = SmoothOptions {
         transport: Transport::Importance,
@@ -348,12 +354,7 @@ fn samples_agree_with_deltas_and_their_fractions_with_the_selection_probability(
     let stacks = [
         lossless_stack(300.0),
         paper::teapot().unwrap(),
-        Stack::with_ambient_index(
-            1.0,
-            vec![Layer::new(constant(1.33, 0.0), 500.0)],
-            library::from_name("BK7").unwrap(),
-        )
-        .unwrap(),
+        soap_on_bk7(),
     ];
     let hit = Hit::new(&HERO);
     let cases = stacks.len() * 2 * CASE_ANGLES_DEG.len();
@@ -386,12 +387,7 @@ fn samples_agree_with_deltas_and_their_fractions_with_the_selection_probability(
 #[test]
 #[ignore]
 fn chi2_large_smooth_cases() {
-    let soap = Stack::with_ambient_index(
-        1.0,
-        vec![Layer::new(constant(1.33, 0.0), 500.0)],
-        library::from_name("BK7").unwrap(),
-    )
-    .unwrap();
+    let soap = soap_on_bk7();
     let aluminium =
         Stack::with_ambient_index(1.0, vec![], library::from_name("Al").unwrap()).unwrap();
     let stacks = [
