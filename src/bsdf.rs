@@ -5,9 +5,9 @@
 //! prepared wavelength range (as [`crate::Coating`], 360–830 nm by default):
 //! - [`smooth::SmoothFilm`]: the paper's Eq. 7, a delta reflection of weight k_r = R and, on a
 //!   transparent substrate, a delta transmission of weight k_t along the refracted direction;
-//! - [`he_torrance`] (`HeTorranceFilm`): the paper's Eq. 8 on a rough substrate, the rough specular
+//! - [`he_torrance::HeTorranceFilm`]: the paper's Eq. 8 on a rough substrate, the rough specular
 //!   k_r (Eqs. 9–10) as a delta plus the diffuse BRDF k_d (Eqs. 15–17) as a continuous lobe;
-//! - [`microfacet`] (`MicrofacetFilm`): GGX microfacets whose Fresnel term is the film's R at the
+//! - [`microfacet::MicrofacetFilm`]: GGX microfacets whose Fresnel term is the film's R at the
 //!   microfacet normal (beyond the paper).
 //!
 //! # Conventions (`docs/bsdf.md` has the whole list)

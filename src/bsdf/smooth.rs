@@ -30,7 +30,7 @@
 //!   at the stack's own thickness (faster, at the tables' stated error); other thickness scales
 //!   stay direct.
 //! - **A rough stack is an error** ([`Error::InvalidParameter`]): render it with
-//!   `HeTorranceFilm` ([`super::he_torrance`]), or pass [`Stack::smooth`] to ignore its roughness
+//!   [`super::he_torrance::HeTorranceFilm`], or pass [`Stack::smooth`] to ignore its roughness
 //!   deliberately.
 //!
 //! # Examples
