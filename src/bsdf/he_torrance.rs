@@ -19,7 +19,8 @@
 //!   [`crate::SampledStack`] and a [`RoughSample`] per wavelength) and costs microseconds.
 //! - [`Mode::Fast`]: the seed from [`FastSeed`] and the film's factors Φ_s, Φ_p and k_r from
 //!   [`FilmFactors`] (the factorisation k_d = η_d²·½Σ_pol Φ_pol(l) Φ_pol(v), module
-//!   [`crate::rough::fast`]), with no allocation and no special function per wavelength. Its
+//!   [`crate::rough::fast`]), with no allocation (up to 16 wavelengths per hit; `pdf` of a larger
+//!   hero set allocates a scratch vector) and no special function per wavelength. Its
 //!   error against exact is measured (`docs/bsdf.md`, "Rough film"). The factor tables are for
 //!   the stack's own thicknesses: a hit with [`Hit::thickness_scale`] ≠ 1 takes Φ and k_r from the
 //!   exact film recurrence at the scaled thicknesses (allocating, as exact mode does) and the
