@@ -12,7 +12,7 @@
 //!
 //! - **Sampling**: visible normals (the distribution of normals seen from ωo, D_ωo(m) =
 //!   G₁(ωo) max(0, ωo·m) D(m)/cos θo), drawn by the spherical-cap construction of Dupuy &
-//!   Benyoub (2023) in the configuration stretched by 1/α, then ωi = the mirror of ωo about m.
+//!   Benyoub (2023) in the configuration stretched to α = 1, then ωi = the mirror of ωo about m.
 //!   The pdf per solid angle is D_ωo(m)/(4 ωo·m) = D(m)/(2 (cos θo + s(ωo))), s(ω) =
 //!   √(cos²θ + α² sin²θ). A reflected direction below the horizon is no sample (`None`).
 //! - **Fresnel source** ([`FresnelSource`]): the film directly through [`Coating`]'s per-hit
@@ -492,7 +492,8 @@ impl Ggx {
         let a = self.alpha;
         let ws = unit([a * wo[0], a * wo[1], wo[2]])?;
         let (sin_phi, cos_phi) = sin_cos_turn(u1);
-        // The cap of the unit sphere below the plane z = −ws_z, seen from ws: z ∈ (−ws_z, 1].
+        // A uniform point of the unit sphere's cap above z = −ws_z (z ∈ [−ws_z, 1]); the normal
+        // is the direction of ws plus that point.
         let z = (1.0 - u2) * (1.0 + ws[2]) - ws[2];
         let r = (1.0 - z * z).max(0.0).sqrt();
         let h = [r * cos_phi + ws[0], r * sin_phi + ws[1], z + ws[2]];
