@@ -23,11 +23,12 @@
 //!   substrate, whose index the He–Torrance interface needs.
 //! - **A boundary whose denominator vanishes** (both media at q = 0, or |D|² underflowing near
 //!   grazing) is absent: Γ = G, τ = T ([`cross`], exact path).
-//! - **The singular layer** (|q_j| < 0.1 |ñ_j| and Im β_j < 20, [`is_singular`]): the smooth
-//!   paths carry a run of such layers by their characteristic matrix
-//!   ([`crate::recurrence`]); the rough composites, whose seed sits on the boundary of medium N and
-//!   whose diffuse product multiplies per-boundary factors that are 0·∞ at q = 0, move the
-//!   Snell invariant off a real layer's critical point instead ([`nudge_off_critical`]).
+//! - **The singular or thin layer** (|q_j| < 0.1 |ñ_j| and Im β_j < 20, or |β_j| < 1e-4,
+//!   [`is_singular`]): the smooth paths carry a run of such layers by their characteristic matrix
+//!   ([`crate::recurrence`]), and so does the rough specular composite (the same recurrence with
+//!   its seed, `recurrence::run_exact_seeded`); the rough diffuse composite, whose product
+//!   multiplies per-boundary factors that are 0·∞ at q = 0, moves the Snell invariant off a real
+//!   layer's critical point instead ([`nudge_off_critical`]).
 //! - **A SIMD lane goes to the exact path** when a layer is singular there, a phase exceeds the
 //!   argument reduction's range ([`Real::PHASE_LIMIT`]), the incidence is grazing (q₀ = 0) or the
 //!   result is not finite ([`Fast`] lanes only).
@@ -487,11 +488,22 @@ pub(crate) const SINGULAR_Q2: f64 = 0.01;
 /// Above this Im β a singular layer is opaque enough for Eqs. 3–4 to be exact to rounding.
 pub(crate) const SINGULAR_MAX_IM_BETA: f64 = 20.0;
 
-/// Whether a layer with |q|² = `q_mag2`, |ε| = `eps_abs` and Im β = `beta_im` is singular: Eqs. 3–4
-/// approach 0/0 there (q → 0 makes r = ∓1 at both of its boundaries and e^{2iβ} → 1).
+/// Below this |β| = |q| k₀d a layer is optically thin and carried by its characteristic matrix.
+pub(crate) const THIN_BETA: f64 = 1e-4;
+
+/// Whether a layer with |q|² = `q_mag2`, |ε| = `eps_abs`, phase thickness k₀d = `k0d` and Im β =
+/// `beta_im` is carried by its characteristic matrix rather than by Eqs. 3–4: it is *singular*
+/// (Eqs. 3–4 approach 0/0 there: q → 0 makes r = ∓1 at both of its boundaries and e^{2iβ} → 1) or
+/// *thin* (|β| < [`THIN_BETA`]). Across a thin layer the matrix tends to the identity and keeps
+/// every digit, while Eqs. 3–4 form r ≈ ±1 at both of its boundaries and lose the digits of
+/// 1 + r G: by up to the boundaries' contrast (17 layers of ñ ≈ 3935 + i, 4e-236 nm each, gave
+/// 5e-13 and s ≠ p at normal incidence) or near grazing (R_p off by 2.8e-13 from a 5e-6-phase layer
+/// over n = 3934 at cos θ₀ = 2.6e-6, and R + T = 2 under a 1e-200 nm layer at cos θ₀ = 1e-300).
 #[inline(always)]
-pub(crate) fn is_singular<F: Real>(q_mag2: F, eps_abs: F, beta_im: F) -> bool {
-    (q_mag2 < F::of(SINGULAR_Q2) * eps_abs) & (beta_im < F::of(SINGULAR_MAX_IM_BETA))
+pub(crate) fn is_singular<F: Real>(q_mag2: F, eps_abs: F, k0d: F, beta_im: F) -> bool {
+    let singular =
+        (q_mag2 < F::of(SINGULAR_Q2) * eps_abs) & (beta_im < F::of(SINGULAR_MAX_IM_BETA));
+    singular | (q_mag2 * (k0d * k0d) < F::of(THIN_BETA * THIN_BETA))
 }
 
 /// Crosses the boundary at the top of medium `lo` (normal wave number `q_lo`) up into a medium of
@@ -617,7 +629,9 @@ pub(crate) fn born_wolf_tau(tau_p: Complex64, n0: f64, substrate: Complex64) -> 
 
 /// Reflectance and transmittance per polarization from the composite amplitudes (Eqs. 5–6):
 /// R = |γ|², T_s = Re q_B/q₀ |τ_s|², T_p = Re(q_B ε̄_B) n₀²/(q₀ |ε_B|²) |τ_p|² (the telescoped
-/// ñ₀/ñ_B of [`cross`]'s τ_p included), each clamped to [0, 1]; T = 0 at grazing (q₀ = 0). With
+/// ñ₀/ñ_B of [`cross`]'s τ_p included), each clamped to [0, 1]; T = 0 at grazing (q₀ = 0), except
+/// on the exact path into a substrate of the ambient's index, whose flux factors are 1 (q_B = q₀
+/// identically: an all-ambient stack at cos θ₀ = 0 gives R = 0, T = 1, its limit). With
 /// `WITH_TAU = false` T is 0.
 #[inline(always)]
 pub(crate) fn energies<A: Arith, const WITH_TAU: bool>(
@@ -641,8 +655,15 @@ pub(crate) fn energies<A: Arith, const WITH_TAU: bool>(
     }
     let pos = q0 > zero;
     let inv_q0 = select(pos, A::F::ONE / select(pos, q0, A::F::ONE), zero);
-    let fs = lane::max(q_sub.re, zero) * inv_q0;
-    let fp = lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * sub.flux_p * inv_q0;
+    let (fs, fp) = if A::GUARD && sub.ambient_index {
+        // q_B = q₀ identically: both flux factors are 1, also in the limit q₀ → 0.
+        (A::F::ONE, A::F::ONE)
+    } else {
+        (
+            lane::max(q_sub.re, zero) * inv_q0,
+            lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * sub.flux_p * inv_q0,
+        )
+    };
     let t = Polarized {
         s: clamp01(fs * A::norm_sqr(tau.s)),
         p: clamp01(fp * A::norm_sqr(tau.p)),
@@ -694,4 +715,116 @@ pub(crate) fn nudge_off_critical(
         }
     }
     inc
+}
+
+// The ratio form of the recurrence: the per-hit lanes carry Γ = N/D (and τ = N_τ/D) and divide
+// once, at the end.
+
+/// G = N/D and T = N_τ/D of one polarization at one point of the stack, unnormalized: the
+/// crossing of a boundary multiplies out its division instead of doing it, so the latency chain
+/// through the stack holds only multiply-adds (one division per lane at the end, in
+/// [`energies_ratio`]). N, D and N_τ may be scaled together by any power of two ([`rescale`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Ratio<F> {
+    /// N: the numerator of G.
+    pub n: Cx<F>,
+    /// D: the denominator of G and T.
+    pub d: Cx<F>,
+    /// N_τ: the numerator of T (not formed when T is not wanted).
+    pub t: Cx<F>,
+}
+
+/// [`cross`] in the ratio form, Eqs. 1–4 with G = N/D, T = N_τ/D: with a, b the admittance-like
+/// pair of the boundary (a = q_hi, b = q_lo for s; a = ε_lo q_hi, b = ε_hi q_lo for p, as in
+/// [`cross`]),
+///
+/// N' = (a − b) D + (a + b) N,   D' = (a + b) D + (a − b) N,   N_τ' = 2a N_τ,
+///
+/// since Γ = ((a − b) + G (a + b)) / ((a + b) + G (a − b)) and τ = 2a T / (that denominator). With
+/// `SEED` the state below is G = 0, T = 1 (Eqs. 1–2, the substrate boundary): N' = a − b,
+/// D' = a + b, N_τ' = 2a. `a`, `b` may carry a common power-of-two factor (it cancels).
+#[inline(always)]
+pub(crate) fn cross_ratio<A: Arith, const WITH_TAU: bool, const SEED: bool>(
+    a: Cx<A::F>,
+    b: Cx<A::F>,
+    r: Ratio<A::F>,
+) -> Ratio<A::F> {
+    let (sum, dif) = (a.add(b), a.sub(b));
+    let two_a = a.add(a);
+    if SEED {
+        return Ratio {
+            n: dif,
+            d: sum,
+            t: if WITH_TAU { two_a } else { r.t },
+        };
+    }
+    Ratio {
+        n: A::mul_add(dif, r.d, A::mul(sum, r.n)),
+        d: A::mul_add(sum, r.d, A::mul(dif, r.n)),
+        t: if WITH_TAU { A::mul(two_a, r.t) } else { r.t },
+    }
+}
+
+/// [`propagate`] in the ratio form: N ← N e^{2iβ}, N_τ ← N_τ e^{iβ} (D is unchanged).
+#[inline(always)]
+pub(crate) fn propagate_ratio<A: Arith, const WITH_TAU: bool>(
+    r: Ratio<A::F>,
+    (e1, e2): (Cx<A::F>, Cx<A::F>),
+) -> Ratio<A::F> {
+    Ratio {
+        n: A::mul(r.n, e2),
+        d: r.d,
+        t: if WITH_TAU { A::mul(r.t, e1) } else { r.t },
+    }
+}
+
+/// N, D and N_τ scaled by the power of two that brings D's larger part into [1, 2) (exact:
+/// G and T do not change), so that a long stack neither overflows nor underflows.
+#[inline(always)]
+pub(crate) fn rescale<F: Real, const WITH_TAU: bool>(r: Ratio<F>) -> Ratio<F> {
+    let k = lane::max(r.d.re.abs(), r.d.im.abs()).recip_pow2();
+    Ratio {
+        n: r.n.scale(k),
+        d: r.d.scale(k),
+        t: if WITH_TAU { r.t.scale(k) } else { r.t },
+    }
+}
+
+/// [`energies`] from the ratio form: R = |N|²/|D|², T_s = Re q_B/q₀ |N_τ|²/|D|², T_p as in
+/// [`energies`]; one reciprocal for the four quotients. Also returns whether the quotient is
+/// trustworthy: |D|² a normal, finite number in both polarizations (else the caller recomputes
+/// the lane).
+#[inline(always)]
+pub(crate) fn energies_ratio<A: Arith, const WITH_TAU: bool>(
+    r: Polarized<Ratio<A::F>>,
+    q_sub: Cx<A::F>,
+    sub: &Medium<A::F>,
+    q0: A::F,
+) -> (Polarized<A::F>, Polarized<A::F>, bool) {
+    let zero = A::F::ZERO;
+    let clamp01 = |x: A::F| {
+        let x = select(x > zero, x, zero);
+        select(x > A::F::ONE, A::F::ONE, x)
+    };
+    let (dd_s, dd_p) = (A::norm_sqr(r.s.d), A::norm_sqr(r.p.d));
+    let prod = dd_s * dd_p;
+    let ok = (prod >= A::F::MIN_POSITIVE) & prod.finite();
+    let inv = A::F::ONE / prod;
+    let (inv_s, inv_p) = (dd_p * inv, dd_s * inv);
+    let rr = Polarized {
+        s: clamp01(A::norm_sqr(r.s.n) * inv_s),
+        p: clamp01(A::norm_sqr(r.p.n) * inv_p),
+    };
+    if !WITH_TAU {
+        return (rr, Polarized::both(zero), ok);
+    }
+    let pos = q0 > zero;
+    let inv_q0 = select(pos, A::F::ONE / select(pos, q0, A::F::ONE), zero);
+    let fs = lane::max(q_sub.re, zero) * inv_q0;
+    let fp = lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * sub.flux_p * inv_q0;
+    let t = Polarized {
+        s: clamp01(fs * A::norm_sqr(r.s.t) * inv_s),
+        p: clamp01(fp * A::norm_sqr(r.p.t) * inv_p),
+    };
+    (rr, t, ok)
 }

@@ -225,6 +225,10 @@ fn furnace_is_one_for_a_lossless_film_on_glass_both_sides() {
     let bsdf = importance(&stack);
     for (i, wo) in both_sides().into_iter().enumerate() {
         let e = furnace(&bsdf, &hit, wo, 20_000, 10 + i as u64, &|_| 1.0);
+        println!(
+            "importance furnace, wo z {:+.3}: {:.6} ± {:.6} (variance per sample {:.2e})",
+            wo[2], e.mean, e.std_error, e.variance
+        );
         assert!(
             (e.mean - 1.0).abs() <= 4.0 * e.std_error + 1e-12,
             "wo {wo:?}: {e:?}"
@@ -751,6 +755,63 @@ mod cli {
     }
 
     #[test]
+    fn every_model_prints_what_the_library_computes() {
+        use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
+        use multifilm::bsdf::microfacet::MicrofacetFilm;
+        let rough = std::env::temp_dir().join("multifilm-bsdf-cli-rough-teapot.json");
+        std::fs::write(
+            &rough,
+            r#"{"ambient": 1, "layers": [{"material": {"n": 1.4}, "thickness_nm": 1000},
+                {"material": "Ag", "thickness_nm": 5}, {"material": {"n": 1.4}, "thickness_nm": 1000}],
+                "substrate": "Al", "roughness": {"rms_height_nm": 50, "correlation_length_nm": 300}}"#,
+        )
+        .unwrap();
+        let rough_path = rough.to_str().unwrap();
+        let rough_stack = multifilm::json::load_stack(&rough).unwrap();
+        let teapot = multifilm::json::load_stack(std::path::Path::new(TEAPOT)).unwrap();
+        let models: [(&str, &str, Box<dyn Bsdf>); 3] = [
+            (
+                rough_path,
+                "he-torrance",
+                Box::new(HeTorranceFilm::new(&rough_stack, Mode::Exact).unwrap()),
+            ),
+            (
+                rough_path,
+                "he-torrance-fast",
+                Box::new(HeTorranceFilm::new(&rough_stack, Mode::Fast).unwrap()),
+            ),
+            (
+                TEAPOT,
+                "microfacet:0.3",
+                Box::new(MicrofacetFilm::new(&teapot, 0.3).unwrap()),
+            ),
+        ];
+        let (wo, wi) = (dir(30.0, 0.0), dir(50.0, 160.0));
+        let input = format!(
+            "{{\"wavelengths_nm\": {HERO:?}, \"wo\": {wo:?}, \"wi\": {wi:?}}}\n\
+             {{\"wavelengths_nm\": {HERO:?}, \"wo\": {wo:?}, \"u\": [0.9, 0.3, 0.7]}}\n"
+        );
+        for (file, model, bsdf) in &models {
+            let (code, out) = run(&[file, "--bsdf", model, "--bsdf-cases", "-"], &input).unwrap();
+            assert_eq!(code, 0, "{model}: {out}");
+            let lines: Vec<serde_json::Value> = out.lines().map(json).collect();
+            let hit = Hit::new(&HERO);
+            let mut f = [0.0; 4];
+            bsdf.eval(&hit, wo, wi, &mut f);
+            let got: Vec<f64> = serde_json::from_value(lines[0]["f"].clone()).unwrap();
+            assert_eq!(got, f.to_vec(), "{model}");
+            assert!(f.iter().all(|&v| v > 0.0), "{model}: {f:?}");
+            assert_eq!(lines[0]["pdf"].as_f64().unwrap(), bsdf.pdf(&hit, wo, wi));
+            let s = bsdf.sample(&hit, wo, [0.9, 0.3, 0.7], &mut f).unwrap();
+            let got: Vec<f64> = serde_json::from_value(lines[1]["f"].clone()).unwrap();
+            assert_eq!(got, f.to_vec(), "{model}");
+            let wi_out: Vec<f64> = serde_json::from_value(lines[1]["wi"].clone()).unwrap();
+            assert_eq!(wi_out, s.wi.to_vec());
+            assert_eq!(lines[1]["delta"].as_bool().unwrap(), s.is_delta());
+        }
+    }
+
+    #[test]
     fn bsdf_mode_reports_bad_lines_and_bad_options() {
         let input = concat!(
             "not json\n",
@@ -796,5 +857,54 @@ mod cli {
         assert!(err(&[rough, "--bsdf", "smooth", "--bsdf-cases", "-"]).contains("rough"));
         let (_, help) = run(&["--help"], "").unwrap();
         assert!(help.contains("--bsdf MODEL") && help.contains("microfacet:ALPHA"));
+    }
+}
+
+#[test]
+fn tabulated_weights_are_within_the_tables_error_and_other_thicknesses_stay_direct() {
+    use multifilm::table::TableSpec;
+    let glass_film = Stack::with_ambient_index(
+        1.0,
+        vec![Layer::new(library::from_name("TiO2").unwrap(), 120.0)],
+        library::from_name("BK7").unwrap(),
+    )
+    .unwrap();
+    for stack in [paper::teapot().unwrap(), glass_film] {
+        let direct = SmoothFilm::new(&stack).unwrap();
+        let spec = TableSpec::reflectance();
+        let tabulated = SmoothFilm::new(&stack).unwrap().with_table(&spec).unwrap();
+        let bound = tabulated.table_max_error().unwrap();
+        assert!(direct.table_max_error().is_none());
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let mut worst: f64 = 0.0;
+        let (mut a, mut b, mut c, mut d) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+        for _ in 0..20_000 {
+            let w = hero(&mut rng, 4);
+            let wo = common::bsdf::uniform_sphere(&mut rng);
+            let hit = Hit::new(&w);
+            let d1 = direct.deltas(&hit, wo, &mut a, &mut b);
+            let d2 = tabulated.deltas(&hit, wo, &mut c, &mut d);
+            assert_eq!(d1, d2);
+            for i in 0..4 {
+                worst = worst.max((a[i] - c[i]).abs()).max((b[i] - d[i]).abs());
+            }
+            // Another thickness: the direct path, bit for bit.
+            let scaled = hit.with_thickness_scale(0.9);
+            direct.deltas(&scaled, wo, &mut a, &mut b);
+            tabulated.deltas(&scaled, wo, &mut c, &mut d);
+            assert_eq!((a, b), (c, d));
+        }
+        println!(
+            "{} layers: table vs direct {worst:.2e} (build report: {bound:.2e})",
+            stack.layers().len()
+        );
+        assert!(
+            worst > 0.0 && worst <= 2.0 * bound.max(1e-3),
+            "{worst:e} vs {bound:e}"
+        );
+        let s = sweep(&tabulated, 10_000, 5);
+        assert_eq!(s.violations, 0, "{:?}", s.first);
+        let a = agreement(&tabulated, &Hit::new(&HERO), dir(40.0, 0.0), 2000, 3, 1e-14);
+        assert_eq!(a.delta_mismatches, 0);
     }
 }

@@ -5,6 +5,8 @@
 
 use std::ops::{Add, Mul, Neg, Sub};
 
+use crate::mesh::Mesh;
+
 /// A 3-vector of f64 (positions and directions, in scene units).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Vec3 {
@@ -48,23 +50,6 @@ impl Vec3 {
     /// Component-wise quotient.
     pub fn divide(self, o: Self) -> Self {
         Self::new(self.x / o.x, self.y / o.y, self.z / o.z)
-    }
-
-    /// The mirror direction of `self` (pointing at the surface) about the unit normal `n`.
-    pub fn reflect(self, n: Self) -> Self {
-        self - n * (2.0 * self.dot(n))
-    }
-
-    /// The refracted direction of the unit `self` through a surface with unit normal `n` facing the
-    /// incoming ray, for the index ratio `eta` = n_from / n_to; `None` beyond the critical angle.
-    pub fn refract(self, n: Self, eta: f64) -> Option<Self> {
-        let cos_i = -self.dot(n);
-        let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
-        if sin2_t >= 1.0 {
-            return None;
-        }
-        let cos_t = (1.0 - sin2_t).sqrt();
-        Some((self * eta + n * (eta * cos_i - cos_t)).normalized())
     }
 }
 
@@ -121,12 +106,26 @@ impl Ray {
 pub struct Hit {
     /// Distance along the ray.
     pub t: f64,
-    /// Outward unit normal of the shape at the hit point.
+    /// Outward unit (geometric) normal of the shape at the hit point.
     pub normal: Vec3,
+    /// The unit shading normal (the geometric one except on meshes, where it is interpolated
+    /// from the vertices' normals; on the same side as `normal`).
+    pub shading: Vec3,
+}
+
+impl Hit {
+    /// A hit on an analytic shape, whose shading normal is its geometric normal.
+    pub fn exact(t: f64, normal: Vec3) -> Self {
+        Self {
+            t,
+            normal,
+            shading: normal,
+        }
+    }
 }
 
 /// The shapes a scene is made of.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub enum Shape {
     Sphere {
         centre: Vec3,
@@ -149,6 +148,8 @@ pub enum Shape {
         point: Vec3,
         normal: Vec3,
     },
+    /// A triangle mesh with its bounding-volume hierarchy (the teapot).
+    Mesh(std::sync::Arc<Mesh>),
 }
 
 /// The roots of a t² + 2 b t + c = 0 (a > 0), smaller first.
@@ -182,10 +183,7 @@ impl Shape {
                 let oc = ray.origin - centre;
                 let roots = quadratic(1.0, oc.dot(ray.dir), oc.dot(oc) - radius * radius)?;
                 let t = first_in(roots, t_min, t_max)?;
-                Some(Hit {
-                    t,
-                    normal: (ray.at(t) - centre) * (1.0 / radius),
-                })
+                Some(Hit::exact(t, (ray.at(t) - centre) * (1.0 / radius)))
             }
             Shape::Ellipsoid { centre, radii } => {
                 // Scale space so the ellipsoid becomes the unit sphere; t is unchanged.
@@ -195,7 +193,7 @@ impl Shape {
                 let t = first_in(roots, t_min, t_max)?;
                 let p = ray.at(t) - centre;
                 let normal = p.divide(radii.scale(radii)).normalized();
-                Some(Hit { t, normal })
+                Some(Hit::exact(t, normal))
             }
             Shape::Cylinder {
                 base,
@@ -209,8 +207,17 @@ impl Shape {
                     return None;
                 }
                 let t = (point - ray.origin).dot(normal) / denom;
-                (t > t_min && t < t_max).then_some(Hit { t, normal })
+                (t > t_min && t < t_max).then_some(Hit::exact(t, normal))
             }
+            Shape::Mesh(ref mesh) => mesh.intersect(ray, t_min, t_max),
+        }
+    }
+
+    /// Whether the shape meets `ray` anywhere in (t_min, t_max) (shadow rays).
+    pub fn occludes(&self, ray: &Ray, t_min: f64, t_max: f64) -> bool {
+        match self {
+            Shape::Mesh(mesh) => mesh.occludes(ray, t_min, t_max),
+            _ => self.intersect(ray, t_min, t_max).is_some(),
         }
     }
 }
@@ -227,7 +234,7 @@ fn cylinder(
     let mut best: Option<Hit> = None;
     let mut consider = |t: f64, normal: Vec3| {
         if t > t_min && t < t_max && best.is_none_or(|b| t < b.t) {
-            best = Some(Hit { t, normal });
+            best = Some(Hit::exact(t, normal));
         }
     };
     // The side: the components perpendicular to the axis.
@@ -259,4 +266,34 @@ fn cylinder(
         }
     }
     best
+}
+
+/// An orthonormal frame around a unit normal (z).
+#[derive(Debug, Clone, Copy)]
+pub struct Frame {
+    t: Vec3,
+    b: Vec3,
+    n: Vec3,
+}
+
+impl Frame {
+    /// A frame whose z axis is the unit `n` (Duff et al.'s branchless basis).
+    pub fn new(n: Vec3) -> Self {
+        let sign = 1f64.copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        Self {
+            t: Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x),
+            b: Vec3::new(b, sign + n.y * n.y * a, -n.y),
+            n,
+        }
+    }
+
+    pub fn to_local(self, v: Vec3) -> [f64; 3] {
+        [v.dot(self.t), v.dot(self.b), v.dot(self.n)]
+    }
+
+    pub fn to_world(self, v: [f64; 3]) -> Vec3 {
+        self.t * v[0] + self.b * v[1] + self.n * v[2]
+    }
 }

@@ -74,7 +74,7 @@
 //! ```
 
 #[cfg(not(feature = "std"))]
-use crate::float::FloatFuncs;
+use crate::float::{FloatFuncs, Sqrt};
 use crate::prelude::*;
 use core::f64::consts::PI;
 
@@ -98,7 +98,14 @@ pub enum Mode {
 /// Clamps of the continuous-lobe selection probability P_δ.
 const P_DELTA_RANGE: (f64, f64) = (0.02, 0.98);
 /// Probability of the Beckmann part of the continuous lobe's sampler (where σ₀ > 0).
-const LOBE_WEIGHT: f64 = 0.75;
+const LOBE_WEIGHT: f64 = 0.5;
+/// The sampler's α relative to the estimate √(1 + (2kσ₀)²)/(kτ) (tuned on the Teapot and a
+/// near-perfect reflector by the furnace variance).
+const ALPHA_SCALE: f64 = 0.7;
+/// Nodes of the diffuse-albedo estimate over cos θo (for P_δ).
+const ALBEDO_NODES: usize = 9;
+/// Wavelengths (fractions of the range) the diffuse-albedo estimate averages.
+const ALBEDO_WAVELENGTHS: [f64; 5] = [0.05, 0.275, 0.5, 0.725, 0.95];
 
 /// The rough film of the paper's Eq. 8 as a [`Bsdf`] (see the module docs).
 #[derive(Debug, Clone)]
@@ -116,6 +123,8 @@ pub struct HeTorranceFilm {
     alpha: f64,
     /// Probability of the Beckmann part within the continuous lobe.
     lobe_weight: f64,
+    /// The diffuse albedo estimate at cos θo = i/(ALBEDO_NODES − 1) (for P_δ).
+    diffuse_albedo: [f64; ALBEDO_NODES],
 }
 
 impl HeTorranceFilm {
@@ -163,7 +172,20 @@ impl HeTorranceFilm {
         let k = mid.0.interface().wavenumber_per_nm();
         let ratio = mid.1 / mid.0.interface().index_above();
         let alpha_n = ((1.0 + (2.0 * k * sigma0).powi(2)) / (k * tau).powi(2)).sqrt();
-        let alpha = (alpha_n / ratio).clamp(0.02, 2.0);
+        let alpha = (ALPHA_SCALE * alpha_n / ratio).clamp(0.02, 2.0);
+        // The diffuse albedo ∫ k_d cos dω over cos θo, averaged over a few wavelengths (coarse
+        // quadrature: it only steers P_δ).
+        let mut diffuse_albedo = [0.0; ALBEDO_NODES];
+        if sigma0 > 0.0 || rho_ud > 0.0 {
+            for &t in &ALBEDO_WAVELENGTHS {
+                let s = &samples[((samples.len() - 1) as f64 * t) as usize].0;
+                for (i, a) in diffuse_albedo.iter_mut().enumerate() {
+                    let c = (i as f64 / (ALBEDO_NODES - 1) as f64).max(0.02);
+                    let d = s.directional_albedo(c, DiffuseForm::Reciprocal, 3).diffuse;
+                    *a += d / ALBEDO_WAVELENGTHS.len() as f64;
+                }
+            }
+        }
         Ok(Self {
             stack: stack.clone(),
             roughness,
@@ -174,6 +196,7 @@ impl HeTorranceFilm {
             continuous: sigma0 > 0.0 || rho_ud > 0.0,
             alpha,
             lobe_weight: if sigma0 > 0.0 { LOBE_WEIGHT } else { 0.0 },
+            diffuse_albedo,
         })
     }
 
@@ -195,6 +218,19 @@ impl HeTorranceFilm {
     /// The Beckmann width α of the sampler's half vectors.
     pub fn sampler_alpha(&self) -> f64 {
         self.alpha
+    }
+
+    /// The same film with another sampler: Beckmann width `alpha` (clamped to [0.01, 4]) and
+    /// probability `lobe_weight` (clamped to [0, 1]) of the Beckmann part within the continuous
+    /// lobe. f is unchanged and the pdf stays the exact density of what is sampled.
+    pub fn with_sampler(mut self, alpha: f64, lobe_weight: f64) -> Self {
+        if alpha.is_finite() {
+            self.alpha = alpha.clamp(0.01, 4.0);
+        }
+        if lobe_weight.is_finite() {
+            self.lobe_weight = lobe_weight.clamp(0.0, 1.0);
+        }
+        self
     }
 
     fn wavelength(&self, w: f64) -> f64 {
@@ -227,7 +263,7 @@ impl HeTorranceFilm {
         }
         match (&self.factors, self.mode) {
             (Some(factors), Mode::Fast) => {
-                self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f)
+                self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f, None)
             }
             _ => {
                 for (o, &w) in f.iter_mut().zip(hit.wavelengths_nm) {
@@ -240,6 +276,8 @@ impl HeTorranceFilm {
         }
     }
 
+    /// The fast f; `view` holds [Φ_s, Φ_p] at ωo per wavelength where the caller has them
+    /// (from the lookup that gave k_r), else they are looked up.
     #[allow(clippy::too_many_arguments)]
     fn eval_fast(
         &self,
@@ -250,6 +288,7 @@ impl HeTorranceFilm {
         cos_light: f64,
         cos_az: f64,
         f: &mut [f64],
+        view: Option<&[[f64; 2]]>,
     ) {
         let seed = &self.seed;
         let rho_ud = seed.uniform_diffuse();
@@ -265,14 +304,13 @@ impl HeTorranceFilm {
             factors.cos_weights(cos_view),
             factors.cos_weights(cos_light),
         );
-        for (o, &w) in f.iter_mut().zip(hit.wavelengths_nm) {
-            let w = self.wavelength(w);
-            let (ratio, n) = seed.ratio_and_n(w);
+        for (i, (o, &w)) in f.iter_mut().zip(hit.wavelengths_nm).enumerate() {
+            let lw = seed.lambda_weights(w);
             let pair = match shared {
                 Some(p) => p,
                 None => match (
-                    seed.direction(cos_light, ratio),
-                    seed.direction(cos_view, ratio),
+                    seed.direction(cos_light, seed.ratio(&lw)),
+                    seed.direction(cos_view, seed.ratio(&lw)),
                 ) {
                     (Some(l), Some(v)) => Some(seed.pair(&l, &v, cos_az)),
                     _ => None,
@@ -283,45 +321,89 @@ impl HeTorranceFilm {
                 *o = 0.0;
                 continue;
             };
-            let eta = pair.map_or(0.0, |p| seed.rho_dd(&p, 2.0 * PI * n / w, w)) + rho_ud;
+            let eta = pair.map_or(0.0, |p| seed.rho_dd(&p, &lw)) + rho_ud;
             let product = if scale == 1.0 {
-                let lw = factors.lambda_weights(w);
-                let (a, b) = (factors.at(cw_l, lw), factors.at(cw_v, lw));
+                // The factor tables share the seed's λ grid (one set of weights).
+                let a = factors.at(cw_l, &lw);
+                let b = match view {
+                    Some(v) => v[i],
+                    None => {
+                        let b = factors.at(cw_v, &lw);
+                        [b[0], b[1]]
+                    }
+                };
                 0.5 * (a[0] * b[0] + a[1] * b[1])
             } else {
-                self.exact_sample(w, scale).map_or(0.0, |s| {
-                    s.reciprocal_product(cos_light, cos_view).unpolarized()
-                })
+                self.exact_sample(self.wavelength(w), scale)
+                    .map_or(0.0, |s| {
+                        s.reciprocal_product(cos_light, cos_view).unpolarized()
+                    })
             };
             let x = eta * product;
             *o = if x.is_finite() { x.max(0.0) } else { 0.0 };
         }
     }
 
-    /// k_r(ωo) per wavelength.
-    fn kr_unit(&self, hit: &Hit<'_>, cos_view: f64, out: &mut [f64]) {
+    /// k_r(ωo) per wavelength into `out`, and [Φ_s, Φ_p] at ωo into `view` where the tables
+    /// give them with k_r (returns whether they did).
+    fn kr_unit(
+        &self,
+        hit: &Hit<'_>,
+        cos_view: f64,
+        out: &mut [f64],
+        view: &mut [[f64; 2]],
+    ) -> bool {
         let scale = thickness_scale(hit.thickness_scale);
-        for (o, &w) in out.iter_mut().zip(hit.wavelengths_nm) {
-            let w = self.wavelength(w);
-            *o = match &self.factors {
-                Some(factors) if scale == 1.0 => {
-                    factors.at(factors.cos_weights(cos_view), factors.lambda_weights(w))[2]
+        match &self.factors {
+            Some(factors) if scale == 1.0 => {
+                let cw = factors.cos_weights(cos_view);
+                for (i, (o, &w)) in out.iter_mut().zip(hit.wavelengths_nm).enumerate() {
+                    let v = factors.at(cw, &self.seed.lambda_weights(w));
+                    *o = v[2];
+                    if let Some(slot) = view.get_mut(i) {
+                        *slot = [v[0], v[1]];
+                    }
                 }
-                _ => self.exact_sample(w, scale).map_or(0.0, |s| s.kr(cos_view)),
-            };
+                view.len() >= out.len()
+            }
+            _ => {
+                for (o, &w) in out.iter_mut().zip(hit.wavelengths_nm) {
+                    let w = self.wavelength(w);
+                    *o = self.exact_sample(w, scale).map_or(0.0, |s| s.kr(cos_view));
+                }
+                false
+            }
         }
     }
 
-    /// The probability of the delta lobe at this hit (see the module docs).
-    fn p_delta(&self, hit: &Hit<'_>, cos_view: f64, kr: &mut [f64]) -> f64 {
-        self.kr_unit(hit, cos_view, kr);
+    /// The probability of the delta lobe at this hit (see the module docs), with k_r into `kr`
+    /// (and Φ at ωo into `view`, as [`HeTorranceFilm::kr_unit`]).
+    fn p_delta(
+        &self,
+        hit: &Hit<'_>,
+        cos_view: f64,
+        kr: &mut [f64],
+        view: &mut [[f64; 2]],
+    ) -> (f64, bool) {
+        let have_view = self.kr_unit(hit, cos_view, kr, view);
+        (self.p_delta_of(kr, cos_view), have_view)
+    }
+
+    /// P_δ = k̄_r/(k̄_r + Â_d(θo)) from k_r per wavelength (k̄_r their mean) and the diffuse
+    /// albedo estimate, clamped to [0.02, 0.98]; 0 where k_r = 0, 1 without a continuous lobe.
+    fn p_delta_of(&self, kr: &[f64], cos_view: f64) -> f64 {
         if !self.continuous {
             return 1.0;
         }
         let n = kr.len().max(1) as f64;
         let mean = kr.iter().sum::<f64>() / n;
-        if mean > 0.0 {
-            mean.clamp(P_DELTA_RANGE.0, P_DELTA_RANGE.1)
+        let x = cos_view.clamp(0.0, 1.0) * (ALBEDO_NODES - 1) as f64;
+        let i = (x as usize).min(ALBEDO_NODES - 2);
+        let t = x - i as f64;
+        let albedo = (1.0 - t) * self.diffuse_albedo[i] + t * self.diffuse_albedo[i + 1];
+        let p = mean / (mean + albedo.max(0.0));
+        if mean > 0.0 && p.is_finite() {
+            p.clamp(P_DELTA_RANGE.0, P_DELTA_RANGE.1)
         } else {
             0.0
         }
@@ -428,7 +510,9 @@ impl Bsdf for HeTorranceFilm {
         if !self.continuous {
             return 0.0;
         }
-        let p_delta = with_scratch(hit.wavelengths_nm.len(), |kr| self.p_delta(hit, wo[2], kr));
+        let p_delta = with_scratch(hit.wavelengths_nm.len(), |kr| {
+            self.p_delta(hit, wo[2], kr, &mut []).0
+        });
         (1.0 - p_delta) * self.lobe_density(wo, wi)
     }
 
@@ -442,7 +526,8 @@ impl Bsdf for HeTorranceFilm {
             f.fill(0.0);
             return None;
         };
-        let p_delta = self.p_delta(hit, wo[2], f);
+        let mut view = [[0.0; 2]; SCRATCH];
+        let (p_delta, have_view) = self.p_delta(hit, wo[2], f, &mut view);
         let u0 = unit_interval(u[0]);
         if u0 < p_delta {
             // f holds k_r.
@@ -462,7 +547,15 @@ impl Bsdf for HeTorranceFilm {
             f.fill(0.0);
             return None;
         }
-        self.eval_unit(hit, wo, wi, f);
+        match (&self.factors, have_view && self.continuous) {
+            (Some(factors), true) => {
+                let scale = thickness_scale(hit.thickness_scale);
+                let cos_az = cos_azimuth(wo, wi);
+                let view = Some(&view[..f.len()]);
+                self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f, view);
+            }
+            _ => self.eval_unit(hit, wo, wi, f),
+        }
         Some(Sample {
             wi,
             pdf,
@@ -487,7 +580,7 @@ impl Bsdf for HeTorranceFilm {
             reflection.fill(0.0);
             return DeltaDirections::default();
         };
-        self.kr_unit(hit, wo[2], reflection);
+        self.kr_unit(hit, wo[2], reflection, &mut []);
         DeltaDirections {
             reflection: Some(mirror(wo)),
             transmission: None,
