@@ -488,7 +488,8 @@ pub(crate) const SINGULAR_Q2: f64 = 0.01;
 /// Above this Im β a singular layer is opaque enough for Eqs. 3–4 to be exact to rounding.
 pub(crate) const SINGULAR_MAX_IM_BETA: f64 = 20.0;
 
-/// Below this |β| = |q| k₀d a layer is optically thin and carried by its characteristic matrix.
+/// Below this |β| = |q| k₀d a layer is optically thin and carried by its characteristic matrix
+/// (f64; f32 lanes use 1e-2, [`Real::THIN_BETA`]).
 pub(crate) const THIN_BETA: f64 = 1e-4;
 
 /// Whether a layer with |q|² = `q_mag2`, |ε| = `eps_abs`, phase thickness k₀d = `k0d` and Im β =
@@ -503,7 +504,7 @@ pub(crate) const THIN_BETA: f64 = 1e-4;
 pub(crate) fn is_singular<F: Real>(q_mag2: F, eps_abs: F, k0d: F, beta_im: F) -> bool {
     let singular =
         (q_mag2 < F::of(SINGULAR_Q2) * eps_abs) & (beta_im < F::of(SINGULAR_MAX_IM_BETA));
-    singular | (q_mag2 * (k0d * k0d) < F::of(THIN_BETA * THIN_BETA))
+    singular | (q_mag2 * (k0d * k0d) < F::THIN_BETA * F::THIN_BETA)
 }
 
 /// Crosses the boundary at the top of medium `lo` (normal wave number `q_lo`) up into a medium of

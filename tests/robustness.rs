@@ -531,3 +531,44 @@ fn an_edited_table_file_with_a_sub_ulp_wavelength_step_looks_up_its_nodes_exactl
         }
     }
 }
+
+/// `evaluate`, f32 kernel = f64 scalar within its bound (found by this session's campaign,
+/// crash-2135c1e8, on the final code): n₀ = 1.9657295888675679 | 3950.0498068669813, 7.45e-6 nm |
+/// 1.707450980392157 + 4.2e-7i at 804.67 nm, cos θ₀ = 0.03189093 (f32): the portable f32 kernel
+/// gave R_s = 0.996242 where the scalar path gives 0.9999771 (3.7e-3; the documented f32 bound is
+/// 2e-4). The layer's phase is 2.3e-4, above the f64 thin-layer threshold (1e-4), and f32's Eqs.
+/// 3–4 lose the digits of 1 + r G across a contrast of 2000. Fixed: the thin-layer threshold is
+/// per precision (`Real::THIN_BETA`: 1e-4 in f64, 1e-2 in f32 lanes, src/step/lane.rs), so such
+/// lanes go to the exact path.
+#[test]
+fn thin_high_contrast_layer_in_the_f32_kernel_keeps_its_bound() {
+    use multifilm::KernelOptions;
+    use multifilm::Response32;
+    use multifilm::kernel::{Isa, Model};
+    let film = Layer::new(
+        Material::constant(3950.0498068669813, 0.0).unwrap(),
+        7.450580598658552e-6,
+    );
+    let sub = Material::constant(1.707450980392157, 4.196078431372549e-7).unwrap();
+    let stack = Stack::with_ambient_index(1.9657295888675679, vec![film], sub).unwrap();
+    let plan = stack.plan(&[804.6715590182392]).unwrap();
+    let c = 3.189093e-2_f32;
+    let want = plan.samples()[0].evaluate(f64::from(c));
+    let mut got = [Response32::default()];
+    for isa in Isa::available() {
+        let options = KernelOptions {
+            isa,
+            model: Model::Minimal,
+        };
+        plan.evaluate_f32_with(&[c], &mut got, &options).unwrap();
+        let g = got[0];
+        let d = [
+            (f64::from(g.reflectance.s) - want.reflectance.s).abs(),
+            (f64::from(g.reflectance.p) - want.reflectance.p).abs(),
+            (f64::from(g.transmittance.s) - want.transmittance.s).abs(),
+            (f64::from(g.transmittance.p) - want.transmittance.p).abs(),
+        ];
+        let worst = d.iter().fold(0.0f64, |m, &x| m.max(x));
+        assert!(worst <= 2e-4, "{isa:?}: {g:?} vs {want:?}: {worst:e}");
+    }
+}
