@@ -572,3 +572,30 @@ fn thin_high_contrast_layer_in_the_f32_kernel_keeps_its_bound() {
         assert!(worst <= 2e-4, "{isa:?}: {g:?} vs {want:?}: {worst:e}");
     }
 }
+
+/// `table_file_edit` (crash-62538cea, this session's campaign): an edited file whose dyadic
+/// wavelength axis has positions [0, 1, 2, 53910] (a last cell of width 53908, not a power of
+/// two, so its 1/width rounds): the lookup at the last node 1348250 nm was 1 ulp off the stored
+/// value. Fixed: a dyadic axis's snap also covers the fractions its cells give at their nodes.
+#[test]
+fn an_edited_table_file_with_an_inexact_cell_width_looks_up_its_nodes_exactly() {
+    use multifilm::table::{Channel, Polarization, Quantity, SpectralTable};
+    let file = r#"{"angle_axis":{"base_step":"0.32898992833716556","levels":2,"positions":[0,2,4,5,6,8],"shape":"dyadic","start":"0.3420201433256688"},"angle_param":"cos_theta","channels":["R","T_s"],"checksum_fnv1a64":"371a408f7f6b9e0b","format":"multifilm-table","kind":"spectral","precision":"f64","report":{"angle_nodes":6,"check_points":68,"evaluations":249,"max_error_checked":"0.015403040916947705","passes":4,"tolerance":"0.02","uniform_axes":[false,false],"wavelength_nodes":4},"values_hex":"bca3999b5436ec3f672c14fca0dfea3f208657d836f5e93f512a1ad19023e93f2e085e6f7164ec3f2769bcd0402dec3f4ccef1d930b7eb3fb6181511eeaeea3f7fd491e513ddeb3f8a976160e3feeb3f145efbdb9a2dec3fd8db8c3b2100ec3f84c4359c9747ec3fca0bc2df11cdeb3f5eb8376107f6eb3fe628bcc0d742ec3fe45222710e03ed3fe4628531c31eec3fb3078015e4c2eb3feea285521f39ec3f05756fa40e09ee3f4e5e958a7f84ed3fc408311bc6b5ec3fd67e57a6efbbeb3fb61f3d1bd4ffa93fb264749bce6daa3f336b18613e35b03f8967396a80dfc23f2837f29d6ae6b63f51da741d342cb23ff08497081b51b13f598711005077b73f2623a2d29b9bc13ff2d9436e6fcebd3fa5c9d95504f4b73feee02d44f90cb53fa7f8d88d01ebbd3fdf1d373aa124c13f846a2a61b6ccbd3fd4489ea2dfcdb63fc37356c37794b53f039144671afcbe3f88696ba33ef0c03f859770371e6eba3fefd46516e294aa3f9a245f12ee18b23f4d795eaa8e43b93f51ff7d27cb0cc13f","version":1,"wavelength_axis":{"base_step":"50.0","levels":1,"positions":[0,1,2,53910],"shape":"dyadic","start":"500.0"}}"#;
+    let table = SpectralTable::<f64>::from_json(file).unwrap();
+    let n = table.wavelength_axis().len();
+    let ts = Channel::new(Quantity::Transmittance, Polarization::S);
+    for channel in [Channel::R, ts] {
+        let plane = table.plane(channel).unwrap();
+        let mut spectrum = vec![0.0; n];
+        for c in [f64::NAN, 0.0, 0.5, 1.0] {
+            plane.lookup_spectrum_into(c, &mut spectrum);
+            for (j, &w) in table.wavelength_axis().nodes().iter().enumerate() {
+                assert_eq!(
+                    spectrum[j],
+                    plane.lookup(c, w),
+                    "{channel:?} cos {c}: node {w}"
+                );
+            }
+        }
+    }
+}

@@ -126,11 +126,11 @@ impl Axis {
             let end = nodes[nodes.len() - 1];
             return Self::uniform(start, end, nodes.len());
         }
-        let cell_start = positions[..positions.len() - 1]
+        let cell_start: Vec<f64> = positions[..positions.len() - 1]
             .iter()
             .map(|&p| p as f64)
             .collect();
-        let inv_width = positions
+        let inv_width: Vec<f64> = positions
             .windows(2)
             .map(|w| 1.0 / (w[1] - w[0]) as f64)
             .collect();
@@ -140,7 +140,19 @@ impl Axis {
                 map.push(cell as u32);
             }
         }
-        let snap = snap_of(&nodes, start, inv_fine, positions.iter().map(|&p| p as f64));
+        // The fractions at the nodes as `Locator::locate` computes them (a file's cell widths
+        // need not be powers of two, so 1/width can round): their distance from 0 and 1.
+        let x = |node: f64| (node - start) * inv_fine;
+        let worst = (0..nodes.len() - 1)
+            .map(|k| {
+                let (cs, iw): (f64, f64) = (cell_start[k], inv_width[k]);
+                let t0 = ((x(nodes[k]) - cs) * iw).abs();
+                let t1 = (1.0 - (x(nodes[k + 1]) - cs) * iw).abs();
+                t0.max(t1)
+            })
+            .fold(0.0, f64::max);
+        let snap =
+            snap_of(&nodes, start, inv_fine, positions.iter().map(|&p| p as f64)).max(2.0 * worst);
         Self {
             recipe: Recipe::Dyadic {
                 start,
