@@ -382,13 +382,14 @@ pub struct FastSeed {
     /// σ/σ₀ over ln b.
     z0_axis: Axis,
     z0: Vec<f64>,
-    /// ln D over (ln g, √A), ln g-major.
+    /// ln D over (ln g, √A), ln g-major, in f32 (an absolute error of ~1e-6 in ln D; half the
+    /// memory).
     ln_g: Axis,
     sqrt_a: Axis,
-    series: Vec<f64>,
-    /// Unpolarized substrate Fresnel reflectance over (cos θ_b, λ), λ-major.
+    series: Vec<f32>,
+    /// Unpolarized substrate Fresnel reflectance over (cos θ_b, λ), λ-major, in f32.
     fresnel_cos: Axis,
-    fresnel: Vec<f64>,
+    fresnel: Vec<f32>,
 }
 
 impl FastSeed {
@@ -466,14 +467,14 @@ impl FastSeed {
             let g = ln_g.node(i).exp();
             for j in 0..sqrt_a.n {
                 let y = sqrt_a.node(j);
-                series.push(ln_directional_diffuse_series(g, y * y));
+                series.push(ln_directional_diffuse_series(g, y * y) as f32);
             }
         }
         let fresnel_cos = Axis::new(0.0, 1.0, FRESNEL_COS_NODES);
         let mut fresnel = Vec::with_capacity(fresnel_cos.n * lambda.len());
         for (s, _) in samples {
             for i in 0..fresnel_cos.n {
-                fresnel.push(s.interface().fresnel_reflectance(fresnel_cos.node(i)));
+                fresnel.push(s.interface().fresnel_reflectance(fresnel_cos.node(i)) as f32);
             }
         }
         Self {
@@ -622,7 +623,11 @@ impl FastSeed {
             let mut acc = 0.0;
             for (a, &wa) in wi.iter().enumerate() {
                 let row = &self.series[(i + a) * self.sqrt_a.n + j..][..4];
-                acc += wa * (wj[0] * row[0] + wj[1] * row[1] + wj[2] * row[2] + wj[3] * row[3]);
+                acc += wa
+                    * (wj[0] * f64::from(row[0])
+                        + wj[1] * f64::from(row[1])
+                        + wj[2] * f64::from(row[2])
+                        + wj[3] * f64::from(row[3]));
             }
             acc.exp()
         } else {
@@ -635,7 +640,11 @@ impl FastSeed {
         let mut f = 0.0;
         for (a, &wa) in wl.iter().enumerate() {
             let row = &self.fresnel[(i + a) * self.fresnel_cos.n + ic..][..4];
-            f += wa * (wc[0] * row[0] + wc[1] * row[1] + wc[2] * row[2] + wc[3] * row[3]);
+            f += wa
+                * (wc[0] * f64::from(row[0])
+                    + wc[1] * f64::from(row[1])
+                    + wc[2] * f64::from(row[2])
+                    + wc[3] * f64::from(row[3]));
         }
         let rho = p.front * k * k * series * f.clamp(0.0, 1.0);
         if rho.is_finite() { rho.max(0.0) } else { 0.0 }
