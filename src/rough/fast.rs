@@ -581,7 +581,8 @@ impl FastSeed {
     }
 
     /// The part of ρ_dd common to all wavelengths for a pair of directions in medium N:
-    /// (σ h_z, τ|h_xy|/2, cos θ_b, G·S1·S1/(π c_l c_i)·τ²/16), or `None` where ρ_dd = 0.
+    /// (ln σh_z, τ|h_xy|/2, the weights at cos θ_b, G·S1·S1/(π c_l c_i)·τ²/16), or `None`
+    /// where ρ_dd = 0.
     #[inline(always)]
     pub(crate) fn pair(&self, l: &Direction, v: &Direction, cos_azimuth: f64) -> Option<PairTerms> {
         let hxy2 = hxy2_of(l.s, v.s, l.s - v.s, 1.0 + azimuth_cos(cos_azimuth));
@@ -601,7 +602,7 @@ impl FastSeed {
         Some(PairTerms {
             ln_sigma_hz: (sigma * hz).ln(),
             half_tau_hxy: 0.5 * self.tau * hxy2.sqrt(),
-            cos_b,
+            fresnel_cos: self.fresnel_cos.cubic(cos_b),
             front,
         })
     }
@@ -636,7 +637,7 @@ impl FastSeed {
         if series.is_nan() || series <= 0.0 {
             return 0.0;
         }
-        let (ic, wc) = self.fresnel_cos.cubic(p.cos_b);
+        let (ic, wc) = p.fresnel_cos;
         let mut f = 0.0;
         for (a, &wa) in wl.iter().enumerate() {
             let row = &self.fresnel[(i + a) * self.fresnel_cos.n + ic..][..4];
@@ -673,6 +674,7 @@ impl FastSeed {
 pub(crate) struct PairTerms {
     ln_sigma_hz: f64,
     half_tau_hxy: f64,
-    cos_b: f64,
+    /// The Fresnel table's weights at cos θ_b (the same at every wavelength).
+    fresnel_cos: (usize, [f64; 4]),
     front: f64,
 }
