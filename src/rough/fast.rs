@@ -98,19 +98,25 @@ impl Axis {
         self.node(self.n - 1)
     }
 
-    /// The first of the 4 nodes around x (clamped to the axis) and their Lagrange weights.
+    /// x in units of the node spacing from the first node, clamped to [0, n − 1] (NaN → 0).
     #[inline(always)]
-    fn cubic(&self, x: f64) -> (usize, [f64; 4]) {
+    fn position(&self, x: f64) -> f64 {
         let u = if self.h > 0.0 {
             (x - self.x0) / self.h
         } else {
             0.0
         };
-        let u = if u > 0.0 {
+        if u > 0.0 {
             u.min((self.n - 1) as f64)
         } else {
             0.0
-        };
+        }
+    }
+
+    /// The first of the 4 nodes around x (clamped to the axis) and their Lagrange weights.
+    #[inline(always)]
+    fn cubic(&self, x: f64) -> (usize, [f64; 4]) {
+        let u = self.position(x);
         let base = (u as usize).clamp(1, self.n - 3);
         let t = u - base as f64;
         let (tm, t1, t2) = (t + 1.0, t - 1.0, t - 2.0);
@@ -126,16 +132,7 @@ impl Axis {
     /// The node at or below x (clamped) and the linear weights of it and the next.
     #[inline(always)]
     fn linear(&self, x: f64) -> (usize, [f64; 2]) {
-        let u = if self.h > 0.0 {
-            (x - self.x0) / self.h
-        } else {
-            0.0
-        };
-        let u = if u > 0.0 {
-            u.min((self.n - 1) as f64)
-        } else {
-            0.0
-        };
+        let u = self.position(x);
         let i = (u as usize).min(self.n - 2);
         let t = u - i as f64;
         (i, [1.0 - t, t])
