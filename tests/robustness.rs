@@ -599,3 +599,41 @@ fn an_edited_table_file_with_an_inexact_cell_width_looks_up_its_nodes_exactly() 
         }
     }
 }
+
+/// `bsdf` (crash-e6d0ddf8, session 5's campaign): `HeTorranceFilm::with_range_nm` over a finite
+/// but vast range (its end near f64::MAX) overflowed the node count of its λ grid (an integer
+/// overflow panic, or a grid too large to allocate). Fixed: a range needing more than
+/// `MAX_WAVELENGTH_NODES` nodes is an `InvalidParameter` that names the limit, for the film and
+/// for the public tables of `rough::fast`.
+#[test]
+fn a_rough_film_over_a_vast_range_is_an_error_naming_the_limit() {
+    use multifilm::Roughness;
+    use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
+    use multifilm::rough::fast::{FastSeed, FilmFactors, MAX_WAVELENGTH_NODES, WAVELENGTH_STEP_NM};
+    let sub = Material::constant(1.0, 6.9).unwrap();
+    let stack = Stack::with_ambient_index(1.0, vec![], sub)
+        .unwrap()
+        .with_roughness(Roughness::new(50.0, 300.0).unwrap())
+        .unwrap();
+    let just_over = 300.0 + MAX_WAVELENGTH_NODES as f64 * WAVELENGTH_STEP_NM;
+    for hi in [1.7e308, 1e9, just_over] {
+        for mode in [Mode::Exact, Mode::Fast] {
+            let e = HeTorranceFilm::with_range_nm(&stack, mode, 300.0, hi).unwrap_err();
+            let text = e.to_string();
+            assert!(text.contains("8192"), "[300, {hi}]: {text}");
+        }
+        assert!(FilmFactors::new(&stack, (300.0, hi)).is_err());
+        assert!(FastSeed::new(&stack, (300.0, hi)).is_err());
+    }
+    for (lo, hi) in [
+        (f64::NAN, 500.0),
+        (500.0, f64::INFINITY),
+        (600.0, 500.0),
+        (-1.0, 5.0),
+    ] {
+        assert!(FilmFactors::new(&stack, (lo, hi)).is_err(), "[{lo}, {hi}]");
+        assert!(FastSeed::new(&stack, (lo, hi)).is_err(), "[{lo}, {hi}]");
+    }
+    // A narrow range still builds.
+    assert!(HeTorranceFilm::with_range_nm(&stack, Mode::Fast, 500.0, 510.0).is_ok());
+}

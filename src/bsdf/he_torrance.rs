@@ -142,18 +142,14 @@ impl HeTorranceFilm {
     /// validation use them) and the factor tables in [`Mode::Fast`]; tens of milliseconds.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a range that is not finite, positive and ordered; as
+    /// [`Error::InvalidParameter`] for a range that is not finite, positive and ordered, or that
+    /// needs more than [`MAX_WAVELENGTH_NODES`](crate::rough::fast::MAX_WAVELENGTH_NODES) grid
+    /// nodes (4095.5 nm at most); as
     /// [`RoughSample::from_stack`] at the first wavelength of the grid (nodes ≤ 1 nm apart) that
     /// fails (a material not covering the range, an absorbing medium above the substrate).
     pub fn with_range_nm(stack: &Stack, mode: Mode, min_nm: f64, max_nm: f64) -> Result<Self> {
-        if !(min_nm.is_finite() && max_nm.is_finite() && min_nm > 0.0 && min_nm <= max_nm) {
-            return Err(Error::InvalidParameter {
-                what: "rough film wavelength range".into(),
-                reason: format!("[{min_nm}, {max_nm}] nm is not a finite, positive, ordered range"),
-            });
-        }
         let range = (min_nm, max_nm);
-        let axis = fast::Wavelengths::new(range);
+        let axis = fast::Wavelengths::new(range)?;
         let samples = fast::samples_on(stack, &axis)?;
         let seed = FastSeed::from_samples(stack, &samples, axis);
         let factors = match mode {

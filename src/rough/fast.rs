@@ -70,6 +70,9 @@ const FACTOR_GRAZING_NODES: usize = 65;
 const FACTOR_MAIN_NODES: usize = 241;
 /// Wavelength spacing (nm) of the λ grids, at most.
 pub const WAVELENGTH_STEP_NM: f64 = 0.5;
+/// The most nodes of a λ grid: a prepared range spans at most (8192 − 1) × 0.5 = 4095.5 nm
+/// (the factor table then holds 40 MB); a wider range is an [`Error::InvalidParameter`].
+pub const MAX_WAVELENGTH_NODES: usize = 8192;
 
 /// A uniform axis x₀ + i·h, i = 0..n.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -149,12 +152,33 @@ pub(crate) struct Wavelengths {
 }
 
 impl Wavelengths {
-    pub(crate) fn new((lo, hi): (f64, f64)) -> Self {
-        let n = (((hi - lo) / WAVELENGTH_STEP_NM).ceil() as usize + 1).max(4);
-        Self {
+    /// The grid of [lo, hi].
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a range that is not finite, positive and ordered, or
+    /// that needs more than [`MAX_WAVELENGTH_NODES`] nodes.
+    pub(crate) fn new((lo, hi): (f64, f64)) -> Result<Self> {
+        let invalid = |reason: String| Error::InvalidParameter {
+            what: "rough film wavelength range".into(),
+            reason,
+        };
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+            return Err(invalid(format!(
+                "[{lo}, {hi}] nm is not a finite, positive, ordered range"
+            )));
+        }
+        let steps = ((hi - lo) / WAVELENGTH_STEP_NM).ceil();
+        if steps >= MAX_WAVELENGTH_NODES as f64 {
+            return Err(invalid(format!(
+                "[{lo}, {hi}] nm needs {steps} + 1 nodes {WAVELENGTH_STEP_NM} nm apart, \
+                 more than the limit of {MAX_WAVELENGTH_NODES}"
+            )));
+        }
+        let n = (steps as usize + 1).max(4);
+        Ok(Self {
             axis: Axis::new(lo, hi, n),
             range_nm: (lo, hi),
-        }
+        })
     }
 
     pub(crate) fn len(&self) -> usize {
@@ -230,9 +254,11 @@ impl FilmFactors {
     /// The factors of `stack` over `range_nm`.
     ///
     /// # Errors
-    /// As [`RoughSample::from_stack`] at the first wavelength node that fails.
+    /// [`Error::InvalidParameter`] for a range that is not finite, positive and ordered or needs
+    /// more than [`MAX_WAVELENGTH_NODES`] nodes; as [`RoughSample::from_stack`] at the first
+    /// wavelength node that fails.
     pub fn new(stack: &Stack, range_nm: (f64, f64)) -> Result<Self> {
-        let lambda = Wavelengths::new(range_nm);
+        let lambda = Wavelengths::new(range_nm)?;
         Self::from_samples(&samples_on(stack, &lambda)?, lambda)
     }
 
@@ -393,9 +419,11 @@ impl FastSeed {
     /// The seed of `stack` (σ₀ = 0 without a roughness: then η_d² = 0) over `range_nm`.
     ///
     /// # Errors
-    /// As [`RoughSample::from_stack`] at the first wavelength node that fails.
+    /// [`Error::InvalidParameter`] for a range that is not finite, positive and ordered or needs
+    /// more than [`MAX_WAVELENGTH_NODES`] nodes; as [`RoughSample::from_stack`] at the first
+    /// wavelength node that fails.
     pub fn new(stack: &Stack, range_nm: (f64, f64)) -> Result<Self> {
-        let lambda = Wavelengths::new(range_nm);
+        let lambda = Wavelengths::new(range_nm)?;
         Ok(Self::from_samples(
             stack,
             &samples_on(stack, &lambda)?,
