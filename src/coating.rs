@@ -51,6 +51,9 @@ const LANES: usize = 4;
 /// per pair than groups of 4 in f64 too) and of f32 hero sets larger than 4.
 const LANES_F32: usize = 8;
 
+/// Bytes of lanes per group of f32 pairs on a CPU with AVX-512: one 512-bit vector.
+const LANES_WIDE: usize = 64;
+
 /// A stack prepared for per-hit evaluation over a wavelength range (see the module docs).
 ///
 /// # Examples
@@ -123,12 +126,13 @@ struct FastTable {
     cells: Vec<Cell>,
 }
 
-/// A uniform bin: λ < `split` (the one node inside the bin, or +∞) is in interval `cell[0]`,
-/// else in `cell[1]`.
+/// A uniform bin: λ < `split` (the one node inside the bin, or +∞) is in interval `first`,
+/// else in `first + 1` (`first` = −1 only in a bin whose split is the first node, which every
+/// λ of the range reaches).
 #[derive(Debug, Clone, Copy)]
 struct Bin {
     split: f64,
-    cell: [u32; 2],
+    first: i32,
 }
 
 /// A table interval: n(λ) = n + dn·t, k(λ) = k + dk·t with t = (λ − w)/width.
@@ -210,7 +214,7 @@ impl FastTable {
                         // is one less (λ ≥ lo ≥ the first node, so the count is never 0 there).
                         Bin {
                             split: split[b],
-                            cell: [count.saturating_sub(1), count],
+                            first: count as i32 - 1,
                         }
                     })
                     .collect();
@@ -249,13 +253,13 @@ impl FastTable {
     /// The interval of λ in [lo, hi].
     #[inline(always)]
     fn cell(&self, x: f64) -> Cell {
-        let i = if self.bins.is_empty() {
-            let w = self.table.columns().0;
-            w.partition_point(|&w| w <= x).max(1) - 1
-        } else {
-            let bins = &self.bins[..=self.last_bin];
-            let bin = bins[self.bin(x).min(self.last_bin)];
-            bin.cell[(x >= bin.split) as usize] as usize
+        // `bin` is at most `last_bin`, the last bin when there are bins.
+        let i = match self.bins.get(self.bin(x)) {
+            Some(bin) => (bin.first + (x >= bin.split) as i32).max(0) as usize,
+            None => {
+                let w = self.table.columns().0;
+                w.partition_point(|&w| w <= x).max(1) - 1
+            }
         };
         self.cells[i.min(self.cells.len() - 1)]
     }
@@ -745,6 +749,13 @@ impl Coating {
             |i: usize| cos_theta[i].into(),
             |i: usize| wavelengths_nm[i].into(),
         );
+        // f32 pairs on AVX-512 in groups of one 512-bit vector (`dispatch` runs them on the
+        // AVX-512 copy): 1.35× the pairs per second of groups of 8 on the AVX2 copy. (In f64,
+        // groups of 8 on the AVX-512 copy measured no faster than on the AVX2 one.)
+        #[cfg(all(target_arch = "x86_64", feature = "std"))]
+        if F::BYTES == 4 && crate::kernel::Isa::detect() == crate::kernel::Isa::Avx512 {
+            return self.groups::<F, { LANES_WIDE / 4 }, WITH_TAU, O>(out, cos, w, 1.0, pick);
+        }
         self.groups::<F, L, WITH_TAU, O>(out, cos, w, 1.0, pick)
     }
 
@@ -1020,7 +1031,13 @@ fn dispatch<F: Real, const L: usize, const WITH_TAU: bool>(
 ) -> LaneResults<F, L> {
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     {
-        if crate::kernel::Isa::detect() != crate::kernel::Isa::Portable {
+        let isa = crate::kernel::Isa::detect();
+        if isa == crate::kernel::Isa::Avx512 && L * F::BYTES == LANES_WIDE {
+            // SAFETY: `Isa::detect` returned AVX-512, which includes AVX2 and FMA.
+            #[allow(unsafe_code)]
+            return unsafe { lanes_avx512::<F, L, WITH_TAU>(c, g) };
+        }
+        if isa != crate::kernel::Isa::Portable {
             // SAFETY: `Isa::detect` returned AVX2+FMA or AVX-512 (which includes both), so this
             // CPU has the features the copy is compiled with.
             #[allow(unsafe_code)]
@@ -1034,6 +1051,16 @@ fn dispatch<F: Real, const L: usize, const WITH_TAU: bool>(
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx2,fma")]
 fn lanes_avx2<F: Real, const L: usize, const WITH_TAU: bool>(
+    c: &Coating,
+    g: &Group<L>,
+) -> LaneResults<F, L> {
+    lanes_generic::<F, L, true, WITH_TAU>(c, g)
+}
+
+/// The lanes compiled for AVX-512 (with AVX2 and FMA): groups that fill a 512-bit vector.
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn lanes_avx512<F: Real, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<F, L> {

@@ -809,7 +809,8 @@ pub(crate) fn energies_ratio<A: Arith, const WITH_TAU: bool>(
     };
     let (dd_s, dd_p) = (A::norm_sqr(r.s.d), A::norm_sqr(r.p.d));
     let prod = dd_s * dd_p;
-    let ok = (prod >= A::F::MIN_POSITIVE) & prod.finite();
+    // Two comparisons (NaN fails both), which vectorise where `is_finite`'s bit test did not.
+    let ok = (prod >= A::F::MIN_POSITIVE) & (prod <= A::F::MAX);
     let inv = A::F::ONE / prod;
     let (inv_s, inv_p) = (dd_p * inv, dd_s * inv);
     let rr = Polarized {
