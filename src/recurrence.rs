@@ -5,7 +5,7 @@
 //! boundary (Eqs. 3–4). With the branch Im q ≥ 0, |e^{2iβ_j}| ≤ 1, so nothing can overflow however
 //! thick or opaque a layer is. A layer whose q_j is near zero (ñ_j ≈ n₀ sin θ₀, the *singular
 //! layer*) makes Eqs. 3–4 a 0/0 form; it is evaluated instead by its characteristic matrix, which
-//! is regular there, and so is an optically thin layer (|β| < 1e-4, where Eqs. 3–4 lose digits to
+//! is regular there, and so is an optically thin layer (|β| < 1e-2, where Eqs. 3–4 lose digits to
 //! r ≈ ±1 at both boundaries; see [`SampledStack`], `step::is_singular` and
 //! `docs/conventions.md`).
 

@@ -637,3 +637,51 @@ fn a_rough_film_over_a_vast_range_is_an_error_naming_the_limit() {
     // A narrow range still builds.
     assert!(HeTorranceFilm::with_range_nm(&stack, Mode::Fast, 500.0, 510.0).is_ok());
 }
+
+/// `json_stack_structured` (crash-89dd36e7, session 5's campaign), R + T ≤ 1: five lossless
+/// layers of n = 0.0528, 0.0132 nm, over a metal (0.0635 + 5.51i) at cos θ₀ = 1e-3, 780 nm — an
+/// evanescent, high-contrast p resonance. Each layer's phase |β| = 1.06e-4 was just above the
+/// thin-layer threshold (then 1e-4), so Eqs. 3–4 carried them and lost the digits of 1 + r G:
+/// R_p was 4.6e-12 off the 50-digit reference (R + T = 1 + 4.0e-12; the input spread is 1.0e-14),
+/// and 7.8e-12 at 0.0125 nm. With the threshold at 1e-2 their characteristic matrix carries them.
+/// Reference: tools/reference/mpmath_reference.py (50 digits) on the same inputs.
+#[test]
+#[allow(clippy::excessive_precision)]
+fn thin_evanescent_layers_over_a_metal_keep_their_digits_near_grazing() {
+    use multifilm::Coating;
+    let cases = [
+        // thickness, R_s, R_p, T_p of the reference
+        (
+            0.013161450627530331,
+            0.9999920458414011015895772,
+            0.7747280078972493491875354,
+            0.2252719921027506508124646,
+        ),
+        (
+            0.0125,
+            0.9999920457657680731287613,
+            0.6827313226917388660481553,
+            0.3172686773082611339518447,
+        ),
+    ];
+    for (d, rs, rp, tp) in cases {
+        let layer = Material::constant(0.052791167586760404, 0.0).unwrap();
+        let sub = Material::constant(0.063464686, 5.512987191).unwrap();
+        let layers = (0..5).map(|_| Layer::new(layer.clone(), d)).collect();
+        let stack = Stack::with_ambient_index(1.0, layers, sub).unwrap();
+        let r = stack.sample(780.0).unwrap().evaluate(1e-3);
+        let what = format!("{d} nm: {r:?}");
+        assert!(r.reflectance.p + r.transmittance.p <= 1.0 + 1e-13, "{what}");
+        assert!((r.reflectance.s - rs).abs() < 1e-14, "{what}");
+        assert!((r.reflectance.p - rp).abs() < 1e-13, "{what}");
+        assert!((r.transmittance.p - tp).abs() < 1e-13, "{what}");
+        // The per-hit path recomputes such lanes exactly: the same digits.
+        let coating = Coating::new(&stack).unwrap();
+        let mut out = [multifilm::Response::default(); 1];
+        coating.evaluate(1e-3, &[780.0], &mut out);
+        assert!(
+            (out[0].reflectance.p - r.reflectance.p).abs() < 1e-14,
+            "{what}: {out:?}"
+        );
+    }
+}

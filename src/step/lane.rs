@@ -71,8 +71,9 @@ pub(crate) trait Real:
     /// Phases |Re β| above this go to the scalar path (the reduction above stays exact below it).
     const PHASE_LIMIT: Self;
     /// Below this |β| a layer is thin and carried by its characteristic matrix (the exact path):
-    /// `step::THIN_BETA` in f64; larger in f32, whose Eqs. 3–4 lose more digits of 1 + r G across
-    /// a high contrast (a 2.3e-4-phase layer of n = 3950 gave R_s off by 3.7e-3).
+    /// `step::THIN_BETA` in both (f32's Eqs. 3–4 lose more digits of 1 + r G across a high
+    /// contrast: a 2.3e-4-phase layer of n = 3950 gave R_s off by 3.7e-3 when f64's threshold was
+    /// still 1e-4; f64's lost up to 7.8e-12 just above it, `step::THIN_BETA`).
     const THIN_BETA: Self;
     /// Whether q² is formed as (ñ − s)(ñ + s) (else as ε − s²).
     const PRODUCT_FORM_Q: bool;
@@ -192,7 +193,7 @@ impl Real for f32 {
     const PIO2_2: Self = -4.453584551811218e-6; // 12 significant bits
     const PIO2_3: Self = -8.705515752716053e-10;
     const PHASE_LIMIT: Self = 6000.0;
-    const THIN_BETA: Self = 1e-2;
+    const THIN_BETA: Self = crate::step::THIN_BETA as f32;
     const PRODUCT_FORM_Q: bool = false;
 
     real_methods!(f32, 127, 23);
