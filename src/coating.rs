@@ -132,7 +132,7 @@ struct FastTable {
 #[derive(Debug, Clone, Copy)]
 struct Bin {
     split: f64,
-    first: i32,
+    cell: [u32; 2],
 }
 
 /// A table interval: n(λ) = n + dn·t, k(λ) = k + dk·t with t = (λ − w)/width.
@@ -214,7 +214,7 @@ impl FastTable {
                         // is one less (λ ≥ lo ≥ the first node, so the count is never 0 there).
                         Bin {
                             split: split[b],
-                            first: count as i32 - 1,
+                            cell: [count.saturating_sub(1), count],
                         }
                     })
                     .collect();
@@ -253,13 +253,13 @@ impl FastTable {
     /// The interval of λ in [lo, hi].
     #[inline(always)]
     fn cell(&self, x: f64) -> Cell {
-        // `bin` is at most `last_bin`, the last bin when there are bins.
-        let i = match self.bins.get(self.bin(x)) {
-            Some(bin) => (bin.first + (x >= bin.split) as i32).max(0) as usize,
-            None => {
-                let w = self.table.columns().0;
-                w.partition_point(|&w| w <= x).max(1) - 1
-            }
+        let i = if self.bins.is_empty() {
+            let w = self.table.columns().0;
+            w.partition_point(|&w| w <= x).max(1) - 1
+        } else {
+            let bins = &self.bins[..=self.last_bin];
+            let bin = bins[self.bin(x).min(self.last_bin)];
+            bin.cell[(x >= bin.split) as usize] as usize
         };
         self.cells[i.min(self.cells.len() - 1)]
     }
@@ -1032,7 +1032,7 @@ fn dispatch<F: Real, const L: usize, const WITH_TAU: bool>(
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     {
         let isa = crate::kernel::Isa::detect();
-        if isa == crate::kernel::Isa::Avx512 && L * F::BYTES == LANES_WIDE {
+        if isa == crate::kernel::Isa::Avx512 && F::BYTES == 4 && L * F::BYTES == LANES_WIDE {
             // SAFETY: `Isa::detect` returned AVX-512, which includes AVX2 and FMA.
             #[allow(unsafe_code)]
             return unsafe { lanes_avx512::<F, L, WITH_TAU>(c, g) };
