@@ -9,7 +9,9 @@
 # campaign does not rebuild them between targets.)
 # Usage: fuzz/campaign.sh json_stack:800 table_load:800 ...
 cd "$(dirname "$0")"
-bin=target/x86_64-unknown-linux-gnu/release
+# FUZZ_BIN: another build's binaries (e.g. one built with CARGO_TARGET_DIR=target-next, so a
+# campaign on the current binaries can go on meanwhile).
+bin=${FUZZ_BIN:-target/x86_64-unknown-linux-gnu/release}
 # The commit the binaries were built from: after the build, git rev-parse --short HEAD > $bin/BUILD_COMMIT.
 build=$(cat $bin/BUILD_COMMIT 2>/dev/null || echo unknown)
 for pair in "$@"; do

@@ -51,8 +51,9 @@ const LANES: usize = 4;
 /// per pair than groups of 4 in f64 too) and of f32 hero sets larger than 4.
 const LANES_F32: usize = 8;
 
-/// Bytes of lanes per group of f32 pairs on a CPU with AVX-512: one 512-bit vector.
-const LANES_WIDE: usize = 64;
+/// Bytes of lanes per group of pairs on a CPU with AVX-512: two 512-bit vectors (16 f64 or
+/// 32 f32 lanes).
+const WIDE_BYTES: usize = 128;
 
 /// A stack prepared for per-hit evaluation over a wavelength range (see the module docs).
 ///
@@ -749,12 +750,15 @@ impl Coating {
             |i: usize| cos_theta[i].into(),
             |i: usize| wavelengths_nm[i].into(),
         );
-        // f32 pairs on AVX-512 in groups of one 512-bit vector (`dispatch` runs them on the
-        // AVX-512 copy): 1.35× the pairs per second of groups of 8 on the AVX2 copy. (In f64,
-        // groups of 8 on the AVX-512 copy measured no faster than on the AVX2 one.)
+        // On AVX-512, groups of two 512-bit vectors, which `dispatch` runs on the AVX-512 copy:
+        // measured 1.3× (f64) and 1.5× (f32) the pairs per second of groups of 8 on the AVX2
+        // copy. (Groups of one vector gained less: f64 none, f32 1.35×.)
         #[cfg(all(target_arch = "x86_64", feature = "std"))]
-        if F::BYTES == 4 && crate::kernel::Isa::detect() == crate::kernel::Isa::Avx512 {
-            return self.groups::<F, { LANES_WIDE / 4 }, WITH_TAU, O>(out, cos, w, 1.0, pick);
+        if crate::kernel::Isa::detect() == crate::kernel::Isa::Avx512 {
+            if F::BYTES == 8 {
+                return self.groups::<F, { WIDE_BYTES / 8 }, WITH_TAU, O>(out, cos, w, 1.0, pick);
+            }
+            return self.groups::<F, { WIDE_BYTES / 4 }, WITH_TAU, O>(out, cos, w, 1.0, pick);
         }
         self.groups::<F, L, WITH_TAU, O>(out, cos, w, 1.0, pick)
     }
@@ -1032,7 +1036,7 @@ fn dispatch<F: Real, const L: usize, const WITH_TAU: bool>(
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     {
         let isa = crate::kernel::Isa::detect();
-        if isa == crate::kernel::Isa::Avx512 && F::BYTES == 4 && L * F::BYTES == LANES_WIDE {
+        if isa == crate::kernel::Isa::Avx512 && L * F::BYTES == WIDE_BYTES {
             // SAFETY: `Isa::detect` returned AVX-512, which includes AVX2 and FMA.
             #[allow(unsafe_code)]
             return unsafe { lanes_avx512::<F, L, WITH_TAU>(c, g) };
@@ -1057,7 +1061,8 @@ fn lanes_avx2<F: Real, const L: usize, const WITH_TAU: bool>(
     lanes_generic::<F, L, true, WITH_TAU>(c, g)
 }
 
-/// The lanes compiled for AVX-512 (with AVX2 and FMA): groups that fill a 512-bit vector.
+/// The lanes compiled for AVX-512 (with AVX2 and FMA): the groups of pairs of two 512-bit
+/// vectors. (Hero sets, 4 lanes, ran slower on this copy than on the AVX2 one.)
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn lanes_avx512<F: Real, const L: usize, const WITH_TAU: bool>(

@@ -119,6 +119,34 @@ fn f32_hits_are_within_their_bound() {
     assert!(worst <= 3e-5, "{worst:e}");
 }
 
+/// f32 pairs within 3e-5 of f64 on the Table 1 stacks (R and T), in batches whose lengths leave
+/// partial groups (the group is 8 lanes, or 32 on an AVX-512 CPU), and R-only equal to the full R.
+#[test]
+fn f32_pairs_are_within_their_bound() {
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let mut worst = 0.0f64;
+    for named in paper::table1().unwrap() {
+        let coating = Coating::new(&named.stack).unwrap();
+        for n in [1, 7, 31, 33, 200] {
+            let cos: Vec<f32> = (0..n).map(|_| rng.gen_range(0.0..1.0f32)).collect();
+            let w: Vec<f32> = (0..n).map(|_| rng.gen_range(360.0..830.0f32)).collect();
+            let mut r = vec![0.0f32; n];
+            let mut full = vec![multifilm::Response32::default(); n];
+            coating.reflectance_pairs_f32(&cos, &w, &mut r);
+            coating.evaluate_pairs_f32(&cos, &w, &mut full);
+            for i in 0..n {
+                let want = direct(&named.stack, w[i] as f64, cos[i] as f64);
+                assert_eq!(r[i], full[i].r(), "R-only equals the full R");
+                worst = worst
+                    .max((r[i] as f64 - want.r()).abs())
+                    .max((full[i].t_into_substrate() as f64 - want.t_into_substrate()).abs());
+            }
+        }
+    }
+    println!("f32 pairs, Table 1 stacks: worst |ΔR|, |ΔT| = {worst:e}");
+    assert!(worst <= 3e-5, "{worst:e}");
+}
+
 /// A thickness scale equals rebuilding the stack with every layer thickness scaled (0 included:
 /// the layers are then absent).
 #[test]
