@@ -51,9 +51,8 @@ const LANES: usize = 4;
 /// per pair than groups of 4 in f64 too) and of f32 hero sets larger than 4.
 const LANES_F32: usize = 8;
 
-/// Bytes of lanes per group of pairs on a CPU with AVX-512: two 512-bit vectors (16 f64 or
-/// 32 f32 lanes).
-const WIDE_BYTES: usize = 128;
+/// Lanes per group of pairs on a CPU with AVX-512: four 512-bit vectors of f64, two of f32.
+const WIDE_LANES: usize = 32;
 
 /// A stack prepared for per-hit evaluation over a wavelength range (see the module docs).
 ///
@@ -750,15 +749,12 @@ impl Coating {
             |i: usize| cos_theta[i].into(),
             |i: usize| wavelengths_nm[i].into(),
         );
-        // On AVX-512, groups of two 512-bit vectors, which `dispatch` runs on the AVX-512 copy:
-        // measured 1.3× (f64) and 1.5× (f32) the pairs per second of groups of 8 on the AVX2
-        // copy. (Groups of one vector gained less: f64 none, f32 1.35×.)
+        // On AVX-512, groups of 32, which `dispatch` runs on the AVX-512 copy: measured 1.5×
+        // (f64) and 1.6× (f32) the pairs per second of groups of 8 on the AVX2 copy. (Groups of
+        // one 512-bit vector gained less, f64 none and f32 1.35×; of 16 f64, 1.3×.)
         #[cfg(all(target_arch = "x86_64", feature = "std"))]
         if crate::kernel::Isa::detect() == crate::kernel::Isa::Avx512 {
-            if F::BYTES == 8 {
-                return self.groups::<F, { WIDE_BYTES / 8 }, WITH_TAU, O>(out, cos, w, 1.0, pick);
-            }
-            return self.groups::<F, { WIDE_BYTES / 4 }, WITH_TAU, O>(out, cos, w, 1.0, pick);
+            return self.groups::<F, WIDE_LANES, WITH_TAU, O>(out, cos, w, 1.0, pick);
         }
         self.groups::<F, L, WITH_TAU, O>(out, cos, w, 1.0, pick)
     }
@@ -1036,7 +1032,7 @@ fn dispatch<F: Real, const L: usize, const WITH_TAU: bool>(
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     {
         let isa = crate::kernel::Isa::detect();
-        if isa == crate::kernel::Isa::Avx512 && L * F::BYTES == WIDE_BYTES {
+        if isa == crate::kernel::Isa::Avx512 && L == WIDE_LANES {
             // SAFETY: `Isa::detect` returned AVX-512, which includes AVX2 and FMA.
             #[allow(unsafe_code)]
             return unsafe { lanes_avx512::<F, L, WITH_TAU>(c, g) };
