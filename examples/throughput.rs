@@ -26,7 +26,9 @@
 //! rough Teapot σ₀ = 50 nm, τ = 300 nm in the fast mode, and `bsdf-he-torrance-exact-hero4` on
 //! 10⁵ of the hits): 10⁶ hits, each a random ωo (cos θ uniform in [0, 1), φ uniform), random sample
 //! numbers, a random ωi for `eval` and a hero set of 4 (λ₀ uniform in 360–830 nm, then +117.5 nm
-//! wrapped); `ns_per_hit` for `sample`, `eval` and `eval+sample`.
+//! wrapped); `ns_per_hit` for `sample`, `eval` and `eval+sample`. Per-hit lines give the median
+//! of 5 timed runs and, as `best_ns_per_hit` / `best_samples_per_s`, the fastest of them (on a
+//! shared virtual machine other tenants' load slows a run and inflates its CPU time alike).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -348,14 +350,18 @@ fn main() {
 const HITS: usize = 1_000_000;
 
 fn hit_line(name: &str, precision: &str, quantity: &str, field: &str, per: f64, t: Timing) {
-    let (value, cpu) = if field == "ns_per_hit" {
-        (1e9 * t.wall.0 / per, t.cpu.map(|c| 1e9 * c / per))
+    // The median run, and the fastest run (`best_`: the figure least disturbed by other
+    // tenants of a shared machine, whose load also inflates this thread's CPU time).
+    let (value, best, cpu) = if field == "ns_per_hit" {
+        let ns = |s: f64| 1e9 * s / per;
+        (ns(t.wall.0), ns(t.wall.1), t.cpu.map(ns))
     } else {
-        (per / t.wall.0, t.cpu.map(|c| per / c))
+        let rate = |s: f64| per / s;
+        (rate(t.wall.0), rate(t.wall.1), t.cpu.map(rate))
     };
     let cpu = cpu.map_or(String::new(), |c| format!(",\"cpu_{field}\":{c:.1}"));
     println!(
-        "{{\"workload\":\"{name}\",\"precision\":\"{precision}\",\"threads\":1,\"quantity\":\"{quantity}\",\"{field}\":{value:.1}{cpu}}}"
+        "{{\"workload\":\"{name}\",\"precision\":\"{precision}\",\"threads\":1,\"quantity\":\"{quantity}\",\"{field}\":{value:.1},\"best_{field}\":{best:.1}{cpu}}}"
     );
 }
 

@@ -44,8 +44,6 @@ pub(crate) trait Real:
     const MIN_POSITIVE: Self;
     /// The largest finite value.
     const MAX: Self;
-    /// The size in bytes.
-    const BYTES: usize;
     /// exp(x) is evaluated as exp(max(x, EXP_MIN)); chosen so that e^{2x} stays a normal number
     /// (denormals cost microcode assists) while being far below any visible effect.
     const EXP_MIN: Self;
@@ -156,7 +154,6 @@ impl Real for f64 {
     const ONE: Self = 1.0;
     const MIN_POSITIVE: Self = f64::MIN_POSITIVE;
     const MAX: Self = f64::MAX;
-    const BYTES: usize = 8;
     const EXP_MIN: Self = -300.0;
     const ROUND_MAGIC: Self = 6755399441055744.0; // 1.5 · 2^52
     const EXP_DEGREE: usize = 13; // remainder < 0.347^14/14! ≈ 4e-18
@@ -181,7 +178,6 @@ impl Real for f32 {
     const ONE: Self = 1.0;
     const MIN_POSITIVE: Self = f32::MIN_POSITIVE;
     const MAX: Self = f32::MAX;
-    const BYTES: usize = 4;
     const EXP_MIN: Self = -40.0;
     const ROUND_MAGIC: Self = 12582912.0; // 1.5 · 2^23
     const EXP_DEGREE: usize = 7; // remainder < 0.347^8/8! ≈ 5e-9
