@@ -52,6 +52,7 @@ const LANES: usize = 4;
 const LANES_F32: usize = 8;
 
 /// Lanes per group of pairs on a CPU with AVX-512: four 512-bit vectors of f64, two of f32.
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
 const WIDE_LANES: usize = 32;
 
 /// A stack prepared for per-hit evaluation over a wavelength range (see the module docs).
