@@ -3,8 +3,9 @@
 //! from arbitrary directions (NaN, ±∞, zero, subnormal, below the surface), hero wavelengths
 //! (NaN, ±∞, out of range), thickness scales and random numbers in [0, 1). Most executions use
 //! films built once (so the search spends its time on the directions); one in eight builds the
-//! film from an arbitrary stack over a narrow range (construction of the rough film costs tens
-//! of milliseconds over the default range).
+//! film from an arbitrary stack over a narrow range: smooth or GGX (1 in 16 of those with the
+//! multiple-scattering lobe), and a rough film in 1 of 96 (its construction costs ~50 ms in
+//! release even over a narrow range: the λ-independent seed tables).
 //!
 //! Checked (`multifilm_fuzz::bsdf`'s contract): f ≥ 0 and pdf ≥ 0, both finite, from `eval`,
 //! `pdf`, `sample` and `deltas`; a sampled direction of unit length, on ωo's side for a
@@ -127,7 +128,14 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
     };
     let lo = num(u, 300.0, 900.0)?;
     let hi = lo + num(u, 0.0, 4.0)?;
-    Ok(match u.int_in_range(0u8..=3)? {
+    // A rough film's construction costs ~50 ms in release (its seed tables; several times that in
+    // this build) against ~1 ms for the other films: it is drawn in 1 of 32 arbitrary films (the
+    // others stay cheap), so that the queries keep most of the executions.
+    let kind = match u.int_in_range(0u8..=2)? {
+        1 if !chance(u, 1, 32)? => 2,
+        k => k,
+    };
+    Ok(match kind {
         0 => {
             let options = SmoothOptions {
                 range_nm: (lo, hi),
@@ -146,7 +154,7 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
                 .ok()
                 .map(|f| Box::new(f) as Film)
         }
-        1 | 2 => {
+        1 => {
             let roughness = Roughness::new(num(u, 0.0, 100.0)?, num(u, 1.0, 1e4)?)
                 .and_then(|r| r.with_uniform_diffuse_albedo(num(u, 0.0, 1.0).unwrap_or(0.0)));
             let Ok(stack) = roughness.and_then(|r| stack.with_roughness(r)) else {
@@ -165,7 +173,8 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
             let Ok(coating) = Coating::with_range_nm(&stack, lo, hi) else {
                 return Ok(None);
             };
-            let multiple = chance(u, 1, 4)?;
+            // The multiple-scattering lobe's albedo tables cost ~8 ms in release: 1 in 16.
+            let multiple = chance(u, 1, 16)?;
             MicrofacetFilm::with_fresnel(FresnelSource::from_coating(coating), num(u, 1e-3, 1.0)?)
                 .ok()
                 .map(|f| Box::new(f.with_multiple_scattering(multiple)) as Film)
