@@ -685,3 +685,34 @@ fn thin_evanescent_layers_over_a_metal_keep_their_digits_near_grazing() {
         );
     }
 }
+
+/// `bsdf` (crash-526811f9, session 5's second campaign), f finite: GGX (α = 0.3) with ωo and ωi
+/// both at cos θ ≈ 1e-316 (subnormal z): f = D F / (2 (μi s(ωo) + μo s(ωi))) overflowed to +∞.
+/// Fixed: such a pair (the sum below 1e-290) has no lobe, f = 0 and pdf = 0, as at the horizon.
+#[test]
+fn ggx_with_both_directions_grazing_the_horizon_is_finite() {
+    use multifilm::bsdf::microfacet::MicrofacetFilm;
+    use multifilm::bsdf::{Bsdf, Hit};
+    let stack = Stack::with_ambient_index(
+        1.0,
+        vec![Layer::new(Material::constant(1.38, 0.0).unwrap(), 320.0)],
+        Material::constant(1.0, 6.9).unwrap(),
+    )
+    .unwrap();
+    let film = MicrofacetFilm::new(&stack, 0.3).unwrap();
+    let w = [459.52941176470586];
+    let hit = Hit::new(&w);
+    let wo = [0.24298017960392762, 0.9700312532695238, 4.14452303e-316];
+    let wi = [0.23793527177146548, 0.9712810131198071, 1.618954e-318];
+    let mut f = [0.0];
+    for (a, b) in [(wo, wi), (wi, wo)] {
+        film.eval(&hit, a, b, &mut f);
+        let pdf = film.pdf(&hit, a, b);
+        assert!(f[0].is_finite() && f[0] >= 0.0, "f = {f:?}");
+        assert!(pdf.is_finite() && pdf >= 0.0, "pdf = {pdf}");
+    }
+    // Slightly above the horizon the lobe is still there, and finite.
+    let (wo, wi) = ([0.6, 0.8, 1e-150], [0.6, 0.8, 1e-150]);
+    film.eval(&hit, wo, wi, &mut f);
+    assert!(f[0].is_finite() && f[0] > 0.0, "f = {f:?}");
+}

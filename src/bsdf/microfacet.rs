@@ -79,6 +79,11 @@ pub const MIN_ALPHA: f64 = 1e-3;
 /// The largest GGX α accepted.
 pub const MAX_ALPHA: f64 = 1.0;
 
+/// Below this μi s(ωo) + μo s(ωi) (both directions within ~1e-290 of the horizon) f would
+/// overflow: such a pair has no lobe (f = 0, pdf = 0; found by the `bsdf` fuzz target at
+/// cos θ = 4e-316 and 2e-318). f = D F/(2 (μi s(ωo) + μo s(ωi))) then stays below ~1e296.
+const MIN_SMITH_SUM: f64 = 1e-290;
+
 /// Nodes of the compensation's albedo table E(μ), uniform in μ = cos θ over [0, 1].
 const ALBEDO_NODES: usize = 65;
 /// Midpoint rule per axis of the visible-normal square for one E(μ) (see [`white_albedo`]).
@@ -464,7 +469,8 @@ impl Ggx {
     }
 
     /// f of the specular lobe without F, its cos θ for F, and the pdf, for unit ωo, ωi above the
-    /// horizon; `None` where the half vector is degenerate. G₂/(4 μo μi) =
+    /// horizon; `None` where the half vector is degenerate or both directions graze the horizon
+    /// ([`MIN_SMITH_SUM`]). G₂/(4 μo μi) =
     /// 1/(2 (μi s(ωo) + μo s(ωi))) (the height-correlated Smith term, symmetric in its
     /// arguments, so f is reciprocal to the bit).
     #[inline]
@@ -478,7 +484,13 @@ impl Ggx {
         let m = [h[0] * inv, h[1] * inv, h[2] * inv];
         let d = self.d(m);
         let (so, si) = (self.s(wo), self.s(wi));
-        let v = 0.5 / (wi[2] * so + wo[2] * si);
+        let x = wi[2] * so + wo[2] * si;
+        // Both directions within ~1e-290 of the horizon: 1/x overflows (f → ∞ there while
+        // f cos θi → 0, a set of measure zero): no lobe, as at the horizon itself.
+        if !(x > MIN_SMITH_SUM) {
+            return None;
+        }
+        let v = 0.5 / x;
         // ωo·m = ωi·m = |ωo + ωi|/2 for unit vectors.
         let cos_m = (0.5 * len).min(1.0);
         let pdf = 0.5 * d / (wo[2] + so);
