@@ -4,8 +4,9 @@
 //! (NaN, ±∞, out of range), thickness scales and random numbers in [0, 1). Most executions use
 //! films built once (so the search spends its time on the directions); one in eight builds the
 //! film from an arbitrary stack over a narrow range: smooth or GGX (1 in 16 of those with the
-//! multiple-scattering lobe), and a rough film in 1 of 96 (its construction costs ~50 ms in
-//! release even over a narrow range: the λ-independent seed tables).
+//! multiple-scattering lobe), and a rough film in 1 of 96, of σ₀ ≤ 5 nm and τ ≤ 30 nm (its seed
+//! tables grow with kσ₀ and kτ: ~50 ms in release at σ₀ = 50, τ = 300 nm even over a narrow
+//! range).
 //!
 //! Checked (`multifilm_fuzz::bsdf`'s contract): f ≥ 0 and pdf ≥ 0, both finite, from `eval`,
 //! `pdf`, `sample` and `deltas`; a sampled direction of unit length, on ωo's side for a
@@ -155,7 +156,11 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
                 .map(|f| Box::new(f) as Film)
         }
         1 => {
-            let roughness = Roughness::new(num(u, 0.0, 100.0)?, num(u, 1.0, 1e4)?)
+            // Small σ₀ and τ keep the seed's series table (its nodes grow with kσ₀ and kτ) to a few
+            // milliseconds of this build: the corpus filled with ~0.1–1 s constructions at σ₀ up
+            // to 100 nm and τ up to 10⁴ nm (55 exec/s). Large values are the `rough` target's
+            // (RoughSample) and the fixed rough films' (σ₀ = 50, τ = 300 nm).
+            let roughness = Roughness::new(num(u, 0.0, 5.0)?, num(u, 1.0, 30.0)?)
                 .and_then(|r| r.with_uniform_diffuse_albedo(num(u, 0.0, 1.0).unwrap_or(0.0)));
             let Ok(stack) = roughness.and_then(|r| stack.with_roughness(r)) else {
                 return Ok(None);
