@@ -160,7 +160,10 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
             // milliseconds of this build: the corpus filled with ~0.1–1 s constructions at σ₀ up
             // to 100 nm and τ up to 10⁴ nm (55 exec/s). Large values are the `rough` target's
             // (RoughSample) and the fixed rough films' (σ₀ = 50, τ = 300 nm).
-            let roughness = Roughness::new(num(u, 0.0, 5.0)?, num(u, 1.0, 30.0)?)
+            // (`num` also draws up to 1000× its range and any bit pattern: capped above, while the
+            // negative and non-finite values that `Roughness::new` refuses stay.)
+            let capped = |x: f64, hi: f64| if x > hi { hi } else { x };
+            let roughness = Roughness::new(capped(num(u, 0.0, 5.0)?, 5.0), capped(num(u, 1.0, 30.0)?, 30.0))
                 .and_then(|r| r.with_uniform_diffuse_albedo(num(u, 0.0, 1.0).unwrap_or(0.0)));
             let Ok(stack) = roughness.and_then(|r| stack.with_roughness(r)) else {
                 return Ok(None);
