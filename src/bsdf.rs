@@ -162,10 +162,16 @@ pub trait Bsdf {
     fn range_nm(&self) -> (f64, f64);
 }
 
-/// `w` normalised, or `None` if it is zero, non-finite or too small or large to normalise.
+/// `w` normalised, or `None` if it is zero, non-finite or too small or large to normalise. A
+/// vector already of unit length to rounding (|w|² within 4ε of 1) is returned as it is, so that
+/// `unit` is idempotent: `eval` and `pdf` at a sampled direction see exactly its bits (a
+/// renormalised copy differed by an ulp, which moved a GGX f of 2.5e-34 to 0; `bsdf` fuzz target).
 #[inline]
 pub fn unit(w: Vec3) -> Option<Vec3> {
     let n2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+    if (n2 - 1.0).abs() <= 4.0 * f64::EPSILON {
+        return Some(w);
+    }
     if !(n2.is_finite() && n2 > 1e-200) {
         return None;
     }

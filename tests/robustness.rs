@@ -716,3 +716,59 @@ fn ggx_with_both_directions_grazing_the_horizon_is_finite() {
     film.eval(&hit, wo, wi, &mut f);
     assert!(f[0].is_finite() && f[0] > 0.0, "f = {f:?}");
 }
+
+/// `bsdf` (crash-dd16aa75, session 5's last run), a sample's f equals `eval` at its direction:
+/// GGX at ωo = +z, u = (1 − 5e-8, 1 − 1e-16, 1.5e-5), on a film whose R rounds to ~1e-34: the
+/// sample gave f = 0, `eval` at the sampled ωi 2.5e-34, because `eval` renormalised the (unit)
+/// direction and moved it by an ulp. Fixed: `bsdf::unit` returns a vector of unit length to
+/// rounding as it is (idempotent), so `eval` and `pdf` see the sample's own bits.
+#[test]
+fn a_sampled_direction_evaluates_at_its_own_bits() {
+    use multifilm::bsdf::microfacet::MicrofacetFilm;
+    use multifilm::bsdf::{Bsdf, Hit, unit};
+    // unit is idempotent, bit for bit.
+    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    for _ in 0..10_000 {
+        let w = [next(), next(), next() * 1e-3];
+        if let Some(u) = unit(w) {
+            assert_eq!(unit(u), Some(u), "{w:?}");
+        }
+    }
+    // An index-matched film (R ≈ 0 to rounding) under GGX of small α: f from `sample` and from
+    // `eval` at the sampled direction are the same bits.
+    let glass = Material::constant(1.5, 0.0).unwrap();
+    let stack =
+        Stack::with_ambient_index(1.5, vec![Layer::new(glass.clone(), 100.0)], glass).unwrap();
+    let w = [500.0, 620.0];
+    let hit = Hit::new(&w);
+    for alpha in [1e-3, 0.01, 0.3] {
+        let film = MicrofacetFilm::new(&stack, alpha).unwrap();
+        for u in [
+            [
+                0.9999999452847987,
+                0.9999999999999999,
+                1.5258556235409006e-5,
+            ],
+            [0.5, 0.25, 0.75],
+            [0.1, 0.9, 0.999],
+        ] {
+            let mut f = [0.0; 2];
+            let mut g = [0.0; 2];
+            if let Some(s) = film.sample(&hit, [0.0, 0.0, 1.0], u, &mut f) {
+                film.eval(&hit, [0.0, 0.0, 1.0], s.wi, &mut g);
+                assert_eq!(f, g, "α {alpha}, u {u:?}: {s:?}");
+                assert_eq!(
+                    film.pdf(&hit, [0.0, 0.0, 1.0], s.wi),
+                    s.pdf,
+                    "α {alpha}, u {u:?}"
+                );
+            }
+        }
+    }
+}

@@ -4,9 +4,9 @@
 //! (NaN, ±∞, out of range), thickness scales and random numbers in [0, 1). Most executions use
 //! films built once (so the search spends its time on the directions); one in eight builds the
 //! film from an arbitrary stack over a narrow range: smooth or GGX (1 in 16 of those with the
-//! multiple-scattering lobe), and a rough film in 1 of 96, of σ₀ ≤ 5 nm and τ ≤ 30 nm (its seed
-//! tables grow with kσ₀ and kτ: ~50 ms in release at σ₀ = 50, τ = 300 nm even over a narrow
-//! range).
+//! multiple-scattering lobe), and a rough film in 1 of 96, of σ₀ ≤ 1e-5 nm and τ ≤ 30 nm (its
+//! seed tables grow with kσ₀ and kτ: ~50 ms in release at σ₀ = 50, τ = 300 nm even over a narrow
+//! range; the fixed films cover that roughness).
 //!
 //! Checked (`multifilm_fuzz::bsdf`'s contract): f ≥ 0 and pdf ≥ 0, both finite, from `eval`,
 //! `pdf`, `sample` and `deltas`; a sampled direction of unit length, on ωo's side for a
@@ -156,14 +156,15 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
                 .map(|f| Box::new(f) as Film)
         }
         1 => {
-            // Small σ₀ and τ keep the seed's series table (its nodes grow with kσ₀ and kτ) to a few
-            // milliseconds of this build: the corpus filled with ~0.1–1 s constructions at σ₀ up
-            // to 100 nm and τ up to 10⁴ nm (55 exec/s). Large values are the `rough` target's
-            // (RoughSample) and the fixed rough films' (σ₀ = 50, τ = 300 nm).
-            // (`num` also draws up to 1000× its range and any bit pattern: capped above, while the
-            // negative and non-finite values that `Roughness::new` refuses stay.)
+            // σ₀ ≤ 1e-5 nm and τ ≤ 30 nm keep the seed's series table to a few nodes: its ln g axis
+            // runs from e⁻²⁵ to (2kσ₀)² in steps of 0.06 (362 nodes at σ₀ = 5 nm) and its √A axis
+            // to kτ, each node a Poisson series; at σ₀ ≤ 5 nm builds still took ~30 ms here and the
+            // target ran at 17–55 exec/s. Rough films at real roughness are the fixed films'
+            // (σ₀ = 50, τ = 300 nm, both modes); arbitrary roughness is the `rough` target's
+            // (RoughSample). `num` also draws up to 1000× its range and any bit pattern: capped
+            // above, while the negative and non-finite values `Roughness::new` refuses stay.
             let capped = |x: f64, hi: f64| if x > hi { hi } else { x };
-            let roughness = Roughness::new(capped(num(u, 0.0, 5.0)?, 5.0), capped(num(u, 1.0, 30.0)?, 30.0))
+            let roughness = Roughness::new(capped(num(u, 0.0, 1e-5)?, 1e-5), capped(num(u, 1.0, 30.0)?, 30.0))
                 .and_then(|r| r.with_uniform_diffuse_albedo(num(u, 0.0, 1.0).unwrap_or(0.0)));
             let Ok(stack) = roughness.and_then(|r| stack.with_roughness(r)) else {
                 return Ok(None);
