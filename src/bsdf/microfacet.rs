@@ -487,7 +487,7 @@ impl Ggx {
         let x = wi[2] * so + wo[2] * si;
         // Both directions within ~1e-290 of the horizon: 1/x overflows (f → ∞ there while
         // f cos θi → 0, a set of measure zero): no lobe, as at the horizon itself.
-        if !(x > MIN_SMITH_SUM) {
+        if x.is_nan() || x <= MIN_SMITH_SUM {
             return None;
         }
         let v = 0.5 / x;
