@@ -127,9 +127,8 @@ struct FastTable {
     cells: Vec<Cell>,
 }
 
-/// A uniform bin: λ < `split` (the one node inside the bin, or +∞) is in interval `first`,
-/// else in `first + 1` (`first` = −1 only in a bin whose split is the first node, which every
-/// λ of the range reaches).
+/// A uniform bin: λ < `split` (the one node inside the bin, or +∞) is in interval `cell[0]`,
+/// else in `cell[1]`.
 #[derive(Debug, Clone, Copy)]
 struct Bin {
     split: f64,
@@ -1058,8 +1057,8 @@ fn lanes_avx2<F: Real, const L: usize, const WITH_TAU: bool>(
     lanes_generic::<F, L, true, WITH_TAU>(c, g)
 }
 
-/// The lanes compiled for AVX-512 (with AVX2 and FMA): the groups of pairs of two 512-bit
-/// vectors. (Hero sets, 4 lanes, ran slower on this copy than on the AVX2 one.)
+/// The lanes compiled for AVX-512 (with AVX2 and FMA): the groups of [`WIDE_LANES`] pairs.
+/// (Hero sets, 4 lanes, ran slower on this copy than on the AVX2 one.)
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn lanes_avx512<F: Real, const L: usize, const WITH_TAU: bool>(

@@ -492,7 +492,8 @@ pub(crate) const SINGULAR_MAX_IM_BETA: f64 = 20.0;
 /// (f64 and f32 lanes alike, [`Real::THIN_BETA`]). The loss of Eqs. 3–4 grows as |β| falls:
 /// five lossless layers of n = 0.0528 over a metal (0.0635 + 5.51i) at cos θ₀ = 1e-3, 780 nm, an
 /// evanescent p resonance, gave R_p off the 50-digit reference by 7.8e-12 at |β| = 1.01e-4 and
-/// 4e-14 at 2.4e-4 (threshold 1e-4 then), and ≤ 1e-15 through the matrix at every |β| below 1e-2.
+/// 4e-14 at 2.4e-4 (threshold 1e-4 then), and within the inputs' spread (≤ 6e-15) through the
+/// matrix at every |β| below 1e-2.
 pub(crate) const THIN_BETA: f64 = 1e-2;
 
 /// Whether a layer with |q|² = `q_mag2`, |ε| = `eps_abs`, phase thickness k₀d = `k0d` and Im β =

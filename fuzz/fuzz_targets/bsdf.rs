@@ -164,8 +164,11 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
             // (RoughSample). `num` also draws up to 1000× its range and any bit pattern: capped
             // above, while the negative and non-finite values `Roughness::new` refuses stay.
             let capped = |x: f64, hi: f64| if x > hi { hi } else { x };
-            let roughness = Roughness::new(capped(num(u, 0.0, 1e-5)?, 1e-5), capped(num(u, 1.0, 30.0)?, 30.0))
-                .and_then(|r| r.with_uniform_diffuse_albedo(num(u, 0.0, 1.0).unwrap_or(0.0)));
+            let roughness = Roughness::new(
+                capped(num(u, 0.0, 1e-5)?, 1e-5),
+                capped(num(u, 1.0, 30.0)?, 30.0),
+            )
+            .and_then(|r| r.with_uniform_diffuse_albedo(num(u, 0.0, 1.0).unwrap_or(0.0)));
             let Ok(stack) = roughness.and_then(|r| stack.with_roughness(r)) else {
                 return Ok(None);
             };
