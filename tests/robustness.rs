@@ -212,7 +212,6 @@ fn matched_substrate_near_grazing_is_finite() {
 /// 1e-10 of the exact limit near a singular layer). Where: src/rough.rs moves the Snell
 /// invariant to |q_j| = 1e-5·n_j there (the layer's q is 2.1e-8 at grazing).
 #[test]
-#[ignore = "known bug, open in issue 16: docs/robustness.md lists it"]
 fn rough_kr_at_zero_roughness_is_smooth_near_a_singular_layer() {
     use multifilm::Roughness;
     use multifilm::rough::RoughSample;
