@@ -4,7 +4,7 @@
 //! (NaN, ±∞, out of range), thickness scales and random numbers in [0, 1). Most executions use
 //! films built once (so the search spends its time on the directions); one in eight builds the
 //! film from an arbitrary stack over a narrow range: smooth or GGX (1 in 16 of those with the
-//! multiple-scattering lobe), and a rough film in 1 of 96, of σ₀ ≤ 1e-5 nm and τ ≤ 30 nm (its
+//! multiple-scattering lobe), and a rough film in 1 of 96, of σ₀ ≤ 1e-5 nm and τ ≤ 30 nm and ≤ λ/(2π n) (its
 //! seed tables grow with kσ₀ and kτ: ~50 ms in release at σ₀ = 50, τ = 300 nm even over a narrow
 //! range; the fixed films cover that roughness).
 //!
@@ -113,8 +113,11 @@ fn index(u: &mut Unstructured<'_>) -> Result<(f64, f64)> {
 /// (a clear `Error`, the documented outcome for such inputs).
 fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
     let mut layers = Vec::new();
+    // The largest index of the stack (bounds the rough seed's wavenumber k = 2π n_N/λ).
+    let mut n_max: f64 = 1.6;
     for _ in 0..u.int_in_range(0usize..=3)? {
         let (n, k) = index(u)?;
+        n_max = n_max.max(n);
         let Ok(m) = Material::constant(n, k) else {
             return Ok(None);
         };
@@ -124,7 +127,9 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
     let Ok(sub) = Material::constant(n, k) else {
         return Ok(None);
     };
-    let Ok(stack) = Stack::with_ambient_index(num(u, 1.0, 1.6)?, layers, sub) else {
+    let ambient = num(u, 1.0, 1.6)?;
+    n_max = n_max.max(ambient);
+    let Ok(stack) = Stack::with_ambient_index(ambient, layers, sub) else {
         return Ok(None);
     };
     let lo = num(u, 300.0, 900.0)?;
@@ -163,10 +168,15 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
             // (σ₀ = 50, τ = 300 nm, both modes); arbitrary roughness is the `rough` target's
             // (RoughSample). `num` also draws up to 1000× its range and any bit pattern: capped
             // above, while the negative and non-finite values `Roughness::new` refuses stay.
+            // τ is also capped at λ/(2π n_max), so that kτ ≤ 1: the √A axis grows as kτ/0.03 (to 2,048
+            // nodes), and the corpus had filled with films of a high-index layer (n ~ 10³ from
+            // `num`'s wide draws: 10⁵ series nodes, ~1 s a build here).
             let capped = |x: f64, hi: f64| if x > hi { hi } else { x };
+            let tau_max = (lo / (core::f64::consts::TAU * n_max)).clamp(1e-3, 30.0);
+            let tau_max = if tau_max.is_nan() { 30.0 } else { tau_max };
             let roughness = Roughness::new(
                 capped(num(u, 0.0, 1e-5)?, 1e-5),
-                capped(num(u, 1.0, 30.0)?, 30.0),
+                capped(num(u, 1.0, 30.0)?, tau_max),
             )
             .and_then(|r| r.with_uniform_diffuse_albedo(num(u, 0.0, 1.0).unwrap_or(0.0)));
             let Ok(stack) = roughness.and_then(|r| stack.with_roughness(r)) else {
