@@ -149,7 +149,18 @@ fn fast_mode_is_within_its_bound() {
         ("teapot σ0=25", teapot(25.0)),
         ("teapot σ0=50", teapot(50.0)),
         ("bare Al σ0=25", bare_aluminium(25.0)),
+        // kτ ≈ 500: the series table reaches its node limit (its ln g axis ends at e^−17.4 and
+        // the series above is summed per evaluation).
+        (
+            "teapot σ0=25, τ=20 µm",
+            multifilm::paper::teapot()
+                .unwrap()
+                .with_roughness(Roughness::new(25.0, 2e4).unwrap())
+                .unwrap(),
+        ),
     ] {
+        let seed = HeTorranceFilm::new(&stack, Mode::Fast).unwrap();
+        assert!(seed.fast_seed().series_nodes() <= multifilm::rough::fast::MAX_SERIES_NODES);
         let (worst, worst_kr) = fast_errors(&stack, 21, 300);
         println!(
             "{name}: f by min cos ≥ 0.2 / 0.05 / 0: {:?}, k_r {worst_kr:.1e}",

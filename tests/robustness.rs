@@ -771,3 +771,42 @@ fn a_sampled_direction_evaluates_at_its_own_bits() {
         }
     }
 }
+
+/// A rough film at the edges of what `Material` and `Roughness` accept (n = 10⁶ above the
+/// substrate, σ₀ = τ = 10⁹ nm, λ down to 1e-3 nm) builds with a bounded series table and
+/// evaluates finite. Before: g = (2kσ₀)² above 2⁶² stopped the series' integer peak search
+/// early and its strided sum ran without end (a build of minutes: the first case timed out on
+/// the old code); at λ = 1e-3 nm the √A node count kτ/0.03 overflows usize (it wrapped to an
+/// empty table whose last node was index −1; now capped before the conversion).
+#[test]
+fn a_rough_film_of_extreme_roughness_builds_bounded_and_evaluates_finite() {
+    use multifilm::Roughness;
+    use multifilm::bsdf::he_torrance::{HeTorranceFilm, Mode};
+    use multifilm::bsdf::{Bsdf, Hit};
+    use multifilm::rough::fast::MAX_SERIES_NODES;
+    let stack = |sigma0: f64, tau: f64| {
+        Stack::with_ambient_index(
+            1.0,
+            vec![Layer::new(Material::constant(1e6, 0.0).unwrap(), 300.0)],
+            Material::constant(1.0, 6.9).unwrap(),
+        )
+        .unwrap()
+        .with_roughness(Roughness::new(sigma0, tau).unwrap())
+        .unwrap()
+    };
+    for (sigma0, tau, lo, hi) in [(1e9, 1.0, 300.0, 300.5), (0.0, 1e9, 1e-3, 1e-3)] {
+        let film = HeTorranceFilm::with_range_nm(&stack(sigma0, tau), Mode::Exact, lo, hi).unwrap();
+        assert!(film.fast_seed().series_nodes() <= MAX_SERIES_NODES);
+        let w = [lo, hi];
+        let hit = Hit::new(&w);
+        let mut f = [0.0; 2];
+        for (wo, wi) in [
+            ([0.0, 0.0, 1.0], [0.0, 0.0, 1.0]),
+            ([0.6, 0.0, 0.8], [-0.6, 0.0, 0.8]),
+            ([0.6, 0.0, 0.8], [0.0, 0.99, 0.141]),
+        ] {
+            film.eval(&hit, wo, wi, &mut f);
+            assert!(f.iter().all(|x| x.is_finite() && *x >= 0.0), "{f:?}");
+        }
+    }
+}

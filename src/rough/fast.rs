@@ -59,6 +59,13 @@ const LN_G_STEP: f64 = 0.06;
 const SQRT_A_STEP: f64 = 0.03;
 /// The most nodes of the series table along √A.
 const SQRT_A_MAX_NODES: usize = 2048;
+/// The most nodes of the series table (4 MB of f32): (ln g_max + 25)·kτ ≤ 1,887, so that every
+/// film whose √A axis keeps its nominal step (kτ ≤ 61) and whose g = (2kσ₀)² stays below e^5.8
+/// (σ₀ ≲ 350 nm at n = 1.4, 360 nm) is tabulated whole. A film past it has the series above the
+/// table's end summed per evaluation (exact, slower). The build then costs a few seconds at most
+/// (7 s measured at n = 10⁶, σ₀ = τ = 10⁹ nm; a few µs per node at large g), where it grew without
+/// bound before the limit.
+pub const MAX_SERIES_NODES: usize = 1 << 20;
 /// Nodes of the Fresnel table over cos θ_b.
 const FRESNEL_COS_NODES: usize = 129;
 /// The factor table's cos θ₀ axis: two uniform blocks, a fine one toward grazing (where the
@@ -479,14 +486,25 @@ impl FastSeed {
             LN_G_MIN + 4.0 * LN_G_STEP
         };
         let ln_g_max = ln_g_max.max(LN_G_MIN + 4.0 * LN_G_STEP);
+        let sqrt_a_max = (k_max * tau * 1.000_001).max(4.0 * SQRT_A_STEP);
+        // (Counts are capped as f64: kτ/step can exceed usize, e.g. at λ = 1e-3 nm, n = 10⁶.)
+        let sqrt_a_nodes = (sqrt_a_max / SQRT_A_STEP)
+            .ceil()
+            .min((SQRT_A_MAX_NODES - 1) as f64) as usize
+            + 1;
+        let sqrt_a = Axis::new(0.0, sqrt_a_max, sqrt_a_nodes);
+        // At most MAX_SERIES_NODES nodes: the ln g axis keeps its step and ends early (the
+        // series above its end is summed per evaluation, as beyond every other edge).
+        let ln_g_nodes = ((ln_g_max - LN_G_MIN) / LN_G_STEP)
+            .ceil()
+            .min((MAX_SERIES_NODES / sqrt_a_nodes).max(5) as f64 - 1.0)
+            as usize
+            + 1;
         let ln_g = Axis::new(
             LN_G_MIN,
-            ln_g_max,
-            ((ln_g_max - LN_G_MIN) / LN_G_STEP).ceil() as usize + 1,
+            LN_G_MIN + (ln_g_nodes - 1) as f64 * LN_G_STEP,
+            ln_g_nodes,
         );
-        let sqrt_a_max = (k_max * tau * 1.000_001).max(4.0 * SQRT_A_STEP);
-        let sqrt_a_nodes = ((sqrt_a_max / SQRT_A_STEP).ceil() as usize + 1).min(SQRT_A_MAX_NODES);
-        let sqrt_a = Axis::new(0.0, sqrt_a_max, sqrt_a_nodes);
         let mut series = Vec::with_capacity(ln_g.n * sqrt_a.n);
         for i in 0..ln_g.n {
             let g = ln_g.node(i).exp();
@@ -519,6 +537,11 @@ impl FastSeed {
             fresnel_cos,
             fresnel,
         }
+    }
+
+    /// Nodes of the series table over (ln g, √A): at most [`MAX_SERIES_NODES`].
+    pub fn series_nodes(&self) -> usize {
+        self.series.len()
     }
 
     /// ρ_ud = a/π.

@@ -522,6 +522,14 @@ const STRIDE_FROM_WIDTH: f64 = 48.0;
 /// smooth, analytic bell, for which this trapezoidal sum equals the full sum to far below rounding
 /// (checked against the full sum in the tests up to g = 10⁴).
 ///
+/// Above g = 10⁸, where the Poisson weights are a bell of relative width g^−½ ≤ 1e-4, the sum
+/// is its asymptotic form E[f(M)] ≈ f(g) + g f″(g)/2 for M ~ Poisson(g) and f(m) = e^{−A/m}/m:
+/// e^{−u}/g · (1 + (u² − 4u + 2)/(2g)) with u = A/g, wherever its next terms (~u⁴/(8g²)
+/// relative) are below 1e-16, and at every A above g = 2⁵⁰ (where the integer peak search nears
+/// its range). It is the more accurate of the two there: the summed terms' logs lose digits as
+/// m grows (ln D 2e-10 off at g = 10¹⁵, against the exact expansion 1/g + 1/g² + 2/g³ of A = 0),
+/// and the tests check that both agree at g = 10⁸–10⁹.
+///
 /// # Edge cases
 /// 0 for g ≤ 0 or non-finite g or A; 0 when the peak term is below 1e-340 (it underflows).
 pub fn directional_diffuse_series(g: f64, a: f64) -> f64 {
@@ -548,6 +556,15 @@ fn series_parts(g: f64, a: f64, min_ln_peak: f64) -> Option<(f64, f64, f64)> {
     if !valid {
         return None;
     }
+    if g > ASYMPTOTIC_MIN_G && (g > ASYMPTOTIC_G || a <= ASYMPTOTIC_U * g * g.sqrt()) {
+        let ln_d = series_asymptotic_ln(g, a);
+        return Some((ln_d, if ln_d < min_ln_peak { 0.0 } else { 1.0 }, 1.0));
+    }
+    Some(summed_parts(g, a, min_ln_peak))
+}
+
+/// [`series_parts`] by the sum around the peak (valid g and A).
+fn summed_parts(g: f64, a: f64, min_ln_peak: f64) -> (f64, f64, f64) {
     let peak = series_peak(g.ln(), a);
     let ln_term = |m: u64| {
         let mf = m as f64;
@@ -555,7 +572,7 @@ fn series_parts(g: f64, a: f64, min_ln_peak: f64) -> Option<(f64, f64, f64)> {
     };
     let ln_peak = ln_term(peak);
     if ln_peak < min_ln_peak {
-        return Some((ln_peak, 0.0, 1.0));
+        return (ln_peak, 0.0, 1.0);
     }
     let p = peak as f64;
     // −(ln t)'' ≈ 1/(p + ½) − 1/p² + 2A/p³ (the first two from ln m! and ln m).
@@ -568,9 +585,27 @@ fn series_parts(g: f64, a: f64, min_ln_peak: f64) -> Option<(f64, f64, f64)> {
     };
     if width >= STRIDE_FROM_WIDTH {
         let h = (width / 6.0).floor() as u64;
-        return Some((ln_peak, strided_sum(peak, h, ln_peak, ln_term), h as f64));
+        return (ln_peak, strided_sum(peak, h, ln_peak, ln_term), h as f64);
     }
-    Some((ln_peak, ratio_sum(g, a, p), 1.0))
+    (ln_peak, ratio_sum(g, a, p), 1.0)
+}
+
+/// From this g on the series is its asymptotic form where u = A/g ≤ [`ASYMPTOTIC_U`]·√g (see
+/// [`directional_diffuse_series`]).
+const ASYMPTOTIC_MIN_G: f64 = 1e8;
+/// u/√g below which the asymptotic form's next terms, ~u⁴/(8g²) relative, are below 1e-16:
+/// (8e-16)^¼.
+const ASYMPTOTIC_U: f64 = 1.68e-4;
+/// From this g on the series is its asymptotic form at every A (the peak index nears the range of
+/// exact integer arithmetic; where u exceeds the bound above, e^{−u} is below 10^−2400).
+const ASYMPTOTIC_G: f64 = 1_125_899_906_842_624.0; // 2⁵⁰
+
+/// ln Σ_{m≥1} gᵐe^{−g}/(m!·m)·e^{−A/m} for large g: −u − ln g + ln(1 + (u² − 4u + 2)/(2g)), u = A/g.
+fn series_asymptotic_ln(g: f64, a: f64) -> f64 {
+    let u = a / g;
+    // For u ≳ √g the correction is not small, but then e^{−u} is far below any float.
+    let correction = ((u * u - 4.0 * u + 2.0) / (2.0 * g)).min(1.0);
+    -u - g.ln() + correction.ln_1p()
 }
 
 /// The index m ≥ 1 of the series' largest term: the first m where ln(t_{m+1}/t_m) =
@@ -680,6 +715,51 @@ mod tests {
             .collect();
         v.extend([0.0, 1e-300, 1e-12, 1e-6, 1e-3, 0.02, 0.999_999]);
         v
+    }
+
+    /// The asymptotic form of the series agrees with the sum where both are accurate (g = 10⁸–10⁹,
+    /// u within the bound), with the exact expansion 1/g + 1/g² + 2/g³ at A = 0, and stays finite
+    /// beyond the integer peak search (before it, g > 2⁶² stopped the search at m = 2⁶² and the
+    /// strided sum then ran without end: a rough film of n = 10⁶, σ₀ = 10⁹ nm built for minutes).
+    #[test]
+    fn the_series_asymptotic_form_matches_the_sum_and_the_exact_expansion() {
+        for &g in &[1.0000001e8, 3e8, 1e9] {
+            for &u in &[0.0, 1e-3, 0.5, 1.0, 1.6] {
+                let a = u * g;
+                assert!(a <= ASYMPTOTIC_U * g * g.sqrt());
+                let (ln_peak, sum, stride) = summed_parts(g, a, f64::NEG_INFINITY);
+                let summed = ln_peak + (sum * stride).ln();
+                let asym = ln_directional_diffuse_series(g, a);
+                assert_eq!(asym, series_asymptotic_ln(g, a));
+                assert!(
+                    (summed - asym).abs() <= 1e-12,
+                    "g = {g:e}, u = {u}: summed {summed} vs asymptotic {asym}"
+                );
+            }
+        }
+        for &g in &[1.0000001e8, 1e12, ASYMPTOTIC_G, 1e19, 1.7e27, 1e38] {
+            let exact = (1.0 / g) * (1.0 + 1.0 / g + 2.0 / (g * g));
+            let d = directional_diffuse_series(g, 0.0);
+            // exp of ln D (|ln D| up to 88): a few ulp of ln D, relative.
+            assert!(
+                (d - exact).abs() <= 2e-14 * exact,
+                "g = {g:e}: {d} vs {exact}"
+            );
+            // (At g = 10⁸ and u ≫ √g the peak moves above g: the sum holds, not this lead term.)
+            let us: &[f64] = if g >= 1e12 {
+                &[1.0, 100.0, 1e6]
+            } else {
+                &[1.0, 100.0]
+            };
+            for &u in us {
+                let ln_d = ln_directional_diffuse_series(g, u * g);
+                let lead = -u - g.ln();
+                assert!(
+                    (ln_d - lead).abs() <= 1e-3 * lead.abs(),
+                    "g = {g:e}: {ln_d}"
+                );
+            }
+        }
     }
 
     #[test]
