@@ -142,6 +142,23 @@ fn run(data: &[u8]) -> Result<()> {
     let (g, a) = (num(&mut u, 0.0, 1e4)?, num(&mut u, 0.0, 1e6)?);
     let d = he_torrance::directional_diffuse_series(g, a);
     rough_value(d, f64::MAX, &format_args!("D series ({g:e}, {a:e})"));
+    // Bounds from 1/m ≤ 2/(m + 1) and E[1/(M + 1)] = (1 − e^{−g})/g for M ~ Poisson(g): D ≤ 2/g;
+    // at A = 0 also D ≥ (1 − e^{−g})/g − e^{−g} (the m = 0 term of E[1/(M + 1)] is e^{−g}).
+    if g > 0.0 && g.is_finite() && a >= 0.0 && a.is_finite() {
+        let upper = 2.0 / g;
+        assert!(
+            d <= upper * (1.0 + 1e-12),
+            "D series ({g:e}, {a:e}) = {d:e} > 2/g"
+        );
+        if a == 0.0 && g >= 1e-3 {
+            // (From g = 1e-3: below, the difference of two numbers near 1 is all rounding.)
+            let lower = -(-g).exp_m1() / g - (-g).exp();
+            assert!(
+                d >= lower * (1.0 - 1e-12),
+                "D series ({g:e}, 0) = {d:e} below {lower:e}"
+            );
+        }
+    }
     Ok(())
 }
 
