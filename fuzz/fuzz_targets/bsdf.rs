@@ -4,9 +4,9 @@
 //! (NaN, ±∞, out of range), thickness scales and random numbers in [0, 1). Most executions use
 //! films built once (so the search spends its time on the directions); one in eight builds the
 //! film from an arbitrary stack over a narrow range: smooth or GGX (1 in 16 of those with the
-//! multiple-scattering lobe), and a rough film in 1 of 96, of σ₀ ≤ 1e-5 nm and τ ≤ 30 nm and ≤ λ/(2π n) (its
-//! seed tables grow with kσ₀ and kτ: ~50 ms in release at σ₀ = 50, τ = 300 nm even over a narrow
-//! range; the fixed films cover that roughness).
+//! multiple-scattering lobe), and a rough film in 1 of 96, of σ₀ ≤ 1e-5 nm and τ ≤ 30 nm and
+//! ≤ λ/(2π n) (its seed tables grow with kσ₀ and kτ: ~50 ms in release at σ₀ = 50, τ = 300 nm
+//! even over a narrow range; the fixed films cover that roughness).
 //!
 //! Checked (`multifilm_fuzz::bsdf`'s contract): f ≥ 0 and pdf ≥ 0, both finite, from `eval`,
 //! `pdf`, `sample` and `deltas`; a sampled direction of unit length, on ωo's side for a
@@ -168,9 +168,9 @@ fn arbitrary_film(u: &mut Unstructured<'_>) -> Result<Option<Film>> {
             // (σ₀ = 50, τ = 300 nm, both modes); arbitrary roughness is the `rough` target's
             // (RoughSample). `num` also draws up to 1000× its range and any bit pattern: capped
             // above, while the negative and non-finite values `Roughness::new` refuses stay.
-            // τ is also capped at λ/(2π n_max), so that kτ ≤ 1: the √A axis grows as kτ/0.03 (to 2,048
-            // nodes), and the corpus had filled with films of a high-index layer (n ~ 10³ from
-            // `num`'s wide draws: 10⁵ series nodes, ~1 s a build here).
+            // τ is also capped at λ/(2π n_max), so that kτ ≤ 1: the √A axis grows as kτ/0.03 (to
+            // 2,048 nodes), and the corpus had filled with films of a high-index layer (n ~ 10³
+            // from `num`'s wide draws: 10⁵ series nodes, ~1 s a build here).
             let capped = |x: f64, hi: f64| if x > hi { hi } else { x };
             let tau_max = (lo / (core::f64::consts::TAU * n_max)).clamp(1e-3, 30.0);
             let tau_max = if tau_max.is_nan() { 30.0 } else { tau_max };

@@ -16,8 +16,10 @@
 //! - the substrate's Fresnel reflectance at θ_b on a grid over (cos θ_b, λ);
 //! - n₀ and n_N at the wavelength nodes (linear in λ; exact for constant indices).
 //!
-//! Outside its grids (g below e^−30, A beyond the largest √A a direction pair reaches at the
-//! shortest wavelength, b beyond e^40 within ~1e-15° of grazing) the seed is evaluated exactly.
+//! Outside its grids (g below e^−25 or above the series table's end, which
+//! [`MAX_SERIES_NODES`] can bring below the largest g of the range; A beyond the largest √A a
+//! direction pair reaches at the shortest wavelength; b beyond e^40 within ~1e-15° of grazing)
+//! the seed is evaluated exactly.
 //! The error of both against the exact model is measured in `tests/bsdf_he_torrance.rs` and
 //! stated in `docs/bsdf.md` ("Rough film").
 //!
@@ -51,7 +53,7 @@ const A_NODES: usize = 2049;
 const LN_B_RANGE: (f64, f64) = (-20.0, 40.0);
 /// Nodes of the z₀ table.
 const LN_B_NODES: usize = 2401;
-/// Below ln g = −30 the series is evaluated exactly.
+/// Below ln g = −25 (and above the table's end) the series is evaluated exactly.
 const LN_G_MIN: f64 = -25.0;
 /// Node spacing of the series table in ln g.
 const LN_G_STEP: f64 = 0.06;

@@ -600,7 +600,8 @@ const ASYMPTOTIC_U: f64 = 1.68e-4;
 /// exact integer arithmetic; where u exceeds the bound above, e^{−u} is below 10^−2400).
 const ASYMPTOTIC_G: f64 = 1_125_899_906_842_624.0; // 2⁵⁰
 
-/// ln Σ_{m≥1} gᵐe^{−g}/(m!·m)·e^{−A/m} for large g: −u − ln g + ln(1 + (u² − 4u + 2)/(2g)), u = A/g.
+/// ln Σ_{m≥1} gᵐe^{−g}/(m!·m)·e^{−A/m} for large g: −u − ln g + ln(1 + (u² − 4u + 2)/(2g)),
+/// u = A/g.
 fn series_asymptotic_ln(g: f64, a: f64) -> f64 {
     let u = a / g;
     // For u ≳ √g the correction is not small, but then e^{−u} is far below any float.
