@@ -34,7 +34,7 @@ use num_complex::Complex64;
 use crate::error::{Error, Result};
 use crate::material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 use crate::recurrence::{Response, Response32, run_exact};
-use crate::step::{self, Cx, Exact, Fast, Incidence, IncidenceLanes, Medium, Ratio, Real, Soa};
+use crate::step::{self, Cx, Exact, Fast, Incidence, IncidenceLanes, Medium, Ratio, Scalar, Soa};
 use crate::{Polarized, Stack};
 
 /// The default prepared range, 360–830 nm (the CIE observers' range, and what hero-wavelength
@@ -856,7 +856,7 @@ fn ambient_check_points(ambient: &Index, (lo, hi): (f64, f64)) -> Vec<f64> {
 }
 
 /// The precisions of the per-hit lanes.
-trait Lanes: Real {
+trait Lanes: Scalar {
     type Out: Copy;
     /// Runs the group and hands the first `count` lanes' results to `emit`.
     fn run<const L: usize, const WITH_TAU: bool>(
@@ -941,7 +941,7 @@ struct MediaLanes<F, const L: usize> {
     k0d: [F; L],
 }
 
-impl<F: Real, const L: usize> MediaLanes<F, L> {
+impl<F: Scalar, const L: usize> MediaLanes<F, L> {
     #[inline(always)]
     fn of<const FMA: bool>(m: &PreparedMedium, w: &[f64; L], k0: &[f64; L]) -> Self {
         let (re, im) = m.index.lanes(w);
@@ -991,7 +991,7 @@ struct RatioLanes<F, const L: usize> {
     t: Soa<F, L>,
 }
 
-impl<F: Real, const L: usize> RatioLanes<F, L> {
+impl<F: Scalar, const L: usize> RatioLanes<F, L> {
     #[inline(always)]
     fn get(&self, l: usize) -> Ratio<F> {
         Ratio {
@@ -1025,7 +1025,7 @@ struct LaneResults<F, const L: usize> {
 
 /// Runs the lanes on the best instruction set of this CPU.
 #[inline]
-fn dispatch<F: Real, const L: usize, const WITH_TAU: bool>(
+fn dispatch<F: Scalar, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<F, L> {
@@ -1050,7 +1050,7 @@ fn dispatch<F: Real, const L: usize, const WITH_TAU: bool>(
 /// The lanes compiled for AVX2 + FMA.
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx2,fma")]
-fn lanes_avx2<F: Real, const L: usize, const WITH_TAU: bool>(
+fn lanes_avx2<F: Scalar, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<F, L> {
@@ -1061,7 +1061,7 @@ fn lanes_avx2<F: Real, const L: usize, const WITH_TAU: bool>(
 /// (Hero sets, 4 lanes, ran slower on this copy than on the AVX2 one.)
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn lanes_avx512<F: Real, const L: usize, const WITH_TAU: bool>(
+fn lanes_avx512<F: Scalar, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<F, L> {
@@ -1074,7 +1074,7 @@ fn lanes_avx512<F: Real, const L: usize, const WITH_TAU: bool>(
 /// chain, the chain itself is multiply-adds, and the one division is in the energies (Eqs. 5–6).
 /// Lanes the fast arithmetic cannot do exactly are flagged.
 #[inline(always)]
-fn lanes_generic<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool>(
+fn lanes_generic<F: Scalar, const L: usize, const FMA: bool, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<F, L> {
@@ -1175,7 +1175,7 @@ fn lanes_generic<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool>
 /// below the layer (`SEED`: the substrate's) and the phase through it. Returns q.
 #[inline(always)]
 fn layer<
-    F: Real,
+    F: Scalar,
     const L: usize,
     const FMA: bool,
     const WITH_TAU: bool,
@@ -1212,7 +1212,7 @@ fn layer<
 /// The boundary between a medium of q `q_hi`, ε `eps_hi` above and one of `q_lo`, `eps_lo`
 /// below, for every lane and both polarizations ([`step::cross_ratio`]).
 #[inline(always)]
-fn boundary<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const SEED: bool>(
+fn boundary<F: Scalar, const L: usize, const FMA: bool, const WITH_TAU: bool, const SEED: bool>(
     q_hi: &Soa<F, L>,
     eps_hi: &Soa<F, L>,
     q_lo: &Soa<F, L>,
@@ -1234,7 +1234,7 @@ fn boundary<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, cons
 /// The phase through a layer of normal wave number `q` (`LOSSY = false`: Im q = 0 in every lane,
 /// the phase is a rotation).
 #[inline(always)]
-fn phase<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const LOSSY: bool>(
+fn phase<F: Scalar, const L: usize, const FMA: bool, const WITH_TAU: bool, const LOSSY: bool>(
     q: &Soa<F, L>,
     k0d: &[F; L],
     st: &mut Polarized<RatioLanes<F, L>>,
@@ -1251,7 +1251,7 @@ fn phase<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const L
 
 /// [`step::rescale`] of every lane and both polarizations.
 #[inline(always)]
-fn rescale_lanes<F: Real, const L: usize, const WITH_TAU: bool>(
+fn rescale_lanes<F: Scalar, const L: usize, const WITH_TAU: bool>(
     st: &mut Polarized<RatioLanes<F, L>>,
 ) {
     for l in 0..L {

@@ -332,7 +332,7 @@ impl Sink<f32> for Polarized<f32> {
 }
 
 /// A precision the kernel runs in: selects the copy for an instruction set.
-pub(crate) trait Precision: step::Real {
+pub(crate) trait Precision: step::Scalar {
     fn plans(grid: &GridPlan) -> &[WavePlan<Self>];
     fn plan_one(sample: &SampledStack, model: Model) -> WavePlan<Self>;
     fn run<O: Sink<Self>>(

@@ -43,7 +43,7 @@ use core::marker::PhantomData;
 
 use num_complex::Complex64;
 
-pub(crate) use lane::{Cx, Real};
+pub(crate) use lane::{Cx, Real, Scalar};
 use lane::{exp_nonpositive, mad, select, sin_cos};
 
 use crate::Polarized;
@@ -193,8 +193,8 @@ impl<F: Real, const FMA: bool> Arith for Fast<F, FMA> {
 /// cos θ₀ clamped to [0, 1], NaN counting as 0 (grazing), so that no input can produce a NaN.
 #[inline(always)]
 pub(crate) fn clamp_cos<F: Real>(c: F) -> F {
-    let c = select(c >= F::ZERO, c, F::ZERO);
-    select(c > F::ONE, F::ONE, c)
+    let c = select(c.is_ge(F::ZERO), c, F::ZERO);
+    select(c.is_gt(F::ONE), F::ONE, c)
 }
 
 // Lane arrays: what a loop over a fixed number of lanes reads and writes (structure of arrays,
@@ -303,7 +303,7 @@ impl<F: Real> Incidence<F> {
     /// The incidence of Snell invariant s and q₀ (s² + q₀² = n₀²).
     #[inline(always)]
     pub(crate) fn from_invariants(n0: F, s: F, q0: F) -> Self {
-        let beyond_45 = q0 < s;
+        let beyond_45 = q0.is_lt(s);
         Self {
             q0,
             s,
@@ -452,7 +452,7 @@ pub(crate) fn wave_number<A: Arith>(
         };
         let mag = x.abs();
         let t = mag.sqrt();
-        let pos = x >= A::F::ZERO;
+        let pos = x.is_ge(A::F::ZERO);
         (
             Cx::new(select(pos, t, A::F::ZERO), select(pos, A::F::ZERO, t)),
             mag,
@@ -479,8 +479,8 @@ pub(crate) fn wave_number<A: Arith>(
 /// q₀² a normal number, so that a medium of the ambient's index gets q = q₀ from [`wave_number`]
 /// beyond 45° (and to rounding below).
 #[inline(always)]
-pub(crate) fn fast_lane_is_exact<F: Real>(inc: &Incidence<F>) -> bool {
-    inc.q0 * inc.q0 >= F::MIN_POSITIVE
+pub(crate) fn fast_lane_is_exact<F: Real>(inc: &Incidence<F>) -> F::Mask {
+    (inc.q0 * inc.q0).is_ge(F::MIN_POSITIVE)
 }
 
 /// |q|² < 0.01 |ñ|²: a layer this close to its critical point counts as singular.
@@ -505,10 +505,10 @@ pub(crate) const THIN_BETA: f64 = 1e-2;
 /// 5e-13 and s ≠ p at normal incidence) or near grazing (R_p off by 2.8e-13 from a 5e-6-phase layer
 /// over n = 3934 at cos θ₀ = 2.6e-6, and R + T = 2 under a 1e-200 nm layer at cos θ₀ = 1e-300).
 #[inline(always)]
-pub(crate) fn is_singular<F: Real>(q_mag2: F, eps_abs: F, k0d: F, beta_im: F) -> bool {
+pub(crate) fn is_singular<F: Real>(q_mag2: F, eps_abs: F, k0d: F, beta_im: F) -> F::Mask {
     let singular =
-        (q_mag2 < F::of(SINGULAR_Q2) * eps_abs) & (beta_im < F::of(SINGULAR_MAX_IM_BETA));
-    singular | (q_mag2 * (k0d * k0d) < F::THIN_BETA * F::THIN_BETA)
+        q_mag2.is_lt(F::of(SINGULAR_Q2) * eps_abs) & beta_im.is_lt(F::of(SINGULAR_MAX_IM_BETA));
+    singular | (q_mag2 * (k0d * k0d)).is_lt(F::THIN_BETA * F::THIN_BETA)
 }
 
 /// Crosses the boundary at the top of medium `lo` (normal wave number `q_lo`) up into a medium of
@@ -564,12 +564,11 @@ pub(crate) fn cross<A: Arith, const WITH_TAU: bool>(
         t
     };
     if A::GUARD {
-        if dd_s == A::F::ZERO {
-            (gamma.s, tau.s) = (g.s, t.s);
-        }
-        if dd_p == A::F::ZERO {
-            (gamma.p, tau.p) = (g.p, t.p);
-        }
+        let pick =
+            |m, a: Cx<A::F>, b: Cx<A::F>| Cx::new(select(m, a.re, b.re), select(m, a.im, b.im));
+        let (absent_s, absent_p) = (dd_s.is_eq(A::F::ZERO), dd_p.is_eq(A::F::ZERO));
+        (gamma.s, tau.s) = (pick(absent_s, g.s, gamma.s), pick(absent_s, t.s, tau.s));
+        (gamma.p, tau.p) = (pick(absent_p, g.p, gamma.p), pick(absent_p, t.p, tau.p));
     }
     (gamma, tau)
 }
@@ -648,8 +647,8 @@ pub(crate) fn energies<A: Arith, const WITH_TAU: bool>(
 ) -> (Polarized<A::F>, Polarized<A::F>) {
     let zero = A::F::ZERO;
     let clamp01 = |x: A::F| {
-        let x = select(x > zero, x, zero);
-        select(x > A::F::ONE, A::F::ONE, x)
+        let x = select(x.is_gt(zero), x, zero);
+        select(x.is_gt(A::F::ONE), A::F::ONE, x)
     };
     let r = Polarized {
         s: clamp01(A::norm_sqr(gamma.s)),
@@ -658,7 +657,7 @@ pub(crate) fn energies<A: Arith, const WITH_TAU: bool>(
     if !WITH_TAU {
         return (r, Polarized::both(zero));
     }
-    let pos = q0 > zero;
+    let pos = q0.is_gt(zero);
     let inv_q0 = select(pos, A::F::ONE / select(pos, q0, A::F::ONE), zero);
     let (fs, fp) = if A::GUARD && sub.ambient_index {
         // q_B = q₀ identically: both flux factors are 1, also in the limit q₀ → 0.
@@ -805,16 +804,16 @@ pub(crate) fn energies_ratio<A: Arith, const WITH_TAU: bool>(
     q_sub: Cx<A::F>,
     sub: &Medium<A::F>,
     q0: A::F,
-) -> (Polarized<A::F>, Polarized<A::F>, bool) {
+) -> (Polarized<A::F>, Polarized<A::F>, <A::F as Real>::Mask) {
     let zero = A::F::ZERO;
     let clamp01 = |x: A::F| {
-        let x = select(x > zero, x, zero);
-        select(x > A::F::ONE, A::F::ONE, x)
+        let x = select(x.is_gt(zero), x, zero);
+        select(x.is_gt(A::F::ONE), A::F::ONE, x)
     };
     let (dd_s, dd_p) = (A::norm_sqr(r.s.d), A::norm_sqr(r.p.d));
     let prod = dd_s * dd_p;
     // Two comparisons (NaN fails both), which vectorise where `is_finite`'s bit test did not.
-    let ok = (prod >= A::F::MIN_POSITIVE) & (prod <= A::F::MAX);
+    let ok = prod.is_ge(A::F::MIN_POSITIVE) & prod.is_le(A::F::MAX);
     let inv = A::F::ONE / prod;
     let (inv_s, inv_p) = (dd_p * inv, dd_s * inv);
     let rr = Polarized {
@@ -824,7 +823,7 @@ pub(crate) fn energies_ratio<A: Arith, const WITH_TAU: bool>(
     if !WITH_TAU {
         return (rr, Polarized::both(zero), ok);
     }
-    let pos = q0 > zero;
+    let pos = q0.is_gt(zero);
     let inv_q0 = select(pos, A::F::ONE / select(pos, q0, A::F::ONE), zero);
     let fs = lane::max(q_sub.re, zero) * inv_q0;
     let fp = lane::max(A::mul_conj(q_sub, sub.eps).re, zero) * sub.flux_p * inv_q0;

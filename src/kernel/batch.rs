@@ -10,7 +10,7 @@
 use crate::Polarized;
 use crate::prelude::*;
 use crate::recurrence::SampledStack;
-use crate::step::{self, Cx, Fast, Incidence, IncidenceLanes, Medium, Real, Soa, at};
+use crate::step::{self, Cx, Fast, Incidence, IncidenceLanes, Medium, Scalar, Soa, at};
 
 /// The results of one chunk of lanes.
 pub(crate) struct Lanes<F, const L: usize> {
@@ -25,7 +25,7 @@ pub(crate) struct Lanes<F, const L: usize> {
 /// R (and T when `WITH_TAU`) for L angles at one wavelength. `media` is top-down, its last entry
 /// acts as the substrate. `n0` is the ambient index.
 #[inline(always)]
-pub(crate) fn chunk<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool>(
+pub(crate) fn chunk<F: Scalar, const L: usize, const FMA: bool, const WITH_TAU: bool>(
     media: &[Medium<F>],
     n0: F,
     cos_theta: &[F; L],
@@ -97,7 +97,7 @@ struct State<F, const L: usize> {
 /// there (Im q = 0 everywhere, the common case of a dielectric below its critical angle), the
 /// phase factor is a pure rotation and the exp is skipped (a branch per chunk, not per lane).
 #[inline(always)]
-fn layer<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const REAL: bool>(
+fn layer<F: Scalar, const L: usize, const FMA: bool, const WITH_TAU: bool, const REAL: bool>(
     me: &Medium<F>,
     below: &Medium<F>,
     inc: &IncidenceLanes<F, L>,
@@ -122,7 +122,13 @@ fn layer<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const R
 
 /// The boundary below the layer and the phase through it, given q of every lane.
 #[inline(always)]
-fn layer_tail<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, const LOSSY: bool>(
+fn layer_tail<
+    F: Scalar,
+    const L: usize,
+    const FMA: bool,
+    const WITH_TAU: bool,
+    const LOSSY: bool,
+>(
     q: &Soa<F, L>,
     me: &Medium<F>,
     below: &Medium<F>,
@@ -150,7 +156,7 @@ fn layer_tail<F: Real, const L: usize, const FMA: bool, const WITH_TAU: bool, co
 }
 
 /// Where results go: one output element per sample, built from lanes or from the scalar path.
-pub(crate) trait Sink<F: Real>: Copy + Send + Sync {
+pub(crate) trait Sink<F: Scalar>: Copy + Send + Sync {
     /// Whether τ and T are needed.
     const WANT_T: bool;
     /// An element from kernel lanes.
@@ -173,7 +179,7 @@ pub(crate) struct WavePlan<F> {
 /// Evaluates one wavelength row in chunks of L lanes (the tail padded with cos θ = 1), then
 /// writes lanes or, for masked lanes, the scalar result.
 #[inline(always)]
-pub(crate) fn row<F: Real, O: Sink<F>, const L: usize, const FMA: bool>(
+pub(crate) fn row<F: Scalar, O: Sink<F>, const L: usize, const FMA: bool>(
     r: &WavePlan<F>,
     sample: &SampledStack,
     cos_theta: &[F],

@@ -9,7 +9,7 @@
 
 #[cfg(not(feature = "std"))]
 use crate::float::FloatFuncs;
-use core::ops::{Add, Div, Mul, Neg, Sub};
+use core::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Neg, Not, Sub};
 
 /// 1/k! for k = 0..20, computed at compile time (each entry within a few ulp of 1/k!).
 const INV_FACT: [f64; 20] = {
@@ -22,10 +22,11 @@ const INV_FACT: [f64; 20] = {
     t
 };
 
-/// A floating-point lane type with the constants of the branch-free exp and sincos.
+/// A floating-point lane type with the constants of the branch-free exp and sincos: one number
+/// (f64, f32: the mask of a comparison is a `bool`) or a SIMD vector of them (`super::wide`:
+/// the mask is a vector, and every function over `Real` handles all its lanes at once).
 pub(crate) trait Real:
     Copy
-    + PartialOrd
     + Add<Output = Self>
     + Sub<Output = Self>
     + Mul<Output = Self>
@@ -36,6 +37,12 @@ pub(crate) trait Real:
     + core::fmt::Debug
     + 'static
 {
+    /// The result of a comparison, per lane.
+    type Mask: Copy
+        + BitAnd<Output = Self::Mask>
+        + BitOr<Output = Self::Mask>
+        + BitXor<Output = Self::Mask>
+        + Not<Output = Self::Mask>;
     /// 0.
     const ZERO: Self;
     /// 1.
@@ -88,10 +95,26 @@ pub(crate) trait Real:
     fn fused(self, b: Self, c: Self) -> Self;
     /// 2^n for t = n + ROUND_MAGIC (n in the exponent range).
     fn pow2_of_rounded(t: Self) -> Self;
-    /// The two low bits of the integer n held in t = n + ROUND_MAGIC (n mod 4).
-    fn quadrant_of_rounded(t: Self) -> u32;
+    /// Bits 0 and 1 of the integer n held in t = n + ROUND_MAGIC (n mod 4), as masks.
+    fn quadrant_of_rounded(t: Self) -> (Self::Mask, Self::Mask);
     /// Whether the value is finite.
-    fn finite(self) -> bool;
+    fn finite(self) -> Self::Mask;
+    /// self < o (false where either is NaN).
+    fn is_lt(self, o: Self) -> Self::Mask;
+    /// self ≤ o.
+    fn is_le(self, o: Self) -> Self::Mask;
+    /// self > o.
+    fn is_gt(self, o: Self) -> Self::Mask;
+    /// self ≥ o.
+    fn is_ge(self, o: Self) -> Self::Mask;
+    /// self = o.
+    fn is_eq(self, o: Self) -> Self::Mask;
+    /// a where `m`, else b.
+    fn pick(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// self where self > b, else b (b where self is NaN).
+    fn max_of(self, b: Self) -> Self {
+        Self::pick(self.is_gt(b), self, b)
+    }
     /// 2^−e for a non-negative value in [2^e, 2^(e+1)), built in the exponent bits (so scaling by
     /// it is exact). Zero and subnormals give 2^bias; infinities and NaN a meaningless factor
     /// (callers flag such lanes by their non-finite results).
@@ -134,12 +157,37 @@ macro_rules! real_methods {
             <$t>::from_bits(n.wrapping_add($bias) << $shift)
         }
         #[inline(always)]
-        fn quadrant_of_rounded(t: Self) -> u32 {
-            (t.to_bits() & 3) as u32
+        fn quadrant_of_rounded(t: Self) -> (bool, bool) {
+            let bits = t.to_bits();
+            (bits & 1 != 0, bits & 2 != 0)
         }
         #[inline(always)]
         fn finite(self) -> bool {
             self.is_finite()
+        }
+        #[inline(always)]
+        fn is_lt(self, o: Self) -> bool {
+            self < o
+        }
+        #[inline(always)]
+        fn is_le(self, o: Self) -> bool {
+            self <= o
+        }
+        #[inline(always)]
+        fn is_gt(self, o: Self) -> bool {
+            self > o
+        }
+        #[inline(always)]
+        fn is_ge(self, o: Self) -> bool {
+            self >= o
+        }
+        #[inline(always)]
+        fn is_eq(self, o: Self) -> bool {
+            self == o
+        }
+        #[inline(always)]
+        fn pick(m: bool, a: Self, b: Self) -> Self {
+            if m { a } else { b }
         }
         #[inline(always)]
         fn recip_pow2(self) -> Self {
@@ -150,6 +198,7 @@ macro_rules! real_methods {
 }
 
 impl Real for f64 {
+    type Mask = bool;
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const MIN_POSITIVE: Self = f64::MIN_POSITIVE;
@@ -174,6 +223,7 @@ impl Real for f64 {
 // The split constants are exact f32 values, written with the digits that show it.
 #[allow(clippy::excessive_precision)]
 impl Real for f32 {
+    type Mask = bool;
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const MIN_POSITIVE: Self = f32::MIN_POSITIVE;
@@ -201,16 +251,22 @@ pub(crate) fn mad<F: Real, const FMA: bool>(a: F, b: F, c: F) -> F {
     if FMA { a.fused(b, c) } else { a * b + c }
 }
 
-/// Branch-free select (compiles to a blend inside a vectorised lane loop).
+/// A scalar lane (f64 or f32): comparisons give a `bool`, and the lane loops of the kernel and
+/// the coating index it per lane.
+pub(crate) trait Scalar: Real<Mask = bool> + PartialOrd {}
+impl Scalar for f64 {}
+impl Scalar for f32 {}
+
+/// Branch-free select (a blend in a vector lane, or inside a vectorised scalar lane loop).
 #[inline(always)]
-pub(crate) fn select<F: Real>(m: bool, a: F, b: F) -> F {
-    if m { a } else { b }
+pub(crate) fn select<F: Real>(m: F::Mask, a: F, b: F) -> F {
+    F::pick(m, a, b)
 }
 
 /// max(a, b) for non-NaN b.
 #[inline(always)]
 pub(crate) fn max<F: Real>(a: F, b: F) -> F {
-    if a > b { a } else { b }
+    a.max_of(b)
 }
 
 /// A complex number of one lane.
@@ -321,10 +377,10 @@ pub(crate) fn sqrt_branch<F: Real, const FMA: bool>(x: F, y: F) -> (Cx<F>, F) {
     let m = mad::<F, FMA>(x, x, y * y).sqrt();
     let t = (half * (m + x.abs())).sqrt();
     let b = half * y.abs() / max(t, F::MIN_POSITIVE);
-    let x_pos = x >= F::ZERO;
+    let x_pos = x.is_ge(F::ZERO);
     let re_mag = select(x_pos, t, b);
     let im = select(x_pos, b, t);
-    let re = select(y < F::ZERO, -re_mag, re_mag);
+    let re = select(y.is_lt(F::ZERO), -re_mag, re_mag);
     (Cx::new(re, im), m)
 }
 
@@ -415,10 +471,12 @@ pub(crate) fn sin_cos<F: Real, const FMA: bool>(x: F) -> (F, F) {
         pc = mad::<F, FMA>(pc, r2, coef(i, 0));
     }
     let cos_r = pc;
-    let quadrant = F::quadrant_of_rounded(t);
-    let swap = quadrant & 1 != 0;
-    let sin_neg = quadrant & 2 != 0;
-    let cos_neg = (quadrant + 1) & 2 != 0;
+    // n mod 4 = 2·b1 + b0: sin and cos swap for odd n; sin is negated for n mod 4 ∈ {2, 3},
+    // cos for n mod 4 ∈ {1, 2}.
+    let (b0, b1) = F::quadrant_of_rounded(t);
+    let swap = b0;
+    let sin_neg = b1;
+    let cos_neg = b0 ^ b1;
     let s = select(swap, cos_r, sin_r);
     let c = select(swap, sin_r, cos_r);
     (select(sin_neg, -s, s), select(cos_neg, -c, c))
