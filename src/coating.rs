@@ -34,7 +34,9 @@ use num_complex::Complex64;
 use crate::error::{Error, Result};
 use crate::material::{Dispersion, Formula, Material, NkTable, OutOfRange};
 use crate::recurrence::{Response, Response32, run_exact};
-use crate::step::{self, Cx, Exact, Fast, Incidence, IncidenceLanes, Medium, Ratio, Scalar, Soa};
+use crate::step::{
+    self, Cx, Exact, Fast, Incidence, IncidenceLanes, Medium, Ratio, Real, Scalar, Soa,
+};
 use crate::{Polarized, Stack};
 
 /// The default prepared range, 360–830 nm (the CIE observers' range, and what hero-wavelength
@@ -520,7 +522,7 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn reflectance_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [f64]) {
-        self.pairs::<f64, LANES_F32, false, f64, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f64, LANES_F32, 2, false, f64, _>(cos_theta, wavelengths_nm, out, |r| r.r())
     }
 
     /// The full [`Response`] for a batch of (cos θᵢ, λᵢ) pairs.
@@ -528,7 +530,7 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn evaluate_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [Response]) {
-        self.pairs::<f64, LANES_F32, true, f64, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f64, LANES_F32, 2, true, f64, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
     /// [`Coating::reflectance_pairs`] in f32 arithmetic.
@@ -541,7 +543,7 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [f32],
     ) {
-        self.pairs::<f32, LANES_F32, false, f32, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f32, LANES_F32, 1, false, f32, _>(cos_theta, wavelengths_nm, out, |r| r.r())
     }
 
     /// [`Coating::evaluate_pairs`] in f32 arithmetic.
@@ -554,7 +556,7 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [Response32],
     ) {
-        self.pairs::<f32, LANES_F32, true, f32, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f32, LANES_F32, 1, true, f32, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
     /// [`Coating::reflectance_pairs`] on all of rayon's threads (blocks of pairs per task);
@@ -675,11 +677,12 @@ impl Coating {
         if w < hi { w } else { hi }
     }
 
-    /// Runs `out.len()` lanes in groups of `L` in precision `F`: lane `i` is at `cos_of(i)` and
-    /// `w_of(i)` after the per-hit policy, with the thickness scale `scale` (policy applied; a
-    /// group's tail repeats its last lane), and `pick` takes what the caller wants.
+    /// Runs `out.len()` lanes in groups of `L` in precision `F` (`K` whole vectors of it per
+    /// group where that makes `L`: [`Lanes::run`]): lane `i` is at `cos_of(i)` and `w_of(i)`
+    /// after the per-hit policy, with the thickness scale `scale` (policy applied; a group's
+    /// tail repeats its last lane), and `pick` takes what the caller wants.
     #[inline(always)]
-    fn groups<F: Lanes, const L: usize, const WITH_TAU: bool, O>(
+    fn groups<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool, O>(
         &self,
         out: &mut [O],
         cos_of: impl Fn(usize) -> f64,
@@ -699,7 +702,7 @@ impl Coating {
                 group.cos[l] = step::clamp_cos(cos_of(i));
                 group.w[l] = self.clamp_wavelength(w_of(i));
             }
-            F::run::<L, WITH_TAU>(self, &group, o.len(), |l, r| o[l] = pick(r));
+            F::run::<L, K, WITH_TAU>(self, &group, o.len(), |l, r| o[l] = pick(r));
         }
     }
 
@@ -713,7 +716,7 @@ impl Coating {
     ) {
         let (cos, w) = (|_| cos_theta, |i: usize| wavelengths_nm[i]);
         let scale = clamp_scale(thickness_scale);
-        self.groups::<F, LANES, WITH_TAU, O>(out, cos, w, scale, pick)
+        self.groups::<F, LANES, 1, WITH_TAU, O>(out, cos, w, scale, pick)
     }
 
     fn hero_f32<const WITH_TAU: bool, O>(
@@ -726,21 +729,25 @@ impl Coating {
     ) {
         let (cos, w) = (|_| cos_theta as f64, |i: usize| wavelengths_nm[i] as f64);
         let scale = clamp_scale(thickness_scale);
-        // Hero sets of up to 4 in one group of 4 (half a vector), larger ones in groups of 8.
+        // Hero sets of up to 4 in one group of 4 lanes (half a vector, compiler-vectorised:
+        // a whole vector of 8 measured slower, as it looks up the dispersion at 8 lanes), larger
+        // ones in groups of 8 (one AVX2 vector).
         if out.len() <= LANES {
-            self.groups::<f32, LANES, WITH_TAU, O>(out, cos, w, scale, pick)
+            self.groups::<f32, LANES, 0, WITH_TAU, O>(out, cos, w, scale, pick)
         } else {
-            self.groups::<f32, LANES_F32, WITH_TAU, O>(out, cos, w, scale, pick)
+            self.groups::<f32, LANES_F32, 1, WITH_TAU, O>(out, cos, w, scale, pick)
         }
     }
 
-    fn pairs<F: Lanes, const L: usize, const WITH_TAU: bool, T: Copy + Into<f64>, O>(
+    fn pairs<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool, T, O>(
         &self,
         cos_theta: &[T],
         wavelengths_nm: &[T],
         out: &mut [O],
         pick: impl Fn(F::Out) -> O,
-    ) {
+    ) where
+        T: Copy + Into<f64>,
+    {
         assert!(
             cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
             "one cos θ and one output per wavelength"
@@ -754,9 +761,9 @@ impl Coating {
         // one 512-bit vector gained less, f64 none and f32 1.35×; of 16 f64, 1.3×.)
         #[cfg(all(target_arch = "x86_64", feature = "std"))]
         if crate::kernel::Isa::detect() == crate::kernel::Isa::Avx512 {
-            return self.groups::<F, WIDE_LANES, WITH_TAU, O>(out, cos, w, 1.0, pick);
+            return self.groups::<F, WIDE_LANES, 0, WITH_TAU, O>(out, cos, w, 1.0, pick);
         }
-        self.groups::<F, L, WITH_TAU, O>(out, cos, w, 1.0, pick)
+        self.groups::<F, L, K, WITH_TAU, O>(out, cos, w, 1.0, pick)
     }
 
     /// The exact scalar recurrence for one lane (the fallback of the vectorised lanes).
@@ -856,10 +863,14 @@ fn ambient_check_points(ambient: &Index, (lo, hi): (f64, f64)) -> Vec<f64> {
 }
 
 /// The precisions of the per-hit lanes.
-trait Lanes: Scalar {
+trait Lanes: Pack<Scalar = Self> {
     type Out: Copy;
-    /// Runs the group and hands the first `count` lanes' results to `emit`.
-    fn run<const L: usize, const WITH_TAU: bool>(
+    /// A whole vector of this precision (the AVX2 copy's lane type).
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    type Wide: Pack<Scalar = Self>;
+    /// Runs the group and hands the first `count` lanes' results to `emit`: in `K` vectors of
+    /// [`Lanes::Wide`] where `K` of them make `L` lanes and the CPU has AVX2, else lane by lane.
+    fn run<const L: usize, const K: usize, const WITH_TAU: bool>(
         c: &Coating,
         g: &Group<L>,
         count: usize,
@@ -869,14 +880,16 @@ trait Lanes: Scalar {
 
 impl Lanes for f64 {
     type Out = Response;
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    type Wide = crate::step::wide::F64x4;
     #[inline]
-    fn run<const L: usize, const WITH_TAU: bool>(
+    fn run<const L: usize, const K: usize, const WITH_TAU: bool>(
         c: &Coating,
         g: &Group<L>,
         count: usize,
         mut emit: impl FnMut(usize, Response),
     ) {
-        let r = dispatch::<f64, L, WITH_TAU>(c, g);
+        let r = dispatch::<f64, L, K, WITH_TAU>(c, g);
         for l in 0..count.min(L) {
             let out = if r.bad[l] {
                 c.exact::<WITH_TAU>(g.cos[l], g.w[l], g.scale[l])
@@ -894,14 +907,16 @@ impl Lanes for f64 {
 
 impl Lanes for f32 {
     type Out = Response32;
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    type Wide = crate::step::wide::F32x8;
     #[inline]
-    fn run<const L: usize, const WITH_TAU: bool>(
+    fn run<const L: usize, const K: usize, const WITH_TAU: bool>(
         c: &Coating,
         g: &Group<L>,
         count: usize,
         mut emit: impl FnMut(usize, Response32),
     ) {
-        let r = dispatch::<f32, L, WITH_TAU>(c, g);
+        let r = dispatch::<f32, L, K, WITH_TAU>(c, g);
         for l in 0..count.min(L) {
             let out = if r.bad[l] {
                 let e = c.exact::<WITH_TAU>(g.cos[l], g.w[l], g.scale[l]);
@@ -922,6 +937,105 @@ impl Lanes for f32 {
     }
 }
 
+/// A lane type of the per-hit groups: a scalar (one lane: the lane loops below run over the
+/// group's lanes) or a whole vector of `WIDTH` lanes (`step::wide`: the loops run over vectors).
+trait Pack: Real {
+    /// The precision of one lane.
+    type Scalar: Scalar;
+    /// Lanes per value.
+    const WIDTH: usize;
+    /// Value `k` of lanes `x` (lanes k·WIDTH ..), rounded to this precision.
+    fn gather<const L: usize>(x: &[f64; L], k: usize) -> Self;
+    /// Lane `i` of the value.
+    fn lane(self, i: usize) -> Self::Scalar;
+    /// Lane `i` of a mask.
+    fn mask_lane(m: Self::Mask, i: usize) -> bool;
+    /// Whether any lane of a mask is true.
+    fn any(m: Self::Mask) -> bool;
+    /// ñ of `index` at lanes `w`, as `K` values (bit for bit [`Index::lanes`]).
+    #[inline(always)]
+    fn index<const L: usize, const K: usize>(index: &Index, w: &[f64; L]) -> [Cx<Self>; K] {
+        let (re, im) = index.lanes(w);
+        core::array::from_fn(|k| Cx::new(Self::gather(&re, k), Self::gather(&im, k)))
+    }
+}
+
+macro_rules! scalar_pack {
+    ($t:ty) => {
+        impl Pack for $t {
+            type Scalar = $t;
+            const WIDTH: usize = 1;
+            #[inline(always)]
+            fn gather<const L: usize>(x: &[f64; L], k: usize) -> Self {
+                x[k] as $t
+            }
+            #[inline(always)]
+            fn lane(self, _: usize) -> $t {
+                self
+            }
+            #[inline(always)]
+            fn mask_lane(m: bool, _: usize) -> bool {
+                m
+            }
+            #[inline(always)]
+            fn any(m: bool) -> bool {
+                m
+            }
+        }
+    };
+}
+scalar_pack!(f64);
+scalar_pack!(f32);
+
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
+mod wide_packs {
+    use super::Pack;
+    use crate::step::wide::{F32x8, F64x4, M32x8, M64x4};
+
+    impl Pack for F64x4 {
+        type Scalar = f64;
+        const WIDTH: usize = 4;
+        #[inline(always)]
+        fn gather<const L: usize>(x: &[f64; L], k: usize) -> Self {
+            F64x4::from_lanes(&x[4 * k..4 * k + 4])
+        }
+        #[inline(always)]
+        fn lane(self, i: usize) -> f64 {
+            self.to_array()[i]
+        }
+        #[inline(always)]
+        fn mask_lane(m: M64x4, i: usize) -> bool {
+            m.to_array()[i]
+        }
+        #[inline(always)]
+        fn any(m: M64x4) -> bool {
+            m.any()
+        }
+    }
+
+    impl Pack for F32x8 {
+        type Scalar = f32;
+        const WIDTH: usize = 8;
+        #[inline(always)]
+        fn gather<const L: usize>(x: &[f64; L], k: usize) -> Self {
+            let a: [f32; 8] = core::array::from_fn(|i| x[8 * k + i] as f32);
+            F32x8::load(&a)
+        }
+        #[inline(always)]
+        fn lane(self, i: usize) -> f32 {
+            self.to_array()[i]
+        }
+        #[inline(always)]
+        fn mask_lane(m: M32x8, i: usize) -> bool {
+            m.to_array()[i]
+        }
+        #[inline(always)]
+        fn any(m: M32x8) -> bool {
+            m.any()
+        }
+    }
+}
+
 /// One group of lanes after the per-hit policy, structure of arrays: cos θ₀, λ and the
 /// thickness scale of each.
 #[derive(Clone, Copy)]
@@ -931,53 +1045,58 @@ struct Group<const L: usize> {
     scale: [f64; L],
 }
 
-/// One prepared medium at every lane's wavelength, structure of arrays: ñ, ε = ñ², |ε| = |ñ|²
-/// and k₀d (k₀ with the lane's thickness scale).
+/// One prepared medium at every lane's wavelength, `K` values of lane type `P`: ñ, ε = ñ²,
+/// |ε| = |ñ|² and k₀d (k₀ with the lane's thickness scale).
 #[derive(Clone, Copy)]
-struct MediaLanes<F, const L: usize> {
-    n: Soa<F, L>,
-    eps: Soa<F, L>,
-    eps_abs: [F; L],
-    k0d: [F; L],
+struct MediaLanes<P, const K: usize> {
+    n: Soa<P, K>,
+    eps: Soa<P, K>,
+    eps_abs: [P; K],
+    k0d: [P; K],
 }
 
-impl<F: Scalar, const L: usize> MediaLanes<F, L> {
+impl<P: Pack, const K: usize> MediaLanes<P, K> {
     #[inline(always)]
-    fn of<const FMA: bool>(m: &PreparedMedium, w: &[f64; L], k0: &[f64; L]) -> Self {
-        let (re, im) = m.index.lanes(w);
-        let mut n = Soa::filled(F::ZERO);
-        let mut eps = Soa::filled(F::ZERO);
-        let mut eps_abs = [F::ZERO; L];
-        let mut k0d = [F::ZERO; L];
-        for l in 0..L {
-            let x = Cx::new(F::of(re[l]), F::of(im[l]));
-            n.set(l, x);
-            eps.set(l, x.mul::<FMA>(x));
-            eps_abs[l] = x.norm_sqr::<FMA>();
-            k0d[l] = F::of(k0[l] * m.thickness_nm);
+    fn of<const FMA: bool, const L: usize>(
+        m: &PreparedMedium,
+        w: &[f64; L],
+        k0: &[f64; L],
+    ) -> Self {
+        let k0d: [f64; L] = core::array::from_fn(|l| k0[l] * m.thickness_nm);
+        let mut n = Soa::filled(P::ZERO);
+        let mut eps = Soa::filled(P::ZERO);
+        let mut eps_abs = [P::ZERO; K];
+        let mut k0d_p = [P::ZERO; K];
+        let index: [Cx<P>; K] = P::index(&m.index, w);
+        for k in 0..K {
+            let x = index[k];
+            n.set(k, x);
+            eps.set(k, x.mul::<FMA>(x));
+            eps_abs[k] = x.norm_sqr::<FMA>();
+            k0d_p[k] = P::gather(&k0d, k);
         }
         Self {
             n,
             eps,
             eps_abs,
-            k0d,
+            k0d: k0d_p,
         }
     }
 
-    /// Lane `l` as the step's medium under a medium of ε = `hi_eps` (the p scale c = 1: it
+    /// Value `k` as the step's medium under a medium of ε = `hi_eps` (the p scale c = 1: it
     /// cancels, and the grid kernel's power-of-two scale changes no rounding).
     #[inline(always)]
-    fn medium(&self, l: usize, hi_eps: Cx<F>) -> Medium<F> {
+    fn medium(&self, k: usize, hi_eps: Cx<P>) -> Medium<P> {
         Medium {
-            n: self.n.get(l),
-            eps: self.eps.get(l),
-            eps_abs: self.eps_abs[l],
-            k0d: self.k0d[l],
-            pa: self.eps.get(l),
+            n: self.n.get(k),
+            eps: self.eps.get(k),
+            eps_abs: self.eps_abs[k],
+            k0d: self.k0d[k],
+            pa: self.eps.get(k),
             pb: hi_eps,
             real: false,
             ambient_index: false,
-            flux_p: F::ZERO,
+            flux_p: P::ZERO,
             present: true,
         }
     }
@@ -985,30 +1104,34 @@ impl<F: Scalar, const L: usize> MediaLanes<F, L> {
 
 /// The ratio-form state ([`step::Ratio`]) of every lane for one polarization.
 #[derive(Clone, Copy)]
-struct RatioLanes<F, const L: usize> {
-    n: Soa<F, L>,
-    d: Soa<F, L>,
-    t: Soa<F, L>,
+struct RatioLanes<P, const K: usize> {
+    n: Soa<P, K>,
+    d: Soa<P, K>,
+    t: Soa<P, K>,
 }
 
-impl<F: Scalar, const L: usize> RatioLanes<F, L> {
+impl<P: Real, const K: usize> RatioLanes<P, K> {
     #[inline(always)]
-    fn get(&self, l: usize) -> Ratio<F> {
+    fn get(&self, k: usize) -> Ratio<P> {
         Ratio {
-            n: self.n.get(l),
-            d: self.d.get(l),
-            t: self.t.get(l),
+            n: self.n.get(k),
+            d: self.d.get(k),
+            t: self.t.get(k),
         }
     }
     #[inline(always)]
-    fn set<const WITH_TAU: bool>(&mut self, l: usize, r: Ratio<F>) {
-        self.n.set(l, r.n);
-        self.d.set(l, r.d);
+    fn set<const WITH_TAU: bool>(&mut self, k: usize, r: Ratio<P>) {
+        self.n.set(k, r.n);
+        self.d.set(k, r.d);
         if WITH_TAU {
-            self.t.set(l, r.t);
+            self.t.set(k, r.t);
         }
     }
 }
+
+/// Layers whose media, q and phase factors are computed before the chain crosses them (the
+/// hero and small groups; the 32-pair groups, bound by throughput, take one at a time).
+const AHEAD: usize = 8;
 
 /// Boundaries between two power-of-two rescalings of the ratio state (a boundary multiplies N
 /// and D by at most ~2|ε||q| of its media: 4 of them stay far inside the f32 range).
@@ -1023,242 +1146,328 @@ struct LaneResults<F, const L: usize> {
     bad: [bool; L],
 }
 
-/// Runs the lanes on the best instruction set of this CPU.
+/// Runs the lanes on the best instruction set of this CPU: on AVX2 in `K` whole vectors when
+/// they make the group (hero sets of 4 f64 are one vector), else lane by lane (the compiler
+/// vectorises the lane loops: the AVX-512 copy's groups of [`WIDE_LANES`] pairs).
 #[inline]
-fn dispatch<F: Scalar, const L: usize, const WITH_TAU: bool>(
+fn dispatch<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<F, L> {
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     {
         let isa = crate::kernel::Isa::detect();
-        if isa == crate::kernel::Isa::Avx512 && L == WIDE_LANES {
-            // SAFETY: `Isa::detect` returned AVX-512, which includes AVX2 and FMA.
+        let whole = K * <F::Wide as Pack>::WIDTH == L;
+        if isa == crate::kernel::Isa::Avx512 && (L == WIDE_LANES || whole) {
+            // SAFETY: `Isa::detect` returned AVX-512 (F and VL), which includes AVX2 and FMA.
             #[allow(unsafe_code)]
-            return unsafe { lanes_avx512::<F, L, WITH_TAU>(c, g) };
+            return unsafe {
+                if whole {
+                    lanes_avx512vl::<F::Wide, K, L, WITH_TAU>(c, g)
+                } else {
+                    lanes_avx512::<F, L, WITH_TAU>(c, g)
+                }
+            };
         }
         if isa != crate::kernel::Isa::Portable {
             // SAFETY: `Isa::detect` returned AVX2+FMA or AVX-512 (which includes both), so this
-            // CPU has the features the copy is compiled with.
+            // CPU has the features the copy is compiled with (and that `step::wide` needs).
             #[allow(unsafe_code)]
-            return unsafe { lanes_avx2::<F, L, WITH_TAU>(c, g) };
+            return unsafe {
+                if whole {
+                    lanes_avx2::<F::Wide, K, L, WITH_TAU>(c, g)
+                } else {
+                    lanes_avx2::<F, L, L, WITH_TAU>(c, g)
+                }
+            };
         }
     }
-    lanes_generic::<F, L, false, WITH_TAU>(c, g)
+    lanes_generic::<F, L, L, AHEAD, false, WITH_TAU>(c, g)
 }
 
 /// The lanes compiled for AVX2 + FMA.
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx2,fma")]
-fn lanes_avx2<F: Scalar, const L: usize, const WITH_TAU: bool>(
+fn lanes_avx2<P: Pack, const K: usize, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
-) -> LaneResults<F, L> {
-    lanes_generic::<F, L, true, WITH_TAU>(c, g)
+) -> LaneResults<P::Scalar, L> {
+    lanes_generic::<P, K, L, AHEAD, true, WITH_TAU>(c, g)
 }
 
-/// The lanes compiled for AVX-512 (with AVX2 and FMA): the groups of [`WIDE_LANES`] pairs.
-/// (Hero sets, 4 lanes, ran slower on this copy than on the AVX2 one.)
+/// The lanes compiled for AVX-512F (with AVX2 and FMA): the groups of [`WIDE_LANES`] pairs in
+/// scalar lanes, which the compiler vectorises into 512-bit registers. (With VL enabled too it
+/// chose 256-bit ones: 0.6× the pairs per second.)
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn lanes_avx512<F: Scalar, const L: usize, const WITH_TAU: bool>(
+fn lanes_avx512<F: Lanes, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<F, L> {
-    lanes_generic::<F, L, true, WITH_TAU>(c, g)
+    lanes_generic::<F, L, L, 1, true, WITH_TAU>(c, g)
 }
 
-/// One group of lanes (wavelengths, or (cos θ, λ) pairs) through the step, bottom-up, in the
-/// ratio form of Eqs. 1–4 ([`step::cross_ratio`]): the media of every lane are evaluated on the
-/// way (each lane at its own wavelength), q and the phase of each layer are off the latency
-/// chain, the chain itself is multiply-adds, and the one division is in the energies (Eqs. 5–6).
-/// Lanes the fast arithmetic cannot do exactly are flagged.
-#[inline(always)]
-fn lanes_generic<F: Scalar, const L: usize, const FMA: bool, const WITH_TAU: bool>(
+/// Whole 256-bit vectors (hero sets) compiled for AVX-512VL: the same instructions as the AVX2
+/// copy, with 32 vector registers instead of 16, so that the state of a hit does not spill.
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+fn lanes_avx512vl<P: Pack, const K: usize, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
-) -> LaneResults<F, L> {
-    type A<F, const FMA: bool> = Fast<F, FMA>;
+) -> LaneResults<P::Scalar, L> {
+    lanes_generic::<P, K, L, AHEAD, true, WITH_TAU>(c, g)
+}
+
+/// One group of `L` lanes (wavelengths, or (cos θ, λ) pairs) in `K` values of lane type `P`
+/// through the step, bottom-up, in the ratio form of Eqs. 1–4 ([`step::cross_ratio`]): the media
+/// of every lane are evaluated on the way (each lane at its own wavelength), q and the phase of
+/// each layer are off the latency chain, the chain itself is multiply-adds, and the one division
+/// is in the energies (Eqs. 5–6). Lanes the fast arithmetic cannot do exactly are flagged.
+#[inline(always)]
+fn lanes_generic<
+    P: Pack,
+    const K: usize,
+    const L: usize,
+    const B: usize,
+    const FMA: bool,
+    const WITH_TAU: bool,
+>(
+    c: &Coating,
+    g: &Group<L>,
+) -> LaneResults<P::Scalar, L> {
+    type A<P, const FMA: bool> = Fast<P, FMA>;
+    let none = <P::Scalar as Real>::ZERO;
+    let mut out = LaneResults {
+        r: [Polarized::both(none); L],
+        t: [Polarized::both(none); L],
+        absorbs: [false; L],
+        bad: [true; L],
+    };
+    if K * P::WIDTH != L {
+        // Not a shape `dispatch` runs (it checks the same): every lane to the exact path.
+        return out;
+    }
     let last = c.media.len() - 1;
-    let mut bad = [false; L];
+    let zero = P::ZERO;
     let mut k0 = [0.0f64; L];
-    let (n0, _) = c.ambient.lanes(&g.w);
-    let mut inc = IncidenceLanes::<F, L>::unset();
     for l in 0..L {
         k0[l] = 2.0 * core::f64::consts::PI / g.w[l] * g.scale[l];
-        let one = Incidence::new(F::of(n0[l]), F::of(g.cos[l]));
-        inc.set(l, one);
+    }
+    let (n0, _) = c.ambient.lanes(&g.w);
+    let mut inc = IncidenceLanes::<P, K>::unset();
+    let mut bad = [P::ONE.is_lt(zero); K];
+    for k in 0..K {
+        let one = Incidence::new(P::gather(&n0, k), P::gather(&g.cos, k));
+        inc.set(k, one);
         // A zero thickness scale removes the layers: the exact path leaves them out.
-        bad[l] = !step::fast_lane_is_exact(&one) | (g.scale[l] == 0.0);
+        bad[k] = !step::fast_lane_is_exact(&one) | P::gather(&g.scale, k).is_eq(zero);
     }
     // The substrate of every lane.
-    let sub = MediaLanes::<F, L>::of::<FMA>(&c.media[last], &g.w, &k0);
-    let mut q_lo = Soa::<F, L>::filled(F::ZERO);
-    for l in 0..L {
-        let m = sub.medium(l, sub.eps.get(l));
-        q_lo.set(l, step::wave_number::<A<F, FMA>>(false, &m, &inc.get(l)).0);
+    let sub = MediaLanes::<P, K>::of::<FMA, L>(&c.media[last], &g.w, &k0);
+    let mut q_lo = Soa::<P, K>::filled(zero);
+    for k in 0..K {
+        let m = sub.medium(k, sub.eps.get(k));
+        q_lo.set(k, step::wave_number::<A<P, FMA>>(false, &m, &inc.get(k)).0);
     }
     let q_sub = q_lo;
     // Of the medium below the next boundary only ε is needed.
     let mut eps_lo = sub.eps;
     let unset = RatioLanes {
-        n: Soa::filled(F::ZERO),
-        d: Soa::filled(F::ONE),
-        t: Soa::filled(F::ONE),
+        n: Soa::filled(zero),
+        d: Soa::filled(P::ONE),
+        t: Soa::filled(P::ONE),
     };
     let mut st = Polarized::both(unset);
-    for j in (0..last).rev() {
-        let hi = MediaLanes::<F, L>::of::<FMA>(&c.media[j], &g.w, &k0);
-        let seed = j + 1 == last;
-        // A layer transparent at every lane's wavelength (the common case) takes the real
-        // square root and, below its critical angle everywhere, a pure rotation for the phase.
-        let real = (0..L).all(|l| hi.n.im[l] == F::ZERO);
-        q_lo = match (real, seed) {
-            (true, true) => layer::<F, L, FMA, WITH_TAU, true, true>(
-                &hi, &eps_lo, &inc, &q_lo, &mut st, &mut bad,
-            ),
-            (true, false) => layer::<F, L, FMA, WITH_TAU, true, false>(
-                &hi, &eps_lo, &inc, &q_lo, &mut st, &mut bad,
-            ),
-            (false, true) => layer::<F, L, FMA, WITH_TAU, false, true>(
-                &hi, &eps_lo, &inc, &q_lo, &mut st, &mut bad,
-            ),
-            (false, false) => layer::<F, L, FMA, WITH_TAU, false, false>(
-                &hi, &eps_lo, &inc, &q_lo, &mut st, &mut bad,
-            ),
-        };
-        eps_lo = hi.eps;
-        if (last - j).is_multiple_of(RESCALE_EVERY) {
-            rescale_lanes::<F, L, WITH_TAU>(&mut st);
+    // Layers bottom-up in blocks of B: first every layer's media, q and phase factors (work
+    // independent between layers, which the CPU overlaps), then the chain through the block's
+    // boundaries, which is short. (Layer by layer, each layer's square roots and polynomials
+    // sat on the chain's path: the hero hit was bound by their latency, not by its
+    // instruction count.)
+    let mut j_hi = last;
+    while j_hi > 0 {
+        let n = j_hi.min(B);
+        let mut block = [Prepared::<P, K>::unset(); B];
+        for i in 0..n {
+            let hi = MediaLanes::<P, K>::of::<FMA, L>(&c.media[j_hi - 1 - i], &g.w, &k0);
+            // A layer transparent at every lane's wavelength (the common case) takes the real
+            // square root and, below its critical angle everywhere, a pure rotation.
+            let real = (0..K).all(|k| !P::any(!hi.n.im[k].is_eq(zero)));
+            block[i] = if real {
+                prepare::<P, K, FMA, true>(&hi, &inc, &mut bad)
+            } else {
+                prepare::<P, K, FMA, false>(&hi, &inc, &mut bad)
+            };
         }
+        for i in 0..n {
+            let j = j_hi - 1 - i;
+            let layer = &block[i];
+            if j + 1 == last {
+                cross_layer::<P, K, FMA, WITH_TAU, true>(layer, &q_lo, &eps_lo, &mut st);
+            } else {
+                cross_layer::<P, K, FMA, WITH_TAU, false>(layer, &q_lo, &eps_lo, &mut st);
+            }
+            (q_lo, eps_lo) = (layer.q, layer.eps);
+            if (last - j).is_multiple_of(RESCALE_EVERY) {
+                rescale_lanes::<P, K, WITH_TAU>(&mut st);
+            }
+        }
+        j_hi -= n;
     }
     // The top boundary, up into the ambient medium (q = q₀, ε = n₀²).
-    let mut q_top = Soa::<F, L>::filled(F::ZERO);
-    let mut eps_top = Soa::<F, L>::filled(F::ZERO);
-    for l in 0..L {
-        let n0 = F::of(n0[l]);
-        q_top.set(l, Cx::real(inc.q0[l]));
-        eps_top.set(l, Cx::real(n0 * n0));
+    let mut q_top = Soa::<P, K>::filled(zero);
+    let mut eps_top = Soa::<P, K>::filled(zero);
+    for k in 0..K {
+        let n0 = P::gather(&n0, k);
+        q_top.set(k, Cx::real(inc.q0[k]));
+        eps_top.set(k, Cx::real(n0 * n0));
     }
     if last == 0 {
-        boundary::<F, L, FMA, WITH_TAU, true>(&q_top, &eps_top, &q_lo, &eps_lo, &mut st);
+        boundary::<P, K, FMA, WITH_TAU, true>(&q_top, &eps_top, &q_lo, &eps_lo, &mut st);
     } else {
-        boundary::<F, L, FMA, WITH_TAU, false>(&q_top, &eps_top, &q_lo, &eps_lo, &mut st);
+        boundary::<P, K, FMA, WITH_TAU, false>(&q_top, &eps_top, &q_lo, &eps_lo, &mut st);
     }
-    rescale_lanes::<F, L, WITH_TAU>(&mut st);
-    let mut r = [Polarized::both(F::ZERO); L];
-    let mut tt = [Polarized::both(F::ZERO); L];
-    let mut absorbs = [false; L];
-    for l in 0..L {
-        let n0 = F::of(n0[l]);
-        let mut s = sub.medium(l, sub.eps.get(l));
+    rescale_lanes::<P, K, WITH_TAU>(&mut st);
+    for k in 0..K {
+        let n0 = P::gather(&n0, k);
+        let mut s = sub.medium(k, sub.eps.get(k));
         s.flux_p = n0 * n0 / (s.eps_abs * s.eps_abs);
         let ratio = Polarized {
-            s: st.s.get(l),
-            p: st.p.get(l),
+            s: st.s.get(k),
+            p: st.p.get(k),
         };
-        let ok;
-        (r[l], tt[l], ok) =
-            step::energies_ratio::<A<F, FMA>, WITH_TAU>(ratio, q_sub.get(l), &s, inc.q0[l]);
-        absorbs[l] = s.n.im > F::ZERO;
-        bad[l] |= !ok;
+        let (r, t, ok) =
+            step::energies_ratio::<A<P, FMA>, WITH_TAU>(ratio, q_sub.get(k), &s, inc.q0[k]);
+        let absorbs = s.n.im.is_gt(zero);
+        let bad = bad[k] | !ok;
+        for i in 0..P::WIDTH {
+            let l = k * P::WIDTH + i;
+            out.r[l] = Polarized {
+                s: r.s.lane(i),
+                p: r.p.lane(i),
+            };
+            if WITH_TAU {
+                out.t[l] = Polarized {
+                    s: t.s.lane(i),
+                    p: t.p.lane(i),
+                };
+            }
+            out.absorbs[l] = P::mask_lane(absorbs, i);
+            out.bad[l] = P::mask_lane(bad, i);
+        }
     }
-    LaneResults {
-        r,
-        t: tt,
-        absorbs,
-        bad,
+    out
+}
+
+/// One layer prepared off the chain for every lane: q, ε and the phase factors e^{iβ},
+/// e^{2iβ} ([`step::phase`]).
+#[derive(Clone, Copy)]
+struct Prepared<P, const K: usize> {
+    q: Soa<P, K>,
+    eps: Soa<P, K>,
+    e1: Soa<P, K>,
+    e2: Soa<P, K>,
+}
+
+impl<P: Real, const K: usize> Prepared<P, K> {
+    #[inline(always)]
+    fn unset() -> Self {
+        let zero = Soa::filled(P::ZERO);
+        Self {
+            q: zero,
+            eps: zero,
+            e1: zero,
+            e2: zero,
+        }
     }
 }
 
-/// One layer `hi` above a medium of ε `eps_lo` for every lane: q, the lanes to recompute, the boundary
-/// below the layer (`SEED`: the substrate's) and the phase through it. Returns q.
+/// The part of layer `hi` that does not depend on the layers below: q, the lanes to recompute
+/// and the phase factors (`REAL`: ñ is real in every lane; the phase is a rotation where, in
+/// addition, Im q = 0 in every lane).
 #[inline(always)]
-fn layer<
-    F: Scalar,
-    const L: usize,
-    const FMA: bool,
-    const WITH_TAU: bool,
-    const REAL: bool,
-    const SEED: bool,
->(
-    hi: &MediaLanes<F, L>,
-    eps_lo: &Soa<F, L>,
-    inc: &IncidenceLanes<F, L>,
-    q_lo: &Soa<F, L>,
-    st: &mut Polarized<RatioLanes<F, L>>,
-    bad: &mut [bool; L],
-) -> Soa<F, L> {
-    type A<F, const FMA: bool> = Fast<F, FMA>;
-    let mut q = Soa::<F, L>::filled(F::ZERO);
+fn prepare<P: Pack, const K: usize, const FMA: bool, const REAL: bool>(
+    hi: &MediaLanes<P, K>,
+    inc: &IncidenceLanes<P, K>,
+    bad: &mut [P::Mask; K],
+) -> Prepared<P, K> {
+    type A<P, const FMA: bool> = Fast<P, FMA>;
+    let mut q = Soa::<P, K>::filled(P::ZERO);
     let mut lossy = false;
-    for l in 0..L {
-        let m = hi.medium(l, hi.eps.get(l));
-        let (ql, mag) = step::wave_number::<A<F, FMA>>(REAL, &m, &inc.get(l));
-        bad[l] |= step::is_singular(mag, m.eps_abs, m.k0d, ql.im * m.k0d)
-            | ((ql.re * m.k0d).abs() > F::PHASE_LIMIT);
-        lossy |= ql.im != F::ZERO;
-        q.set(l, ql);
+    for k in 0..K {
+        let m = hi.medium(k, hi.eps.get(k));
+        let (qk, mag) = step::wave_number::<A<P, FMA>>(REAL, &m, &inc.get(k));
+        bad[k] = bad[k]
+            | step::is_singular(mag, m.eps_abs, m.k0d, qk.im * m.k0d)
+            | (qk.re * m.k0d).abs().is_gt(P::PHASE_LIMIT);
+        lossy |= P::any(!qk.im.is_eq(P::ZERO));
+        q.set(k, qk);
     }
-    boundary::<F, L, FMA, WITH_TAU, SEED>(&q, &hi.eps, q_lo, eps_lo, st);
-    if !REAL || lossy {
-        phase::<F, L, FMA, WITH_TAU, true>(&q, &hi.k0d, st);
-    } else {
-        phase::<F, L, FMA, WITH_TAU, false>(&q, &hi.k0d, st);
+    let mut out = Prepared {
+        q,
+        eps: hi.eps,
+        ..Prepared::unset()
+    };
+    for k in 0..K {
+        let beta = q.get(k).scale(hi.k0d[k]);
+        let (e1, e2) = step::phase::<A<P, FMA>>(!REAL || lossy, beta);
+        out.e1.set(k, e1);
+        out.e2.set(k, e2);
     }
-    q
+    out
+}
+
+/// The chain through one prepared layer: the boundary below it (`SEED`: the substrate's),
+/// between a medium of q `q_lo`, ε `eps_lo` and the layer, then the phase through it.
+#[inline(always)]
+fn cross_layer<P: Real, const K: usize, const FMA: bool, const WITH_TAU: bool, const SEED: bool>(
+    layer: &Prepared<P, K>,
+    q_lo: &Soa<P, K>,
+    eps_lo: &Soa<P, K>,
+    st: &mut Polarized<RatioLanes<P, K>>,
+) {
+    type A<P, const FMA: bool> = Fast<P, FMA>;
+    boundary::<P, K, FMA, WITH_TAU, SEED>(&layer.q, &layer.eps, q_lo, eps_lo, st);
+    for k in 0..K {
+        let e = (layer.e1.get(k), layer.e2.get(k));
+        let s = step::propagate_ratio::<A<P, FMA>, WITH_TAU>(st.s.get(k), e);
+        let p = step::propagate_ratio::<A<P, FMA>, WITH_TAU>(st.p.get(k), e);
+        st.s.set::<WITH_TAU>(k, s);
+        st.p.set::<WITH_TAU>(k, p);
+    }
 }
 
 /// The boundary between a medium of q `q_hi`, ε `eps_hi` above and one of `q_lo`, `eps_lo`
 /// below, for every lane and both polarizations ([`step::cross_ratio`]).
 #[inline(always)]
-fn boundary<F: Scalar, const L: usize, const FMA: bool, const WITH_TAU: bool, const SEED: bool>(
-    q_hi: &Soa<F, L>,
-    eps_hi: &Soa<F, L>,
-    q_lo: &Soa<F, L>,
-    eps_lo: &Soa<F, L>,
-    st: &mut Polarized<RatioLanes<F, L>>,
+fn boundary<P: Real, const K: usize, const FMA: bool, const WITH_TAU: bool, const SEED: bool>(
+    q_hi: &Soa<P, K>,
+    eps_hi: &Soa<P, K>,
+    q_lo: &Soa<P, K>,
+    eps_lo: &Soa<P, K>,
+    st: &mut Polarized<RatioLanes<P, K>>,
 ) {
-    type A<F, const FMA: bool> = Fast<F, FMA>;
-    for l in 0..L {
-        let (qh, ql) = (q_hi.get(l), q_lo.get(l));
-        let s = step::cross_ratio::<A<F, FMA>, WITH_TAU, SEED>(qh, ql, st.s.get(l));
-        let a_p = eps_lo.get(l).mul::<FMA>(qh);
-        let b_p = eps_hi.get(l).mul::<FMA>(ql);
-        let p = step::cross_ratio::<A<F, FMA>, WITH_TAU, SEED>(a_p, b_p, st.p.get(l));
-        st.s.set::<WITH_TAU>(l, s);
-        st.p.set::<WITH_TAU>(l, p);
-    }
-}
-
-/// The phase through a layer of normal wave number `q` (`LOSSY = false`: Im q = 0 in every lane,
-/// the phase is a rotation).
-#[inline(always)]
-fn phase<F: Scalar, const L: usize, const FMA: bool, const WITH_TAU: bool, const LOSSY: bool>(
-    q: &Soa<F, L>,
-    k0d: &[F; L],
-    st: &mut Polarized<RatioLanes<F, L>>,
-) {
-    type A<F, const FMA: bool> = Fast<F, FMA>;
-    for l in 0..L {
-        let e = step::phase::<A<F, FMA>>(LOSSY, q.get(l).scale(k0d[l]));
-        let s = step::propagate_ratio::<A<F, FMA>, WITH_TAU>(st.s.get(l), e);
-        let p = step::propagate_ratio::<A<F, FMA>, WITH_TAU>(st.p.get(l), e);
-        st.s.set::<WITH_TAU>(l, s);
-        st.p.set::<WITH_TAU>(l, p);
+    type A<P, const FMA: bool> = Fast<P, FMA>;
+    for k in 0..K {
+        let (qh, ql) = (q_hi.get(k), q_lo.get(k));
+        let s = step::cross_ratio::<A<P, FMA>, WITH_TAU, SEED>(qh, ql, st.s.get(k));
+        let a_p = eps_lo.get(k).mul::<FMA>(qh);
+        let b_p = eps_hi.get(k).mul::<FMA>(ql);
+        let p = step::cross_ratio::<A<P, FMA>, WITH_TAU, SEED>(a_p, b_p, st.p.get(k));
+        st.s.set::<WITH_TAU>(k, s);
+        st.p.set::<WITH_TAU>(k, p);
     }
 }
 
 /// [`step::rescale`] of every lane and both polarizations.
 #[inline(always)]
-fn rescale_lanes<F: Scalar, const L: usize, const WITH_TAU: bool>(
-    st: &mut Polarized<RatioLanes<F, L>>,
+fn rescale_lanes<P: Real, const K: usize, const WITH_TAU: bool>(
+    st: &mut Polarized<RatioLanes<P, K>>,
 ) {
-    for l in 0..L {
-        let s = step::rescale::<F, WITH_TAU>(st.s.get(l));
-        let p = step::rescale::<F, WITH_TAU>(st.p.get(l));
-        st.s.set::<WITH_TAU>(l, s);
-        st.p.set::<WITH_TAU>(l, p);
+    for k in 0..K {
+        let s = step::rescale::<P, WITH_TAU>(st.s.get(k));
+        let p = step::rescale::<P, WITH_TAU>(st.p.get(k));
+        st.s.set::<WITH_TAU>(k, s);
+        st.p.set::<WITH_TAU>(k, p);
     }
 }
 

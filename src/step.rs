@@ -35,6 +35,8 @@
 //! - **cos θ in the last medium** above the substrate: [`cos_in_medium`].
 
 pub(crate) mod lane;
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
+pub(crate) mod wide;
 
 #[cfg(not(feature = "std"))]
 use crate::float::FloatFuncs;
@@ -799,6 +801,7 @@ pub(crate) fn rescale<F: Real, const WITH_TAU: bool>(r: Ratio<F>) -> Ratio<F> {
 /// trustworthy: |D|² a normal, finite number in both polarizations (else the caller recomputes
 /// the lane).
 #[inline(always)]
+#[allow(clippy::type_complexity)]
 pub(crate) fn energies_ratio<A: Arith, const WITH_TAU: bool>(
     r: Polarized<Ratio<A::F>>,
     q_sub: Cx<A::F>,

@@ -85,8 +85,6 @@ pub(crate) trait Real:
 
     /// From an f64 (rounded).
     fn of(x: f64) -> Self;
-    /// To an f64 (exact).
-    fn to_f64(self) -> f64;
     /// Correctly rounded square root.
     fn sqrt(self) -> Self;
     /// |x|.
@@ -128,10 +126,6 @@ macro_rules! real_methods {
         #[inline(always)]
         fn of(x: f64) -> Self {
             x as $t
-        }
-        #[inline(always)]
-        fn to_f64(self) -> f64 {
-            self as f64
         }
         #[cfg(feature = "std")]
         #[inline(always)]
@@ -253,9 +247,22 @@ pub(crate) fn mad<F: Real, const FMA: bool>(a: F, b: F, c: F) -> F {
 
 /// A scalar lane (f64 or f32): comparisons give a `bool`, and the lane loops of the kernel and
 /// the coating index it per lane.
-pub(crate) trait Scalar: Real<Mask = bool> + PartialOrd {}
-impl Scalar for f64 {}
-impl Scalar for f32 {}
+pub(crate) trait Scalar: Real<Mask = bool> + PartialOrd {
+    /// To an f64 (exact).
+    fn to_f64(self) -> f64;
+}
+impl Scalar for f64 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+}
+impl Scalar for f32 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
 
 /// Branch-free select (a blend in a vector lane, or inside a vectorised scalar lane loop).
 #[inline(always)]
@@ -337,6 +344,9 @@ impl<F: Real> Cx<F> {
     pub fn real(re: F) -> Self {
         Self::new(re, F::ZERO)
     }
+}
+
+impl<F: Scalar> Cx<F> {
     /// This value in another precision (rounded).
     #[inline(always)]
     pub fn cast<G: Real>(self) -> Cx<G> {
