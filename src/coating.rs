@@ -729,11 +729,10 @@ impl Coating {
     ) {
         let (cos, w) = (|_| cos_theta as f64, |i: usize| wavelengths_nm[i] as f64);
         let scale = clamp_scale(thickness_scale);
-        // Hero sets of up to 4 in one group of 4 lanes (half a vector, compiler-vectorised:
-        // a whole vector of 8 measured slower, as it looks up the dispersion at 8 lanes), larger
-        // ones in groups of 8 (one AVX2 vector).
+        // Hero sets of up to 4 in one group of 4 lanes (on AVX2, in half a vector: the
+        // dispersion looked up at 4 lanes, not 8), larger ones in groups of 8 (one AVX2 vector).
         if out.len() <= LANES {
-            self.groups::<f32, LANES, 0, WITH_TAU, O>(out, cos, w, scale, pick)
+            self.groups::<f32, LANES, 1, WITH_TAU, O>(out, cos, w, scale, pick)
         } else {
             self.groups::<f32, LANES_F32, 1, WITH_TAU, O>(out, cos, w, scale, pick)
         }
@@ -944,7 +943,8 @@ trait Pack: Real {
     type Scalar: Scalar;
     /// Lanes per value.
     const WIDTH: usize;
-    /// Value `k` of lanes `x` (lanes k·WIDTH ..), rounded to this precision.
+    /// Value `k` of lanes `x` (lanes k·WIDTH ..; past the last lane, the last lane again),
+    /// rounded to this precision.
     fn gather<const L: usize>(x: &[f64; L], k: usize) -> Self;
     /// Lane `i` of the value.
     fn lane(self, i: usize) -> Self::Scalar;
@@ -1018,7 +1018,8 @@ mod wide_packs {
         const WIDTH: usize = 8;
         #[inline(always)]
         fn gather<const L: usize>(x: &[f64; L], k: usize) -> Self {
-            let a: [f32; 8] = core::array::from_fn(|i| x[8 * k + i] as f32);
+            // A hero set of 4 fills half the vector (the upper half repeats its last lane).
+            let a: [f32; 8] = core::array::from_fn(|i| x[(8 * k + i).min(L - 1)] as f32);
             F32x8::load(&a)
         }
         #[inline(always)]
@@ -1129,10 +1130,6 @@ impl<P: Real, const K: usize> RatioLanes<P, K> {
     }
 }
 
-/// Layers whose media, q and phase factors are computed before the chain crosses them (the
-/// hero and small groups; the 32-pair groups, bound by throughput, take one at a time).
-const AHEAD: usize = 8;
-
 /// Boundaries between two power-of-two rescalings of the ratio state (a boundary multiplies N
 /// and D by at most ~2|ε||q| of its media: 4 of them stay far inside the f32 range).
 const RESCALE_EVERY: usize = 4;
@@ -1157,7 +1154,9 @@ fn dispatch<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool>(
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     {
         let isa = crate::kernel::Isa::detect();
-        let whole = K * <F::Wide as Pack>::WIDTH == L;
+        let width = <F::Wide as Pack>::WIDTH;
+        // K vectors hold the group (the last one possibly in part: 4 f32 lanes in 8).
+        let whole = K > 0 && K * width >= L && (K - 1) * width < L;
         if isa == crate::kernel::Isa::Avx512 && (L == WIDE_LANES || whole) {
             // SAFETY: `Isa::detect` returned AVX-512 (F and VL), which includes AVX2 and FMA.
             #[allow(unsafe_code)]
@@ -1182,7 +1181,7 @@ fn dispatch<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool>(
             };
         }
     }
-    lanes_generic::<F, L, L, AHEAD, false, WITH_TAU>(c, g)
+    lanes_generic::<F, L, L, false, WITH_TAU>(c, g)
 }
 
 /// The lanes compiled for AVX2 + FMA.
@@ -1192,7 +1191,7 @@ fn lanes_avx2<P: Pack, const K: usize, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<P::Scalar, L> {
-    lanes_generic::<P, K, L, AHEAD, true, WITH_TAU>(c, g)
+    lanes_generic::<P, K, L, true, WITH_TAU>(c, g)
 }
 
 /// The lanes compiled for AVX-512F (with AVX2 and FMA): the groups of [`WIDE_LANES`] pairs in
@@ -1204,7 +1203,7 @@ fn lanes_avx512<F: Lanes, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<F, L> {
-    lanes_generic::<F, L, L, 1, true, WITH_TAU>(c, g)
+    lanes_generic::<F, L, L, true, WITH_TAU>(c, g)
 }
 
 /// Whole 256-bit vectors (hero sets) compiled for AVX-512VL: the same instructions as the AVX2
@@ -1215,7 +1214,7 @@ fn lanes_avx512vl<P: Pack, const K: usize, const L: usize, const WITH_TAU: bool>
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<P::Scalar, L> {
-    lanes_generic::<P, K, L, AHEAD, true, WITH_TAU>(c, g)
+    lanes_generic::<P, K, L, true, WITH_TAU>(c, g)
 }
 
 /// One group of `L` lanes (wavelengths, or (cos θ, λ) pairs) in `K` values of lane type `P`
@@ -1224,14 +1223,7 @@ fn lanes_avx512vl<P: Pack, const K: usize, const L: usize, const WITH_TAU: bool>
 /// each layer are off the latency chain, the chain itself is multiply-adds, and the one division
 /// is in the energies (Eqs. 5–6). Lanes the fast arithmetic cannot do exactly are flagged.
 #[inline(always)]
-fn lanes_generic<
-    P: Pack,
-    const K: usize,
-    const L: usize,
-    const B: usize,
-    const FMA: bool,
-    const WITH_TAU: bool,
->(
+fn lanes_generic<P: Pack, const K: usize, const L: usize, const FMA: bool, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
 ) -> LaneResults<P::Scalar, L> {
@@ -1243,7 +1235,7 @@ fn lanes_generic<
         absorbs: [false; L],
         bad: [true; L],
     };
-    if K * P::WIDTH != L {
+    if K == 0 || K * P::WIDTH < L || (K - 1) * P::WIDTH >= L {
         // Not a shape `dispatch` runs (it checks the same): every lane to the exact path.
         return out;
     }
@@ -1278,40 +1270,25 @@ fn lanes_generic<
         t: Soa::filled(P::ONE),
     };
     let mut st = Polarized::both(unset);
-    // Layers bottom-up in blocks of B: first every layer's media, q and phase factors (work
-    // independent between layers, which the CPU overlaps), then the chain through the block's
-    // boundaries, which is short. (Layer by layer, each layer's square roots and polynomials
-    // sat on the chain's path: the hero hit was bound by their latency, not by its
-    // instruction count.)
-    let mut j_hi = last;
-    while j_hi > 0 {
-        let n = j_hi.min(B);
-        let mut block = [Prepared::<P, K>::unset(); B];
-        for i in 0..n {
-            let hi = MediaLanes::<P, K>::of::<FMA, L>(&c.media[j_hi - 1 - i], &g.w, &k0);
-            // A layer transparent at every lane's wavelength (the common case) takes the real
-            // square root and, below its critical angle everywhere, a pure rotation.
-            let real = (0..K).all(|k| !P::any(!hi.n.im[k].is_eq(zero)));
-            block[i] = if real {
-                prepare::<P, K, FMA, true>(&hi, &inc, &mut bad)
-            } else {
-                prepare::<P, K, FMA, false>(&hi, &inc, &mut bad)
-            };
+    for j in (0..last).rev() {
+        let hi = MediaLanes::<P, K>::of::<FMA, L>(&c.media[j], &g.w, &k0);
+        // A layer transparent at every lane's wavelength (the common case) takes the real
+        // square root and, below its critical angle everywhere, a pure rotation.
+        let real = (0..K).all(|k| !P::any(!hi.n.im[k].is_eq(zero)));
+        let layer = if real {
+            prepare::<P, K, FMA, true>(&hi, &inc, &mut bad)
+        } else {
+            prepare::<P, K, FMA, false>(&hi, &inc, &mut bad)
+        };
+        if j + 1 == last {
+            cross_layer::<P, K, FMA, WITH_TAU, true>(&layer, &q_lo, &eps_lo, &mut st);
+        } else {
+            cross_layer::<P, K, FMA, WITH_TAU, false>(&layer, &q_lo, &eps_lo, &mut st);
         }
-        for i in 0..n {
-            let j = j_hi - 1 - i;
-            let layer = &block[i];
-            if j + 1 == last {
-                cross_layer::<P, K, FMA, WITH_TAU, true>(layer, &q_lo, &eps_lo, &mut st);
-            } else {
-                cross_layer::<P, K, FMA, WITH_TAU, false>(layer, &q_lo, &eps_lo, &mut st);
-            }
-            (q_lo, eps_lo) = (layer.q, layer.eps);
-            if (last - j).is_multiple_of(RESCALE_EVERY) {
-                rescale_lanes::<P, K, WITH_TAU>(&mut st);
-            }
+        (q_lo, eps_lo) = (layer.q, layer.eps);
+        if (last - j).is_multiple_of(RESCALE_EVERY) {
+            rescale_lanes::<P, K, WITH_TAU>(&mut st);
         }
-        j_hi -= n;
     }
     // The top boundary, up into the ambient medium (q = q₀, ε = n₀²).
     let mut q_top = Soa::<P, K>::filled(zero);
@@ -1339,7 +1316,7 @@ fn lanes_generic<
             step::energies_ratio::<A<P, FMA>, WITH_TAU>(ratio, q_sub.get(k), &s, inc.q0[k]);
         let absorbs = s.n.im.is_gt(zero);
         let bad = bad[k] | !ok;
-        for i in 0..P::WIDTH {
+        for i in 0..P::WIDTH.min(L - k * P::WIDTH) {
             let l = k * P::WIDTH + i;
             out.r[l] = Polarized {
                 s: r.s.lane(i),
@@ -1358,27 +1335,16 @@ fn lanes_generic<
     out
 }
 
-/// One layer prepared off the chain for every lane: q, ε and the phase factors e^{iβ},
-/// e^{2iβ} ([`step::phase`]).
+/// One layer for every lane as the chain needs it: q, ε and the phase factors e^{iβ}, e^{2iβ}
+/// ([`step::phase`]). (Computing every layer's before the chain, to take the square roots and
+/// polynomials off its path, measured 1.13× slower per hero hit: more instructions, and no
+/// latency to gain.)
 #[derive(Clone, Copy)]
 struct Prepared<P, const K: usize> {
     q: Soa<P, K>,
     eps: Soa<P, K>,
     e1: Soa<P, K>,
     e2: Soa<P, K>,
-}
-
-impl<P: Real, const K: usize> Prepared<P, K> {
-    #[inline(always)]
-    fn unset() -> Self {
-        let zero = Soa::filled(P::ZERO);
-        Self {
-            q: zero,
-            eps: zero,
-            e1: zero,
-            e2: zero,
-        }
-    }
 }
 
 /// The part of layer `hi` that does not depend on the layers below: q, the lanes to recompute
@@ -1405,7 +1371,8 @@ fn prepare<P: Pack, const K: usize, const FMA: bool, const REAL: bool>(
     let mut out = Prepared {
         q,
         eps: hi.eps,
-        ..Prepared::unset()
+        e1: Soa::filled(P::ZERO),
+        e2: Soa::filled(P::ZERO),
     };
     for k in 0..K {
         let beta = q.get(k).scale(hi.k0d[k]);
