@@ -281,9 +281,33 @@ impl FastTable {
     fn lanes<const L: usize>(&self, w: &[f64; L]) -> ([f64; L], [f64; L]) {
         let mut re = [0.0; L];
         let mut im = [0.0; L];
+        if self.bins.is_empty() {
+            for l in 0..L {
+                let x = self.at(w[l]);
+                (re[l], im[l]) = (x.re, x.im);
+            }
+            return (re, im);
+        }
+        // In stages, so that the arithmetic runs on whole vectors and only the loads are per
+        // lane: the clamps and bins, the loads, the interpolation (the operations of `at`).
+        let mut x = [0.0; L];
+        let mut bin = [0usize; L];
         for l in 0..L {
-            let x = self.at(w[l]);
-            (re[l], im[l]) = (x.re, x.im);
+            x[l] = self.clamp(w[l]);
+            bin[l] = self.bin(x[l]);
+        }
+        let bins = &self.bins[..=self.last_bin];
+        let last_cell = self.cells.len() - 1;
+        let mut cell = [self.cells[0]; L];
+        for l in 0..L {
+            let b = bins[bin[l].min(self.last_bin)];
+            let i = b.cell[(x[l] >= b.split) as usize] as usize;
+            cell[l] = self.cells[i.min(last_cell)];
+        }
+        for l in 0..L {
+            let c = cell[l];
+            let t = (x[l] - c.w) / c.width;
+            (re[l], im[l]) = (c.n + c.dn * t, c.k + c.dk * t);
         }
         (re, im)
     }
@@ -1480,6 +1504,52 @@ mod tests {
             }
         }
         assert!(checked > 50_000, "{checked}");
+    }
+
+    /// The lane lookup (in stages) against the one-wavelength one, bit for bit, for every library
+    /// table at random wavelengths, its nodes and their neighbours, outside the range and NaN.
+    #[test]
+    fn the_lane_lookup_is_the_scalar_one_bit_for_bit() {
+        let mut seed = 3;
+        let mut checked = 0;
+        for entry in crate::library::entries() {
+            let material = crate::library::from_name(entry.name).unwrap();
+            let Dispersion::Table(t) = material.dispersion() else {
+                continue;
+            };
+            let (lo, hi) = entry.range_nm.unwrap_or((200.0, 2000.0));
+            let index = Index::new(&material, (lo, hi), &|| entry.name.to_string()).unwrap();
+            let mut points: Vec<f64> = (0..4000)
+                .map(|_| lo - 50.0 + (hi - lo + 100.0) * uniform(&mut seed))
+                .collect();
+            points.extend([lo, hi, f64::NAN, f64::INFINITY, -f64::INFINITY, 0.0, -1.0]);
+            for &w in t.columns().0 {
+                points.extend([w, w.next_up(), w.next_down()]);
+            }
+            for chunk in points.chunks(32) {
+                let w: [f64; 32] = core::array::from_fn(|i| chunk[i % chunk.len()]);
+                let (re, im) = index.lanes(&w);
+                let w4: [f64; 4] = core::array::from_fn(|i| w[i]);
+                let (re4, im4) = index.lanes(&w4);
+                for l in 0..32 {
+                    let want = index.at(w[l]);
+                    let same = |a: f64, b: f64| a.to_bits() == b.to_bits();
+                    assert!(
+                        same(re[l], want.re) && same(im[l], want.im),
+                        "{} at {} nm: {} + {}i vs {want}",
+                        entry.name,
+                        w[l],
+                        re[l],
+                        im[l]
+                    );
+                    if l < 4 {
+                        assert!(same(re4[l], want.re) && same(im4[l], want.im));
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        assert!(checked > 20_000, "{checked}");
     }
 
     #[test]
