@@ -1181,16 +1181,10 @@ fn dispatch<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool>(
         let width = <F::Wide as Pack>::WIDTH;
         // K vectors hold the group (the last one possibly in part: 4 f32 lanes in 8).
         let whole = K > 0 && K * width >= L && (K - 1) * width < L;
-        if isa == crate::kernel::Isa::Avx512 && (L == WIDE_LANES || whole) {
-            // SAFETY: `Isa::detect` returned AVX-512 (F and VL), which includes AVX2 and FMA.
+        if isa == crate::kernel::Isa::Avx512 && L == WIDE_LANES {
+            // SAFETY: `Isa::detect` returned AVX-512, which includes AVX2 and FMA.
             #[allow(unsafe_code)]
-            return unsafe {
-                if whole {
-                    lanes_avx512vl::<F::Wide, K, L, WITH_TAU>(c, g)
-                } else {
-                    lanes_avx512::<F, L, WITH_TAU>(c, g)
-                }
-            };
+            return unsafe { lanes_avx512::<F, L, WITH_TAU>(c, g) };
         }
         if isa != crate::kernel::Isa::Portable {
             // SAFETY: `Isa::detect` returned AVX2+FMA or AVX-512 (which includes both), so this
@@ -1220,7 +1214,8 @@ fn lanes_avx2<P: Pack, const K: usize, const L: usize, const WITH_TAU: bool>(
 
 /// The lanes compiled for AVX-512F (with AVX2 and FMA): the groups of [`WIDE_LANES`] pairs in
 /// scalar lanes, which the compiler vectorises into 512-bit registers. (With VL enabled too it
-/// chose 256-bit ones: 0.6× the pairs per second.)
+/// chose 256-bit ones: 0.6× the pairs per second. Hero vectors on a VL copy, with 32 registers
+/// instead of 16, measured no faster than on the AVX2 one: 0.98×.)
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn lanes_avx512<F: Lanes, const L: usize, const WITH_TAU: bool>(
@@ -1228,17 +1223,6 @@ fn lanes_avx512<F: Lanes, const L: usize, const WITH_TAU: bool>(
     g: &Group<L>,
 ) -> LaneResults<F, L> {
     lanes_generic::<F, L, L, true, WITH_TAU>(c, g)
-}
-
-/// Whole 256-bit vectors (hero sets) compiled for AVX-512VL: the same instructions as the AVX2
-/// copy, with 32 vector registers instead of 16, so that the state of a hit does not spill.
-#[cfg(all(target_arch = "x86_64", feature = "std"))]
-#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-fn lanes_avx512vl<P: Pack, const K: usize, const L: usize, const WITH_TAU: bool>(
-    c: &Coating,
-    g: &Group<L>,
-) -> LaneResults<P::Scalar, L> {
-    lanes_generic::<P, K, L, true, WITH_TAU>(c, g)
 }
 
 /// One group of `L` lanes (wavelengths, or (cos θ, λ) pairs) in `K` values of lane type `P`

@@ -57,7 +57,7 @@ pub enum Isa {
     Portable,
     /// x86-64 AVX2 with FMA (256-bit vectors).
     Avx2Fma,
-    /// x86-64 AVX-512F and VL (512-bit vectors, 32 vector registers, with AVX2 and FMA).
+    /// x86-64 AVX-512F (512-bit vectors, with AVX2 and FMA).
     Avx512,
 }
 
@@ -88,7 +88,6 @@ impl Isa {
             #[cfg(all(target_arch = "x86_64", feature = "std"))]
             Isa::Avx512 => {
                 is_x86_feature_detected!("avx512f")
-                    && is_x86_feature_detected!("avx512vl")
                     && is_x86_feature_detected!("avx2")
                     && is_x86_feature_detected!("fma")
             }
