@@ -567,7 +567,7 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [f32],
     ) {
-        self.pairs::<f32, LANES_F32, 1, false, f32, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f32, LANES_F32, 0, false, f32, _>(cos_theta, wavelengths_nm, out, |r| r.r())
     }
 
     /// [`Coating::evaluate_pairs`] in f32 arithmetic.
@@ -580,7 +580,7 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [Response32],
     ) {
-        self.pairs::<f32, LANES_F32, 1, true, f32, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f32, LANES_F32, 0, true, f32, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
     /// [`Coating::reflectance_pairs`] on all of rayon's threads (blocks of pairs per task);
@@ -762,6 +762,9 @@ impl Coating {
         }
     }
 
+    /// The pairs in groups of `L` (`K` whole vectors each on AVX2: f64 pairs as two F64x4 took
+    /// 346 instructions a pair against 387 lane by lane; f32 pairs as one F32x8 294 against 268,
+    /// so those stay lane by lane), or of [`WIDE_LANES`] on AVX-512.
     fn pairs<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool, T, O>(
         &self,
         cos_theta: &[T],
