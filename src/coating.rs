@@ -983,6 +983,11 @@ trait Pack: Real {
     #[inline(always)]
     fn index<const L: usize, const K: usize>(index: &Index, w: &[f64; L]) -> [Cx<Self>; K] {
         let (re, im) = index.lanes(w);
+        if K == 1 {
+            // No closure for a whole vector: `array::from_fn`'s was not always inlined, and a
+            // vector type's intrinsics then ran as calls, outside the copy's target features.
+            return [Cx::new(Self::gather(&re, 0), Self::gather(&im, 0)); K];
+        }
         core::array::from_fn(|k| Cx::new(Self::gather(&re, k), Self::gather(&im, k)))
     }
 }
@@ -1046,7 +1051,12 @@ mod wide_packs {
         #[inline(always)]
         fn gather<const L: usize>(x: &[f64; L], k: usize) -> Self {
             // A hero set of 4 fills half the vector (the upper half repeats its last lane).
-            let a: [f32; 8] = core::array::from_fn(|i| x[(8 * k + i).min(L - 1)] as f32);
+            // A plain loop: inside `array::from_fn` this was not always inlined, and the load
+            // after it then ran as a call, outside the copy's target features.
+            let mut a = [0.0f32; 8];
+            for (i, a) in a.iter_mut().enumerate() {
+                *a = x[(8 * k + i).min(L - 1)] as f32;
+            }
             F32x8::load(&a)
         }
         #[inline(always)]
@@ -1348,8 +1358,8 @@ fn lanes_generic<P: Pack, const K: usize, const L: usize, const FMA: bool, const
 
 /// One layer for every lane as the chain needs it: q, ε and the phase factors e^{iβ}, e^{2iβ}
 /// ([`step::phase`]). (Computing every layer's before the chain, to take the square roots and
-/// polynomials off its path, measured 1.13× slower per hero hit: more instructions, and no
-/// latency to gain.)
+/// polynomials off its path, measured 1.13× slower per hero hit; two layers' in one stretch of
+/// straight-line code, 0.92–1.0× in repeated runs for 4 % more instructions: not kept.)
 #[derive(Clone, Copy)]
 struct Prepared<P, const K: usize> {
     q: Soa<P, K>,

@@ -9,7 +9,10 @@
 //! with `#[target_feature(enable = "avx2,fma")]` that are called after
 //! [`crate::kernel::Isa::detect`] found those features (`coating::lanes_avx2`); all methods are
 //! `#[inline(always)]`, so they are compiled into that copy. A value of these types must never
-//! be operated on elsewhere.
+//! be operated on elsewhere. A closure that the compiler does not inline (`core::array::from_fn`'s
+//! was not, in the coating's gathers) compiles the intrinsics inside it as calls: correct, but
+//! several times slower; `objdump -d` of a release build should show no call to a
+//! `core::core_arch` function but `_xgetbv` (feature detection).
 
 #![allow(unsafe_code)]
 
