@@ -148,6 +148,15 @@ struct Cell {
     dk: f64,
 }
 
+impl Cell {
+    /// n + ik at λ = `x` (the operations of [`NkTable::interpolate_clamped`]).
+    #[inline(always)]
+    fn at(&self, x: f64) -> Complex64 {
+        let t = (x - self.w) / self.width;
+        Complex64::new(self.n + self.dn * t, self.k + self.dk * t)
+    }
+}
+
 /// The most bins a table gets (16 bytes each).
 const MAX_BINS: usize = 1 << 14;
 
@@ -255,14 +264,21 @@ impl FastTable {
     /// The interval of λ in [lo, hi].
     #[inline(always)]
     fn cell(&self, x: f64) -> Cell {
-        let i = if self.bins.is_empty() {
+        if self.bins.is_empty() {
             let w = self.table.columns().0;
-            w.partition_point(|&w| w <= x).max(1) - 1
+            let i = w.partition_point(|&w| w <= x).max(1) - 1;
+            self.cells[i.min(self.cells.len() - 1)]
         } else {
-            let bins = &self.bins[..=self.last_bin];
-            let bin = bins[self.bin(x).min(self.last_bin)];
-            bin.cell[(x >= bin.split) as usize] as usize
-        };
+            self.binned_cell(x, self.bin(x))
+        }
+    }
+
+    /// The interval of λ = `x` in [lo, hi] from its bin `bin` ([`FastTable::bin`]; a table
+    /// with bins).
+    #[inline(always)]
+    fn binned_cell(&self, x: f64, bin: usize) -> Cell {
+        let bin = self.bins[..=self.last_bin][bin.min(self.last_bin)];
+        let i = bin.cell[(x >= bin.split) as usize] as usize;
         self.cells[i.min(self.cells.len() - 1)]
     }
 
@@ -270,9 +286,7 @@ impl FastTable {
     #[inline(always)]
     fn at(&self, wavelength_nm: f64) -> Complex64 {
         let x = self.clamp(wavelength_nm);
-        let c = self.cell(x);
-        let t = (x - c.w) / c.width;
-        Complex64::new(c.n + c.dn * t, c.k + c.dk * t)
+        self.cell(x).at(x)
     }
 
     /// [`FastTable::at`] at `L` wavelengths: the clamps and bins as lane arrays, one load of
@@ -296,18 +310,13 @@ impl FastTable {
             x[l] = self.clamp(w[l]);
             bin[l] = self.bin(x[l]);
         }
-        let bins = &self.bins[..=self.last_bin];
-        let last_cell = self.cells.len() - 1;
         let mut cell = [self.cells[0]; L];
         for l in 0..L {
-            let b = bins[bin[l].min(self.last_bin)];
-            let i = b.cell[(x[l] >= b.split) as usize] as usize;
-            cell[l] = self.cells[i.min(last_cell)];
+            cell[l] = self.binned_cell(x[l], bin[l]);
         }
         for l in 0..L {
-            let c = cell[l];
-            let t = (x[l] - c.w) / c.width;
-            (re[l], im[l]) = (c.n + c.dn * t, c.k + c.dk * t);
+            let n = cell[l].at(x[l]);
+            (re[l], im[l]) = (n.re, n.im);
         }
         (re, im)
     }
@@ -979,17 +988,6 @@ trait Pack: Real {
     fn mask_lane(m: Self::Mask, i: usize) -> bool;
     /// Whether any lane of a mask is true.
     fn any(m: Self::Mask) -> bool;
-    /// ñ of `index` at lanes `w`, as `K` values (bit for bit [`Index::lanes`]).
-    #[inline(always)]
-    fn index<const L: usize, const K: usize>(index: &Index, w: &[f64; L]) -> [Cx<Self>; K] {
-        let (re, im) = index.lanes(w);
-        if K == 1 {
-            // No closure for a whole vector: `array::from_fn`'s was not always inlined, and a
-            // vector type's intrinsics then ran as calls, outside the copy's target features.
-            return [Cx::new(Self::gather(&re, 0), Self::gather(&im, 0)); K];
-        }
-        core::array::from_fn(|k| Cx::new(Self::gather(&re, k), Self::gather(&im, k)))
-    }
 }
 
 macro_rules! scalar_pack {
@@ -1105,9 +1103,9 @@ impl<P: Pack, const K: usize> MediaLanes<P, K> {
         let mut eps = Soa::filled(P::ZERO);
         let mut eps_abs = [P::ZERO; K];
         let mut k0d_p = [P::ZERO; K];
-        let index: [Cx<P>; K] = P::index(&m.index, w);
+        let (re, im) = m.index.lanes(w);
         for k in 0..K {
-            let x = index[k];
+            let x = Cx::new(P::gather(&re, k), P::gather(&im, k));
             n.set(k, x);
             eps.set(k, x.mul::<FMA>(x));
             eps_abs[k] = x.norm_sqr::<FMA>();
@@ -1180,6 +1178,12 @@ struct LaneResults<F, const L: usize> {
     bad: [bool; L],
 }
 
+/// Whether `k` values of lane type `P` hold a group of `lanes` lanes, the last value possibly in
+/// part (a hero set of 4 f32 in one vector of 8).
+const fn holds<P: Pack>(k: usize, lanes: usize) -> bool {
+    k > 0 && k * P::WIDTH >= lanes && (k - 1) * P::WIDTH < lanes
+}
+
 /// Runs the lanes on the best instruction set of this CPU: on AVX2 in `K` whole vectors when
 /// they make the group (hero sets of 4 f64 are one vector), else lane by lane (the compiler
 /// vectorises the lane loops: the AVX-512 copy's groups of [`WIDE_LANES`] pairs).
@@ -1191,9 +1195,7 @@ fn dispatch<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool>(
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     {
         let isa = crate::kernel::Isa::detect();
-        let width = <F::Wide as Pack>::WIDTH;
-        // K vectors hold the group (the last one possibly in part: 4 f32 lanes in 8).
-        let whole = K > 0 && K * width >= L && (K - 1) * width < L;
+        let whole = holds::<F::Wide>(K, L);
         if isa == crate::kernel::Isa::Avx512 && L == WIDE_LANES {
             // SAFETY: `Isa::detect` returned AVX-512, which includes AVX2 and FMA.
             #[allow(unsafe_code)]
@@ -1256,7 +1258,7 @@ fn lanes_generic<P: Pack, const K: usize, const L: usize, const FMA: bool, const
         absorbs: [false; L],
         bad: [true; L],
     };
-    if K == 0 || K * P::WIDTH < L || (K - 1) * P::WIDTH >= L {
+    if !holds::<P>(K, L) {
         // Not a shape `dispatch` runs (it checks the same): every lane to the exact path.
         return out;
     }
@@ -1268,7 +1270,8 @@ fn lanes_generic<P: Pack, const K: usize, const L: usize, const FMA: bool, const
     }
     let (n0, _) = c.ambient.lanes(&g.w);
     let mut inc = IncidenceLanes::<P, K>::unset();
-    let mut bad = [P::ONE.is_lt(zero); K];
+    // No lane flagged yet (an all-false mask).
+    let mut bad = [zero.is_lt(zero); K];
     for k in 0..K {
         let one = Incidence::new(P::gather(&n0, k), P::gather(&g.cos, k));
         inc.set(k, one);
