@@ -17,8 +17,8 @@
 //! ours) and `samples_per_cpu_s` (samples per CPU-second summed over threads: equal to the
 //! single-threaded CPU rate when threading costs nothing).
 //!
-//! Per-hit workloads (one core): `teapot-hero4-random` and `pairs-random` (the prepared
-//! coating), and the BSDFs of `multifilm::bsdf` on the Teapot with the library's measured Ag and
+//! Per-hit workloads (one core): `teapot-hero4-random` (one call per hit), `teapot-hero4-batch`
+//! (the same hits in one `Coating::*_hits*` call) and `pairs-random` (the prepared coating), and the BSDFs of `multifilm::bsdf` on the Teapot with the library's measured Ag and
 //! Al (`bsdf-smooth-hero4`, and `bsdf-smooth-table-hero4` / `bsdf-smooth-table1e-3-hero4` through
 //! R tables of the default tolerance 10⁻² / of 10⁻³;
 //! `bsdf-microfacet-hero4`, GGX α = 0.3 with the direct Fresnel, and
@@ -425,6 +425,40 @@ fn per_hit(only: Option<&str>, runs: usize, min_s: f64) {
                     black_box(&full32);
                 }
             },
+            runs,
+            min_s,
+        );
+        hit_line(name, "f32", "full", "ns_per_hit", HITS as f64, t);
+    }
+    if wanted("teapot-hero4-batch") {
+        // The same hits in one call (`Coating::*_hits*`): a wavefront renderer's batch.
+        let name = "teapot-hero4-batch";
+        let mut r = vec![[0.0; 4]; HITS];
+        let t = time(
+            || coating.reflectance_hits(black_box(&cos), &hero, &mut r),
+            runs,
+            min_s,
+        );
+        hit_line(name, "f64", "R", "ns_per_hit", HITS as f64, t);
+        let mut full = vec![[Response::default(); 4]; HITS];
+        let t = time(
+            || coating.evaluate_hits(black_box(&cos), &hero, &mut full),
+            runs,
+            min_s,
+        );
+        hit_line(name, "f64", "full", "ns_per_hit", HITS as f64, t);
+        let cos32: Vec<f32> = cos.iter().map(|&c| c as f32).collect();
+        let hero32: Vec<[f32; 4]> = hero.iter().map(|h| h.map(|w| w as f32)).collect();
+        let mut r32 = vec![[0.0f32; 4]; HITS];
+        let t = time(
+            || coating.reflectance_hits_f32(black_box(&cos32), &hero32, &mut r32),
+            runs,
+            min_s,
+        );
+        hit_line(name, "f32", "R", "ns_per_hit", HITS as f64, t);
+        let mut full32 = vec![[Response32::default(); 4]; HITS];
+        let t = time(
+            || coating.evaluate_hits_f32(black_box(&cos32), &hero32, &mut full32),
             runs,
             min_s,
         );

@@ -57,6 +57,10 @@ const LANES_F32: usize = 8;
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 const WIDE_LANES: usize = 32;
 
+/// 512-bit vectors of f64 per group of [`WIDE_LANES`].
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
+const WIDE_K: usize = WIDE_LANES / 8;
+
 /// A stack prepared for per-hit evaluation over a wavelength range (see the module docs).
 ///
 /// # Examples
@@ -592,6 +596,78 @@ impl Coating {
         self.pairs::<f32, LANES_F32, 0, true, f32, _>(cos_theta, wavelengths_nm, out, |r| r)
     }
 
+    /// R for a batch of hits, each its own cos θ and a hero set of `N` wavelengths (a wavefront
+    /// renderer's hits): `out[i]` equals [`Coating::reflectance`]`(cos_theta[i],
+    /// &wavelengths_nm[i], ..)` to rounding (≤ 1e-15; the lanes are grouped across hits, so a
+    /// hit may take another vector width). One call for many hits lets the CPU overlap them: a
+    /// single hit is a latency chain of square roots, polynomials and the boundaries (see
+    /// `docs/performance.md`).
+    ///
+    /// ```
+    /// use multifilm::{Coating, Layer, Material, Stack};
+    /// let coat = Layer::new(Material::constant(1.38, 0.0)?, 100.0);
+    /// let stack = Stack::with_ambient_index(1.0, vec![coat], Material::constant(1.52, 0.0)?)?;
+    /// let coating = Coating::new(&stack)?;
+    /// let cos = [0.9, 0.3];
+    /// let hero = [[400.0, 517.5, 635.0, 752.5], [480.0, 597.5, 715.0, 802.5]];
+    /// let mut r = [[0.0; 4]; 2];
+    /// coating.reflectance_hits(&cos, &hero, &mut r);
+    /// let mut one = [0.0; 4];
+    /// coating.reflectance(0.3, &hero[1], &mut one);
+    /// assert!(r[1].iter().zip(&one).all(|(a, b)| (a - b).abs() <= 1e-15));
+    /// # Ok::<(), multifilm::Error>(())
+    /// ```
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn reflectance_hits<const N: usize>(
+        &self,
+        cos_theta: &[f64],
+        wavelengths_nm: &[[f64; N]],
+        out: &mut [[f64; N]],
+    ) {
+        self.hits::<f64, LANES_F32, 2, false, f64, _, N>(cos_theta, wavelengths_nm, out, |r| r.r())
+    }
+
+    /// The full [`Response`] for a batch of hero hits (see [`Coating::reflectance_hits`]).
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn evaluate_hits<const N: usize>(
+        &self,
+        cos_theta: &[f64],
+        wavelengths_nm: &[[f64; N]],
+        out: &mut [[Response; N]],
+    ) {
+        self.hits::<f64, LANES_F32, 2, true, f64, _, N>(cos_theta, wavelengths_nm, out, |r| r)
+    }
+
+    /// [`Coating::reflectance_hits`] in f32 arithmetic.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn reflectance_hits_f32<const N: usize>(
+        &self,
+        cos_theta: &[f32],
+        wavelengths_nm: &[[f32; N]],
+        out: &mut [[f32; N]],
+    ) {
+        self.hits::<f32, LANES_F32, 0, false, f32, _, N>(cos_theta, wavelengths_nm, out, |r| r.r())
+    }
+
+    /// [`Coating::evaluate_hits`] in f32 arithmetic.
+    ///
+    /// # Panics
+    /// If the three slices differ in length.
+    pub fn evaluate_hits_f32<const N: usize>(
+        &self,
+        cos_theta: &[f32],
+        wavelengths_nm: &[[f32; N]],
+        out: &mut [[Response32; N]],
+    ) {
+        self.hits::<f32, LANES_F32, 0, true, f32, _, N>(cos_theta, wavelengths_nm, out, |r| r)
+    }
+
     /// [`Coating::reflectance_pairs`] on all of rayon's threads (blocks of pairs per task);
     /// results identical to the single-threaded call.
     ///
@@ -771,9 +847,7 @@ impl Coating {
         }
     }
 
-    /// The pairs in groups of `L` (`K` whole vectors each on AVX2: f64 pairs as two F64x4 took
-    /// 346 instructions a pair against 387 lane by lane; f32 pairs as one F32x8 294 against 268,
-    /// so those stay lane by lane), or of [`WIDE_LANES`] on AVX-512.
+    /// The pairs (`cos_theta[i]`, `wavelengths_nm[i]`) as the lanes of [`Coating::batch`].
     fn pairs<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool, T, O>(
         &self,
         cos_theta: &[T],
@@ -791,9 +865,50 @@ impl Coating {
             |i: usize| cos_theta[i].into(),
             |i: usize| wavelengths_nm[i].into(),
         );
+        self.batch::<F, L, K, WITH_TAU, O>(out, cos, w, pick)
+    }
+
+    /// Hero sets of `N` wavelengths, one cos θ each, as the lanes of [`Coating::batch`]: lane
+    /// i·N + k is (`cos_theta[i]`, `wavelengths_nm[i][k]`).
+    fn hits<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool, T, O, const N: usize>(
+        &self,
+        cos_theta: &[T],
+        wavelengths_nm: &[[T; N]],
+        out: &mut [[O; N]],
+        pick: impl Fn(F::Out) -> O,
+    ) where
+        T: Copy + Into<f64>,
+    {
+        assert!(
+            cos_theta.len() == wavelengths_nm.len() && out.len() == cos_theta.len(),
+            "one cos θ, one hero set and one output set per hit"
+        );
+        if N == 0 {
+            return;
+        }
+        let (cos, w) = (
+            |i: usize| cos_theta[i / N].into(),
+            |i: usize| wavelengths_nm[i / N][i % N].into(),
+        );
+        self.batch::<F, L, K, WITH_TAU, O>(out.as_flattened_mut(), cos, w, pick)
+    }
+
+    /// A batch of lanes, lane `i` at `cos_of(i)`, `w_of(i)`, in groups of `L` (`K` whole vectors
+    /// each on AVX2: f64 pairs as two F64x4 took 346 instructions a pair against 387 lane by
+    /// lane; f32 pairs as one F32x8 294 against 268, so those stay lane by lane), or of
+    /// [`WIDE_LANES`] on AVX-512.
+    #[inline(always)]
+    fn batch<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool, O>(
+        &self,
+        out: &mut [O],
+        cos: impl Fn(usize) -> f64,
+        w: impl Fn(usize) -> f64,
+        pick: impl Fn(F::Out) -> O,
+    ) {
         // On AVX-512, groups of 32, which `dispatch` runs on the AVX-512 copy: measured 1.5×
-        // (f64) and 1.6× (f32) the pairs per second of groups of 8 on the AVX2 copy. (Groups of
-        // one 512-bit vector gained less, f64 none and f32 1.35×; of 16 f64, 1.3×.)
+        // (f64) and 1.6× (f32) the pairs per second of groups of 8 on the AVX2 copy in scalar
+        // lanes (f64 now in whole vectors). (Groups of one 512-bit vector gained less, f64 none
+        // and f32 1.35×; of 16 f64, 1.3×; of 16 f64 in two whole vectors, 0.9× groups of 32.)
         #[cfg(all(target_arch = "x86_64", feature = "std"))]
         if crate::kernel::Isa::detect() == crate::kernel::Isa::Avx512 {
             return self.groups::<F, WIDE_LANES, 0, WITH_TAU, O>(out, cos, w, 1.0, pick);
@@ -903,6 +1018,9 @@ trait Lanes: Pack<Scalar = Self> {
     /// A whole vector of this precision (the AVX2 copy's lane type).
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     type Wide: Pack<Scalar = Self>;
+    /// A 512-bit vector of this precision (the AVX-512 copy's lane type).
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    type Wide512: Pack<Scalar = Self>;
     /// Runs the group and hands the first `count` lanes' results to `emit`: in `K` vectors of
     /// [`Lanes::Wide`] where `K` of them make `L` lanes and the CPU has AVX2, else lane by lane.
     fn run<const L: usize, const K: usize, const WITH_TAU: bool>(
@@ -917,6 +1035,8 @@ impl Lanes for f64 {
     type Out = Response;
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     type Wide = crate::step::wide::F64x4;
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    type Wide512 = crate::step::wide::F64x8;
     #[inline]
     fn run<const L: usize, const K: usize, const WITH_TAU: bool>(
         c: &Coating,
@@ -944,6 +1064,8 @@ impl Lanes for f32 {
     type Out = Response32;
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     type Wide = crate::step::wide::F32x8;
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    type Wide512 = f32;
     #[inline]
     fn run<const L: usize, const K: usize, const WITH_TAU: bool>(
         c: &Coating,
@@ -1020,7 +1142,7 @@ scalar_pack!(f32);
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 mod wide_packs {
     use super::Pack;
-    use crate::step::wide::{F32x8, F64x4, M32x8, M64x4};
+    use crate::step::wide::{F32x8, F64x4, F64x8, M32x8, M64x4, M64x8};
 
     impl Pack for F64x4 {
         type Scalar = f64;
@@ -1067,6 +1189,27 @@ mod wide_packs {
         }
         #[inline(always)]
         fn any(m: M32x8) -> bool {
+            m.any()
+        }
+    }
+
+    impl Pack for F64x8 {
+        type Scalar = f64;
+        const WIDTH: usize = 8;
+        #[inline(always)]
+        fn gather<const L: usize>(x: &[f64; L], k: usize) -> Self {
+            F64x8::from_lanes(&x[8 * k..8 * k + 8])
+        }
+        #[inline(always)]
+        fn lane(self, i: usize) -> f64 {
+            self.to_array()[i]
+        }
+        #[inline(always)]
+        fn mask_lane(m: M64x8, i: usize) -> bool {
+            m.lane(i)
+        }
+        #[inline(always)]
+        fn any(m: M64x8) -> bool {
             m.any()
         }
     }
@@ -1199,7 +1342,13 @@ fn dispatch<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool>(
         if isa == crate::kernel::Isa::Avx512 && L == WIDE_LANES {
             // SAFETY: `Isa::detect` returned AVX-512, which includes AVX2 and FMA.
             #[allow(unsafe_code)]
-            return unsafe { lanes_avx512::<F, L, WITH_TAU>(c, g) };
+            return unsafe {
+                if holds::<F::Wide512>(WIDE_K, L) {
+                    lanes_avx512::<F::Wide512, WIDE_K, L, WITH_TAU>(c, g)
+                } else {
+                    lanes_avx512::<F, L, L, WITH_TAU>(c, g)
+                }
+            };
         }
         if isa != crate::kernel::Isa::Portable {
             // SAFETY: `Isa::detect` returned AVX2+FMA or AVX-512 (which includes both), so this
@@ -1227,17 +1376,20 @@ fn lanes_avx2<P: Pack, const K: usize, const L: usize, const WITH_TAU: bool>(
     lanes_generic::<P, K, L, true, WITH_TAU>(c, g)
 }
 
-/// The lanes compiled for AVX-512F (with AVX2 and FMA): the groups of [`WIDE_LANES`] pairs in
-/// scalar lanes, which the compiler vectorises into 512-bit registers. (With VL enabled too it
-/// chose 256-bit ones: 0.6× the pairs per second. Hero vectors on a VL copy, with 32 registers
-/// instead of 16, measured no faster than on the AVX2 one: 0.98×.)
+/// The lanes compiled for AVX-512F (with AVX2 and FMA): the groups of [`WIDE_LANES`] pairs, f64
+/// as four [`F64x8`](crate::step::wide::F64x8) (1.06× the pairs per second of scalar lanes for
+/// R, 1.15× for R and T), f32 in scalar lanes, which the compiler vectorises into 512-bit
+/// registers (two whole 16-lane f32 vectors measured 0.93× for R, 0.87× for R and T). (With VL
+/// enabled too the compiler chose 256-bit registers for scalar lanes: 0.6× the pairs per second.
+/// Hero vectors on a VL copy, with 32 registers instead of 16, measured no faster than on the
+/// AVX2 one: 0.98×.)
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn lanes_avx512<F: Lanes, const L: usize, const WITH_TAU: bool>(
+fn lanes_avx512<P: Pack, const K: usize, const L: usize, const WITH_TAU: bool>(
     c: &Coating,
     g: &Group<L>,
-) -> LaneResults<F, L> {
-    lanes_generic::<F, L, L, true, WITH_TAU>(c, g)
+) -> LaneResults<P::Scalar, L> {
+    lanes_generic::<P, K, L, true, WITH_TAU>(c, g)
 }
 
 /// One group of `L` lanes (wavelengths, or (cos θ, λ) pairs) in `K` values of lane type `P`

@@ -91,6 +91,59 @@ fn pairs_equal_single_hits() {
     }
 }
 
+/// A batch of hero hits is the per-hit call for each hit: to ≤ 1e-15 in f64 (its lanes are
+/// grouped across hits, in other vector widths), for hero sizes 1, 3, 4 and 16 and batch lengths
+/// that leave partial groups; R-only equals the full R, and the f32 batch is within f32
+/// rounding of the f32 per-hit call.
+#[test]
+fn hero_batches_equal_single_hits() {
+    fn check<const N: usize>(coating: &Coating, rng: &mut ChaCha8Rng) {
+        for n in [0, 1, 5, 9, 100] {
+            let cos: Vec<f64> = (0..n).map(|_| rng.gen_range(-0.1..1.1)).collect();
+            let sets: Vec<[f64; N]> = (0..n)
+                .map(|_| {
+                    let h = hero(rng, N);
+                    core::array::from_fn(|k| h[k])
+                })
+                .collect();
+            let mut r = vec![[0.0; N]; n];
+            let mut full = vec![[Response::default(); N]; n];
+            coating.reflectance_hits(&cos, &sets, &mut r);
+            coating.evaluate_hits(&cos, &sets, &mut full);
+            let cos32: Vec<f32> = cos.iter().map(|&c| c as f32).collect();
+            let sets32: Vec<[f32; N]> = sets.iter().map(|s| s.map(|w| w as f32)).collect();
+            let mut r32 = vec![[0.0f32; N]; n];
+            let mut full32 = vec![[multifilm::Response32::default(); N]; n];
+            coating.reflectance_hits_f32(&cos32, &sets32, &mut r32);
+            coating.evaluate_hits_f32(&cos32, &sets32, &mut full32);
+            for i in 0..n {
+                let mut one = [Response::default(); N];
+                coating.evaluate(cos[i], &sets[i], &mut one);
+                let mut one32 = [0.0f32; N];
+                coating.reflectance_f32(cos32[i], &sets32[i], &mut one32);
+                for k in 0..N {
+                    assert!(diff(&full[i][k], &one[k]) <= 1e-15, "hit {i} of {n}, λ {k}");
+                    assert_eq!(r[i][k], full[i][k].r());
+                    assert_eq!(r32[i][k], full32[i][k].r());
+                    let tol = 4.0 * f32::EPSILON * one32[k].abs().max(1e-3);
+                    assert!(
+                        (r32[i][k] - one32[k]).abs() <= tol,
+                        "f32 hit {i} of {n}, λ {k}"
+                    );
+                }
+            }
+        }
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    for stack in [paper::teapot().unwrap(), random_stack(&mut rng)] {
+        let coating = Coating::new(&stack).unwrap();
+        check::<1>(&coating, &mut rng);
+        check::<3>(&coating, &mut rng);
+        check::<4>(&coating, &mut rng);
+        check::<16>(&coating, &mut rng);
+    }
+}
+
 /// f32 hits within 3e-5 of f64 on the Table 1 stacks (R and T).
 #[test]
 fn f32_hits_are_within_their_bound() {

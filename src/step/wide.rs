@@ -1,18 +1,20 @@
-//! Whole SIMD vectors as lanes: [`F64x4`] (four f64 in a 256-bit register) and [`F32x8`] (eight
-//! f32), each a [`Real`] whose comparisons give a vector mask, so that the step's functions,
-//! written once over [`Real`], run on every lane of a vector per operation instead of relying on
-//! the compiler to re-vectorise a loop over scalar lanes (which spilled and shuffled: the hero
-//! hit spent more instructions moving data than computing).
+//! Whole SIMD vectors as lanes: [`F64x4`] (four f64 in a 256-bit register), [`F32x8`] (eight
+//! f32) and [`F64x8`] (eight f64 in a 512-bit register), each a [`Real`] whose comparisons give
+//! a vector mask, so that the step's functions, written once over [`Real`], run on every lane of
+//! a vector per operation instead of relying on the compiler to re-vectorise a loop over scalar
+//! lanes (which spilled and shuffled: the hero hit spent more instructions moving data than
+//! computing).
 //!
 //! # Safety
-//! Every operation is an AVX2/FMA intrinsic. The types are used only inside functions compiled
-//! with `#[target_feature(enable = "avx2,fma")]` that are called after
-//! [`crate::kernel::Isa::detect`] found those features (`coating::lanes_avx2`); all methods are
-//! `#[inline(always)]`, so they are compiled into that copy. A value of these types must never
-//! be operated on elsewhere. A closure that the compiler does not inline (`core::array::from_fn`'s
-//! was not, in the coating's gathers) compiles the intrinsics inside it as calls: correct, but
-//! several times slower; `objdump -d` of a release build should show no call to a
-//! `core::core_arch` function but `_xgetbv` (feature detection).
+//! Every operation is an intrinsic: AVX2/FMA for the 256-bit types, AVX-512F for [`F64x8`].
+//! The types are used only inside functions compiled with those features
+//! (`#[target_feature(enable = ...)]`: `coating::lanes_avx2`, `coating::lanes_avx512`) that are
+//! called after [`crate::kernel::Isa::detect`] found them; all methods are `#[inline(always)]`,
+//! so they are compiled into that copy. A value of these types must never be operated on
+//! elsewhere. A closure that the compiler does not inline (`core::array::from_fn`'s was not, in
+//! the coating's gathers) compiles the intrinsics inside it as calls: correct, but several times
+//! slower; `objdump -d` of a release build should show no call to a `core::core_arch` function
+//! but `_xgetbv` (feature detection).
 
 #![allow(unsafe_code)]
 
@@ -414,6 +416,215 @@ impl Real for F32x8 {
             let e = _mm256_and_si256(_mm256_srli_epi32::<23>(bits), _mm256_set1_epi32(255));
             let r = _mm256_sub_epi32(_mm256_set1_epi32(254), e);
             Self(_mm256_castsi256_ps(_mm256_slli_epi32::<23>(r)))
+        }
+    }
+}
+
+/// Eight f64 lanes in a 512-bit register (AVX-512F: used only inside `coating::lanes_avx512`,
+/// compiled with `avx512f` and called after [`crate::kernel::Isa::detect`] found it; the module's
+/// safety rules otherwise).
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct F64x8(pub(crate) __m512d);
+
+/// The mask of an [`F64x8`] comparison: one bit per lane (an AVX-512 mask register).
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct M64x8(pub(crate) __mmask8);
+
+// Every method below is one or a few AVX-512F intrinsics (the SAFETY of each `unsafe` block:
+// the feature is enabled where the methods are compiled, type docs).
+impl F64x8 {
+    const fn splat(x: f64) -> Self {
+        // SAFETY: __m512d is eight f64 (same size, any bit pattern valid).
+        unsafe { core::mem::transmute::<[f64; 8], Self>([x; 8]) }
+    }
+    /// The lanes `x[0..8]`, read one by one (as [`F64x4::from_lanes`]).
+    #[inline(always)]
+    pub(crate) fn from_lanes(x: &[f64]) -> Self {
+        unsafe {
+            Self(_mm512_setr_pd(
+                x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7],
+            ))
+        }
+    }
+    /// The lanes as an array.
+    #[inline(always)]
+    pub(crate) fn to_array(self) -> [f64; 8] {
+        // SAFETY: as in `splat`.
+        unsafe { core::mem::transmute::<Self, [f64; 8]>(self) }
+    }
+    #[inline(always)]
+    fn bits(self) -> __m512i {
+        unsafe { _mm512_castpd_si512(self.0) }
+    }
+    #[inline(always)]
+    fn from_bits(x: __m512i) -> Self {
+        unsafe { Self(_mm512_castsi512_pd(x)) }
+    }
+}
+
+impl M64x8 {
+    /// Lane `i`.
+    #[inline(always)]
+    pub(crate) fn lane(self, i: usize) -> bool {
+        (self.0 >> i) & 1 != 0
+    }
+    /// Whether any lane is true.
+    #[inline(always)]
+    pub(crate) fn any(self) -> bool {
+        self.0 != 0
+    }
+}
+
+impl Add for F64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        unsafe { Self(_mm512_add_pd(self.0, o.0)) }
+    }
+}
+impl Sub for F64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        unsafe { Self(_mm512_sub_pd(self.0, o.0)) }
+    }
+}
+impl Mul for F64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        unsafe { Self(_mm512_mul_pd(self.0, o.0)) }
+    }
+}
+impl Div for F64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn div(self, o: Self) -> Self {
+        unsafe { Self(_mm512_div_pd(self.0, o.0)) }
+    }
+}
+impl Neg for F64x8 {
+    type Output = Self;
+    /// The sign bit flipped (an integer xor: the f64 xor needs AVX-512DQ).
+    #[inline(always)]
+    fn neg(self) -> Self {
+        unsafe { Self::from_bits(_mm512_xor_si512(self.bits(), _mm512_set1_epi64(i64::MIN))) }
+    }
+}
+
+// A mask register's bits: plain integer operations.
+impl BitAnd for M64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        Self(self.0 & o.0)
+    }
+}
+impl BitOr for M64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        Self(self.0 | o.0)
+    }
+}
+impl BitXor for M64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitxor(self, o: Self) -> Self {
+        Self(self.0 ^ o.0)
+    }
+}
+impl Not for M64x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        Self(!self.0)
+    }
+}
+
+impl Real for F64x8 {
+    type Mask = M64x8;
+    constants!(f64);
+
+    #[inline(always)]
+    fn of(x: f64) -> Self {
+        unsafe { Self(_mm512_set1_pd(x)) }
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        unsafe { Self(_mm512_sqrt_pd(self.0)) }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        unsafe { Self(_mm512_abs_pd(self.0)) }
+    }
+    #[inline(always)]
+    fn fused(self, b: Self, c: Self) -> Self {
+        unsafe { Self(_mm512_fmadd_pd(self.0, b.0, c.0)) }
+    }
+    #[inline(always)]
+    fn pow2_of_rounded(t: Self) -> Self {
+        unsafe {
+            let n = _mm512_sub_epi64(t.bits(), Self::ROUND_MAGIC.bits());
+            let e = _mm512_add_epi64(n, _mm512_set1_epi64(1023));
+            Self::from_bits(_mm512_slli_epi64::<52>(e))
+        }
+    }
+    #[inline(always)]
+    fn quadrant_of_rounded(t: Self) -> (M64x8, M64x8) {
+        unsafe {
+            let bits = t.bits();
+            (
+                M64x8(_mm512_test_epi64_mask(bits, _mm512_set1_epi64(1))),
+                M64x8(_mm512_test_epi64_mask(bits, _mm512_set1_epi64(2))),
+            )
+        }
+    }
+    #[inline(always)]
+    fn finite(self) -> M64x8 {
+        self.abs().is_le(Self::MAX)
+    }
+    #[inline(always)]
+    fn is_lt(self, o: Self) -> M64x8 {
+        unsafe { M64x8(_mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn is_le(self, o: Self) -> M64x8 {
+        unsafe { M64x8(_mm512_cmp_pd_mask::<_CMP_LE_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn is_gt(self, o: Self) -> M64x8 {
+        unsafe { M64x8(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn is_ge(self, o: Self) -> M64x8 {
+        unsafe { M64x8(_mm512_cmp_pd_mask::<_CMP_GE_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn is_eq(self, o: Self) -> M64x8 {
+        unsafe { M64x8(_mm512_cmp_pd_mask::<_CMP_EQ_OQ>(self.0, o.0)) }
+    }
+    #[inline(always)]
+    fn pick(m: M64x8, a: Self, b: Self) -> Self {
+        // The blend takes its second operand where the mask bit is set.
+        unsafe { Self(_mm512_mask_blend_pd(m.0, b.0, a.0)) }
+    }
+    #[inline(always)]
+    fn max_of(self, b: Self) -> Self {
+        // vmaxpd: self where self > b, else b (also where either is NaN).
+        unsafe { Self(_mm512_max_pd(self.0, b.0)) }
+    }
+    #[inline(always)]
+    fn recip_pow2(self) -> Self {
+        unsafe {
+            let e = _mm512_and_si512(
+                _mm512_srli_epi64::<52>(self.bits()),
+                _mm512_set1_epi64(2047),
+            );
+            let r = _mm512_sub_epi64(_mm512_set1_epi64(2046), e);
+            Self::from_bits(_mm512_slli_epi64::<52>(r))
         }
     }
 }
