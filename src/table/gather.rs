@@ -19,7 +19,9 @@ use core::arch::x86_64::*;
 
 use super::axis::Locator;
 
-/// The magic constant of [`Locator::locate_uniform`]: adding it rounds to an integer.
+/// The magic constant of [`Locator::locate_uniform`]: adding it rounds to an integer. (The last
+/// cell index as f64 is taken as `last_plus_one − 1`, exact: a usize-to-f64 conversion without
+/// AVX-512DQ is a sequence of six instructions.)
 const MAGIC: f64 = 6_755_399_441_055_744.0;
 
 /// Fuzz builds only (`cfg(fuzzing)`, set by cargo-fuzz): asserts that every lane of the offset
@@ -122,6 +124,121 @@ pub trait Gather: Copy {
         tw: __m256d,
         out: *mut Self,
     );
+
+    /// [`Gather::corners4`] for 4 queries of one angle (a hero set: `ta` is shared), the corners
+    /// read by scalar loads of each cell's two adjacent values per row (on the machines measured
+    /// a gather of 4 was slower than 8 such loads).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA; `lo` and `hi` point at the cell's two rows, whose
+    /// elements `c[l]` and `c[l] + 1` must be readable; `out` must be valid for 4 writes.
+    unsafe fn hero_corners4(
+        lo: *const Self,
+        hi: *const Self,
+        c: [usize; 4],
+        ta: f64,
+        tw: __m256d,
+        out: *mut Self,
+    );
+}
+
+/// A hero set of 4 wavelengths at one angle: `out[0..4]` is [`super::spectral::Plane::lookup`]
+/// at (the angle of `row`, `ta`) and each of `w0`–`w3`, bit for bit. The caller found the
+/// angle's cell; the wavelengths' cells are found in one vector and the corners read by scalar
+/// loads.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA; [`Grid::new`] must accept (an angle axis, `wavelength`,
+/// `stride`, `values`), and `row` must be `ia · stride` for a cell index `ia` of that angle axis
+/// (at most its last cell).
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn hero4<T: Gather>(
+    wavelength: &Locator<'_>,
+    values: &[T],
+    stride: usize,
+    row: usize,
+    ta: f64,
+    w0: f64,
+    w1: f64,
+    w2: f64,
+    w3: f64,
+    out: &mut [T; 4],
+) {
+    // SAFETY: the caller's guarantees.
+    unsafe { hero4_row(wavelength, values, stride, row, ta, [w0, w1, w2, w3], out) }
+}
+
+/// [`hero4`] on a table whose angle axis is uniform in cos θ₀ (`Plane`'s lean path), the angle's
+/// cell found here too: `out[k]` = [`super::spectral::Plane::lookup`]`(cos_theta, w_k)`.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA; [`Grid::new`] must accept (`angle`, `wavelength`,
+/// `stride`, `values`), and `angle` must be uniform.
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn hero4_cos<T: Gather>(
+    angle: &Locator<'_>,
+    wavelength: &Locator<'_>,
+    values: &[T],
+    stride: usize,
+    cos_theta: f64,
+    w0: f64,
+    w1: f64,
+    w2: f64,
+    w3: f64,
+    out: &mut [T; 4],
+) {
+    let (ia, ta) = angle.locate_uniform(cos_theta);
+    // SAFETY: the caller's guarantees; `ia` is at most the angle axis's last cell.
+    unsafe {
+        hero4_row(
+            wavelength,
+            values,
+            stride,
+            ia * stride,
+            ta,
+            [w0, w1, w2, w3],
+            out,
+        )
+    }
+}
+
+/// The body of [`hero4`] and [`hero4_cos`] (same safety conditions as [`hero4`]). The
+/// wavelengths come in registers, one by one: a hero set is often stored just before the call
+/// in pieces, and one vector load of such stores waits for them to complete (no store-to-load
+/// forwarding; it cost ~15 ns per call where the caller had copied the set).
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn hero4_row<T: Gather>(
+    wavelength: &Locator<'_>,
+    values: &[T],
+    stride: usize,
+    row: usize,
+    ta: f64,
+    [w0, w1, w2, w3]: [f64; 4],
+    out: &mut [T; 4],
+) {
+    let w = _mm256_setr_pd(w0, w1, w2, w3);
+    let (c, tw) = if wavelength.map.is_empty() {
+        let (c, tw) = uniform4(w, wavelength);
+        (_mm256_cvttpd_epi32(c), tw)
+    } else {
+        // SAFETY: Grid::new accepted the axis (consistent dyadic slices).
+        unsafe { dyadic4(w, wavelength) }
+    };
+    // SAFETY: __m128i is four u32 (non-negative cell indices: no sign extension needed).
+    let c = unsafe { core::mem::transmute::<__m128i, [u32; 4]>(c) }.map(|c| c as usize);
+    #[cfg(fuzzing)]
+    for c in c {
+        assert!(row + c + stride + 1 < values.len());
+    }
+    // SAFETY: every cell index is at most the axis's last cell and `row` is a row of the grid,
+    // so row + c + stride + 1 lies within `values` (Grid::new); `out` holds 4.
+    unsafe {
+        let lo = values.as_ptr().add(row);
+        T::hero_corners4(lo, lo.add(stride), c, ta, tw, out.as_mut_ptr())
+    }
 }
 
 /// Looks up the leading queries of `out` (a multiple of 8) and returns how many it did.
@@ -231,7 +348,10 @@ fn uniform8(u: __m512d, a: &Locator<'_>) -> (__m512d, __m512d) {
     );
     let magic = _mm512_set1_pd(MAGIC);
     let rounded = _mm512_add_pd(_mm512_sub_pd(x, _mm512_set1_pd(0.5)), magic);
-    let c = _mm512_min_pd(_mm512_sub_pd(rounded, magic), _mm512_set1_pd(a.last as f64));
+    let c = _mm512_min_pd(
+        _mm512_sub_pd(rounded, magic),
+        _mm512_set1_pd(a.last_plus_one - 1.0),
+    );
     (c, snap8(_mm512_sub_pd(x, c), a.snap))
 }
 
@@ -249,7 +369,10 @@ fn uniform4(u: __m256d, a: &Locator<'_>) -> (__m256d, __m256d) {
     );
     let magic = _mm256_set1_pd(MAGIC);
     let rounded = _mm256_add_pd(_mm256_sub_pd(x, _mm256_set1_pd(0.5)), magic);
-    let c = _mm256_min_pd(_mm256_sub_pd(rounded, magic), _mm256_set1_pd(a.last as f64));
+    let c = _mm256_min_pd(
+        _mm256_sub_pd(rounded, magic),
+        _mm256_set1_pd(a.last_plus_one - 1.0),
+    );
     (c, snap4(_mm256_sub_pd(x, c), a.snap))
 }
 
@@ -267,7 +390,7 @@ unsafe fn general8(u: __m512d, a: &Locator<'_>) -> (__m256i, __m512d) {
     );
     let clamped = _mm512_min_pd(
         _mm512_max_pd(x, _mm512_setzero_pd()),
-        _mm512_set1_pd(a.last as f64),
+        _mm512_set1_pd(a.last_plus_one - 1.0),
     );
     let c = _mm512_cvttpd_epi32(clamped);
     if a.map.is_empty() {
@@ -302,7 +425,7 @@ unsafe fn general4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
     );
     let clamped = _mm256_min_pd(
         _mm256_max_pd(x, _mm256_setzero_pd()),
-        _mm256_set1_pd(a.last as f64),
+        _mm256_set1_pd(a.last_plus_one - 1.0),
     );
     let c = _mm256_cvttpd_epi32(clamped);
     if a.map.is_empty() {
@@ -321,6 +444,45 @@ unsafe fn general4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
         let t = fraction4(_mm256_mul_pd(_mm256_sub_pd(x, start), inv_width));
         (cell, snap4(t, a.snap))
     }
+}
+
+/// [`general4`] on a dyadic axis with the index map and the cells read by scalar loads (for a
+/// single call, 12 such loads were faster than its three gathers).
+///
+/// # Safety
+/// `a` must have passed [`max_cell`] and have an index map.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn dyadic4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
+    let x = _mm256_mul_pd(
+        _mm256_sub_pd(u, _mm256_set1_pd(a.start)),
+        _mm256_set1_pd(a.inv_step),
+    );
+    let clamped = _mm256_min_pd(
+        _mm256_max_pd(x, _mm256_setzero_pd()),
+        _mm256_set1_pd(a.last_plus_one - 1.0),
+    );
+    // SAFETY: __m128i is four i32.
+    let c = unsafe { core::mem::transmute::<__m128i, [i32; 4]>(_mm256_cvttpd_epi32(clamped)) };
+    // SAFETY: 0 <= c <= last = map.len() − 1, and map entries are cell indices below
+    // cell_start.len() = inv_width.len() (max_cell, Axis::dyadic).
+    let cell = c.map(|c| unsafe { *a.map.get_unchecked(c as usize) } as usize);
+    let (start, inv_width) = unsafe {
+        let s = |l: usize| *a.cell_start.get_unchecked(cell[l]);
+        let w = |l: usize| *a.inv_width.get_unchecked(cell[l]);
+        (
+            _mm256_setr_pd(s(0), s(1), s(2), s(3)),
+            _mm256_setr_pd(w(0), w(1), w(2), w(3)),
+        )
+    };
+    let t = fraction4(_mm256_mul_pd(_mm256_sub_pd(x, start), inv_width));
+    let cell = _mm_setr_epi32(
+        cell[0] as i32,
+        cell[1] as i32,
+        cell[2] as i32,
+        cell[3] as i32,
+    );
+    (cell, snap4(t, a.snap))
 }
 
 /// `clamp_fast(t, 1.0)` on 8 lanes.
@@ -412,6 +574,38 @@ impl Gather for f32 {
             _mm_storeu_ps(out, r);
         }
     }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn hero_corners4(
+        lo: *const f32,
+        hi: *const f32,
+        c: [usize; 4],
+        ta: f64,
+        tw: __m256d,
+        out: *mut f32,
+    ) {
+        // SAFETY: the caller guarantees the reads and 4 writable outputs.
+        unsafe {
+            // Each load takes a cell's two values along λ: [v(c), v(c + 1)] of a row.
+            let pair = |p: *const f32, c: usize| _mm_castsi128_ps(_mm_loadl_epi64(p.add(c).cast()));
+            let lo01 = _mm_movelh_ps(pair(lo, c[0]), pair(lo, c[1]));
+            let lo23 = _mm_movelh_ps(pair(lo, c[2]), pair(lo, c[3]));
+            let hi01 = _mm_movelh_ps(pair(hi, c[0]), pair(hi, c[1]));
+            let hi23 = _mm_movelh_ps(pair(hi, c[2]), pair(hi, c[3]));
+            let v00 = _mm_shuffle_ps::<0b10_00_10_00>(lo01, lo23);
+            let v01 = _mm_shuffle_ps::<0b11_01_11_01>(lo01, lo23);
+            let v10 = _mm_shuffle_ps::<0b10_00_10_00>(hi01, hi23);
+            let v11 = _mm_shuffle_ps::<0b11_01_11_01>(hi01, hi23);
+            let (ta, tw) = (_mm_set1_ps(ta as f32), _mm256_cvtpd_ps(tw));
+            let one = _mm_set1_ps(1.0);
+            let (sa, sw) = (_mm_sub_ps(one, ta), _mm_sub_ps(one, tw));
+            let lo = _mm_add_ps(_mm_mul_ps(v00, sw), _mm_mul_ps(v01, tw));
+            let hi = _mm_add_ps(_mm_mul_ps(v10, sw), _mm_mul_ps(v11, tw));
+            let r = _mm_add_ps(_mm_mul_ps(lo, sa), _mm_mul_ps(hi, ta));
+            _mm_storeu_ps(out, r);
+        }
+    }
 }
 
 impl Gather for f64 {
@@ -458,6 +652,39 @@ impl Gather for f64 {
             let v01 = _mm256_i32gather_pd::<8>(p.add(1), k);
             let v10 = _mm256_i32gather_pd::<8>(p.add(s), k);
             let v11 = _mm256_i32gather_pd::<8>(p.add(s + 1), k);
+            let one = _mm256_set1_pd(1.0);
+            let (sa, sw) = (_mm256_sub_pd(one, ta), _mm256_sub_pd(one, tw));
+            let lo = _mm256_add_pd(_mm256_mul_pd(v00, sw), _mm256_mul_pd(v01, tw));
+            let hi = _mm256_add_pd(_mm256_mul_pd(v10, sw), _mm256_mul_pd(v11, tw));
+            let r = _mm256_add_pd(_mm256_mul_pd(lo, sa), _mm256_mul_pd(hi, ta));
+            _mm256_storeu_pd(out, r);
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn hero_corners4(
+        lo: *const f64,
+        hi: *const f64,
+        c: [usize; 4],
+        ta: f64,
+        tw: __m256d,
+        out: *mut f64,
+    ) {
+        // SAFETY: the caller guarantees the reads and 4 writable outputs.
+        unsafe {
+            // [v(c), v(c + 1)] of queries 0 and 2 in one vector, 1 and 3 in the other: the
+            // unpacks then give lanes in the order 0, 1, 2, 3.
+            let pairs = |p: *const f64, a: usize, b: usize| {
+                _mm256_set_m128d(_mm_loadu_pd(p.add(b)), _mm_loadu_pd(p.add(a)))
+            };
+            let (lo02, lo13) = (pairs(lo, c[0], c[2]), pairs(lo, c[1], c[3]));
+            let (hi02, hi13) = (pairs(hi, c[0], c[2]), pairs(hi, c[1], c[3]));
+            let v00 = _mm256_unpacklo_pd(lo02, lo13);
+            let v01 = _mm256_unpackhi_pd(lo02, lo13);
+            let v10 = _mm256_unpacklo_pd(hi02, hi13);
+            let v11 = _mm256_unpackhi_pd(hi02, hi13);
+            let ta = _mm256_set1_pd(ta);
             let one = _mm256_set1_pd(1.0);
             let (sa, sw) = (_mm256_sub_pd(one, ta), _mm256_sub_pd(one, tw));
             let lo = _mm256_add_pd(_mm256_mul_pd(v00, sw), _mm256_mul_pd(v01, tw));

@@ -34,6 +34,9 @@ pub struct SpectralTable<T: TableValue = f32> {
     /// Channel-major, then angle node, then wavelength node.
     values: Vec<T>,
     report: BuildReport,
+    /// Whether hero lookups may run the AVX2 kernel: this CPU has it and every plane's corners
+    /// are in bounds ([`Grid::new`]), checked once here instead of per lookup.
+    hero_vector: bool,
 }
 
 /// One channel of a [`SpectralTable`], ready for lookups (see [`SpectralTable::plane`]).
@@ -46,6 +49,9 @@ pub struct Plane<'a, T: TableValue = f32> {
     values: &'a [T],
     /// Both axes uniform and u = cos θ₀: the lean path.
     fast: bool,
+    /// Hero sets may take the AVX2 kernel (see [`SpectralTable`]'s field).
+    #[cfg_attr(not(all(target_arch = "x86_64", feature = "std")), allow(dead_code))]
+    hero_vector: bool,
 }
 
 impl<T: TableValue> Plane<'_, T> {
@@ -201,13 +207,34 @@ impl<T: TableValue> Plane<'_, T> {
     }
 
     /// The hero lookup: the angle's two rows once, then a lerp in wavelength per lane, in the
-    /// operations of [`Plane::lookup`] (so bit for bit its values). Measured on one hit at a
-    /// time (`benches/table.rs`): as fast as separate lookups on a uniform table and about half
-    /// their time on a refined one; an AVX2 copy of the per-lane work (4 wavelengths per vector,
-    /// scalar loads) was slower still on this machine and is not kept.
+    /// operations of [`Plane::lookup`] (so bit for bit its values). On a CPU with AVX2 the
+    /// wavelengths go 4 at a time through [`gather::hero4`] (cells found in one vector, corners
+    /// by scalar loads; a hero set of exactly 4 on a uniform cos θ₀ table also finds its angle
+    /// there): measured one call at a time (`benches/table.rs`), 11.3 ns per set of 4 on a
+    /// uniform 90 × 81 table against 19.3 ns for the scalar loop.
     #[inline(always)]
     fn hero(&self, cos_theta: f64, wavelengths_nm: &[f64], out: &mut [T]) {
-        let (lo, hi, ta) = self.rows(cos_theta);
+        #[cfg(all(target_arch = "x86_64", feature = "std"))]
+        if self.fast && self.hero_vector {
+            if let (Ok(o), &[w0, w1, w2, w3]) = (<&mut [T; 4]>::try_from(&mut *out), wavelengths_nm)
+            {
+                // SAFETY: `hero_vector` says this CPU has AVX2 and FMA and that the plane's
+                // corners are in bounds (Grid::new); `fast` says the angle axis is uniform.
+                #[allow(unsafe_code)]
+                unsafe {
+                    let (a, w, v, s) = (&self.angle, &self.wavelength, self.values, self.stride);
+                    gather::hero4_cos(a, w, v, s, cos_theta, w0, w1, w2, w3, o)
+                };
+                return;
+            }
+        }
+        let (ia, ta) = self.angle_cell(cos_theta);
+        let (wavelengths_nm, out) = self.hero_vector(ia, ta, wavelengths_nm, out);
+        if out.is_empty() {
+            return;
+        }
+        let stride = self.stride;
+        let (lo, hi) = self.values[ia * stride..(ia + 2) * stride].split_at(stride);
         for (o, &w) in out.iter_mut().zip(wavelengths_nm) {
             let (iw, tw) = if self.fast {
                 self.wavelength.locate_uniform(w)
@@ -219,17 +246,45 @@ impl<T: TableValue> Plane<'_, T> {
         }
     }
 
-    /// The two rows of the angle cell of `cos_theta` and the fraction between them.
+    /// The angle cell of `cos_theta` and the fraction in it.
     #[inline(always)]
-    fn rows(&self, cos_theta: f64) -> (&[T], &[T], f64) {
-        let (ia, ta) = if self.fast {
+    fn angle_cell(&self, cos_theta: f64) -> (usize, f64) {
+        if self.fast {
             self.angle.locate_uniform(cos_theta)
         } else {
             self.angle.locate(self.coordinate(cos_theta))
-        };
-        let stride = self.stride;
-        let (lo, hi) = self.values[ia * stride..(ia + 2) * stride].split_at(stride);
-        (lo, hi, ta)
+        }
+    }
+
+    /// The leading hero wavelengths in groups of 4 through the AVX2 kernel
+    /// ([`gather::hero4`]) where the CPU has it: returns the wavelengths and outputs left.
+    #[inline(always)]
+    fn hero_vector<'w, 'o>(
+        &self,
+        ia: usize,
+        ta: f64,
+        wavelengths_nm: &'w [f64],
+        out: &'o mut [T],
+    ) -> (&'w [f64], &'o mut [T]) {
+        #[cfg(all(target_arch = "x86_64", feature = "std"))]
+        if self.hero_vector && out.len() >= 4 {
+            let n = out.len() / 4 * 4;
+            let row = ia * self.stride;
+            let sets = out[..n].as_chunks_mut::<4>().0.iter_mut();
+            for (o, &[w0, w1, w2, w3]) in sets.zip(wavelengths_nm.as_chunks::<4>().0) {
+                // SAFETY: `hero_vector` says this CPU has AVX2 and FMA and that the plane's
+                // corners are in bounds (Grid::new); `ia` is a cell of the angle axis (its
+                // locate clamps).
+                #[allow(unsafe_code)]
+                unsafe {
+                    let (v, s) = (self.values, self.stride);
+                    gather::hero4(&self.wavelength, v, s, row, ta, w0, w1, w2, w3, o)
+                };
+            }
+            return (&wavelengths_nm[n..], &mut out[n..]);
+        }
+        let _ = (ia, ta);
+        (wavelengths_nm, out)
     }
 
     /// The lookup at angle coordinate `u` (in [`SpectralTable::angle_param`]; clamped).
@@ -319,6 +374,27 @@ impl<T: TableValue> Plane<'_, T> {
             }
         }
         0
+    }
+}
+
+/// Whether hero lookups on planes of this shape may run the AVX2 kernel ([`gather::hero4`]):
+/// the CPU has AVX2 and FMA and a plane's corners are in bounds (every plane has the same shape).
+fn hero_vector<T>(angle: &Axis, wavelength: &Axis, plane: &[T]) -> bool {
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    {
+        Isa::detect() != Isa::Portable
+            && Grid::new(
+                angle.locator(),
+                wavelength.locator(),
+                wavelength.len(),
+                plane,
+            )
+            .is_some()
+    }
+    #[cfg(not(all(target_arch = "x86_64", feature = "std")))]
+    {
+        let _ = (angle, wavelength, plane);
+        false
     }
 }
 
@@ -428,6 +504,7 @@ impl<T: TableValue> SpectralTable<T> {
             passes: 1,
             ..BuildReport::default()
         };
+        let hero_vector = hero_vector(&angle, &wavelength, &values[..plane]);
         Ok((
             Self {
                 channels: channels.to_vec(),
@@ -436,6 +513,7 @@ impl<T: TableValue> SpectralTable<T> {
                 wavelength,
                 values,
                 report,
+                hero_vector,
             },
             plane,
         ))
@@ -451,6 +529,8 @@ impl<T: TableValue> SpectralTable<T> {
         values: Vec<T>,
         report: BuildReport,
     ) -> Self {
+        let plane = angle.len() * wavelength.len();
+        let hero_vector = hero_vector(&angle, &wavelength, &values[..plane.min(values.len())]);
         Self {
             channels,
             angle_param,
@@ -458,6 +538,7 @@ impl<T: TableValue> SpectralTable<T> {
             wavelength,
             values,
             report,
+            hero_vector,
         }
     }
 
@@ -545,6 +626,7 @@ impl<T: TableValue> SpectralTable<T> {
             fast: self.angle_param == AngleParam::CosTheta
                 && self.angle.is_uniform()
                 && self.wavelength.is_uniform(),
+            hero_vector: self.hero_vector,
         }
     }
 
