@@ -1414,6 +1414,32 @@ fn lanes_generic<P: Pack, const K: usize, const L: usize, const FMA: bool, const
         // Not a shape `dispatch` runs (it checks the same): every lane to the exact path.
         return out;
     }
+    // A small group's lanes read one by one into this copy's own arrays: the caller stored
+    // them lane by lane, and a wider load of such stores (the compiler merges neighbouring
+    // lanes into vector loads) waits for them to complete, as no store-to-load forwarding spans
+    // two stores. Volatile reads are never merged. (Measured: 0.90× the time of a hero hit,
+    // f64 and f32, R and full; groups of 32 pairs measured no gain, so they read directly.)
+    let lanes = |x: &[f64; L]| -> [f64; L] {
+        let mut out = [0.0; L];
+        for l in 0..L {
+            // SAFETY: a read of an initialised f64 of `x` (l < L).
+            #[allow(unsafe_code)]
+            let v = unsafe { core::ptr::read_volatile(&x[l]) };
+            out[l] = v;
+        }
+        out
+    };
+    let copy;
+    let g = if L <= LANES_F32 {
+        copy = Group {
+            cos: lanes(&g.cos),
+            w: lanes(&g.w),
+            scale: lanes(&g.scale),
+        };
+        &copy
+    } else {
+        g
+    };
     let last = c.media.len() - 1;
     let zero = P::ZERO;
     let mut k0 = [0.0f64; L];
