@@ -2,7 +2,8 @@
 //! instruction set, f32, R only), a sweep over layer count, and a degenerate input (every angle on
 //! a singular layer, so every lane falls back to the scalar path).
 //!
-//! Also the per-hit paths (group `per_hit`, issue 13) on the Teapot with measured Ag and Al, 1024
+//! Also the per-hit paths (group `per_hit`, issue 13; `hero4-batch-*`: the hits in one
+//! `Coating::*_hits*` call) on the Teapot with measured Ag and Al, 1024
 //! random hits per iteration: the ways a renderer had before `Coating` (per-wavelength
 //! `Stack::sample`, fixed `SampledStack`s, `SpectralPlan`, the default table's `Plane::lookup`)
 //! beside `Coating`'s hero and pairs calls and `Plane::lookup_hero`, in one run.
@@ -248,8 +249,19 @@ fn per_hit(c: &mut Criterion) {
             }
         })
     });
-    let wl: Vec<f64> = hits.iter().map(|h| h.1[0]).collect();
+    // The same hits in one call (a wavefront renderer's batch of hero hits).
+    let sets: Vec<[f64; 4]> = hits.iter().map(|h| h.1).collect();
+    let sets32: Vec<[f32; 4]> = hits32.iter().map(|h| h.1).collect();
     let cos32: Vec<f32> = cos.iter().map(|&c| c as f32).collect();
+    g.bench_function("hero4-batch-f64-R", |b| {
+        let mut r = vec![[0.0; 4]; HITS];
+        b.iter(|| coating.reflectance_hits(black_box(&cos), black_box(&sets), &mut r))
+    });
+    g.bench_function("hero4-batch-f32-R", |b| {
+        let mut r = vec![[0.0f32; 4]; HITS];
+        b.iter(|| coating.reflectance_hits_f32(black_box(&cos32), black_box(&sets32), &mut r))
+    });
+    let wl: Vec<f64> = hits.iter().map(|h| h.1[0]).collect();
     let wl32: Vec<f32> = wl.iter().map(|&w| w as f32).collect();
     g.bench_function("pairs-f64-R", |b| {
         let mut r = vec![0.0; HITS];

@@ -1,6 +1,10 @@
 //! A coating prepared for per-hit evaluation: what a path tracer calls at each hit, at its own
-//! cos θ and a few "hero" wavelengths drawn at random per path, and what a wavefront renderer
-//! calls for a batch of arbitrary (cos θ, λ) pairs.
+//! cos θ and a few "hero" wavelengths drawn at random per path ([`Coating::reflectance`]), and
+//! what a wavefront renderer calls for a batch of such hits ([`Coating::reflectance_hits`]) or of
+//! arbitrary (cos θ, λ) pairs ([`Coating::reflectance_pairs`]). A batch lets the CPU overlap the
+//! hits: one hit alone is a chain of square roots, polynomials and boundaries that waits on
+//! itself (on the machine measured, ~200 ns per hero hit of 4 one call at a time, ~95 ns per hit
+//! in a batch; `docs/performance.md`).
 //!
 //! A [`Coating`] is built once from a [`Stack`] over a wavelength range (360–830 nm by default);
 //! every material is checked over the whole range then, and its dispersion is held so that

@@ -166,6 +166,27 @@ fn run(data: &[u8]) -> Result<()> {
             );
         }
     }
+    // A batch of hits of one wavelength each is the pairs batch, bit for bit; the hero set as a
+    // batch of one hit is the per-hit call (to rounding: its lanes may take another width).
+    let sets: Vec<[f64; 1]> = wavelengths.iter().map(|&w| [w]).collect();
+    let mut hits = vec![[Response::default()]; n];
+    coating.evaluate_hits(&cos, &sets, &mut hits);
+    for i in 0..n {
+        assert_eq!(
+            hits[i][0], pairs[i],
+            "hit {i} of one wavelength vs the pair"
+        );
+    }
+    if let Ok(set) = <[f64; 4]>::try_from(&wavelengths[..n.min(4)]) {
+        let mut batch = [[Response::default(); 4]];
+        coating.evaluate_hits(&[c], &[set], &mut batch);
+        let mut one = [Response::default(); 4];
+        coating.evaluate(c, &set, &mut one);
+        for k in 0..4 {
+            let d = invariants::max_diff(&batch[0][k], &one[k]);
+            assert!(d <= 1e-15, "batch of one hit vs the hit, λ {k}: {d:e}");
+        }
+    }
     // R-only pairs equal the full pairs' R bit for bit (f64 and f32).
     let mut r_pairs = vec![0.0; n];
     coating.reflectance_pairs(&cos, &wavelengths, &mut r_pairs);
