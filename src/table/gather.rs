@@ -520,6 +520,29 @@ fn snap4(t: __m256d, snap: f64) -> __m256d {
     _mm256_blendv_pd(_mm256_set1_pd(1.0), t, below)
 }
 
+/// `TableValue::bilerp` of 4 f32 lanes: corners `[v00, v01, v10, v11]` at fractions `ta`, `tw`
+/// (the scalar's operations in its order, no fused multiply-add).
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn bilerp_ps([v00, v01, v10, v11]: [__m128; 4], ta: __m128, tw: __m128) -> __m128 {
+    let one = _mm_set1_ps(1.0);
+    let (sa, sw) = (_mm_sub_ps(one, ta), _mm_sub_ps(one, tw));
+    let lo = _mm_add_ps(_mm_mul_ps(v00, sw), _mm_mul_ps(v01, tw));
+    let hi = _mm_add_ps(_mm_mul_ps(v10, sw), _mm_mul_ps(v11, tw));
+    _mm_add_ps(_mm_mul_ps(lo, sa), _mm_mul_ps(hi, ta))
+}
+
+/// [`bilerp_ps`] of 4 f64 lanes.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn bilerp_pd([v00, v01, v10, v11]: [__m256d; 4], ta: __m256d, tw: __m256d) -> __m256d {
+    let one = _mm256_set1_pd(1.0);
+    let (sa, sw) = (_mm256_sub_pd(one, ta), _mm256_sub_pd(one, tw));
+    let lo = _mm256_add_pd(_mm256_mul_pd(v00, sw), _mm256_mul_pd(v01, tw));
+    let hi = _mm256_add_pd(_mm256_mul_pd(v10, sw), _mm256_mul_pd(v11, tw));
+    _mm256_add_pd(_mm256_mul_pd(lo, sa), _mm256_mul_pd(hi, ta))
+}
+
 impl Gather for f32 {
     #[inline]
     #[target_feature(enable = "avx512f,avx2,fma")]
@@ -566,12 +589,7 @@ impl Gather for f32 {
             let v10 = _mm_i32gather_ps::<4>(p.add(s), k);
             let v11 = _mm_i32gather_ps::<4>(p.add(s + 1), k);
             let (ta, tw) = (_mm256_cvtpd_ps(ta), _mm256_cvtpd_ps(tw));
-            let one = _mm_set1_ps(1.0);
-            let (sa, sw) = (_mm_sub_ps(one, ta), _mm_sub_ps(one, tw));
-            let lo = _mm_add_ps(_mm_mul_ps(v00, sw), _mm_mul_ps(v01, tw));
-            let hi = _mm_add_ps(_mm_mul_ps(v10, sw), _mm_mul_ps(v11, tw));
-            let r = _mm_add_ps(_mm_mul_ps(lo, sa), _mm_mul_ps(hi, ta));
-            _mm_storeu_ps(out, r);
+            _mm_storeu_ps(out, bilerp_ps([v00, v01, v10, v11], ta, tw));
         }
     }
 
@@ -598,12 +616,7 @@ impl Gather for f32 {
             let v10 = _mm_shuffle_ps::<0b10_00_10_00>(hi01, hi23);
             let v11 = _mm_shuffle_ps::<0b11_01_11_01>(hi01, hi23);
             let (ta, tw) = (_mm_set1_ps(ta as f32), _mm256_cvtpd_ps(tw));
-            let one = _mm_set1_ps(1.0);
-            let (sa, sw) = (_mm_sub_ps(one, ta), _mm_sub_ps(one, tw));
-            let lo = _mm_add_ps(_mm_mul_ps(v00, sw), _mm_mul_ps(v01, tw));
-            let hi = _mm_add_ps(_mm_mul_ps(v10, sw), _mm_mul_ps(v11, tw));
-            let r = _mm_add_ps(_mm_mul_ps(lo, sa), _mm_mul_ps(hi, ta));
-            _mm_storeu_ps(out, r);
+            _mm_storeu_ps(out, bilerp_ps([v00, v01, v10, v11], ta, tw));
         }
     }
 }
@@ -652,12 +665,7 @@ impl Gather for f64 {
             let v01 = _mm256_i32gather_pd::<8>(p.add(1), k);
             let v10 = _mm256_i32gather_pd::<8>(p.add(s), k);
             let v11 = _mm256_i32gather_pd::<8>(p.add(s + 1), k);
-            let one = _mm256_set1_pd(1.0);
-            let (sa, sw) = (_mm256_sub_pd(one, ta), _mm256_sub_pd(one, tw));
-            let lo = _mm256_add_pd(_mm256_mul_pd(v00, sw), _mm256_mul_pd(v01, tw));
-            let hi = _mm256_add_pd(_mm256_mul_pd(v10, sw), _mm256_mul_pd(v11, tw));
-            let r = _mm256_add_pd(_mm256_mul_pd(lo, sa), _mm256_mul_pd(hi, ta));
-            _mm256_storeu_pd(out, r);
+            _mm256_storeu_pd(out, bilerp_pd([v00, v01, v10, v11], ta, tw));
         }
     }
 
@@ -685,12 +693,7 @@ impl Gather for f64 {
             let v10 = _mm256_unpacklo_pd(hi02, hi13);
             let v11 = _mm256_unpackhi_pd(hi02, hi13);
             let ta = _mm256_set1_pd(ta);
-            let one = _mm256_set1_pd(1.0);
-            let (sa, sw) = (_mm256_sub_pd(one, ta), _mm256_sub_pd(one, tw));
-            let lo = _mm256_add_pd(_mm256_mul_pd(v00, sw), _mm256_mul_pd(v01, tw));
-            let hi = _mm256_add_pd(_mm256_mul_pd(v10, sw), _mm256_mul_pd(v11, tw));
-            let r = _mm256_add_pd(_mm256_mul_pd(lo, sa), _mm256_mul_pd(hi, ta));
-            _mm256_storeu_pd(out, r);
+            _mm256_storeu_pd(out, bilerp_pd([v00, v01, v10, v11], ta, tw));
         }
     }
 }
