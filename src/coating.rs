@@ -563,7 +563,9 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn reflectance_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [f64]) {
-        self.pairs::<f64, LANES_F32, 2, false, f64, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f64, LANES_F32, 2, false, f64, _>(cos_theta, wavelengths_nm, None, out, |r| {
+            r.r()
+        })
     }
 
     /// The full [`Response`] for a batch of (cos θᵢ, λᵢ) pairs.
@@ -571,7 +573,7 @@ impl Coating {
     /// # Panics
     /// If the three slices differ in length.
     pub fn evaluate_pairs(&self, cos_theta: &[f64], wavelengths_nm: &[f64], out: &mut [Response]) {
-        self.pairs::<f64, LANES_F32, 2, true, f64, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f64, LANES_F32, 2, true, f64, _>(cos_theta, wavelengths_nm, None, out, |r| r)
     }
 
     /// [`Coating::reflectance_pairs`] in f32 arithmetic.
@@ -584,7 +586,9 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [f32],
     ) {
-        self.pairs::<f32, LANES_F32, 0, false, f32, _>(cos_theta, wavelengths_nm, out, |r| r.r())
+        self.pairs::<f32, LANES_F32, 0, false, f32, _>(cos_theta, wavelengths_nm, None, out, |r| {
+            r.r()
+        })
     }
 
     /// [`Coating::evaluate_pairs`] in f32 arithmetic.
@@ -597,7 +601,71 @@ impl Coating {
         wavelengths_nm: &[f32],
         out: &mut [Response32],
     ) {
-        self.pairs::<f32, LANES_F32, 0, true, f32, _>(cos_theta, wavelengths_nm, out, |r| r)
+        self.pairs::<f32, LANES_F32, 0, true, f32, _>(cos_theta, wavelengths_nm, None, out, |r| r)
+    }
+
+    /// [`Coating::reflectance_pairs`] with a thickness scale per pair: pair `i`'s layer
+    /// thicknesses are multiplied by `thickness_scale[i]` (a film whose thickness varies over a
+    /// surface, one hit per pair), with the policy of [`Coating::reflectance_scaled`]. Equal to
+    /// that call per pair.
+    ///
+    /// # Panics
+    /// If the four slices differ in length.
+    pub fn reflectance_pairs_scaled(
+        &self,
+        cos_theta: &[f64],
+        wavelengths_nm: &[f64],
+        thickness_scale: &[f64],
+        out: &mut [f64],
+    ) {
+        let s = Some(thickness_scale);
+        self.pairs::<f64, LANES_F32, 2, false, f64, _>(cos_theta, wavelengths_nm, s, out, |r| r.r())
+    }
+
+    /// [`Coating::evaluate_pairs`] with a thickness scale per pair (see
+    /// [`Coating::reflectance_pairs_scaled`]).
+    ///
+    /// # Panics
+    /// If the four slices differ in length.
+    pub fn evaluate_pairs_scaled(
+        &self,
+        cos_theta: &[f64],
+        wavelengths_nm: &[f64],
+        thickness_scale: &[f64],
+        out: &mut [Response],
+    ) {
+        let s = Some(thickness_scale);
+        self.pairs::<f64, LANES_F32, 2, true, f64, _>(cos_theta, wavelengths_nm, s, out, |r| r)
+    }
+
+    /// [`Coating::reflectance_pairs_scaled`] in f32 arithmetic.
+    ///
+    /// # Panics
+    /// If the four slices differ in length.
+    pub fn reflectance_pairs_scaled_f32(
+        &self,
+        cos_theta: &[f32],
+        wavelengths_nm: &[f32],
+        thickness_scale: &[f32],
+        out: &mut [f32],
+    ) {
+        let s = Some(thickness_scale);
+        self.pairs::<f32, LANES_F32, 0, false, f32, _>(cos_theta, wavelengths_nm, s, out, |r| r.r())
+    }
+
+    /// [`Coating::evaluate_pairs_scaled`] in f32 arithmetic.
+    ///
+    /// # Panics
+    /// If the four slices differ in length.
+    pub fn evaluate_pairs_scaled_f32(
+        &self,
+        cos_theta: &[f32],
+        wavelengths_nm: &[f32],
+        thickness_scale: &[f32],
+        out: &mut [Response32],
+    ) {
+        let s = Some(thickness_scale);
+        self.pairs::<f32, LANES_F32, 0, true, f32, _>(cos_theta, wavelengths_nm, s, out, |r| r)
     }
 
     /// R for a batch of hits, each its own cos θ and a hero set of `N` wavelengths (a wavefront
@@ -800,7 +868,7 @@ impl Coating {
         out: &mut [O],
         cos_of: impl Fn(usize) -> f64,
         w_of: impl Fn(usize) -> f64,
-        scale: f64,
+        scale_of: impl Fn(usize) -> f64,
         pick: impl Fn(F::Out) -> O,
     ) {
         let n = out.len();
@@ -808,12 +876,13 @@ impl Coating {
             let mut group = Group {
                 cos: [0.0; L],
                 w: [0.0; L],
-                scale: [scale; L],
+                scale: [0.0; L],
             };
             for l in 0..L {
                 let i = (g * L + l).min(n - 1);
                 group.cos[l] = step::clamp_cos(cos_of(i));
                 group.w[l] = self.clamp_wavelength(w_of(i));
+                group.scale[l] = scale_of(i);
             }
             F::run::<L, K, WITH_TAU>(self, &group, o.len(), |l, r| o[l] = pick(r));
         }
@@ -829,7 +898,7 @@ impl Coating {
     ) {
         let (cos, w) = (|_| cos_theta, |i: usize| wavelengths_nm[i]);
         let scale = clamp_scale(thickness_scale);
-        self.groups::<F, LANES, 1, WITH_TAU, O>(out, cos, w, scale, pick)
+        self.groups::<F, LANES, 1, WITH_TAU, O>(out, cos, w, |_| scale, pick)
     }
 
     fn hero_f32<const WITH_TAU: bool, O>(
@@ -845,17 +914,19 @@ impl Coating {
         // Hero sets of up to 4 in one group of 4 lanes (on AVX2, in half a vector: the
         // dispersion looked up at 4 lanes, not 8), larger ones in groups of 8 (one AVX2 vector).
         if out.len() <= LANES {
-            self.groups::<f32, LANES, 1, WITH_TAU, O>(out, cos, w, scale, pick)
+            self.groups::<f32, LANES, 1, WITH_TAU, O>(out, cos, w, |_| scale, pick)
         } else {
-            self.groups::<f32, LANES_F32, 1, WITH_TAU, O>(out, cos, w, scale, pick)
+            self.groups::<f32, LANES_F32, 1, WITH_TAU, O>(out, cos, w, |_| scale, pick)
         }
     }
 
-    /// The pairs (`cos_theta[i]`, `wavelengths_nm[i]`) as the lanes of [`Coating::batch`].
+    /// The pairs (`cos_theta[i]`, `wavelengths_nm[i]`) as the lanes of [`Coating::batch`], at
+    /// thickness scale `scales[i]` (after the per-hit policy) or 1.
     fn pairs<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool, T, O>(
         &self,
         cos_theta: &[T],
         wavelengths_nm: &[T],
+        scales: Option<&[T]>,
         out: &mut [O],
         pick: impl Fn(F::Out) -> O,
     ) where
@@ -869,7 +940,14 @@ impl Coating {
             |i: usize| cos_theta[i].into(),
             |i: usize| wavelengths_nm[i].into(),
         );
-        self.batch::<F, L, K, WITH_TAU, O>(out, cos, w, pick)
+        match scales {
+            Some(s) => {
+                assert_eq!(s.len(), out.len(), "one thickness scale per pair");
+                let scale = |i: usize| clamp_scale(s[i].into());
+                self.batch::<F, L, K, WITH_TAU, O>(out, cos, w, scale, pick)
+            }
+            None => self.batch::<F, L, K, WITH_TAU, O>(out, cos, w, |_| 1.0, pick),
+        }
     }
 
     /// Hero sets of `N` wavelengths, one cos θ each, as the lanes of [`Coating::batch`]: lane
@@ -894,7 +972,7 @@ impl Coating {
             |i: usize| cos_theta[i / N].into(),
             |i: usize| wavelengths_nm[i / N][i % N].into(),
         );
-        self.batch::<F, L, K, WITH_TAU, O>(out.as_flattened_mut(), cos, w, pick)
+        self.batch::<F, L, K, WITH_TAU, O>(out.as_flattened_mut(), cos, w, |_| 1.0, pick)
     }
 
     /// A batch of lanes, lane `i` at `cos_of(i)`, `w_of(i)`, in groups of `L` (`K` whole vectors
@@ -907,6 +985,7 @@ impl Coating {
         out: &mut [O],
         cos: impl Fn(usize) -> f64,
         w: impl Fn(usize) -> f64,
+        scale: impl Fn(usize) -> f64,
         pick: impl Fn(F::Out) -> O,
     ) {
         // On AVX-512, groups of 32, which `dispatch` runs on the AVX-512 copy: measured 1.5×
@@ -915,9 +994,9 @@ impl Coating {
         // and f32 1.35×; of 16 f64, 1.3×; of 16 f64 in two whole vectors, 0.9× groups of 32.)
         #[cfg(all(target_arch = "x86_64", feature = "std"))]
         if crate::kernel::Isa::detect() == crate::kernel::Isa::Avx512 {
-            return self.groups::<F, WIDE_LANES, 0, WITH_TAU, O>(out, cos, w, 1.0, pick);
+            return self.groups::<F, WIDE_LANES, 0, WITH_TAU, O>(out, cos, w, scale, pick);
         }
-        self.groups::<F, L, K, WITH_TAU, O>(out, cos, w, 1.0, pick)
+        self.groups::<F, L, K, WITH_TAU, O>(out, cos, w, scale, pick)
     }
 
     /// The exact scalar recurrence for one lane (the fallback of the vectorised lanes).
@@ -1421,8 +1500,9 @@ fn lanes_generic<P: Pack, const K: usize, const L: usize, const FMA: bool, const
     // A small group's lanes read one by one into this copy's own arrays: the caller stored
     // them lane by lane, and a wider load of such stores (the compiler merges neighbouring
     // lanes into vector loads) waits for them to complete, as no store-to-load forwarding spans
-    // two stores. Volatile reads are never merged. (Measured: 0.90× the time of a hero hit,
-    // f64 and f32, R and full; groups of 32 pairs measured no gain, so they read directly.)
+    // two stores. Volatile reads are never merged. (Measured: 0.90–0.96× the time of a hero
+    // hit, f64 and f32, R and full; for groups of 32 pairs 0.92–0.95× the pairs per second, so
+    // they read directly.)
     let lanes = |x: &[f64; L]| -> [f64; L] {
         let mut out = [0.0; L];
         for l in 0..L {

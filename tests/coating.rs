@@ -239,6 +239,62 @@ fn thickness_scale_equals_a_rebuilt_stack() {
     }
 }
 
+/// A thickness scale per pair is the per-hit scaled call for each pair (≤ 1e-15, f64; f32 within
+/// its rounding), so it equals a stack rebuilt at that thickness (the test above); odd scales
+/// (NaN, negative, huge) follow the one policy.
+#[test]
+fn pairs_take_a_thickness_scale_each() {
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let water = mat(1.333, 0.0);
+    let soap =
+        Stack::with_ambient_index(1.0, vec![Layer::new(water, 500.0)], mat(1.0, 0.0)).unwrap();
+    let stacks = [soap, paper::teapot().unwrap(), random_stack(&mut rng)];
+    for (si, stack) in stacks.iter().enumerate() {
+        let coating = Coating::new(stack).unwrap();
+        for n in [1, 7, 33, 100] {
+            let cos: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..1.0)).collect();
+            let w: Vec<f64> = (0..n).map(|_| rng.gen_range(360.0..830.0)).collect();
+            let odd = [0.0, f64::NAN, -1.0, 1e9, 1.0];
+            let scale: Vec<f64> = (0..n)
+                .map(|i| match i < odd.len() {
+                    true => odd[i],
+                    false => rng.gen_range(0.0..3.0),
+                })
+                .collect();
+            let mut full = vec![Response::default(); n];
+            let mut r = vec![0.0; n];
+            coating.evaluate_pairs_scaled(&cos, &w, &scale, &mut full);
+            coating.reflectance_pairs_scaled(&cos, &w, &scale, &mut r);
+            let f32s = |x: &[f64]| x.iter().map(|&v| v as f32).collect::<Vec<f32>>();
+            let (cos32, w32, scale32) = (f32s(&cos), f32s(&w), f32s(&scale));
+            let mut r32 = vec![0.0f32; n];
+            let mut full32 = vec![multifilm::Response32::default(); n];
+            coating.reflectance_pairs_scaled_f32(&cos32, &w32, &scale32, &mut r32);
+            coating.evaluate_pairs_scaled_f32(&cos32, &w32, &scale32, &mut full32);
+            for i in 0..n {
+                let mut one = [Response::default()];
+                coating.evaluate_scaled(cos[i], scale[i], &w[i..=i], &mut one);
+                assert!(
+                    diff(&full[i], &one[0]) <= 1e-15,
+                    "pair {i} of {n}, scale {}",
+                    scale[i]
+                );
+                assert_eq!(r[i], full[i].r());
+                assert_eq!(r32[i], full32[i].r());
+                // f32 against f64 at the f32-rounded inputs (a thick film's phase moves with
+                // λ's rounding), on the well-conditioned stacks (soap film, Teapot).
+                if si < 2 {
+                    let (c, l, t) = (cos32[i].into(), w32[i].into(), scale32[i].into());
+                    let mut at32 = [0.0];
+                    coating.reflectance_scaled(c, t, &[l], &mut at32);
+                    let d = f64::from(r32[i]) - at32[0];
+                    assert!(d.abs() <= 3e-5, "f32 pair {i}, scale {t}: {d:e}");
+                }
+            }
+        }
+    }
+}
+
 /// Out-of-policy input is clamped, never a panic or a NaN, and equals the clamped input.
 #[test]
 fn edge_inputs_follow_the_one_policy() {

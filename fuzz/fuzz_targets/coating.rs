@@ -187,6 +187,15 @@ fn run(data: &[u8]) -> Result<()> {
             assert!(d <= 1e-15, "batch of one hit vs the hit, λ {k}: {d:e}");
         }
     }
+    // Pairs at the hit's thickness scale are the per-hit scaled call for each pair.
+    let mut scaled = vec![Response::default(); n];
+    coating.evaluate_pairs_scaled(&cos, &wavelengths, &vec![scale; n], &mut scaled);
+    for i in 0..n {
+        let mut one = [Response::default()];
+        coating.evaluate_scaled(cos[i], scale, &wavelengths[i..=i], &mut one);
+        let d = invariants::max_diff(&scaled[i], &one[0]);
+        assert!(d <= 1e-15, "scaled pair {i} vs the scaled hit: {d:e}");
+    }
     // R-only pairs equal the full pairs' R bit for bit (f64 and f32).
     let mut r_pairs = vec![0.0; n];
     coating.reflectance_pairs(&cos, &wavelengths, &mut r_pairs);
