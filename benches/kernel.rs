@@ -267,6 +267,12 @@ fn per_hit(c: &mut Criterion) {
         let mut r = vec![0.0; HITS];
         b.iter(|| coating.reflectance_pairs(black_box(&cos), black_box(&wl), &mut r))
     });
+    // A thickness scale per pair (a thickness texture): the cost of the fixed-thickness pairs?
+    let scales: Vec<f64> = (0..HITS).map(|i| 0.5 + (i % 7) as f64 * 0.25).collect();
+    g.bench_function("pairs-f64-R-scaled", |b| {
+        let mut r = vec![0.0; HITS];
+        b.iter(|| coating.reflectance_pairs_scaled(black_box(&cos), &wl, &scales, &mut r))
+    });
     g.bench_function("pairs-f64-full", |b| {
         let mut r = vec![Response::default(); HITS];
         b.iter(|| coating.evaluate_pairs(black_box(&cos), black_box(&wl), &mut r))
