@@ -1,8 +1,8 @@
 //! Table lookups with arbitrary queries (NaN, ±∞, huge, subnormal, out of range, exactly at and
 //! one ulp beside the nodes) through every instruction-set copy this CPU has, each result bit for
-//! bit against the single lookup, each within its cell's node range. In a fuzz build the gather
-//! kernels also assert that every computed offset lies inside the table (`cfg(fuzzing)` in
-//! `src/table/gather.rs`).
+//! bit against the single lookup (hero sets of 1–16 wavelengths too), each within its cell's node
+//! range. In a fuzz build the gather and hero-set kernels also assert that every computed offset
+//! lies inside the table (`cfg(fuzzing)` in `src/table/gather.rs`).
 #![no_main]
 
 use arbitrary::{Result, Unstructured};

@@ -183,6 +183,28 @@ pub fn spectral<T: TableValue>(table: &SpectralTable<T>, cos: &[f64], wl: &[f64]
                 );
             }
         }
+        // Hero sets: the queries' wavelengths at each query's angle, every size from 1 to 16 in
+        // turn (the AVX2 kernel takes groups of 4), equal to the single lookups.
+        if !cos.is_empty() {
+            for (i, &c) in cos.iter().enumerate() {
+                let k = 1 + i % 16.min(wl.len());
+                let set: Vec<f64> = (0..k).map(|j| wl[(i + j) % wl.len()]).collect();
+                let mut hero = vec![T::default(); k];
+                plane.lookup_hero_into(c, &set, &mut hero);
+                if compare_values() {
+                    for (j, &w) in set.iter().enumerate() {
+                        let want = plane.lookup(c, w);
+                        assert!(
+                            hero[j].to_f64().to_bits() == want.to_f64().to_bits(),
+                            "{}: lookup_hero ({c:e}, {w:e}) = {:e}, lookup = {:e}",
+                            channel.name(),
+                            hero[j].to_f64(),
+                            want.to_f64()
+                        );
+                    }
+                }
+            }
+        }
         if !compare_values() {
             continue;
         }
