@@ -898,6 +898,12 @@ impl Coating {
     ) {
         let (cos, w) = (|_| cos_theta, |i: usize| wavelengths_nm[i]);
         let scale = clamp_scale(thickness_scale);
+        // On AVX-512, hero sets larger than 4 in groups of 8: one F64x8 each (8 random λ per
+        // call: 264 against 406 ns as two 4-lane groups on the AVX2 copy, 8 alternating runs).
+        #[cfg(all(target_arch = "x86_64", feature = "std"))]
+        if out.len() > LANES && crate::kernel::Isa::detect() == crate::kernel::Isa::Avx512 {
+            return self.groups::<F, LANES_F32, 1, WITH_TAU, O>(out, cos, w, |_| scale, pick);
+        }
         self.groups::<F, LANES, 1, WITH_TAU, O>(out, cos, w, |_| scale, pick)
     }
 
@@ -1422,12 +1428,17 @@ fn dispatch<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool>(
     {
         let isa = crate::kernel::Isa::detect();
         let whole = holds::<F::Wide>(K, L);
-        if isa == crate::kernel::Isa::Avx512 && L == WIDE_LANES {
+        // Groups of WIDE_LANES (pairs), and a group of exactly one 512-bit vector (a hero set
+        // of 8 f64), run on the AVX-512 copy.
+        let one_wide = L == <F::Wide512 as Pack>::WIDTH && L > 1;
+        if isa == crate::kernel::Isa::Avx512 && (L == WIDE_LANES || one_wide) {
             // SAFETY: `Isa::detect` returned AVX-512, which includes AVX2 and FMA.
             #[allow(unsafe_code)]
             return unsafe {
                 if holds::<F::Wide512>(WIDE_K, L) {
                     lanes_avx512::<F::Wide512, WIDE_K, L, WITH_TAU>(c, g)
+                } else if holds::<F::Wide512>(1, L) {
+                    lanes_avx512::<F::Wide512, 1, L, WITH_TAU>(c, g)
                 } else {
                     lanes_avx512::<F, L, L, WITH_TAU>(c, g)
                 }
