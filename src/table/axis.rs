@@ -283,6 +283,7 @@ impl Axis {
             cell_start: &self.cell_start,
             inv_width: &self.inv_width,
             snap: self.snap,
+            snap_hi: 1.0 - self.snap,
         }
     }
 }
@@ -319,11 +320,12 @@ fn snap_of(nodes: &[f64], start: f64, inv_step: f64, at: impl Iterator<Item = f6
     2.0 * worst
 }
 
-/// A cell fraction within `snap` of 0 or 1 made exactly 0 or 1 (0 first; NaN-free input).
+/// A cell fraction within `snap` of 0 or 1 made exactly 0 or 1 (0 first; NaN-free input;
+/// `snap_hi` = 1 − snap, held by the axis's [`Locator`]).
 #[inline(always)]
-pub(crate) fn snap_fraction(t: f64, snap: f64) -> f64 {
+pub(crate) fn snap_fraction(t: f64, snap: f64, snap_hi: f64) -> f64 {
     let t = if t > snap { t } else { 0.0 };
-    if t < 1.0 - snap { t } else { 1.0 }
+    if t < snap_hi { t } else { 1.0 }
 }
 
 /// `x` clamped to [0, `hi`], NaN to 0, in two compare-and-selects (`f64::clamp` keeps NaN, and
@@ -347,6 +349,8 @@ pub(crate) struct Locator<'a> {
     pub(super) inv_width: &'a [f64],
     /// See [`Axis`]'s snap.
     pub(super) snap: f64,
+    /// 1 − snap.
+    pub(super) snap_hi: f64,
 }
 
 impl Locator<'_> {
@@ -362,7 +366,7 @@ impl Locator<'_> {
         const MAGIC: f64 = 6_755_399_441_055_744.0;
         let x = clamp_fast((u - self.start) * self.inv_step, self.last_plus_one);
         let c = (((x - 0.5) + MAGIC).to_bits() as u32 as usize).min(self.last);
-        (c, snap_fraction(x - c as f64, self.snap))
+        (c, snap_fraction(x - c as f64, self.snap, self.snap_hi))
     }
 
     /// See [`Axis::locate`].
@@ -371,11 +375,14 @@ impl Locator<'_> {
         let x = (u - self.start) * self.inv_step;
         let c = (x as u32 as usize).min(self.last);
         if self.map.is_empty() {
-            (c, snap_fraction(clamp_fast(x - c as f64, 1.0), self.snap))
+            (
+                c,
+                snap_fraction(clamp_fast(x - c as f64, 1.0), self.snap, self.snap_hi),
+            )
         } else {
             let i = self.map[c] as usize;
             let t = clamp_fast((x - self.cell_start[i]) * self.inv_width[i], 1.0);
-            (i, snap_fraction(t, self.snap))
+            (i, snap_fraction(t, self.snap, self.snap_hi))
         }
     }
 }

@@ -352,7 +352,7 @@ fn uniform8(u: __m512d, a: &Locator<'_>) -> (__m512d, __m512d) {
         _mm512_sub_pd(rounded, magic),
         _mm512_set1_pd(a.last_plus_one - 1.0),
     );
-    (c, snap8(_mm512_sub_pd(x, c), a.snap))
+    (c, snap8(_mm512_sub_pd(x, c), a))
 }
 
 /// [`uniform8`] for 4 coordinates.
@@ -373,7 +373,7 @@ fn uniform4(u: __m256d, a: &Locator<'_>) -> (__m256d, __m256d) {
         _mm256_sub_pd(rounded, magic),
         _mm256_set1_pd(a.last_plus_one - 1.0),
     );
-    (c, snap4(_mm256_sub_pd(x, c), a.snap))
+    (c, snap4(_mm256_sub_pd(x, c), a))
 }
 
 /// Cell index and fraction of 8 coordinates on any axis: [`Locator::locate`] lane by lane
@@ -395,7 +395,7 @@ unsafe fn general8(u: __m512d, a: &Locator<'_>) -> (__m256i, __m512d) {
     let c = _mm512_cvttpd_epi32(clamped);
     if a.map.is_empty() {
         let t = fraction8(_mm512_sub_pd(x, _mm512_cvtepi32_pd(c)));
-        return (c, snap8(t, a.snap));
+        return (c, snap8(t, a));
     }
     #[cfg(fuzzing)]
     check_offsets::<8, _>(c, 0, a.map.len());
@@ -408,7 +408,7 @@ unsafe fn general8(u: __m512d, a: &Locator<'_>) -> (__m256i, __m512d) {
         let start = _mm512_i32gather_pd::<8>(cell, a.cell_start.as_ptr());
         let inv_width = _mm512_i32gather_pd::<8>(cell, a.inv_width.as_ptr());
         let t = fraction8(_mm512_mul_pd(_mm512_sub_pd(x, start), inv_width));
-        (cell, snap8(t, a.snap))
+        (cell, snap8(t, a))
     }
 }
 
@@ -430,7 +430,7 @@ unsafe fn general4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
     let c = _mm256_cvttpd_epi32(clamped);
     if a.map.is_empty() {
         let t = fraction4(_mm256_sub_pd(x, _mm256_cvtepi32_pd(c)));
-        return (c, snap4(t, a.snap));
+        return (c, snap4(t, a));
     }
     #[cfg(fuzzing)]
     check_offsets::<4, _>(c, 0, a.map.len());
@@ -442,7 +442,7 @@ unsafe fn general4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
         let start = _mm256_i32gather_pd::<8>(a.cell_start.as_ptr(), cell);
         let inv_width = _mm256_i32gather_pd::<8>(a.inv_width.as_ptr(), cell);
         let t = fraction4(_mm256_mul_pd(_mm256_sub_pd(x, start), inv_width));
-        (cell, snap4(t, a.snap))
+        (cell, snap4(t, a))
     }
 }
 
@@ -482,7 +482,7 @@ unsafe fn dyadic4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
         cell[2] as i32,
         cell[3] as i32,
     );
-    (cell, snap4(t, a.snap))
+    (cell, snap4(t, a))
 }
 
 /// `clamp_fast(t, 1.0)` on 8 lanes.
@@ -499,24 +499,24 @@ fn fraction4(t: __m256d) -> __m256d {
     _mm256_min_pd(_mm256_max_pd(t, _mm256_setzero_pd()), _mm256_set1_pd(1.0))
 }
 
-/// `axis::snap_fraction(t, snap)` on 8 lanes.
+/// `axis::snap_fraction(t, a.snap, a.snap_hi)` on 8 lanes.
 #[inline]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn snap8(t: __m512d, snap: f64) -> __m512d {
+fn snap8(t: __m512d, a: &Locator<'_>) -> __m512d {
     let zero = _mm512_setzero_pd();
-    let above = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(t, _mm512_set1_pd(snap));
+    let above = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(t, _mm512_set1_pd(a.snap));
     let t = _mm512_mask_blend_pd(above, zero, t);
-    let below = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(t, _mm512_set1_pd(1.0 - snap));
+    let below = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(t, _mm512_set1_pd(a.snap_hi));
     _mm512_mask_blend_pd(below, _mm512_set1_pd(1.0), t)
 }
 
-/// `axis::snap_fraction(t, snap)` on 4 lanes.
+/// `axis::snap_fraction(t, a.snap, a.snap_hi)` on 4 lanes.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-fn snap4(t: __m256d, snap: f64) -> __m256d {
-    let above = _mm256_cmp_pd::<_CMP_GT_OQ>(t, _mm256_set1_pd(snap));
+fn snap4(t: __m256d, a: &Locator<'_>) -> __m256d {
+    let above = _mm256_cmp_pd::<_CMP_GT_OQ>(t, _mm256_set1_pd(a.snap));
     let t = _mm256_and_pd(above, t);
-    let below = _mm256_cmp_pd::<_CMP_LT_OQ>(t, _mm256_set1_pd(1.0 - snap));
+    let below = _mm256_cmp_pd::<_CMP_LT_OQ>(t, _mm256_set1_pd(a.snap_hi));
     _mm256_blendv_pd(_mm256_set1_pd(1.0), t, below)
 }
 
