@@ -860,8 +860,8 @@ impl Coating {
 
     /// Runs `out.len()` lanes in groups of `L` in precision `F` (`K` whole vectors of it per
     /// group where that makes `L`: [`Lanes::run`]): lane `i` is at `cos_of(i)` and `w_of(i)`
-    /// after the per-hit policy, with the thickness scale `scale` (policy applied; a group's
-    /// tail repeats its last lane), and `pick` takes what the caller wants.
+    /// after the per-hit policy, with the thickness scale `scale_of(i)` (the caller applies its
+    /// policy; a group's tail repeats its last lane), and `pick` takes what the caller wants.
     #[inline(always)]
     fn groups<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool, O>(
         &self,
@@ -899,7 +899,8 @@ impl Coating {
         let (cos, w) = (|_| cos_theta, |i: usize| wavelengths_nm[i]);
         let scale = clamp_scale(thickness_scale);
         // On AVX-512, hero sets larger than 4 in groups of 8: one F64x8 each (8 random λ per
-        // call: 264 against 406 ns as two 4-lane groups on the AVX2 copy, 8 alternating runs).
+        // call: 270 against 433 ns as two 4-lane groups on the AVX2 copy, fastest of 6
+        // alternating runs).
         #[cfg(all(target_arch = "x86_64", feature = "std"))]
         if out.len() > LANES && crate::kernel::Isa::detect() == crate::kernel::Isa::Avx512 {
             return self.groups::<F, LANES_F32, 1, WITH_TAU, O>(out, cos, w, |_| scale, pick);
@@ -1416,9 +1417,11 @@ const fn holds<P: Pack>(k: usize, lanes: usize) -> bool {
     k > 0 && k * P::WIDTH >= lanes && (k - 1) * P::WIDTH < lanes
 }
 
-/// Runs the lanes on the best instruction set of this CPU: on AVX2 in `K` whole vectors when
-/// they make the group (hero sets of 4 f64 are one vector), else lane by lane (the compiler
-/// vectorises the lane loops: the AVX-512 copy's groups of [`WIDE_LANES`] pairs).
+/// Runs the lanes on the best instruction set of this CPU: on AVX-512, groups of
+/// [`WIDE_LANES`] and groups of exactly one 512-bit vector in whole vectors of
+/// [`Lanes::Wide512`] where they make the group (f64), else lane by lane (f32: the compiler
+/// vectorises the lane loops); on AVX2 in `K` whole vectors of [`Lanes::Wide`] when they make the
+/// group (hero sets of 4 f64 are one vector), else lane by lane.
 #[inline]
 fn dispatch<F: Lanes, const L: usize, const K: usize, const WITH_TAU: bool>(
     c: &Coating,

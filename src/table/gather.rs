@@ -222,13 +222,11 @@ unsafe fn hero4_row<T: Gather>(
     let w = _mm256_setr_pd(w0, w1, w2, w3);
     let (c, tw) = if wavelength.map.is_empty() {
         let (c, tw) = uniform4(w, wavelength);
-        (_mm256_cvttpd_epi32(c), tw)
+        (cells4(_mm256_cvttpd_epi32(c)), tw)
     } else {
         // SAFETY: Grid::new accepted the axis (consistent dyadic slices).
         unsafe { dyadic4(w, wavelength) }
     };
-    // SAFETY: __m128i is four u32 (non-negative cell indices: no sign extension needed).
-    let c = unsafe { core::mem::transmute::<__m128i, [u32; 4]>(c) }.map(|c| c as usize);
     #[cfg(fuzzing)]
     for c in c {
         assert!(row + c + stride + 1 < values.len());
@@ -419,14 +417,7 @@ unsafe fn general8(u: __m512d, a: &Locator<'_>) -> (__m256i, __m512d) {
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn general4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
-    let x = _mm256_mul_pd(
-        _mm256_sub_pd(u, _mm256_set1_pd(a.start)),
-        _mm256_set1_pd(a.inv_step),
-    );
-    let clamped = _mm256_min_pd(
-        _mm256_max_pd(x, _mm256_setzero_pd()),
-        _mm256_set1_pd(a.last_plus_one - 1.0),
-    );
+    let (x, clamped) = scaled4(u, a);
     let c = _mm256_cvttpd_epi32(clamped);
     if a.map.is_empty() {
         let t = fraction4(_mm256_sub_pd(x, _mm256_cvtepi32_pd(c)));
@@ -447,26 +438,22 @@ unsafe fn general4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
 }
 
 /// [`general4`] on a dyadic axis with the index map and the cells read by scalar loads (for a
-/// single call, 12 such loads were faster than its three gathers).
+/// single call, 12 such loads were faster than its three gathers); the cells as indices.
 ///
 /// # Safety
 /// `a` must have passed [`max_cell`] and have an index map.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn dyadic4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
-    let x = _mm256_mul_pd(
-        _mm256_sub_pd(u, _mm256_set1_pd(a.start)),
-        _mm256_set1_pd(a.inv_step),
-    );
-    let clamped = _mm256_min_pd(
-        _mm256_max_pd(x, _mm256_setzero_pd()),
-        _mm256_set1_pd(a.last_plus_one - 1.0),
-    );
-    // SAFETY: __m128i is four i32.
-    let c = unsafe { core::mem::transmute::<__m128i, [i32; 4]>(_mm256_cvttpd_epi32(clamped)) };
+unsafe fn dyadic4(u: __m256d, a: &Locator<'_>) -> ([usize; 4], __m256d) {
+    let (x, clamped) = scaled4(u, a);
+    let c = cells4(_mm256_cvttpd_epi32(clamped));
+    #[cfg(fuzzing)]
+    for c in c {
+        assert!(c < a.map.len(), "map index {c} of {}", a.map.len());
+    }
     // SAFETY: 0 <= c <= last = map.len() − 1, and map entries are cell indices below
     // cell_start.len() = inv_width.len() (max_cell, Axis::dyadic).
-    let cell = c.map(|c| unsafe { *a.map.get_unchecked(c as usize) } as usize);
+    let cell = c.map(|c| unsafe { *a.map.get_unchecked(c) } as usize);
     let (start, inv_width) = unsafe {
         let s = |l: usize| *a.cell_start.get_unchecked(cell[l]);
         let w = |l: usize| *a.inv_width.get_unchecked(cell[l]);
@@ -476,13 +463,31 @@ unsafe fn dyadic4(u: __m256d, a: &Locator<'_>) -> (__m128i, __m256d) {
         )
     };
     let t = fraction4(_mm256_mul_pd(_mm256_sub_pd(x, start), inv_width));
-    let cell = _mm_setr_epi32(
-        cell[0] as i32,
-        cell[1] as i32,
-        cell[2] as i32,
-        cell[3] as i32,
-    );
     (cell, snap4(t, a))
+}
+
+/// The scaled coordinate x = (u − start)·inv_step of 4 coordinates, and x clamped to
+/// [0, last] (NaN to 0): the first steps of [`Locator::locate`].
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn scaled4(u: __m256d, a: &Locator<'_>) -> (__m256d, __m256d) {
+    let x = _mm256_mul_pd(
+        _mm256_sub_pd(u, _mm256_set1_pd(a.start)),
+        _mm256_set1_pd(a.inv_step),
+    );
+    let clamped = _mm256_min_pd(
+        _mm256_max_pd(x, _mm256_setzero_pd()),
+        _mm256_set1_pd(a.last_plus_one - 1.0),
+    );
+    (x, clamped)
+}
+
+/// 4 cell indices from a truncation (non-negative i32 lanes) as usize.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+fn cells4(c: __m128i) -> [usize; 4] {
+    // SAFETY: __m128i is four u32 (non-negative cell indices: no sign extension needed).
+    unsafe { core::mem::transmute::<__m128i, [u32; 4]>(c) }.map(|c| c as usize)
 }
 
 /// `clamp_fast(t, 1.0)` on 8 lanes.

@@ -229,7 +229,7 @@ impl<T: TableValue> Plane<'_, T> {
             }
         }
         let (ia, ta) = self.angle_cell(cos_theta);
-        let (wavelengths_nm, out) = self.hero_vector(ia, ta, wavelengths_nm, out);
+        let (wavelengths_nm, out) = self.hero_by_fours(ia, ta, wavelengths_nm, out);
         if out.is_empty() {
             return;
         }
@@ -259,7 +259,7 @@ impl<T: TableValue> Plane<'_, T> {
     /// The leading hero wavelengths in groups of 4 through the AVX2 kernel
     /// ([`gather::hero4`]) where the CPU has it: returns the wavelengths and outputs left.
     #[inline(always)]
-    fn hero_vector<'w, 'o>(
+    fn hero_by_fours<'w, 'o>(
         &self,
         ia: usize,
         ta: f64,
