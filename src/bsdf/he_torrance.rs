@@ -32,8 +32,10 @@
 //! is the delta). A roughness with σ₀ = 0 but a uniform diffuse albedo keeps the ρ_ud lobe.
 //!
 //! # Sampling
-//! u₀ < P_δ picks the delta, with P_δ the mean k_r over the hit's wavelengths clamped to
-//! [0.02, 0.98] (1 without a continuous lobe, 0 where k_r = 0). Otherwise u₀ (rescaled) picks
+//! u₀ < P_δ picks the delta, with P_δ = k̄_r/(k̄_r + Â_d(θo)) clamped to [0.02, 0.98] (1 without
+//! a continuous lobe, 0 where k̄_r = 0): k̄_r the mean k_r over the prepared range and Â_d a
+//! diffuse albedo estimate, both tabulated over cos θo at build, so P_δ does not depend on the
+//! hit's wavelengths and `pdf` looks nothing up. Otherwise u₀ (rescaled) picks
 //! one of two parts of the continuous lobe: with probability w_lobe a Beckmann distribution of
 //! half vectors around the normal (width α from σ₀/τ and the wave number at mid-range; the
 //! He–Torrance D is a Poisson mixture of Gaussians in the half vector), reflected about ωo, else
@@ -76,7 +78,6 @@
 
 #[cfg(not(feature = "std"))]
 use crate::float::{FloatFuncs, Sqrt};
-use crate::prelude::*;
 use core::f64::consts::PI;
 
 use super::{Bsdf, DeltaDirections, Hit, Lobe, Sample, Vec3, cos_azimuth, mirror, unit};
@@ -126,6 +127,8 @@ pub struct HeTorranceFilm {
     lobe_weight: f64,
     /// The diffuse albedo estimate at cos θo = i/(ALBEDO_NODES − 1) (for P_δ).
     diffuse_albedo: [f64; ALBEDO_NODES],
+    /// k_r at cos θo = i/(ALBEDO_NODES − 1), averaged over the λ grid (for P_δ).
+    mean_kr: [f64; ALBEDO_NODES],
 }
 
 impl HeTorranceFilm {
@@ -173,11 +176,16 @@ impl HeTorranceFilm {
         // The diffuse albedo ∫ k_d cos dω over cos θo, averaged over a few wavelengths (coarse
         // quadrature: it only steers P_δ).
         let mut diffuse_albedo = [0.0; ALBEDO_NODES];
+        let mut mean_kr = [0.0; ALBEDO_NODES];
+        for (i, m) in mean_kr.iter_mut().enumerate() {
+            let c = albedo_node(i);
+            *m = samples.iter().map(|(s, _)| s.kr(c)).sum::<f64>() / samples.len() as f64;
+        }
         if sigma0 > 0.0 || rho_ud > 0.0 {
             for &t in &ALBEDO_WAVELENGTHS {
                 let s = &samples[((samples.len() - 1) as f64 * t) as usize].0;
                 for (i, a) in diffuse_albedo.iter_mut().enumerate() {
-                    let c = (i as f64 / (ALBEDO_NODES - 1) as f64).max(0.02);
+                    let c = albedo_node(i);
                     let d = s.directional_albedo(c, DiffuseForm::Reciprocal, 3).diffuse;
                     *a += d / ALBEDO_WAVELENGTHS.len() as f64;
                 }
@@ -194,6 +202,7 @@ impl HeTorranceFilm {
             alpha,
             lobe_weight: if sigma0 > 0.0 { LOBE_WEIGHT } else { 0.0 },
             diffuse_albedo,
+            mean_kr,
         })
     }
 
@@ -260,7 +269,13 @@ impl HeTorranceFilm {
         }
         match (&self.factors, self.mode) {
             (Some(factors), Mode::Fast) => {
-                self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f, None)
+                #[cfg(all(target_arch = "x86_64", feature = "std"))]
+                if avx2() {
+                    // SAFETY: the CPU has AVX2 and FMA (`avx2`).
+                    #[allow(unsafe_code)]
+                    return unsafe { self.eval_fast_avx2(factors, hit, scale, wo, wi, cos_az, f) };
+                }
+                self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f)
             }
             _ => {
                 for (o, &w) in f.iter_mut().zip(hit.wavelengths_nm) {
@@ -273,9 +288,26 @@ impl HeTorranceFilm {
         }
     }
 
-    /// The fast f; `view` holds [Φ_s, Φ_p] at ωo per wavelength where the caller has them
-    /// (from the lookup that gave k_r), else they are looked up.
+    /// [`HeTorranceFilm::eval_fast`] compiled for AVX2 + FMA (see [`avx2`]).
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    #[target_feature(enable = "avx2,fma")]
     #[allow(clippy::too_many_arguments)]
+    fn eval_fast_avx2(
+        &self,
+        factors: &FilmFactors,
+        hit: &Hit<'_>,
+        scale: f64,
+        wo: Vec3,
+        wi: Vec3,
+        cos_az: f64,
+        f: &mut [f64],
+    ) {
+        self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f)
+    }
+
+    /// The fast f.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn eval_fast(
         &self,
         factors: &FilmFactors,
@@ -285,7 +317,6 @@ impl HeTorranceFilm {
         cos_light: f64,
         cos_az: f64,
         f: &mut [f64],
-        view: Option<&[[f64; 2]]>,
     ) {
         let seed = &self.seed;
         let rho_ud = seed.uniform_diffuse();
@@ -301,103 +332,126 @@ impl HeTorranceFilm {
             factors.cos_weights(cos_view),
             factors.cos_weights(cos_light),
         );
-        for (i, (o, &w)) in f.iter_mut().zip(hit.wavelengths_nm).enumerate() {
-            let lw = seed.lambda_weights(w);
-            let pair = match shared {
-                Some(p) => p,
-                None => match (
-                    seed.direction(cos_light, seed.ratio(&lw)),
-                    seed.direction(cos_view, seed.ratio(&lw)),
-                ) {
-                    (Some(l), Some(v)) => Some(seed.pair(&l, &v, cos_az)),
-                    _ => None,
-                },
-            };
-            // Evanescent in medium N: no light reaches the rough interface.
-            let Some(pair) = pair else {
-                *o = 0.0;
-                continue;
-            };
-            let eta = pair.map_or(0.0, |p| seed.rho_dd(&p, &lw)) + rho_ud;
-            let product = if scale == 1.0 {
-                // The factor tables share the seed's λ grid (one set of weights).
-                let a = factors.at(cw_l, &lw);
-                let b = match view {
-                    Some(v) => v[i],
-                    None => {
-                        let b = factors.at(cw_v, &lw);
-                        [b[0], b[1]]
-                    }
+        // In groups of 4 wavelengths: first every group's weights and table rows are found and
+        // the rows asked for (the tables are larger than a core's cache, and their misses then
+        // overlap), then the sums read them.
+        for (fs, ws) in f.chunks_mut(4).zip(hit.wavelengths_nm.chunks(4)) {
+            let mut cells = [None; 4];
+            for (c, &w) in cells.iter_mut().zip(ws) {
+                let lw = seed.lambda_weights(w);
+                let pair = match shared {
+                    Some(p) => p,
+                    None => match (
+                        seed.direction(cos_light, seed.ratio(&lw)),
+                        seed.direction(cos_view, seed.ratio(&lw)),
+                    ) {
+                        (Some(l), Some(v)) => Some(seed.pair(&l, &v, cos_az)),
+                        _ => None,
+                    },
                 };
-                0.5 * (a[0] * b[0] + a[1] * b[1])
-            } else {
-                self.exact_sample(self.wavelength(w), scale)
-                    .map_or(0.0, |s| {
-                        s.reciprocal_product(cos_light, cos_view).unpolarized()
-                    })
-            };
-            let x = eta * product;
-            *o = if x.is_finite() { x.max(0.0) } else { 0.0 };
+                if scale == 1.0 {
+                    factors.prefetch(cw_l, &lw);
+                    factors.prefetch(cw_v, &lw);
+                }
+                // Evanescent in medium N (None): no light reaches the rough interface. (Plain
+                // matches, not closures: a closure left out of line costs more than its body.)
+                *c = match pair {
+                    Some(Some(p)) => {
+                        let rho = seed.rho_cells(&p, &lw);
+                        seed.prefetch_rho(&rho);
+                        Some((lw, Some(rho)))
+                    }
+                    Some(None) => Some((lw, None)),
+                    None => None,
+                };
+            }
+            for ((o, &w), c) in fs.iter_mut().zip(ws).zip(&cells) {
+                let Some((lw, rho)) = c else {
+                    *o = 0.0;
+                    continue;
+                };
+                let rho_dd = match rho {
+                    Some(r) => seed.rho_dd_at(r),
+                    None => 0.0,
+                };
+                let eta = rho_dd + rho_ud;
+                let product = if scale == 1.0 {
+                    // The factor tables share the seed's λ grid (one set of weights).
+                    let a = factors.at(cw_l, lw);
+                    let b = factors.at(cw_v, lw);
+                    0.5 * (a[0] * b[0] + a[1] * b[1])
+                } else {
+                    self.exact_sample(self.wavelength(w), scale)
+                        .map_or(0.0, |s| {
+                            s.reciprocal_product(cos_light, cos_view).unpolarized()
+                        })
+                };
+                let x = eta * product;
+                *o = if x.is_finite() { x.max(0.0) } else { 0.0 };
+            }
         }
     }
 
-    /// k_r(ωo) per wavelength into `out`, and [Φ_s, Φ_p] at ωo into `view` where the tables
-    /// give them with k_r (returns whether they did).
-    fn kr_unit(
-        &self,
-        hit: &Hit<'_>,
-        cos_view: f64,
-        out: &mut [f64],
-        view: &mut [[f64; 2]],
-    ) -> bool {
+    /// k_r(ωo) per wavelength into `out`.
+    fn kr_unit(&self, hit: &Hit<'_>, cos_view: f64, out: &mut [f64]) {
         let scale = thickness_scale(hit.thickness_scale);
         match &self.factors {
             Some(factors) if scale == 1.0 => {
-                let cw = factors.cos_weights(cos_view);
-                for (i, (o, &w)) in out.iter_mut().zip(hit.wavelengths_nm).enumerate() {
-                    let v = factors.at(cw, &self.seed.lambda_weights(w));
-                    *o = v[2];
-                    if let Some(slot) = view.get_mut(i) {
-                        *slot = [v[0], v[1]];
-                    }
+                #[cfg(all(target_arch = "x86_64", feature = "std"))]
+                if avx2() {
+                    // SAFETY: the CPU has AVX2 and FMA (`avx2`).
+                    #[allow(unsafe_code)]
+                    return unsafe { self.kr_fast_avx2(factors, hit, cos_view, out) };
                 }
-                view.len() >= out.len()
+                self.kr_fast(factors, hit, cos_view, out)
             }
             _ => {
                 for (o, &w) in out.iter_mut().zip(hit.wavelengths_nm) {
                     let w = self.wavelength(w);
                     *o = self.exact_sample(w, scale).map_or(0.0, |s| s.kr(cos_view));
                 }
-                false
             }
         }
     }
 
-    /// The probability of the delta lobe at this hit (see the module docs), with k_r into `kr`
-    /// (and Φ at ωo into `view`, as [`HeTorranceFilm::kr_unit`]).
-    fn p_delta(
-        &self,
-        hit: &Hit<'_>,
-        cos_view: f64,
-        kr: &mut [f64],
-        view: &mut [[f64; 2]],
-    ) -> (f64, bool) {
-        let have_view = self.kr_unit(hit, cos_view, kr, view);
-        (self.p_delta_of(kr, cos_view), have_view)
+    /// [`HeTorranceFilm::kr_fast`] compiled for AVX2 + FMA (see [`avx2`]).
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    #[target_feature(enable = "avx2,fma")]
+    fn kr_fast_avx2(&self, factors: &FilmFactors, hit: &Hit<'_>, cos_view: f64, out: &mut [f64]) {
+        self.kr_fast(factors, hit, cos_view, out)
     }
 
-    /// P_δ = k̄_r/(k̄_r + Â_d(θo)) from k_r per wavelength (k̄_r their mean) and the diffuse
-    /// albedo estimate, clamped to [0.02, 0.98]; 0 where k_r = 0, 1 without a continuous lobe.
-    fn p_delta_of(&self, kr: &[f64], cos_view: f64) -> f64 {
+    /// k_r(ωo) per wavelength from the factor tables.
+    #[inline(always)]
+    fn kr_fast(&self, factors: &FilmFactors, hit: &Hit<'_>, cos_view: f64, out: &mut [f64]) {
+        let cw = factors.cos_weights(cos_view);
+        for (os, ws) in out.chunks_mut(4).zip(hit.wavelengths_nm.chunks(4)) {
+            let mut lws = [None; 4];
+            for (lw, &w) in lws.iter_mut().zip(ws) {
+                let l = self.seed.lambda_weights(w);
+                factors.prefetch(cw, &l);
+                *lw = Some(l);
+            }
+            for (o, lw) in os.iter_mut().zip(lws.iter().flatten()) {
+                *o = factors.at(cw, lw)[2];
+            }
+        }
+    }
+
+    /// The probability of the delta lobe at ωo (see the module docs): P_δ = k̄_r/(k̄_r + Â_d(θo)),
+    /// k̄_r the mean k_r over the λ grid and Â_d the diffuse albedo estimate (both at the stack's
+    /// own thicknesses, linear between their cos θo nodes), clamped to [0.02, 0.98]; 0 where
+    /// k̄_r = 0, 1 without a continuous lobe. It does not depend on the hit's wavelengths, so
+    /// `pdf` needs no table lookup.
+    fn p_delta(&self, cos_view: f64) -> f64 {
         if !self.continuous {
             return 1.0;
         }
-        let n = kr.len().max(1) as f64;
-        let mean = kr.iter().sum::<f64>() / n;
         let x = cos_view.clamp(0.0, 1.0) * (ALBEDO_NODES - 1) as f64;
         let i = (x as usize).min(ALBEDO_NODES - 2);
         let t = x - i as f64;
-        let albedo = (1.0 - t) * self.diffuse_albedo[i] + t * self.diffuse_albedo[i + 1];
+        let lerp = |v: &[f64; ALBEDO_NODES]| (1.0 - t) * v[i] + t * v[i + 1];
+        let (mean, albedo) = (lerp(&self.mean_kr), lerp(&self.diffuse_albedo));
         let p = mean / (mean + albedo.max(0.0));
         if mean > 0.0 && p.is_finite() {
             p.clamp(P_DELTA_RANGE.0, P_DELTA_RANGE.1)
@@ -453,6 +507,21 @@ impl HeTorranceFilm {
     }
 }
 
+/// Whether this CPU runs the AVX2 + FMA copies of the fast mode's per-hit code (detected once).
+/// They are the same code with VEX encoding and three-operand instructions; Rust does not fuse
+/// a·b + c into an FMA, so they give the baseline copy's values bit for bit.
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
+#[inline]
+fn avx2() -> bool {
+    crate::kernel::Isa::detect() != crate::kernel::Isa::Portable
+}
+
+/// The cos θo of node i of the P_δ estimates (0.02 at the first: the albedo quadrature's
+/// grazing limit).
+fn albedo_node(i: usize) -> f64 {
+    (i as f64 / (ALBEDO_NODES - 1) as f64).max(0.02)
+}
+
 /// A number clamped into [0, 1) (NaN as 0), as the sampler's u.
 fn unit_interval(u: f64) -> f64 {
     if u > 0.0 {
@@ -484,9 +553,6 @@ fn upper(w: Vec3) -> Option<Vec3> {
     (w[2] > 0.0).then_some(w)
 }
 
-/// The hero sets the per-call scratch arrays hold without allocation.
-const SCRATCH: usize = 16;
-
 impl Bsdf for HeTorranceFilm {
     fn eval(&self, hit: &Hit<'_>, wo: Vec3, wi: Vec3, f: &mut [f64]) {
         assert_eq!(
@@ -500,17 +566,14 @@ impl Bsdf for HeTorranceFilm {
         }
     }
 
-    fn pdf(&self, hit: &Hit<'_>, wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, _hit: &Hit<'_>, wo: Vec3, wi: Vec3) -> f64 {
         let (Some(wo), Some(wi)) = (upper(wo), upper(wi)) else {
             return 0.0;
         };
         if !self.continuous {
             return 0.0;
         }
-        let p_delta = with_scratch(hit.wavelengths_nm.len(), |kr| {
-            self.p_delta(hit, wo[2], kr, &mut []).0
-        });
-        (1.0 - p_delta) * self.lobe_density(wo, wi)
+        (1.0 - self.p_delta(wo[2])) * self.lobe_density(wo, wi)
     }
 
     fn sample(&self, hit: &Hit<'_>, wo: Vec3, u: [f64; 3], f: &mut [f64]) -> Option<Sample> {
@@ -523,11 +586,10 @@ impl Bsdf for HeTorranceFilm {
             f.fill(0.0);
             return None;
         };
-        let mut view = [[0.0; 2]; SCRATCH];
-        let (p_delta, have_view) = self.p_delta(hit, wo[2], f, &mut view);
+        let p_delta = self.p_delta(wo[2]);
         let u0 = unit_interval(u[0]);
         if u0 < p_delta {
-            // f holds k_r.
+            self.kr_unit(hit, wo[2], f);
             return Some(Sample {
                 wi: mirror(wo),
                 pdf: p_delta,
@@ -544,15 +606,7 @@ impl Bsdf for HeTorranceFilm {
             f.fill(0.0);
             return None;
         }
-        match (&self.factors, have_view && self.continuous) {
-            (Some(factors), true) => {
-                let scale = thickness_scale(hit.thickness_scale);
-                let cos_az = cos_azimuth(wo, wi);
-                let view = Some(&view[..f.len()]);
-                self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f, view);
-            }
-            _ => self.eval_unit(hit, wo, wi, f),
-        }
+        self.eval_unit(hit, wo, wi, f);
         Some(Sample {
             wi,
             pdf,
@@ -577,7 +631,7 @@ impl Bsdf for HeTorranceFilm {
             reflection.fill(0.0);
             return DeltaDirections::default();
         };
-        self.kr_unit(hit, wo[2], reflection, &mut []);
+        self.kr_unit(hit, wo[2], reflection);
         DeltaDirections {
             reflection: Some(mirror(wo)),
             transmission: None,
@@ -586,16 +640,5 @@ impl Bsdf for HeTorranceFilm {
 
     fn range_nm(&self) -> (f64, f64) {
         self.range_nm
-    }
-}
-
-/// Runs `f` on a zeroed scratch slice of length `n` (on the stack up to [`SCRATCH`]).
-fn with_scratch<R>(n: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
-    if n <= SCRATCH {
-        let mut buf = [0.0; SCRATCH];
-        f(&mut buf[..n])
-    } else {
-        let mut buf = vec![0.0; n];
-        f(&mut buf)
     }
 }

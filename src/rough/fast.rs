@@ -318,30 +318,31 @@ impl FilmFactors {
     #[inline(always)]
     pub(crate) fn at(&self, (ic, wc): (usize, [f64; 4]), lw: &LambdaWeights) -> [f64; 3] {
         let (il, wl) = lw.cubic;
-        let wc = wc.map(|x| x as f32);
         let n = self.cos.n();
-        let mut acc = [0.0f32; 4];
-        for (a, &wa) in wl.iter().enumerate() {
-            let start = (il + a) * n + ic;
-            let Some(row) = self.values.get(start..start + 4) else {
-                return [0.0; 3];
-            };
-            let mut r = [0.0f32; 4];
-            for (node, &wb) in row.iter().zip(&wc) {
-                for k in 0..4 {
-                    r[k] += wb * node[k];
-                }
-            }
-            let wa = wa as f32;
-            for k in 0..4 {
-                acc[k] += wa * r[k];
-            }
-        }
+        let last = (il + 3) * n + ic + 4;
+        let Some(rows) = self.values.get(il * n + ic..last) else {
+            return [0.0; 3];
+        };
+        let acc = sum4x4(rows, n, wc.map(|x| x as f32), wl.map(|x| x as f32));
         [
             f64::from(acc[0]).max(0.0),
             f64::from(acc[1]).max(0.0),
             f64::from(acc[2]).clamp(0.0, 1.0),
         ]
+    }
+
+    /// Asks the cache for the nodes [`FilmFactors::at`] reads at these weights (a hint: no
+    /// effect on any value; nothing where the target has no prefetch instruction).
+    #[inline(always)]
+    pub(crate) fn prefetch(&self, (ic, _): (usize, [f64; 4]), lw: &LambdaWeights) {
+        let (il, _) = lw.cubic;
+        let n = self.cos.n();
+        let first = self.values.as_ptr().wrapping_add(il * n + ic);
+        for a in 0..4 {
+            let row = first.wrapping_add(a * n);
+            prefetch(row);
+            prefetch(row.wrapping_add(3));
+        }
     }
 
     /// (Φ per polarization, k_r) at cos θ₀ and λ.
@@ -351,6 +352,98 @@ impl FilmFactors {
             &self.lambda_weights(wavelength_nm),
         );
         (Polarized { s: v[0], p: v[1] }, v[2])
+    }
+}
+
+/// A hint to bring the cache line at `x` into the cache (x86-64 with SSE; elsewhere nothing).
+/// Any address will do: a prefetch is never dereferenced as a load is.
+#[inline(always)]
+#[allow(unsafe_code)]
+fn prefetch<T>(x: *const T) {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse"))]
+    // SAFETY: a prefetch never faults, whatever the address, and changes no value.
+    unsafe {
+        use core::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        _mm_prefetch::<_MM_HINT_T0>(x.cast::<i8>());
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse")))]
+    let _ = x;
+}
+
+/// Σ_a wa[a] Σ_b wb[b] table[start + a·n + b] in f64 over R rows of 4 nodes `n` apart (0 if
+/// the stencil does not fit the table, which its clamped cells rule out).
+#[inline(always)]
+fn stencil<const R: usize>(
+    table: &[f32],
+    start: usize,
+    n: usize,
+    wa: [f64; R],
+    wb: [f64; 4],
+) -> f64 {
+    let Some(rows) = table.get(start..start + (R - 1) * n + 4) else {
+        return 0.0;
+    };
+    let mut acc = 0.0;
+    for (row, &w) in rows.chunks(n).zip(&wa) {
+        let Some(&[x0, x1, x2, x3]) = row.first_chunk::<4>() else {
+            return 0.0;
+        };
+        acc += w
+            * (wb[0] * f64::from(x0)
+                + wb[1] * f64::from(x1)
+                + wb[2] * f64::from(x2)
+                + wb[3] * f64::from(x3));
+    }
+    acc
+}
+
+/// Σ_a wl[a] Σ_b wc[b] rows[a·n + b] in f32 (each product and sum rounded in this order, on
+/// every target), for the 4 λ rows of a cubic stencil `n` nodes apart; `rows` holds at least
+/// 3n + 4 nodes.
+#[inline(always)]
+#[allow(unsafe_code)]
+fn sum4x4(rows: &[[f32; 4]], n: usize, wc: [f32; 4], wl: [f32; 4]) -> [f32; 4] {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    {
+        use core::arch::x86_64::{
+            __m128, _mm_add_ps, _mm_loadu_ps, _mm_mul_ps, _mm_set1_ps, _mm_setzero_ps,
+            _mm_storeu_ps,
+        };
+        assert!(rows.len() >= 3 * n + 4);
+        // SAFETY: SSE2 is enabled (cfg); every load reads node a·n + b ≤ 3n + 3 < rows.len()
+        // (asserted), 16 bytes, unaligned.
+        unsafe {
+            let wc = wc.map(|w| _mm_set1_ps(w));
+            let mut acc = _mm_setzero_ps();
+            for (a, &w) in wl.iter().enumerate() {
+                let row = rows.as_ptr().add(a * n).cast::<f32>();
+                let mut r: __m128 = _mm_setzero_ps();
+                for (b, &wb) in wc.iter().enumerate() {
+                    r = _mm_add_ps(r, _mm_mul_ps(wb, _mm_loadu_ps(row.add(4 * b))));
+                }
+                acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(w), r));
+            }
+            let mut out = [0.0f32; 4];
+            _mm_storeu_ps(out.as_mut_ptr(), acc);
+            out
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    {
+        let mut acc = [0.0f32; 4];
+        for (a, &w) in wl.iter().enumerate() {
+            let row = &rows[a * n..a * n + 4];
+            let mut r = [0.0f32; 4];
+            for (node, &wb) in row.iter().zip(&wc) {
+                for k in 0..4 {
+                    r[k] += wb * node[k];
+                }
+            }
+            for k in 0..4 {
+                acc[k] += w * r[k];
+            }
+        }
+        acc
     }
 }
 
@@ -657,10 +750,10 @@ impl FastSeed {
         })
     }
 
-    /// ρ_dd at a wavelength from the pair's terms (k = 2π n_N/λ and ln k linear between the λ
-    /// nodes: 5e-7 relative at 0.5 nm steps).
+    /// The table cells of ρ_dd at a wavelength from the pair's terms (k = 2π n_N/λ and ln k
+    /// linear between the λ nodes: 5e-7 relative at 0.5 nm steps).
     #[inline(always)]
-    pub(crate) fn rho_dd(&self, p: &PairTerms, lw: &LambdaWeights) -> f64 {
+    pub(crate) fn rho_cells(&self, p: &PairTerms, lw: &LambdaWeights) -> RhoCells {
         let (i, wl) = lw.linear;
         let (a, b) = (&self.per_lambda[i], &self.per_lambda[i + 1]);
         let k = wl[0] * a[1] + wl[1] * b[1];
@@ -668,36 +761,49 @@ impl FastSeed {
         // ln g = 2 ln(kσh_z).
         let ln_g = 2.0 * (ln_k + p.ln_sigma_hz);
         let y = k * p.half_tau_hxy;
-        let series = if ln_g >= LN_G_MIN && ln_g <= self.ln_g.end() && y <= self.sqrt_a.end() {
-            let (i, wi) = self.ln_g.cubic(ln_g);
-            let (j, wj) = self.sqrt_a.cubic(y);
-            let mut acc = 0.0;
-            for (a, &wa) in wi.iter().enumerate() {
-                let row = &self.series[(i + a) * self.sqrt_a.n + j..][..4];
-                acc += wa
-                    * (wj[0] * f64::from(row[0])
-                        + wj[1] * f64::from(row[1])
-                        + wj[2] * f64::from(row[2])
-                        + wj[3] * f64::from(row[3]));
+        let series = (ln_g >= LN_G_MIN && ln_g <= self.ln_g.end() && y <= self.sqrt_a.end())
+            .then(|| {
+                let (i, wi) = self.ln_g.cubic(ln_g);
+                let (j, wj) = self.sqrt_a.cubic(y);
+                (i * self.sqrt_a.n + j, wi, wj)
+            })
+            .ok_or((ln_g, y));
+        let (ic, wc) = p.fresnel_cos;
+        RhoCells {
+            front_k2: p.front * k * k,
+            series,
+            fresnel: (i * self.fresnel_cos.n + ic, wl, wc),
+        }
+    }
+
+    /// Asks the cache for the nodes [`FastSeed::rho_dd_at`] reads (a hint, as
+    /// [`FilmFactors::prefetch`]).
+    #[inline(always)]
+    pub(crate) fn prefetch_rho(&self, c: &RhoCells) {
+        if let Ok((start, _, _)) = c.series {
+            let first = self.series.as_ptr().wrapping_add(start);
+            for a in 0..4 {
+                prefetch(first.wrapping_add(a * self.sqrt_a.n));
             }
-            acc.exp()
-        } else {
-            directional_diffuse_series(ln_g.exp(), y * y)
+        }
+        let first = self.fresnel.as_ptr().wrapping_add(c.fresnel.0);
+        prefetch(first);
+        prefetch(first.wrapping_add(self.fresnel_cos.n));
+    }
+
+    /// ρ_dd from its cells.
+    #[inline(always)]
+    pub(crate) fn rho_dd_at(&self, c: &RhoCells) -> f64 {
+        let series = match c.series {
+            Ok((start, wi, wj)) => stencil(&self.series, start, self.sqrt_a.n, wi, wj).exp(),
+            Err((ln_g, y)) => directional_diffuse_series(ln_g.exp(), y * y),
         };
         if series.is_nan() || series <= 0.0 {
             return 0.0;
         }
-        let (ic, wc) = p.fresnel_cos;
-        let mut f = 0.0;
-        for (a, &wa) in wl.iter().enumerate() {
-            let row = &self.fresnel[(i + a) * self.fresnel_cos.n + ic..][..4];
-            f += wa
-                * (wc[0] * f64::from(row[0])
-                    + wc[1] * f64::from(row[1])
-                    + wc[2] * f64::from(row[2])
-                    + wc[3] * f64::from(row[3]));
-        }
-        let rho = p.front * k * k * series * f.clamp(0.0, 1.0);
+        let (start, wl, wc) = c.fresnel;
+        let f = stencil(&self.fresnel, start, self.fresnel_cos.n, wl, wc);
+        let rho = c.front_k2 * series * f.clamp(0.0, 1.0);
         if rho.is_finite() { rho.max(0.0) } else { 0.0 }
     }
 
@@ -714,9 +820,19 @@ impl FastSeed {
         };
         let rho = self
             .pair(&l, &v, cos_azimuth)
-            .map_or(0.0, |p| self.rho_dd(&p, &lw));
+            .map_or(0.0, |p| self.rho_dd_at(&self.rho_cells(&p, &lw)));
         rho + self.uniform_diffuse
     }
+}
+
+/// The table cells of ρ_dd at one wavelength ([`FastSeed::rho_cells`]): p.front·k², the
+/// series table's first node and weights in (ln g, √A) (or ln g and √A where the series is
+/// summed instead), and the Fresnel table's first node and weights in (λ, cos θ_b).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RhoCells {
+    front_k2: f64,
+    series: core::result::Result<(usize, [f64; 4], [f64; 4]), (f64, f64)>,
+    fresnel: (usize, [f64; 2], [f64; 4]),
 }
 
 /// The wavelength-independent part of ρ_dd for one direction pair ([`FastSeed::pair`]).
