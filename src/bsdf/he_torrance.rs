@@ -33,9 +33,9 @@
 //!
 //! # Sampling
 //! u₀ < P_δ picks the delta, with P_δ = k̄_r/(k̄_r + Â_d(θo)) clamped to [0.02, 0.98] (1 without
-//! a continuous lobe, 0 where k̄_r = 0): k̄_r the mean k_r over the prepared range and Â_d a
-//! diffuse albedo estimate, both tabulated over cos θo at build, so P_δ does not depend on the
-//! hit's wavelengths and `pdf` looks nothing up. Otherwise u₀ (rescaled) picks
+//! a continuous lobe, 0 where k̄_r = 0): k̄_r the mean over the hit's wavelengths of k_r from a
+//! coarse table (every 5 nm × 9 cos θo, bilinear) and Â_d a diffuse albedo estimate (9 cos θo),
+//! both built once, so `pdf` does not look up the factor tables. Otherwise u₀ (rescaled) picks
 //! one of two parts of the continuous lobe: with probability w_lobe a Beckmann distribution of
 //! half vectors around the normal (width α from σ₀/τ and the wave number at mid-range; the
 //! He–Torrance D is a Poisson mixture of Gaussians in the half vector), reflected about ωo, else
@@ -106,6 +106,8 @@ const LOBE_WEIGHT: f64 = 0.5;
 const ALPHA_SCALE: f64 = 0.7;
 /// Nodes of the diffuse-albedo estimate over cos θo (for P_δ).
 const ALBEDO_NODES: usize = 9;
+/// The coarse k_r table of P_δ keeps every COARSE_STEP-th node of the λ grid (5 nm).
+const COARSE_STEP: usize = 10;
 /// Wavelengths (fractions of the range) the diffuse-albedo estimate averages.
 const ALBEDO_WAVELENGTHS: [f64; 5] = [0.05, 0.275, 0.5, 0.725, 0.95];
 
@@ -127,8 +129,10 @@ pub struct HeTorranceFilm {
     lobe_weight: f64,
     /// The diffuse albedo estimate at cos θo = i/(ALBEDO_NODES − 1) (for P_δ).
     diffuse_albedo: [f64; ALBEDO_NODES],
-    /// k_r at cos θo = i/(ALBEDO_NODES − 1), averaged over the λ grid (for P_δ).
-    mean_kr: [f64; ALBEDO_NODES],
+    /// k_r at cos θo = i/(ALBEDO_NODES − 1) on a coarse λ grid over the range (for P_δ).
+    coarse_kr: Vec<[f64; ALBEDO_NODES]>,
+    /// The spacing of the coarse table's nodes but its last (nm).
+    coarse_step_nm: f64,
 }
 
 impl HeTorranceFilm {
@@ -176,11 +180,12 @@ impl HeTorranceFilm {
         // The diffuse albedo ∫ k_d cos dω over cos θo, averaged over a few wavelengths (coarse
         // quadrature: it only steers P_δ).
         let mut diffuse_albedo = [0.0; ALBEDO_NODES];
-        let mut mean_kr = [0.0; ALBEDO_NODES];
-        for (i, m) in mean_kr.iter_mut().enumerate() {
-            let c = albedo_node(i);
-            *m = samples.iter().map(|(s, _)| s.kr(c)).sum::<f64>() / samples.len() as f64;
-        }
+        // Every COARSE_STEP-th node of the λ grid, and its last.
+        let coarse_kr = (0..samples.len())
+            .step_by(COARSE_STEP)
+            .chain(((samples.len() - 1) % COARSE_STEP != 0).then_some(samples.len() - 1))
+            .map(|j| core::array::from_fn(|i| samples[j].0.kr(albedo_node(i))))
+            .collect();
         if sigma0 > 0.0 || rho_ud > 0.0 {
             for &t in &ALBEDO_WAVELENGTHS {
                 let s = &samples[((samples.len() - 1) as f64 * t) as usize].0;
@@ -202,7 +207,8 @@ impl HeTorranceFilm {
             alpha,
             lobe_weight: if sigma0 > 0.0 { LOBE_WEIGHT } else { 0.0 },
             diffuse_albedo,
-            mean_kr,
+            coarse_kr,
+            coarse_step_nm: COARSE_STEP as f64 * axis.step_nm(),
         })
     }
 
@@ -438,20 +444,43 @@ impl HeTorranceFilm {
         }
     }
 
-    /// The probability of the delta lobe at ωo (see the module docs): P_δ = k̄_r/(k̄_r + Â_d(θo)),
-    /// k̄_r the mean k_r over the λ grid and Â_d the diffuse albedo estimate (both at the stack's
-    /// own thicknesses, linear between their cos θo nodes), clamped to [0.02, 0.98]; 0 where
-    /// k̄_r = 0, 1 without a continuous lobe. It does not depend on the hit's wavelengths, so
-    /// `pdf` needs no table lookup.
-    fn p_delta(&self, cos_view: f64) -> f64 {
+    /// The probability of the delta lobe at this hit (see the module docs): P_δ = k̄_r/(k̄_r +
+    /// Â_d(θo)), k̄_r the mean over the hit's wavelengths of k_r from the coarse table (bilinear
+    /// in (λ, cos θo)) and Â_d the diffuse albedo estimate, clamped to [0.02, 0.98]; 0 where
+    /// k̄_r = 0, 1 without a continuous lobe. A few loads per wavelength: `pdf` does not look up
+    /// the factor tables.
+    fn p_delta(&self, hit: &Hit<'_>, cos_view: f64) -> f64 {
         if !self.continuous {
             return 1.0;
         }
         let x = cos_view.clamp(0.0, 1.0) * (ALBEDO_NODES - 1) as f64;
         let i = (x as usize).min(ALBEDO_NODES - 2);
         let t = x - i as f64;
-        let lerp = |v: &[f64; ALBEDO_NODES]| (1.0 - t) * v[i] + t * v[i + 1];
-        let (mean, albedo) = (lerp(&self.mean_kr), lerp(&self.diffuse_albedo));
+        let at_cos = |v: &[f64; ALBEDO_NODES]| (1.0 - t) * v[i] + t * v[i + 1];
+        let (lo, hi) = self.range_nm;
+        // Coarse nodes COARSE_STEP fine nodes apart (the last one nearer).
+        let coarse_step = self.coarse_step_nm;
+        let last = self.coarse_kr.len() - 1;
+        let mut sum = 0.0;
+        for &w in hit.wavelengths_nm {
+            let d = self.wavelength(w) - lo;
+            let j = ((d / coarse_step) as usize).min(last.saturating_sub(1));
+            let width = if j + 1 == last {
+                (hi - lo) - j as f64 * coarse_step
+            } else {
+                coarse_step
+            };
+            let s = if last == 0 || width <= 0.0 {
+                0.0
+            } else {
+                ((d - j as f64 * coarse_step) / width).clamp(0.0, 1.0)
+            };
+            let a = at_cos(&self.coarse_kr[j]);
+            let b = at_cos(&self.coarse_kr[(j + 1).min(last)]);
+            sum += (1.0 - s) * a + s * b;
+        }
+        let mean = sum / hit.wavelengths_nm.len().max(1) as f64;
+        let albedo = at_cos(&self.diffuse_albedo);
         let p = mean / (mean + albedo.max(0.0));
         if mean > 0.0 && p.is_finite() {
             p.clamp(P_DELTA_RANGE.0, P_DELTA_RANGE.1)
@@ -566,14 +595,14 @@ impl Bsdf for HeTorranceFilm {
         }
     }
 
-    fn pdf(&self, _hit: &Hit<'_>, wo: Vec3, wi: Vec3) -> f64 {
+    fn pdf(&self, hit: &Hit<'_>, wo: Vec3, wi: Vec3) -> f64 {
         let (Some(wo), Some(wi)) = (upper(wo), upper(wi)) else {
             return 0.0;
         };
         if !self.continuous {
             return 0.0;
         }
-        (1.0 - self.p_delta(wo[2])) * self.lobe_density(wo, wi)
+        (1.0 - self.p_delta(hit, wo[2])) * self.lobe_density(wo, wi)
     }
 
     fn sample(&self, hit: &Hit<'_>, wo: Vec3, u: [f64; 3], f: &mut [f64]) -> Option<Sample> {
@@ -586,7 +615,7 @@ impl Bsdf for HeTorranceFilm {
             f.fill(0.0);
             return None;
         };
-        let p_delta = self.p_delta(wo[2]);
+        let p_delta = self.p_delta(hit, wo[2]);
         let u0 = unit_interval(u[0]);
         if u0 < p_delta {
             self.kr_unit(hit, wo[2], f);

@@ -194,6 +194,11 @@ impl Wavelengths {
         self.axis.n
     }
 
+    /// The spacing of its nodes (nm).
+    pub(crate) fn step_nm(&self) -> f64 {
+        self.axis.h
+    }
+
     /// The wavelength of node i (inside the range).
     pub(crate) fn node_nm(&self, i: usize) -> f64 {
         clamp_wavelength(self.axis.node(i), self.range_nm)
