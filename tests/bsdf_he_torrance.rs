@@ -635,3 +635,41 @@ fn probe_sampler_tuning() {
         }
     }
 }
+
+/// The fast eval of a hero set (on x86-64 with AVX2, 4 wavelengths per vector) is the one-
+/// wavelength composition η_d²·½ Σ_pol Φ_pol(l) Φ_pol(v) from `FastSeed::seed` and
+/// `FilmFactors::factors` to rounding (the vector sums round in another order; f32 factors).
+#[test]
+fn fast_hero_sets_are_the_one_wavelength_composition() {
+    let mut rng = Rng(19);
+    for stack in [teapot(25.0), teapot(50.0), bare_aluminium(25.0)] {
+        let film = HeTorranceFilm::new(&stack, Mode::Fast).unwrap();
+        let (seed, factors) = (film.fast_seed(), film.film_factors().unwrap());
+        for n in 1..=9 {
+            for _ in 0..200 {
+                // Out-of-range and NaN wavelengths too: clamped alike on both paths.
+                let hero: Vec<f64> = (0..n)
+                    .map(|_| match rng.next() {
+                        u if u < 0.05 => f64::NAN,
+                        u if u < 0.1 => 300.0 + 600.0 * rng.next(),
+                        _ => rng.wavelength(),
+                    })
+                    .collect();
+                let (wo, wi) = (rng.direction(), rng.direction());
+                let mut f = vec![0.0; n];
+                film.eval(&Hit::new(&hero), wo, wi, &mut f);
+                let cos_az = cos_azimuth(wo, wi);
+                for (&got, &w) in f.iter().zip(&hero) {
+                    let (l, _) = factors.factors(wi[2], w);
+                    let (v, _) = factors.factors(wo[2], w);
+                    let want = seed.seed(wi[2], wo[2], cos_az, w) * 0.5 * (l.s * v.s + l.p * v.p);
+                    assert!(got.is_finite() && got >= 0.0);
+                    assert!(
+                        (got - want).abs() <= 1e-5 * want + 1e-300,
+                        "λ {w}, n {n}: {got} vs {want}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -308,7 +308,40 @@ impl HeTorranceFilm {
         cos_az: f64,
         f: &mut [f64],
     ) {
-        self.eval_fast(factors, hit, scale, wo[2], wi[2], cos_az, f)
+        let (cos_view, cos_light) = (wo[2], wi[2]);
+        let seed = &self.seed;
+        // The 4-lane kernel where the pair's terms do not depend on λ and the film has its own
+        // thicknesses; groups it declines, and every other hit, take the one-wavelength path.
+        let shared = match seed.constant_ratio() {
+            Some(r) if scale == 1.0 => {
+                match (seed.direction(cos_light, r), seed.direction(cos_view, r)) {
+                    (Some(l), Some(v)) => seed.pair(&l, &v, cos_az),
+                    _ => None,
+                }
+            }
+            _ => None,
+        };
+        let Some(pair) = shared else {
+            return self.eval_fast(factors, hit, scale, cos_view, cos_light, cos_az, f);
+        };
+        let light = fast::group::CosWeights::new(factors.cos_weights(cos_light));
+        let view = fast::group::CosWeights::new(factors.cos_weights(cos_view));
+        let ws = hit.wavelengths_nm;
+        for (i, fs) in f.chunks_mut(4).enumerate() {
+            let group = &ws[4 * i..(4 * i + 4).min(ws.len())];
+            // A short last group repeats its last wavelength.
+            let w = core::array::from_fn(|l| group[l.min(group.len() - 1)]);
+            match fast::group::kd4(seed, factors, &pair, &light, &view, w) {
+                Some(r) => fs.copy_from_slice(&r[..fs.len()]),
+                None => {
+                    let one = Hit {
+                        wavelengths_nm: group,
+                        ..*hit
+                    };
+                    self.eval_fast(factors, &one, scale, cos_view, cos_light, cos_az, fs)
+                }
+            }
+        }
     }
 
     /// The fast f.

@@ -42,6 +42,9 @@ use super::special::erfc;
 use crate::error::{Error, Result};
 use crate::{Polarized, Stack};
 
+/// Four lanes of f64.
+type A4 = [f64; 4];
+
 /// √(π/2).
 const SQRT_FRAC_PI_2: f64 = 1.253_314_137_315_500_3;
 
@@ -830,13 +833,16 @@ impl FastSeed {
     }
 }
 
+/// The series table's first node and weights in (ln g, √A).
+type SeriesCell = (usize, A4, A4);
+
 /// The table cells of ρ_dd at one wavelength ([`FastSeed::rho_cells`]): p.front·k², the
 /// series table's first node and weights in (ln g, √A) (or ln g and √A where the series is
 /// summed instead), and the Fresnel table's first node and weights in (λ, cos θ_b).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct RhoCells {
     front_k2: f64,
-    series: core::result::Result<(usize, [f64; 4], [f64; 4]), (f64, f64)>,
+    series: core::result::Result<SeriesCell, (f64, f64)>,
     fresnel: (usize, [f64; 2], [f64; 4]),
 }
 
@@ -848,4 +854,329 @@ pub(crate) struct PairTerms {
     /// The Fresnel table's weights at cos θ_b (the same at every wavelength).
     fresnel_cos: (usize, [f64; 4]),
     front: f64,
+}
+
+/// The fast k_d of 4 wavelengths at once on x86-64 with AVX2 and FMA (issue 14): the weights and
+/// cells of every table as 4-lane vectors (one lane per wavelength), the stencils as vector
+/// sums, for a direction pair whose λ-independent terms are shared ([`FastSeed::pair`] of a
+/// stack whose n₀/n_N does not depend on λ) and the film at its own thicknesses. The same
+/// formulas as [`FastSeed::rho_cells`], [`FastSeed::rho_dd_at`] and [`FilmFactors::at`]; the
+/// sums are in another order and with fused multiply-adds, so the values differ from theirs by
+/// rounding (tested to 1e-5 relative; the f32 factor sums round at ~1e-7).
+///
+/// The helpers are `#[inline(always)]` without `#[target_feature]` (that pair is not allowed), so
+/// that they compile inside [`group::kd4`], which has the features; their intrinsics are sound
+/// only there (no closures either: one left out of line compiles the intrinsics as calls).
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
+#[allow(unsafe_code)]
+pub(crate) mod group {
+    use super::{A4, Axis, FastSeed, FilmFactors, LN_G_MIN, PairTerms};
+    use core::arch::x86_64::*;
+
+    /// The cos θ₀ weights of one direction on the factor table, as f32 pairs for two nodes per
+    /// 256-bit vector: [w0 ×4, w1 ×4] and [w2 ×4, w3 ×4], and its first node.
+    #[derive(Clone, Copy)]
+    pub(crate) struct CosWeights {
+        first: usize,
+        w01: __m256,
+        w23: __m256,
+    }
+
+    impl CosWeights {
+        /// From [`FilmFactors::cos_weights`].
+        #[target_feature(enable = "avx2,fma")]
+        pub(crate) fn new((first, w): (usize, [f64; 4])) -> Self {
+            let w = [w[0] as f32, w[1] as f32, w[2] as f32, w[3] as f32];
+            Self {
+                first,
+                w01: _mm256_setr_ps(w[0], w[0], w[0], w[0], w[1], w[1], w[1], w[1]),
+                w23: _mm256_setr_ps(w[2], w[2], w[2], w[2], w[3], w[3], w[3], w[3]),
+            }
+        }
+    }
+
+    /// 4-point Lagrange weights and first nodes of 4 positions (clamped as [`Axis::cubic`]).
+    #[inline(always)]
+    fn cubic(a: &Axis, x: __m256d) -> ([usize; 4], [__m256d; 4]) {
+        let u = position(a, x);
+        // SAFETY: compiled inside kd4 (AVX2 + FMA; see the module docs).
+        unsafe {
+            let base = _mm256_min_pd(
+                _mm256_max_pd(_mm256_floor_pd(u), _mm256_set1_pd(1.0)),
+                _mm256_set1_pd((a.n - 3) as f64),
+            );
+            let t = _mm256_sub_pd(u, base);
+            let one = _mm256_set1_pd(1.0);
+            let (tm, t1, t2) = (
+                _mm256_add_pd(t, one),
+                _mm256_sub_pd(t, one),
+                _mm256_sub_pd(t, _mm256_set1_pd(2.0)),
+            );
+            let m3 = |a: __m256d, b: __m256d, c: __m256d, k: f64| {
+                _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(a, b), c), _mm256_set1_pd(k))
+            };
+            let w = [
+                m3(t, t1, t2, -1.0 / 6.0),
+                m3(tm, t1, t2, 0.5),
+                m3(tm, t, t2, -0.5),
+                m3(tm, t, t1, 1.0 / 6.0),
+            ];
+            (indices(_mm256_sub_pd(base, one)), w)
+        }
+    }
+
+    /// (x − x₀)/h clamped to [0, n − 1], NaN as 0 ([`Axis::position`]).
+    #[inline(always)]
+    fn position(a: &Axis, x: __m256d) -> __m256d {
+        // SAFETY: compiled inside kd4 (AVX2 + FMA).
+        unsafe {
+            let u = _mm256_div_pd(_mm256_sub_pd(x, _mm256_set1_pd(a.x0)), _mm256_set1_pd(a.h));
+            let above = _mm256_cmp_pd::<_CMP_GT_OQ>(u, _mm256_setzero_pd());
+            _mm256_and_pd(above, _mm256_min_pd(u, _mm256_set1_pd((a.n - 1) as f64)))
+        }
+    }
+
+    /// Whole non-negative lanes (below 2³¹) as indices.
+    #[inline(always)]
+    fn indices(x: __m256d) -> [usize; 4] {
+        // SAFETY: compiled inside kd4 (AVX2 + FMA); __m128i is four i32, here whole numbers in
+        // [0, 2³¹).
+        let i = unsafe { core::mem::transmute::<__m128i, [u32; 4]>(_mm256_cvttpd_epi32(x)) };
+        [i[0] as usize, i[1] as usize, i[2] as usize, i[3] as usize]
+    }
+
+    /// The lanes of a vector.
+    #[inline(always)]
+    fn lanes(x: __m256d) -> A4 {
+        // SAFETY: __m256d is four f64.
+        unsafe { core::mem::transmute::<__m256d, A4>(x) }
+    }
+
+    /// The 4×4 transpose: lane l of the result is [x[0][l], x[1][l], x[2][l], x[3][l]].
+    #[inline(always)]
+    fn transpose([a, b, c, d]: [__m256d; 4]) -> [__m256d; 4] {
+        // SAFETY: compiled inside kd4 (AVX2 + FMA).
+        unsafe {
+            let (ab_lo, ab_hi) = (_mm256_unpacklo_pd(a, b), _mm256_unpackhi_pd(a, b));
+            let (cd_lo, cd_hi) = (_mm256_unpacklo_pd(c, d), _mm256_unpackhi_pd(c, d));
+            [
+                _mm256_permute2f128_pd::<0x20>(ab_lo, cd_lo),
+                _mm256_permute2f128_pd::<0x20>(ab_hi, cd_hi),
+                _mm256_permute2f128_pd::<0x31>(ab_lo, cd_lo),
+                _mm256_permute2f128_pd::<0x31>(ab_hi, cd_hi),
+            ]
+        }
+    }
+
+    /// The sum of the 4 lanes.
+    #[inline(always)]
+    fn hsum(x: __m256d) -> f64 {
+        // SAFETY: compiled inside kd4 (AVX2 + FMA).
+        unsafe {
+            let s = _mm_add_pd(_mm256_castpd256_pd128(x), _mm256_extractf128_pd::<1>(x));
+            _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
+        }
+    }
+
+    /// [Σ_b w[b]·r_a[b] for a in 0..4] (four dot products of rows with one weight vector).
+    #[inline(always)]
+    fn dots([r0, r1, r2, r3]: [__m256d; 4], w: __m256d) -> __m256d {
+        // SAFETY: compiled inside kd4 (AVX2 + FMA).
+        unsafe {
+            let h01 = _mm256_hadd_pd(_mm256_mul_pd(r0, w), _mm256_mul_pd(r1, w));
+            let h23 = _mm256_hadd_pd(_mm256_mul_pd(r2, w), _mm256_mul_pd(r3, w));
+            _mm256_add_pd(
+                _mm256_permute2f128_pd::<0x20>(h01, h23),
+                _mm256_permute2f128_pd::<0x31>(h01, h23),
+            )
+        }
+    }
+
+    /// Four f32 of `table` from `at` as f64.
+    ///
+    /// # Safety
+    /// `at + 4 <= table.len()`; compiled inside kd4.
+    #[inline(always)]
+    unsafe fn row4(table: &[f32], at: usize) -> __m256d {
+        // SAFETY: the caller's bound.
+        unsafe { _mm256_cvtps_pd(_mm_loadu_ps(table.as_ptr().add(at))) }
+    }
+
+    /// [Φ_s, Φ_p, k_r, 0] of one wavelength and direction: the λ rows from `first` with
+    /// weights `wl`, each reduced over its 4 cos θ₀ nodes with `c`.
+    ///
+    /// # Safety
+    /// Rows `first + a·n` for a in 0..4 must hold 4 nodes of `values`; compiled inside kd4.
+    #[inline(always)]
+    unsafe fn factor(
+        values: &[[f32; 4]],
+        n: usize,
+        first: usize,
+        c: &CosWeights,
+        wl: A4,
+    ) -> __m128 {
+        // SAFETY: the caller's bound: 4 nodes of 16 bytes from first + a·n.
+        unsafe {
+            let mut acc = _mm_setzero_ps();
+            for (a, &w) in wl.iter().enumerate() {
+                let p = values.as_ptr().add(first + a * n).cast::<f32>();
+                let (x01, x23) = (_mm256_loadu_ps(p), _mm256_loadu_ps(p.add(8)));
+                let r = _mm256_fmadd_ps(x01, c.w01, _mm256_mul_ps(x23, c.w23));
+                let r = _mm_add_ps(_mm256_castps256_ps128(r), _mm256_extractf128_ps::<1>(r));
+                acc = _mm_fmadd_ps(_mm_set1_ps(w as f32), r, acc);
+            }
+            acc
+        }
+    }
+
+    /// f(l, v) = (ρ_dd + ρ_ud)·½ Σ_pol Φ_pol(l) Φ_pol(v) at 4 wavelengths (see the module
+    /// docs), or `None` where a lane's series lies outside its table (the caller then takes
+    /// the one-wavelength path).
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) fn kd4(
+        seed: &FastSeed,
+        factors: &FilmFactors,
+        p: &PairTerms,
+        light: &CosWeights,
+        view: &CosWeights,
+        w: A4,
+    ) -> Option<A4> {
+        let lam = &seed.lambda;
+        let (lo, hi) = lam.range_nm;
+        let nl = lam.axis.n;
+        let (sn, fnc, cn) = (seed.sqrt_a.n, seed.fresnel_cos.n, factors.cos.n());
+        // The tables share the λ grid (one build); anything else takes the other path.
+        if factors.lambda != *lam
+            || factors.values.len() != nl * cn
+            || seed.fresnel.len() != nl * fnc
+            || seed.series.len() != seed.ln_g.n * sn
+            || seed.per_lambda.len() != nl
+        {
+            return None;
+        }
+        // The wavelengths clamped (NaN as the start), their cubic and linear weights.
+        let x = _mm256_setr_pd(w[0], w[1], w[2], w[3]);
+        let inside = _mm256_cmp_pd::<_CMP_GE_OQ>(x, _mm256_set1_pd(lo));
+        let x = _mm256_blendv_pd(
+            _mm256_set1_pd(lo),
+            _mm256_min_pd(x, _mm256_set1_pd(hi)),
+            inside,
+        );
+        let (il, wl) = cubic(&lam.axis, x);
+        let u = position(&lam.axis, x);
+        let fl = _mm256_min_pd(_mm256_floor_pd(u), _mm256_set1_pd((nl - 2) as f64));
+        let tl = _mm256_sub_pd(u, fl);
+        let ilin = indices(fl);
+        let one = _mm256_set1_pd(1.0);
+        let (w0, w1) = (_mm256_sub_pd(one, tl), tl);
+        // k and ln k, linear between the nodes (ilin[l] + 1 < nl).
+        let pl = &seed.per_lambda;
+        let (a0, a1, a2, a3) = (pl[ilin[0]], pl[ilin[1]], pl[ilin[2]], pl[ilin[3]]);
+        let (b0, b1, b2, b3) = (
+            pl[ilin[0] + 1],
+            pl[ilin[1] + 1],
+            pl[ilin[2] + 1],
+            pl[ilin[3] + 1],
+        );
+        let k = _mm256_fmadd_pd(
+            w0,
+            _mm256_setr_pd(a0[1], a1[1], a2[1], a3[1]),
+            _mm256_mul_pd(w1, _mm256_setr_pd(b0[1], b1[1], b2[1], b3[1])),
+        );
+        let ln_k = _mm256_fmadd_pd(
+            w0,
+            _mm256_setr_pd(a0[2], a1[2], a2[2], a3[2]),
+            _mm256_mul_pd(w1, _mm256_setr_pd(b0[2], b1[2], b2[2], b3[2])),
+        );
+        let ln_g = _mm256_mul_pd(
+            _mm256_set1_pd(2.0),
+            _mm256_add_pd(ln_k, _mm256_set1_pd(p.ln_sigma_hz)),
+        );
+        let y = _mm256_mul_pd(k, _mm256_set1_pd(p.half_tau_hxy));
+        let ok = _mm256_and_pd(
+            _mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_GE_OQ>(ln_g, _mm256_set1_pd(LN_G_MIN)),
+                _mm256_cmp_pd::<_CMP_LE_OQ>(ln_g, _mm256_set1_pd(seed.ln_g.end())),
+            ),
+            _mm256_cmp_pd::<_CMP_LE_OQ>(y, _mm256_set1_pd(seed.sqrt_a.end())),
+        );
+        if _mm256_movemask_pd(ok) != 0b1111 {
+            return None;
+        }
+        let (ig, wg) = cubic(&seed.ln_g, ln_g);
+        let (ia, wa) = cubic(&seed.sqrt_a, y);
+        let (ic, wc) = p.fresnel_cos;
+        // Every row start, checked against its table once (the clamped cells keep them inside).
+        let mut series_at = [0; 4];
+        let mut fresnel_at = [0; 4];
+        let mut light_at = [0; 4];
+        let mut view_at = [0; 4];
+        let mut fits = true;
+        for l in 0..4 {
+            series_at[l] = ig[l] * sn + ia[l];
+            fresnel_at[l] = ilin[l] * fnc + ic;
+            light_at[l] = il[l] * cn + light.first;
+            view_at[l] = il[l] * cn + view.first;
+            fits &= series_at[l] + 3 * sn + 4 <= seed.series.len()
+                && fresnel_at[l] + fnc + 4 <= seed.fresnel.len()
+                && light_at[l].max(view_at[l]) + 3 * cn + 4 <= factors.values.len();
+        }
+        if !fits {
+            return None;
+        }
+        let fv = factors.values.as_ptr();
+        for l in 0..4 {
+            for a in 0..4 {
+                let (pl, pv) = (light_at[l] + a * cn, view_at[l] + a * cn);
+                super::prefetch(fv.wrapping_add(pl));
+                super::prefetch(fv.wrapping_add(pl + 3));
+                super::prefetch(fv.wrapping_add(pv));
+                super::prefetch(fv.wrapping_add(pv + 3));
+            }
+        }
+        // Per-lane weight vectors.
+        let (wg, wa) = (transpose(wg), transpose(wa));
+        let wl = transpose(wl);
+        let wcv = _mm256_setr_pd(wc[0], wc[1], wc[2], wc[3]);
+        let (w0, w1) = (lanes(w0), lanes(w1));
+        let (k, rho_ud) = (lanes(k), seed.uniform_diffuse);
+        let zero = _mm_setzero_ps();
+        let mut out = [0.0; 4];
+        for l in 0..4 {
+            // SAFETY: `fits` checked every row of these stencils.
+            let (ln_d, f0, f1, fl, fv) = unsafe {
+                let s = series_at[l];
+                let rows = [
+                    row4(&seed.series, s),
+                    row4(&seed.series, s + sn),
+                    row4(&seed.series, s + 2 * sn),
+                    row4(&seed.series, s + 3 * sn),
+                ];
+                let ln_d = hsum(_mm256_mul_pd(dots(rows, wa[l]), wg[l]));
+                let f0 = hsum(_mm256_mul_pd(row4(&seed.fresnel, fresnel_at[l]), wcv));
+                let f1 = hsum(_mm256_mul_pd(row4(&seed.fresnel, fresnel_at[l] + fnc), wcv));
+                let wl = lanes(wl[l]);
+                let fl = factor(&factors.values, cn, light_at[l], light, wl);
+                let fv = factor(&factors.values, cn, view_at[l], view, wl);
+                (ln_d, f0, f1, fl, fv)
+            };
+            // ½ (Φ_s(l) Φ_s(v) + Φ_p(l) Φ_p(v)), each Φ clamped at 0.
+            let m = _mm_mul_pd(
+                _mm_cvtps_pd(_mm_max_ps(fl, zero)),
+                _mm_cvtps_pd(_mm_max_ps(fv, zero)),
+            );
+            let product = 0.5 * _mm_cvtsd_f64(_mm_add_sd(m, _mm_unpackhi_pd(m, m)));
+            let series = ln_d.exp();
+            let fresnel = w0[l] * f0 + w1[l] * f1;
+            let rho = if series.is_nan() || series <= 0.0 {
+                0.0
+            } else {
+                let r = p.front * k[l] * k[l] * series * fresnel.clamp(0.0, 1.0);
+                if r.is_finite() { r.max(0.0) } else { 0.0 }
+            };
+            let x = (rho + rho_ud) * product;
+            out[l] = if x.is_finite() { x.max(0.0) } else { 0.0 };
+        }
+        Some(out)
+    }
 }
