@@ -78,6 +78,7 @@
 
 #[cfg(not(feature = "std"))]
 use crate::float::{FloatFuncs, Sqrt};
+use crate::prelude::*;
 use core::f64::consts::PI;
 
 use super::{Bsdf, DeltaDirections, Hit, Lobe, Sample, Vec3, cos_azimuth, mirror, unit};
