@@ -638,7 +638,8 @@ fn probe_sampler_tuning() {
 
 /// The fast eval of a hero set (on x86-64 with AVX2, 4 wavelengths per vector) is the one-
 /// wavelength composition η_d²·½ Σ_pol Φ_pol(l) Φ_pol(v) from `FastSeed::seed` and
-/// `FilmFactors::factors` to rounding (the vector sums round in another order; f32 factors).
+/// `FilmFactors::factors` to rounding (the vector sums round in another order; f32 factors),
+/// and its k_r is `FilmFactors::factors`'.
 #[test]
 fn fast_hero_sets_are_the_one_wavelength_composition() {
     let mut rng = Rng(19);
@@ -658,6 +659,13 @@ fn fast_hero_sets_are_the_one_wavelength_composition() {
                 let (wo, wi) = (rng.direction(), rng.direction());
                 let mut f = vec![0.0; n];
                 film.eval(&Hit::new(&hero), wo, wi, &mut f);
+                // k_r of the delta lobe likewise.
+                let (mut kr, mut kt) = (vec![0.0; n], vec![0.0; n]);
+                film.deltas(&Hit::new(&hero), wo, &mut kr, &mut kt);
+                for (&got, &w) in kr.iter().zip(&hero) {
+                    let want = factors.factors(wo[2], w).1;
+                    assert!((got - want).abs() <= 1e-6, "k_r at λ {w}: {got} vs {want}");
+                }
                 let cos_az = cos_azimuth(wo, wi);
                 for (&got, &w) in f.iter().zip(&hero) {
                     let (l, _) = factors.factors(wi[2], w);

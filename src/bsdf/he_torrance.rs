@@ -390,8 +390,8 @@ impl HeTorranceFilm {
                     },
                 };
                 if scale == 1.0 {
-                    factors.prefetch(cw_l, &lw);
-                    factors.prefetch(cw_v, &lw);
+                    factors.prefetch(cw_l, &lw, false);
+                    factors.prefetch(cw_v, &lw, false);
                 }
                 // Evanescent in medium N (None): no light reaches the rough interface. (Plain
                 // matches, not closures: a closure left out of line costs more than its body.)
@@ -417,8 +417,8 @@ impl HeTorranceFilm {
                 let eta = rho_dd + rho_ud;
                 let product = if scale == 1.0 {
                     // The factor tables share the seed's λ grid (one set of weights).
-                    let a = factors.at(cw_l, lw);
-                    let b = factors.at(cw_v, lw);
+                    let a = factors.phi_at(cw_l, lw);
+                    let b = factors.phi_at(cw_v, lw);
                     0.5 * (a[0] * b[0] + a[1] * b[1])
                 } else {
                     self.exact_sample(self.wavelength(w), scale)
@@ -469,11 +469,11 @@ impl HeTorranceFilm {
             let mut lws = [None; 4];
             for (lw, &w) in lws.iter_mut().zip(ws) {
                 let l = self.seed.lambda_weights(w);
-                factors.prefetch(cw, &l);
+                factors.prefetch(cw, &l, true);
                 *lw = Some(l);
             }
             for (o, lw) in os.iter_mut().zip(lws.iter().flatten()) {
-                *o = factors.at(cw, lw)[2];
+                *o = factors.kr_at(cw, lw);
             }
         }
     }

@@ -262,9 +262,13 @@ pub(crate) fn samples_on(stack: &Stack, axis: &Wavelengths) -> Result<Vec<(Rough
 pub struct FilmFactors {
     cos: CosAxis,
     lambda: Wavelengths,
-    /// [Φ_s, Φ_p, k_r, 0] per node, λ-major, in f32 (its rounding, 6e-8 relative, is far below
-    /// the interpolation error; half the memory a hit's lookups touch).
-    values: Vec<[f32; 4]>,
+    /// [Φ_s, Φ_p] per node, λ-major, in f32 (its rounding, 6e-8 relative, is far below the
+    /// interpolation error; half the memory a hit's lookups touch): 8 bytes a node, so that the
+    /// 4 cos θ₀ nodes of a stencil row are 32 bytes, mostly one cache line (2.3 MB for 360–830
+    /// nm; k_r, which k_d does not need, apart).
+    phi: Vec<[f32; 2]>,
+    /// k_r per node, λ-major, in f32.
+    kr: Vec<[f32; 1]>,
 }
 
 impl FilmFactors {
@@ -287,16 +291,18 @@ impl FilmFactors {
             grazing: Axis::new(0.0, FACTOR_GRAZING_END, FACTOR_GRAZING_NODES),
             main: Axis::new(FACTOR_GRAZING_END, 1.0, FACTOR_MAIN_NODES),
         };
-        let mut values = Vec::with_capacity(cos.n() * lambda.len());
+        let mut phi = Vec::with_capacity(cos.n() * lambda.len());
+        let mut kr = Vec::with_capacity(cos.n() * lambda.len());
         for (s, _) in samples {
             for i in 0..cos.n() {
                 let c = cos.node(i);
                 let p = s.reciprocal_product(c, c);
-                let v = [p.s.max(0.0).sqrt(), p.p.max(0.0).sqrt(), s.kr(c), 0.0];
-                values.push(v.map(|x| x as f32));
+                phi.push([p.s.max(0.0).sqrt() as f32, p.p.max(0.0).sqrt() as f32]);
+                kr.push([s.kr(c) as f32]);
             }
         }
-        if values.iter().flatten().any(|x| !x.is_finite()) {
+        let finite = |x: &f32| x.is_finite();
+        if !(phi.iter().flatten().all(finite) && kr.iter().flatten().all(finite)) {
             return Err(Error::InvalidParameter {
                 what: "rough film factors".into(),
                 reason: "a tabulated factor is not finite".into(),
@@ -305,7 +311,8 @@ impl FilmFactors {
         Ok(Self {
             cos,
             lambda,
-            values,
+            phi,
+            kr,
         })
     }
 
@@ -321,45 +328,48 @@ impl FilmFactors {
         self.lambda.weights(wavelength_nm)
     }
 
-    /// [Φ_s, Φ_p, k_r] at the weights of a direction and a wavelength (the 4×4 nodes summed in
-    /// f32, one 4-lane vector per node).
+    /// [Φ_s, Φ_p] at the weights of a direction and a wavelength (the 4×4 nodes summed in f32),
+    /// each at least 0.
     #[inline(always)]
-    pub(crate) fn at(&self, (ic, wc): (usize, [f64; 4]), lw: &LambdaWeights) -> [f64; 3] {
-        let (il, wl) = lw.cubic;
-        let n = self.cos.n();
-        let last = (il + 3) * n + ic + 4;
-        let Some(rows) = self.values.get(il * n + ic..last) else {
-            return [0.0; 3];
-        };
-        let acc = sum4x4(rows, n, wc.map(|x| x as f32), wl.map(|x| x as f32));
-        [
-            f64::from(acc[0]).max(0.0),
-            f64::from(acc[1]).max(0.0),
-            f64::from(acc[2]).clamp(0.0, 1.0),
-        ]
+    pub(crate) fn phi_at(&self, cw: (usize, [f64; 4]), lw: &LambdaWeights) -> [f64; 2] {
+        let [s, p] = sum4x4(&self.phi, self.cos.n(), cw, lw);
+        [f64::from(s).max(0.0), f64::from(p).max(0.0)]
     }
 
-    /// Asks the cache for the nodes [`FilmFactors::at`] reads at these weights (a hint: no
-    /// effect on any value; nothing where the target has no prefetch instruction).
+    /// k_r at the weights of a direction and a wavelength, clamped to [0, 1].
     #[inline(always)]
-    pub(crate) fn prefetch(&self, (ic, _): (usize, [f64; 4]), lw: &LambdaWeights) {
+    pub(crate) fn kr_at(&self, cw: (usize, [f64; 4]), lw: &LambdaWeights) -> f64 {
+        let [kr] = sum4x4(&self.kr, self.cos.n(), cw, lw);
+        f64::from(kr).clamp(0.0, 1.0)
+    }
+
+    /// Asks the cache for the nodes [`FilmFactors::phi_at`] (`kr` false) or
+    /// [`FilmFactors::kr_at`] (`kr` true) reads at these weights (a hint: no effect on any
+    /// value; nothing where the target has no prefetch instruction).
+    #[inline(always)]
+    pub(crate) fn prefetch(&self, (ic, _): (usize, [f64; 4]), lw: &LambdaWeights, kr: bool) {
         let (il, _) = lw.cubic;
         let n = self.cos.n();
-        let first = self.values.as_ptr().wrapping_add(il * n + ic);
+        let start = il * n + ic;
         for a in 0..4 {
-            let row = first.wrapping_add(a * n);
-            prefetch(row);
-            prefetch(row.wrapping_add(3));
+            if kr {
+                prefetch(self.kr.as_ptr().wrapping_add(start + a * n));
+            } else {
+                let row = self.phi.as_ptr().wrapping_add(start + a * n);
+                prefetch(row);
+                prefetch(row.wrapping_add(3));
+            }
         }
     }
 
     /// (Φ per polarization, k_r) at cos θ₀ and λ.
     pub fn factors(&self, cos_theta: f64, wavelength_nm: f64) -> (Polarized<f64>, f64) {
-        let v = self.at(
+        let (cw, lw) = (
             self.cos_weights(cos_theta),
-            &self.lambda_weights(wavelength_nm),
+            self.lambda_weights(wavelength_nm),
         );
-        (Polarized { s: v[0], p: v[1] }, v[2])
+        let [s, p] = self.phi_at(cw, &lw);
+        (Polarized { s, p }, self.kr_at(cw, &lw))
     }
 }
 
@@ -405,54 +415,34 @@ fn stencil<const R: usize>(
     acc
 }
 
-/// Σ_a wl[a] Σ_b wc[b] rows[a·n + b] in f32 (each product and sum rounded in this order, on
-/// every target), for the 4 λ rows of a cubic stencil `n` nodes apart; `rows` holds at least
-/// 3n + 4 nodes.
+/// Σ_a wl[a] Σ_b wc[b] table[il·n + ic + a·n + b] in f32 (each product and sum rounded in this
+/// order) for the cubic stencil of cos weights `(ic, wc)` and λ weights `lw` on a table of `n`
+/// nodes per λ row (0 if it does not fit the table, which its clamped cells rule out).
 #[inline(always)]
-#[allow(unsafe_code)]
-fn sum4x4(rows: &[[f32; 4]], n: usize, wc: [f32; 4], wl: [f32; 4]) -> [f32; 4] {
-    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-    {
-        use core::arch::x86_64::{
-            __m128, _mm_add_ps, _mm_loadu_ps, _mm_mul_ps, _mm_set1_ps, _mm_setzero_ps,
-            _mm_storeu_ps,
-        };
-        assert!(rows.len() >= 3 * n + 4);
-        // SAFETY: SSE2 is enabled (cfg); every load reads node a·n + b ≤ 3n + 3 < rows.len()
-        // (asserted), 16 bytes, unaligned.
-        unsafe {
-            let wc = wc.map(|w| _mm_set1_ps(w));
-            let mut acc = _mm_setzero_ps();
-            for (a, &w) in wl.iter().enumerate() {
-                let row = rows.as_ptr().add(a * n).cast::<f32>();
-                let mut r: __m128 = _mm_setzero_ps();
-                for (b, &wb) in wc.iter().enumerate() {
-                    r = _mm_add_ps(r, _mm_mul_ps(wb, _mm_loadu_ps(row.add(4 * b))));
-                }
-                acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(w), r));
-            }
-            let mut out = [0.0f32; 4];
-            _mm_storeu_ps(out.as_mut_ptr(), acc);
-            out
-        }
-    }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
-    {
-        let mut acc = [0.0f32; 4];
-        for (a, &w) in wl.iter().enumerate() {
-            let row = &rows[a * n..a * n + 4];
-            let mut r = [0.0f32; 4];
-            for (node, &wb) in row.iter().zip(&wc) {
-                for k in 0..4 {
-                    r[k] += wb * node[k];
-                }
-            }
-            for k in 0..4 {
-                acc[k] += w * r[k];
+fn sum4x4<const C: usize>(
+    table: &[[f32; C]],
+    n: usize,
+    (ic, wc): (usize, [f64; 4]),
+    lw: &LambdaWeights,
+) -> [f32; C] {
+    let (il, wl) = lw.cubic;
+    let start = il * n + ic;
+    let Some(rows) = table.get(start..start + 3 * n + 4) else {
+        return [0.0; C];
+    };
+    let mut acc = [0.0f32; C];
+    for (row, &w) in rows.chunks(n).zip(&wl) {
+        let mut r = [0.0f32; C];
+        for (node, &wb) in row.iter().zip(&wc) {
+            for k in 0..C {
+                r[k] += wb as f32 * node[k];
             }
         }
-        acc
+        for k in 0..C {
+            acc[k] += w as f32 * r[k];
+        }
     }
+    acc
 }
 
 /// Two uniform blocks of cos θ₀ nodes side by side (see [`FACTOR_GRAZING_END`]).
@@ -873,13 +863,13 @@ pub(crate) mod group {
     use super::{A4, Axis, FastSeed, FilmFactors, LN_G_MIN, PairTerms};
     use core::arch::x86_64::*;
 
-    /// The cos θ₀ weights of one direction on the factor table, as f32 pairs for two nodes per
-    /// 256-bit vector: [w0 ×4, w1 ×4] and [w2 ×4, w3 ×4], and its first node.
+    /// The cos θ₀ weights of one direction on the factor table, as f32 pairs for the 4 nodes
+    /// [Φ_s, Φ_p] of a row in one 256-bit vector: [w0, w0, w1, w1, w2, w2, w3, w3], and its
+    /// first node.
     #[derive(Clone, Copy)]
     pub(crate) struct CosWeights {
         first: usize,
-        w01: __m256,
-        w23: __m256,
+        w: __m256,
     }
 
     impl CosWeights {
@@ -889,8 +879,7 @@ pub(crate) mod group {
             let w = [w[0] as f32, w[1] as f32, w[2] as f32, w[3] as f32];
             Self {
                 first,
-                w01: _mm256_setr_ps(w[0], w[0], w[0], w[0], w[1], w[1], w[1], w[1]),
-                w23: _mm256_setr_ps(w[2], w[2], w[2], w[2], w[3], w[3], w[3], w[3]),
+                w: _mm256_setr_ps(w[0], w[0], w[1], w[1], w[2], w[2], w[3], w[3]),
             }
         }
     }
@@ -1002,30 +991,21 @@ pub(crate) mod group {
         unsafe { _mm256_cvtps_pd(_mm_loadu_ps(table.as_ptr().add(at))) }
     }
 
-    /// [Φ_s, Φ_p, k_r, 0] of one wavelength and direction: the λ rows from `first` with
-    /// weights `wl`, each reduced over its 4 cos θ₀ nodes with `c`.
+    /// [Φ_s, Φ_p, Φ_s, Φ_p] of one wavelength and direction, the sums of its two halves: the λ
+    /// rows from `first` with weights `wl`, each a vector of its 4 cos θ₀ nodes times `c`.
     ///
     /// # Safety
-    /// Rows `first + a·n` for a in 0..4 must hold 4 nodes of `values`; compiled inside kd4.
+    /// Rows `first + a·n` for a in 0..4 must hold 4 nodes of `phi`; compiled inside kd4.
     #[inline(always)]
-    unsafe fn factor(
-        values: &[[f32; 4]],
-        n: usize,
-        first: usize,
-        c: &CosWeights,
-        wl: A4,
-    ) -> __m128 {
-        // SAFETY: the caller's bound: 4 nodes of 16 bytes from first + a·n.
+    unsafe fn factor(phi: &[[f32; 2]], n: usize, first: usize, c: &CosWeights, wl: A4) -> __m128 {
+        // SAFETY: the caller's bound: 4 nodes of 8 bytes from first + a·n.
         unsafe {
-            let mut acc = _mm_setzero_ps();
+            let mut acc = _mm256_setzero_ps();
             for (a, &w) in wl.iter().enumerate() {
-                let p = values.as_ptr().add(first + a * n).cast::<f32>();
-                let (x01, x23) = (_mm256_loadu_ps(p), _mm256_loadu_ps(p.add(8)));
-                let r = _mm256_fmadd_ps(x01, c.w01, _mm256_mul_ps(x23, c.w23));
-                let r = _mm_add_ps(_mm256_castps256_ps128(r), _mm256_extractf128_ps::<1>(r));
-                acc = _mm_fmadd_ps(_mm_set1_ps(w as f32), r, acc);
+                let x = _mm256_loadu_ps(phi.as_ptr().add(first + a * n).cast::<f32>());
+                acc = _mm256_fmadd_ps(_mm256_set1_ps(w as f32), _mm256_mul_ps(x, c.w), acc);
             }
-            acc
+            _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps::<1>(acc))
         }
     }
 
@@ -1047,7 +1027,7 @@ pub(crate) mod group {
         let (sn, fnc, cn) = (seed.sqrt_a.n, seed.fresnel_cos.n, factors.cos.n());
         // The tables share the λ grid (one build); anything else takes the other path.
         if factors.lambda != *lam
-            || factors.values.len() != nl * cn
+            || factors.phi.len() != nl * cn
             || seed.fresnel.len() != nl * fnc
             || seed.series.len() != seed.ln_g.n * sn
             || seed.per_lambda.len() != nl
@@ -1119,12 +1099,12 @@ pub(crate) mod group {
             view_at[l] = il[l] * cn + view.first;
             fits &= series_at[l] + 3 * sn + 4 <= seed.series.len()
                 && fresnel_at[l] + fnc + 4 <= seed.fresnel.len()
-                && light_at[l].max(view_at[l]) + 3 * cn + 4 <= factors.values.len();
+                && light_at[l].max(view_at[l]) + 3 * cn + 4 <= factors.phi.len();
         }
         if !fits {
             return None;
         }
-        let fv = factors.values.as_ptr();
+        let fv = factors.phi.as_ptr();
         for l in 0..4 {
             for a in 0..4 {
                 let (pl, pv) = (light_at[l] + a * cn, view_at[l] + a * cn);
@@ -1156,15 +1136,13 @@ pub(crate) mod group {
                 let f0 = hsum(_mm256_mul_pd(row4(&seed.fresnel, fresnel_at[l]), wcv));
                 let f1 = hsum(_mm256_mul_pd(row4(&seed.fresnel, fresnel_at[l] + fnc), wcv));
                 let wl = lanes(wl[l]);
-                let fl = factor(&factors.values, cn, light_at[l], light, wl);
-                let fv = factor(&factors.values, cn, view_at[l], view, wl);
+                let fl = factor(&factors.phi, cn, light_at[l], light, wl);
+                let fv = factor(&factors.phi, cn, view_at[l], view, wl);
                 (ln_d, f0, f1, fl, fv)
             };
             // ½ (Φ_s(l) Φ_s(v) + Φ_p(l) Φ_p(v)), each Φ clamped at 0.
-            let m = _mm_mul_pd(
-                _mm_cvtps_pd(_mm_max_ps(fl, zero)),
-                _mm_cvtps_pd(_mm_max_ps(fv, zero)),
-            );
+            let fold = |x: __m128| _mm_max_ps(_mm_add_ps(x, _mm_movehl_ps(x, x)), zero);
+            let m = _mm_mul_pd(_mm_cvtps_pd(fold(fl)), _mm_cvtps_pd(fold(fv)));
             let product = 0.5 * _mm_cvtsd_f64(_mm_add_sd(m, _mm_unpackhi_pd(m, m)));
             let series = ln_d.exp();
             let fresnel = w0[l] * f0 + w1[l] * f1;
