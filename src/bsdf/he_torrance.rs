@@ -107,7 +107,7 @@ const LOBE_WEIGHT: f64 = 0.5;
 const ALPHA_SCALE: f64 = 0.7;
 /// Nodes of the diffuse-albedo estimate over cos θo (for P_δ).
 const ALBEDO_NODES: usize = 9;
-/// The coarse k_r table of P_δ keeps every COARSE_STEP-th node of the λ grid (5 nm).
+/// The coarse k_r table of P_δ has nodes about COARSE_STEP nodes of the λ grid apart (5 nm).
 const COARSE_STEP: usize = 10;
 /// Wavelengths (fractions of the range) the diffuse-albedo estimate averages.
 const ALBEDO_WAVELENGTHS: [f64; 5] = [0.05, 0.275, 0.5, 0.725, 0.95];
@@ -130,10 +130,11 @@ pub struct HeTorranceFilm {
     lobe_weight: f64,
     /// The diffuse albedo estimate at cos θo = i/(ALBEDO_NODES − 1) (for P_δ).
     diffuse_albedo: [f64; ALBEDO_NODES],
-    /// k_r at cos θo = i/(ALBEDO_NODES − 1) on a coarse λ grid over the range (for P_δ).
+    /// k_r at cos θo = i/(ALBEDO_NODES − 1) on a coarse uniform λ grid over the range, at least
+    /// 2 nodes (for P_δ).
     coarse_kr: Vec<[f64; ALBEDO_NODES]>,
-    /// The spacing of the coarse table's nodes but its last (nm).
-    coarse_step_nm: f64,
+    /// Coarse nodes per nm (their count − 1 over the range's width; 0 for a range of one λ).
+    coarse_per_nm: f64,
 }
 
 impl HeTorranceFilm {
@@ -181,12 +182,20 @@ impl HeTorranceFilm {
         // The diffuse albedo ∫ k_d cos dω over cos θo, averaged over a few wavelengths (coarse
         // quadrature: it only steers P_δ).
         let mut diffuse_albedo = [0.0; ALBEDO_NODES];
-        // Every COARSE_STEP-th node of the λ grid, and its last.
-        let coarse_kr = (0..samples.len())
-            .step_by(COARSE_STEP)
-            .chain(((samples.len() - 1) % COARSE_STEP != 0).then_some(samples.len() - 1))
-            .map(|j| core::array::from_fn(|i| samples[j].0.kr(albedo_node(i))))
+        // A uniform grid about COARSE_STEP fine nodes apart, each node the nearest fine node.
+        let fine = samples.len() - 1;
+        let coarse = fine.div_ceil(COARSE_STEP).max(1);
+        let coarse_kr = (0..=coarse)
+            .map(|j| {
+                let s = &samples[(j * fine + coarse / 2) / coarse].0;
+                core::array::from_fn(|i| s.kr(albedo_node(i)))
+            })
             .collect();
+        let coarse_per_nm = if max_nm > min_nm {
+            coarse as f64 / (max_nm - min_nm)
+        } else {
+            0.0
+        };
         if sigma0 > 0.0 || rho_ud > 0.0 {
             for &t in &ALBEDO_WAVELENGTHS {
                 let s = &samples[((samples.len() - 1) as f64 * t) as usize].0;
@@ -209,7 +218,7 @@ impl HeTorranceFilm {
             lobe_weight: if sigma0 > 0.0 { LOBE_WEIGHT } else { 0.0 },
             diffuse_albedo,
             coarse_kr,
-            coarse_step_nm: COARSE_STEP as f64 * axis.step_nm(),
+            coarse_per_nm,
         })
     }
 
@@ -295,7 +304,8 @@ impl HeTorranceFilm {
         }
     }
 
-    /// [`HeTorranceFilm::eval_fast`] compiled for AVX2 + FMA (see [`avx2`]).
+    /// The fast f by the 4-lane kernel [`fast::group::kd4`] (AVX2 + FMA, see [`avx2`]) where it
+    /// applies, else [`HeTorranceFilm::eval_fast`] compiled for these features.
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     #[target_feature(enable = "avx2,fma")]
     #[allow(clippy::too_many_arguments)]
@@ -454,11 +464,28 @@ impl HeTorranceFilm {
         }
     }
 
-    /// [`HeTorranceFilm::kr_fast`] compiled for AVX2 + FMA (see [`avx2`]).
+    /// k_r(ωo) per wavelength by the 4-lane kernel [`fast::group::kr4`] (AVX2 + FMA, see
+    /// [`avx2`]).
     #[cfg(all(target_arch = "x86_64", feature = "std"))]
     #[target_feature(enable = "avx2,fma")]
     fn kr_fast_avx2(&self, factors: &FilmFactors, hit: &Hit<'_>, cos_view: f64, out: &mut [f64]) {
-        self.kr_fast(factors, hit, cos_view, out)
+        let cw = factors.cos_weights(cos_view);
+        let ws = hit.wavelengths_nm;
+        for (i, os) in out.chunks_mut(4).enumerate() {
+            let group = &ws[4 * i..(4 * i + 4).min(ws.len())];
+            // A short last group repeats its last wavelength.
+            let w = core::array::from_fn(|l| group[l.min(group.len() - 1)]);
+            match fast::group::kr4(factors, cw, w) {
+                Some(r) => os.copy_from_slice(&r[..os.len()]),
+                None => {
+                    let one = Hit {
+                        wavelengths_nm: group,
+                        ..*hit
+                    };
+                    self.kr_fast(factors, &one, cos_view, os)
+                }
+            }
+        }
     }
 
     /// k_r(ωo) per wavelength from the factor tables.
@@ -491,27 +518,15 @@ impl HeTorranceFilm {
         let i = (x as usize).min(ALBEDO_NODES - 2);
         let t = x - i as f64;
         let at_cos = |v: &[f64; ALBEDO_NODES]| (1.0 - t) * v[i] + t * v[i + 1];
-        let (lo, hi) = self.range_nm;
-        // Coarse nodes COARSE_STEP fine nodes apart (the last one nearer).
-        let coarse_step = self.coarse_step_nm;
-        let last = self.coarse_kr.len() - 1;
+        let lo = self.range_nm.0;
+        let last = self.coarse_kr.len() - 2;
         let mut sum = 0.0;
         for &w in hit.wavelengths_nm {
-            let d = self.wavelength(w) - lo;
-            let j = ((d / coarse_step) as usize).min(last.saturating_sub(1));
-            let width = if j + 1 == last {
-                (hi - lo) - j as f64 * coarse_step
-            } else {
-                coarse_step
-            };
-            let s = if last == 0 || width <= 0.0 {
-                0.0
-            } else {
-                ((d - j as f64 * coarse_step) / width).clamp(0.0, 1.0)
-            };
-            let a = at_cos(&self.coarse_kr[j]);
-            let b = at_cos(&self.coarse_kr[(j + 1).min(last)]);
-            sum += (1.0 - s) * a + s * b;
+            let x = (self.wavelength(w) - lo) * self.coarse_per_nm;
+            let j = (x as usize).min(last);
+            let s = (x - j as f64).clamp(0.0, 1.0);
+            let (a, b) = (&self.coarse_kr[j], &self.coarse_kr[j + 1]);
+            sum += (1.0 - s) * at_cos(a) + s * at_cos(b);
         }
         let mean = sum / hit.wavelengths_nm.len().max(1) as f64;
         let albedo = at_cos(&self.diffuse_albedo);
@@ -570,9 +585,11 @@ impl HeTorranceFilm {
     }
 }
 
-/// Whether this CPU runs the AVX2 + FMA copies of the fast mode's per-hit code (detected once).
-/// They are the same code with VEX encoding and three-operand instructions; Rust does not fuse
-/// a·b + c into an FMA, so they give the baseline copy's values bit for bit.
+/// Whether this CPU runs the fast mode's AVX2 + FMA per-hit code (detected once): the 4-lane
+/// kernels of [`fast::group`] (their sums in another order than the one-wavelength path's: the
+/// same values to ~1e-7 relative, tested) and, where they do not apply, the one-wavelength path
+/// compiled for these features (Rust does not fuse a·b + c, so that copy gives the baseline's
+/// values bit for bit).
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[inline]
 fn avx2() -> bool {

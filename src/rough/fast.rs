@@ -197,11 +197,6 @@ impl Wavelengths {
         self.axis.n
     }
 
-    /// The spacing of its nodes (nm).
-    pub(crate) fn step_nm(&self) -> f64 {
-        self.axis.h
-    }
-
     /// The wavelength of node i (inside the range).
     pub(crate) fn node_nm(&self, i: usize) -> f64 {
         clamp_wavelength(self.axis.node(i), self.range_nm)
@@ -430,16 +425,17 @@ fn sum4x4<const C: usize>(
     let Some(rows) = table.get(start..start + 3 * n + 4) else {
         return [0.0; C];
     };
+    let (wc, wl) = (wc.map(|x| x as f32), wl.map(|x| x as f32));
     let mut acc = [0.0f32; C];
     for (row, &w) in rows.chunks(n).zip(&wl) {
         let mut r = [0.0f32; C];
         for (node, &wb) in row.iter().zip(&wc) {
             for k in 0..C {
-                r[k] += wb as f32 * node[k];
+                r[k] += wb * node[k];
             }
         }
         for k in 0..C {
-            acc[k] += w as f32 * r[k];
+            acc[k] += w * r[k];
         }
     }
     acc
@@ -860,7 +856,7 @@ pub(crate) struct PairTerms {
 #[cfg(all(target_arch = "x86_64", feature = "std"))]
 #[allow(unsafe_code)]
 pub(crate) mod group {
-    use super::{A4, Axis, FastSeed, FilmFactors, LN_G_MIN, PairTerms};
+    use super::{A4, Axis, FastSeed, FilmFactors, LN_G_MIN, PairTerms, Wavelengths};
     use core::arch::x86_64::*;
 
     /// The cos θ₀ weights of one direction on the factor table, as f32 pairs for the 4 nodes
@@ -1009,6 +1005,75 @@ pub(crate) mod group {
         }
     }
 
+    /// The wavelengths clamped to the range (NaN as its start) as a vector.
+    #[inline(always)]
+    fn clamped(lam: &Wavelengths, w: A4) -> __m256d {
+        let (lo, hi) = lam.range_nm;
+        // SAFETY: compiled inside kd4 or kr4 (AVX2 + FMA).
+        unsafe {
+            let x = _mm256_setr_pd(w[0], w[1], w[2], w[3]);
+            let inside = _mm256_cmp_pd::<_CMP_GE_OQ>(x, _mm256_set1_pd(lo));
+            _mm256_blendv_pd(_mm256_set1_pd(lo), _mm256_min_pd(x, _mm256_set1_pd(hi)), inside)
+        }
+    }
+
+    /// The cubic λ weights of 4 wavelengths ([`Wavelengths::weights`]).
+    #[inline(always)]
+    fn lambda_cubic(lam: &Wavelengths, w: A4) -> ([usize; 4], [__m256d; 4]) {
+        cubic(&lam.axis, clamped(lam, w))
+    }
+
+    /// The linear λ weights of 4 wavelengths ([`Wavelengths::weights`]): nodes and the weights
+    /// of each and the next.
+    #[inline(always)]
+    fn lambda_linear(lam: &Wavelengths, w: A4) -> ([usize; 4], __m256d, __m256d) {
+        let u = position(&lam.axis, clamped(lam, w));
+        // SAFETY: compiled inside kd4 or kr4 (AVX2 + FMA).
+        unsafe {
+            let fl = _mm256_min_pd(_mm256_floor_pd(u), _mm256_set1_pd((lam.axis.n - 2) as f64));
+            let tl = _mm256_sub_pd(u, fl);
+            (indices(fl), _mm256_sub_pd(_mm256_set1_pd(1.0), tl), tl)
+        }
+    }
+
+    /// k_r(ωo) at 4 wavelengths from the factor table ([`FilmFactors::kr_at`], its sums in
+    /// another order), or `None` if a row falls outside the table (never, as built).
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) fn kr4(factors: &FilmFactors, (first, wc): (usize, A4), w: A4) -> Option<A4> {
+        let cn = factors.cos.n();
+        let (il, wl) = lambda_cubic(&factors.lambda, w);
+        let mut at = [0; 4];
+        for l in 0..4 {
+            at[l] = il[l] * cn + first;
+            if at[l] + 3 * cn + 4 > factors.kr.len() {
+                return None;
+            }
+        }
+        let p = factors.kr.as_ptr().cast::<f32>();
+        for &a in &at {
+            for r in 0..4 {
+                super::prefetch(p.wrapping_add(a + r * cn));
+            }
+        }
+        let wl = transpose(wl);
+        let wc = _mm_setr_ps(wc[0] as f32, wc[1] as f32, wc[2] as f32, wc[3] as f32);
+        let mut out = [0.0; 4];
+        for l in 0..4 {
+            let wl = lanes(wl[l]);
+            let mut acc = _mm_setzero_ps();
+            for (r, &w) in wl.iter().enumerate() {
+                // SAFETY: every row was checked above (4 f32 from at[l] + r·cn).
+                let x = unsafe { _mm_loadu_ps(p.add(at[l] + r * cn)) };
+                acc = _mm_fmadd_ps(_mm_set1_ps(w as f32), x, acc);
+            }
+            let d = _mm_mul_ps(acc, wc);
+            let d = _mm_add_ps(d, _mm_movehl_ps(d, d));
+            let kr = _mm_cvtss_f32(_mm_add_ss(d, _mm_movehdup_ps(d)));
+            out[l] = f64::from(kr).clamp(0.0, 1.0);
+        }
+        Some(out)
+    }
+
     /// f(l, v) = (ρ_dd + ρ_ud)·½ Σ_pol Φ_pol(l) Φ_pol(v) at 4 wavelengths (see the module
     /// docs), or `None` where a lane's series lies outside its table (the caller then takes
     /// the one-wavelength path).
@@ -1022,7 +1087,6 @@ pub(crate) mod group {
         w: A4,
     ) -> Option<A4> {
         let lam = &seed.lambda;
-        let (lo, hi) = lam.range_nm;
         let nl = lam.axis.n;
         let (sn, fnc, cn) = (seed.sqrt_a.n, seed.fresnel_cos.n, factors.cos.n());
         // The tables share the λ grid (one build); anything else takes the other path.
@@ -1034,21 +1098,8 @@ pub(crate) mod group {
         {
             return None;
         }
-        // The wavelengths clamped (NaN as the start), their cubic and linear weights.
-        let x = _mm256_setr_pd(w[0], w[1], w[2], w[3]);
-        let inside = _mm256_cmp_pd::<_CMP_GE_OQ>(x, _mm256_set1_pd(lo));
-        let x = _mm256_blendv_pd(
-            _mm256_set1_pd(lo),
-            _mm256_min_pd(x, _mm256_set1_pd(hi)),
-            inside,
-        );
-        let (il, wl) = cubic(&lam.axis, x);
-        let u = position(&lam.axis, x);
-        let fl = _mm256_min_pd(_mm256_floor_pd(u), _mm256_set1_pd((nl - 2) as f64));
-        let tl = _mm256_sub_pd(u, fl);
-        let ilin = indices(fl);
-        let one = _mm256_set1_pd(1.0);
-        let (w0, w1) = (_mm256_sub_pd(one, tl), tl);
+        let (il, wl) = lambda_cubic(lam, w);
+        let (ilin, w0, w1) = lambda_linear(lam, w);
         // k and ln k, linear between the nodes (ilin[l] + 1 < nl).
         let pl = &seed.per_lambda;
         let (a0, a1, a2, a3) = (pl[ilin[0]], pl[ilin[1]], pl[ilin[2]], pl[ilin[3]]);
