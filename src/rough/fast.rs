@@ -977,6 +977,66 @@ pub(crate) mod group {
         }
     }
 
+    /// eˣ of 4 lanes to a few ulp: x = n ln 2 + r with |r| ≤ ln 2/2 (ln 2 in two parts), e^r by
+    /// its Taylor series to r¹²/12! (truncation below 1.1e-16 relative), times 2ⁿ through the
+    /// exponent bits; 0 below −708 (e⁻⁷⁰⁸ ≈ 3e-308: no subnormal results), +∞ above 709 (a
+    /// ρ_dd there would overflow anyway), NaN as NaN.
+    #[inline(always)]
+    fn exp(x: __m256d) -> __m256d {
+        const LN2_HI: f64 = 0.693_147_180_369_123_8;
+        const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+        // SAFETY: compiled inside kd4 (AVX2 + FMA).
+        unsafe {
+            let clamped = _mm256_min_pd(
+                _mm256_max_pd(x, _mm256_set1_pd(-708.0)),
+                _mm256_set1_pd(709.0),
+            );
+            let n = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(
+                _mm256_mul_pd(clamped, _mm256_set1_pd(core::f64::consts::LOG2_E)),
+            );
+            let r = _mm256_fnmadd_pd(n, _mm256_set1_pd(LN2_HI), clamped);
+            let r = _mm256_fnmadd_pd(n, _mm256_set1_pd(LN2_LO), r);
+            // Horner from 1/12! down to 1.
+            let mut p = _mm256_set1_pd(1.0 / 479_001_600.0);
+            for c in [
+                1.0 / 39_916_800.0,
+                1.0 / 3_628_800.0,
+                1.0 / 362_880.0,
+                1.0 / 40_320.0,
+                1.0 / 5_040.0,
+                1.0 / 720.0,
+                1.0 / 120.0,
+                1.0 / 24.0,
+                1.0 / 6.0,
+                0.5,
+                1.0,
+                1.0,
+            ] {
+                p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(c));
+            }
+            // 2ⁿ for n in [−1022, 1023]: (n + 1023) << 52.
+            let bits = _mm256_slli_epi64::<52>(_mm256_add_epi64(
+                _mm256_cvtepi32_epi64(_mm256_cvtpd_epi32(n)),
+                _mm256_set1_epi64x(1023),
+            ));
+            let y = _mm256_mul_pd(p, _mm256_castsi256_pd(bits));
+            // Beyond the clamps: 0 below, +∞ above, NaN kept.
+            let below = _mm256_cmp_pd::<_CMP_LT_OQ>(x, _mm256_set1_pd(-708.0));
+            let above = _mm256_cmp_pd::<_CMP_GT_OQ>(x, _mm256_set1_pd(709.0));
+            let y = _mm256_andnot_pd(below, y);
+            let y = _mm256_blendv_pd(y, _mm256_set1_pd(f64::INFINITY), above);
+            let nan = _mm256_cmp_pd::<_CMP_UNORD_Q>(x, x);
+            _mm256_blendv_pd(y, x, nan)
+        }
+    }
+
+    /// [`exp`] of 4 lanes (for tests).
+    #[cfg(test)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) fn exp4(x: A4) -> A4 {
+        lanes(exp(_mm256_setr_pd(x[0], x[1], x[2], x[3])))
+    }
+
     /// Four f32 of `table` from `at` as f64.
     ///
     /// # Safety
@@ -1013,7 +1073,11 @@ pub(crate) mod group {
         unsafe {
             let x = _mm256_setr_pd(w[0], w[1], w[2], w[3]);
             let inside = _mm256_cmp_pd::<_CMP_GE_OQ>(x, _mm256_set1_pd(lo));
-            _mm256_blendv_pd(_mm256_set1_pd(lo), _mm256_min_pd(x, _mm256_set1_pd(hi)), inside)
+            _mm256_blendv_pd(
+                _mm256_set1_pd(lo),
+                _mm256_min_pd(x, _mm256_set1_pd(hi)),
+                inside,
+            )
         }
     }
 
@@ -1172,7 +1236,7 @@ pub(crate) mod group {
         let (w0, w1) = (lanes(w0), lanes(w1));
         let (k, rho_ud) = (lanes(k), seed.uniform_diffuse);
         let zero = _mm_setzero_ps();
-        let mut out = [0.0; 4];
+        let (mut ln_ds, mut fresnel, mut product) = ([0.0; 4], [0.0; 4], [0.0; 4]);
         for l in 0..4 {
             // SAFETY: `fits` checked every row of these stencils.
             let (ln_d, f0, f1, fl, fv) = unsafe {
@@ -1194,18 +1258,61 @@ pub(crate) mod group {
             // ½ (Φ_s(l) Φ_s(v) + Φ_p(l) Φ_p(v)), each Φ clamped at 0.
             let fold = |x: __m128| _mm_max_ps(_mm_add_ps(x, _mm_movehl_ps(x, x)), zero);
             let m = _mm_mul_pd(_mm_cvtps_pd(fold(fl)), _mm_cvtps_pd(fold(fv)));
-            let product = 0.5 * _mm_cvtsd_f64(_mm_add_sd(m, _mm_unpackhi_pd(m, m)));
-            let series = ln_d.exp();
-            let fresnel = w0[l] * f0 + w1[l] * f1;
-            let rho = if series.is_nan() || series <= 0.0 {
+            product[l] = 0.5 * _mm_cvtsd_f64(_mm_add_sd(m, _mm_unpackhi_pd(m, m)));
+            fresnel[l] = w0[l] * f0 + w1[l] * f1;
+            ln_ds[l] = ln_d;
+        }
+        let series = lanes(exp(_mm256_setr_pd(ln_ds[0], ln_ds[1], ln_ds[2], ln_ds[3])));
+        let mut out = [0.0; 4];
+        for l in 0..4 {
+            let s = series[l];
+            let rho = if s.is_nan() || s <= 0.0 {
                 0.0
             } else {
-                let r = p.front * k[l] * k[l] * series * fresnel.clamp(0.0, 1.0);
+                let r = p.front * k[l] * k[l] * s * fresnel[l].clamp(0.0, 1.0);
                 if r.is_finite() { r.max(0.0) } else { 0.0 }
             };
-            let x = (rho + rho_ud) * product;
+            let x = (rho + rho_ud) * product[l];
             out[l] = if x.is_finite() { x.max(0.0) } else { 0.0 };
         }
         Some(out)
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64", feature = "std"))]
+mod tests {
+    use super::group::exp4;
+
+    /// The 4-lane kernel's eˣ against the standard library's over the whole range ρ_dd's
+    /// series takes, and at its edges.
+    #[test]
+    #[allow(unsafe_code)]
+    fn the_vector_exp_is_within_a_few_ulp_of_std() {
+        // The kernel runs only on such CPUs (`Isa::detect`); so does this check.
+        if !(is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")) {
+            return;
+        }
+        let mut worst: f64 = 0.0;
+        for i in 0..=200_000 {
+            let x = -708.0 + 1417.0 * i as f64 / 200_000.0;
+            let xs = [x, -x.abs() * 0.001, x * 1e-9, 0.5 * x];
+            // SAFETY: the CPU has AVX2 and FMA (checked above).
+            let got = unsafe { exp4(xs) };
+            for (g, x) in got.iter().zip(xs) {
+                let want = x.exp();
+                worst = worst.max((g - want).abs() / want);
+            }
+        }
+        assert!(
+            worst <= 4.0 * f64::EPSILON,
+            "worst relative error {worst:e}"
+        );
+        // SAFETY: as above.
+        let edge = unsafe { exp4([-710.0, f64::NEG_INFINITY, 710.0, f64::NAN]) };
+        assert_eq!(edge[..3], [0.0, 0.0, f64::INFINITY]);
+        assert!(edge[3].is_nan());
+        let one = unsafe { exp4([0.0, -0.0, 1.0, -1.0]) };
+        assert_eq!(one[..2], [1.0, 1.0]);
+        assert!((one[2] - core::f64::consts::E).abs() <= 2.0 * f64::EPSILON * one[2]);
     }
 }
