@@ -518,17 +518,7 @@ impl HeTorranceFilm {
         let i = (x as usize).min(ALBEDO_NODES - 2);
         let t = x - i as f64;
         let at_cos = |v: &[f64; ALBEDO_NODES]| (1.0 - t) * v[i] + t * v[i + 1];
-        let lo = self.range_nm.0;
-        let last = self.coarse_kr.len() - 2;
-        let mut sum = 0.0;
-        for &w in hit.wavelengths_nm {
-            let x = (self.wavelength(w) - lo) * self.coarse_per_nm;
-            let j = (x as usize).min(last);
-            let s = (x - j as f64).clamp(0.0, 1.0);
-            let (a, b) = (&self.coarse_kr[j], &self.coarse_kr[j + 1]);
-            sum += (1.0 - s) * at_cos(a) + s * at_cos(b);
-        }
-        let mean = sum / hit.wavelengths_nm.len().max(1) as f64;
+        let mean = self.mean_coarse_kr(hit.wavelengths_nm, i, t);
         let albedo = at_cos(&self.diffuse_albedo);
         let p = mean / (mean + albedo.max(0.0));
         if mean > 0.0 && p.is_finite() {
@@ -536,6 +526,34 @@ impl HeTorranceFilm {
         } else {
             0.0
         }
+    }
+
+    /// The mean over the wavelengths of the coarse k_r table at cos node i + t (AVX2 4 at a
+    /// time where the CPU has it: the same bilinear values, summed in another order).
+    fn mean_coarse_kr(&self, ws: &[f64], i: usize, t: f64) -> f64 {
+        #[cfg(all(target_arch = "x86_64", feature = "std"))]
+        if let (true, Ok(w)) = (avx2(), <[f64; 4]>::try_from(ws)) {
+            let (range, per_nm) = (self.range_nm, self.coarse_per_nm);
+            // SAFETY: the CPU has AVX2 and FMA (`avx2`).
+            #[allow(unsafe_code)]
+            let mean =
+                unsafe { fast::group::bilinear_mean4(&self.coarse_kr, range, per_nm, (i, t), w) };
+            if let Some(m) = mean {
+                return m;
+            }
+        }
+        let lo = self.range_nm.0;
+        let last = self.coarse_kr.len() - 2;
+        let mut sum = 0.0;
+        for &w in ws {
+            let x = (self.wavelength(w) - lo) * self.coarse_per_nm;
+            let j = (x as usize).min(last);
+            let s = (x - j as f64).clamp(0.0, 1.0);
+            let (a, b) = (&self.coarse_kr[j], &self.coarse_kr[j + 1]);
+            let at_cos = |v: &[f64; ALBEDO_NODES]| (1.0 - t) * v[i] + t * v[i + 1];
+            sum += (1.0 - s) * at_cos(a) + s * at_cos(b);
+        }
+        sum / ws.len().max(1) as f64
     }
 
     /// The density per solid angle of the continuous lobe's sampler at ωi (without 1 − P_δ).

@@ -1030,6 +1030,50 @@ pub(crate) mod group {
         }
     }
 
+    /// The mean over 4 wavelengths of a table `rows[j][i]` bilinear in (j = (λ − lo)·per_nm,
+    /// i + t): λ clamped to [lo, hi] (NaN as lo), j to [0, rows.len() − 2], t ∈ [0, 1] and
+    /// i + 1 < N given. `None` for a table of fewer than 2 rows.
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) fn bilinear_mean4<const N: usize>(
+        rows: &[[f64; N]],
+        (lo, hi): (f64, f64),
+        per_nm: f64,
+        (i, t): (usize, f64),
+        w: A4,
+    ) -> Option<f64> {
+        if rows.len() < 2 || i + 1 >= N {
+            return None;
+        }
+        let x = _mm256_setr_pd(w[0], w[1], w[2], w[3]);
+        let inside = _mm256_cmp_pd::<_CMP_GE_OQ>(x, _mm256_set1_pd(lo));
+        let x = _mm256_blendv_pd(
+            _mm256_set1_pd(lo),
+            _mm256_min_pd(x, _mm256_set1_pd(hi)),
+            inside,
+        );
+        let u = _mm256_mul_pd(_mm256_sub_pd(x, _mm256_set1_pd(lo)), _mm256_set1_pd(per_nm));
+        let u = _mm256_max_pd(u, _mm256_setzero_pd());
+        let j = _mm256_min_pd(_mm256_floor_pd(u), _mm256_set1_pd((rows.len() - 2) as f64));
+        let s = _mm256_min_pd(_mm256_sub_pd(u, j), _mm256_set1_pd(1.0));
+        let j = indices(j);
+        // At each lane's two rows, the value at i + t.
+        let at = |r: &[f64; N]| (1.0 - t) * r[i] + t * r[i + 1];
+        let a = _mm256_setr_pd(
+            at(&rows[j[0]]),
+            at(&rows[j[1]]),
+            at(&rows[j[2]]),
+            at(&rows[j[3]]),
+        );
+        let b = _mm256_setr_pd(
+            at(&rows[j[0] + 1]),
+            at(&rows[j[1] + 1]),
+            at(&rows[j[2] + 1]),
+            at(&rows[j[3] + 1]),
+        );
+        let v = _mm256_fmadd_pd(s, _mm256_sub_pd(b, a), a);
+        Some(0.25 * hsum(v))
+    }
+
     /// [`exp`] of 4 lanes (for tests).
     #[cfg(test)]
     #[target_feature(enable = "avx2,fma")]
