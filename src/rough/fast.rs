@@ -1268,9 +1268,7 @@ pub(crate) mod group {
             for a in 0..4 {
                 let (pl, pv) = (light_at[l] + a * cn, view_at[l] + a * cn);
                 super::prefetch(fv.wrapping_add(pl));
-                super::prefetch(fv.wrapping_add(pl + 3));
                 super::prefetch(fv.wrapping_add(pv));
-                super::prefetch(fv.wrapping_add(pv + 3));
             }
         }
         // Per-lane weight vectors.
