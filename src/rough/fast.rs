@@ -311,7 +311,7 @@ impl FilmFactors {
         })
     }
 
-    /// The cos θ₀ weights of a direction (pass to [`FilmFactors::at`]).
+    /// The cos θ₀ weights of a direction (pass to [`FilmFactors::phi_at`] and [`FilmFactors::kr_at`]).
     #[inline(always)]
     pub(crate) fn cos_weights(&self, cos_theta: f64) -> (usize, [f64; 4]) {
         self.cos.cubic(unit_cos(cos_theta))
@@ -383,7 +383,7 @@ fn prefetch<T>(x: *const T) {
     let _ = x;
 }
 
-/// Σ_a wa[a] Σ_b wb[b] table[start + a·n + b] in f64 over R rows of 4 nodes `n` apart (0 if
+/// `Σ_a wa[a] Σ_b wb[b] table[start + a·n + b]` in f64 over R rows of 4 nodes `n` apart (0 if
 /// the stencil does not fit the table, which its clamped cells rule out).
 #[inline(always)]
 fn stencil<const R: usize>(
@@ -410,7 +410,7 @@ fn stencil<const R: usize>(
     acc
 }
 
-/// Σ_a wl[a] Σ_b wc[b] table[il·n + ic + a·n + b] in f32 (each product and sum rounded in this
+/// `Σ_a wl[a] Σ_b wc[b] table[il·n + ic + a·n + b]` in f32 (each product and sum rounded in this
 /// order) for the cubic stencil of cos weights `(ic, wc)` and λ weights `lw` on a table of `n`
 /// nodes per λ row (0 if it does not fit the table, which its clamped cells rule out).
 #[inline(always)]
@@ -846,7 +846,7 @@ pub(crate) struct PairTerms {
 /// cells of every table as 4-lane vectors (one lane per wavelength), the stencils as vector
 /// sums, for a direction pair whose λ-independent terms are shared ([`FastSeed::pair`] of a
 /// stack whose n₀/n_N does not depend on λ) and the film at its own thicknesses. The same
-/// formulas as [`FastSeed::rho_cells`], [`FastSeed::rho_dd_at`] and [`FilmFactors::at`]; the
+/// formulas as [`FastSeed::rho_cells`], [`FastSeed::rho_dd_at`] and [`FilmFactors::phi_at`]; the
 /// sums are in another order and with fused multiply-adds, so the values differ from theirs by
 /// rounding (tested to 1e-5 relative; the f32 factor sums round at ~1e-7).
 ///
@@ -937,7 +937,7 @@ pub(crate) mod group {
         unsafe { core::mem::transmute::<__m256d, A4>(x) }
     }
 
-    /// The 4×4 transpose: lane l of the result is [x[0][l], x[1][l], x[2][l], x[3][l]].
+    /// The 4×4 transpose: lane l of the result is `[x[0][l], x[1][l], x[2][l], x[3][l]]`.
     #[inline(always)]
     fn transpose([a, b, c, d]: [__m256d; 4]) -> [__m256d; 4] {
         // SAFETY: compiled inside kd4 (AVX2 + FMA).
@@ -963,7 +963,7 @@ pub(crate) mod group {
         }
     }
 
-    /// [Σ_b w[b]·r_a[b] for a in 0..4] (four dot products of rows with one weight vector).
+    /// `[Σ_b w[b]·r_a[b] for a in 0..4]` (four dot products of rows with one weight vector).
     #[inline(always)]
     fn dots([r0, r1, r2, r3]: [__m256d; 4], w: __m256d) -> __m256d {
         // SAFETY: compiled inside kd4 (AVX2 + FMA).
