@@ -337,22 +337,12 @@ impl HeTorranceFilm {
         };
         let light = fast::group::CosWeights::new(factors.cos_weights(cos_light));
         let view = fast::group::CosWeights::new(factors.cos_weights(cos_view));
-        let ws = hit.wavelengths_nm;
-        for (i, fs) in f.chunks_mut(4).enumerate() {
-            let group = &ws[4 * i..(4 * i + 4).min(ws.len())];
-            // A short last group repeats its last wavelength.
-            let w = core::array::from_fn(|l| group[l.min(group.len() - 1)]);
-            match fast::group::kd4(seed, factors, &pair, &light, &view, w) {
-                Some(r) => fs.copy_from_slice(&r[..fs.len()]),
-                None => {
-                    let one = Hit {
-                        wavelengths_nm: group,
-                        ..*hit
-                    };
-                    self.eval_fast(factors, &one, scale, cos_view, cos_light, cos_az, fs)
-                }
-            }
-        }
+        by_fours(
+            hit,
+            f,
+            |w| fast::group::kd4(seed, factors, &pair, &light, &view, w),
+            |one, fs| self.eval_fast(factors, one, scale, cos_view, cos_light, cos_az, fs),
+        );
     }
 
     /// The fast f.
@@ -436,8 +426,7 @@ impl HeTorranceFilm {
                             s.reciprocal_product(cos_light, cos_view).unpolarized()
                         })
                 };
-                let x = eta * product;
-                *o = if x.is_finite() { x.max(0.0) } else { 0.0 };
+                *o = fast::finite_nonneg(eta * product);
             }
         }
     }
@@ -470,22 +459,12 @@ impl HeTorranceFilm {
     #[target_feature(enable = "avx2,fma")]
     fn kr_fast_avx2(&self, factors: &FilmFactors, hit: &Hit<'_>, cos_view: f64, out: &mut [f64]) {
         let cw = factors.cos_weights(cos_view);
-        let ws = hit.wavelengths_nm;
-        for (i, os) in out.chunks_mut(4).enumerate() {
-            let group = &ws[4 * i..(4 * i + 4).min(ws.len())];
-            // A short last group repeats its last wavelength.
-            let w = core::array::from_fn(|l| group[l.min(group.len() - 1)]);
-            match fast::group::kr4(factors, cw, w) {
-                Some(r) => os.copy_from_slice(&r[..os.len()]),
-                None => {
-                    let one = Hit {
-                        wavelengths_nm: group,
-                        ..*hit
-                    };
-                    self.kr_fast(factors, &one, cos_view, os)
-                }
-            }
-        }
+        by_fours(
+            hit,
+            out,
+            |w| fast::group::kr4(factors, cw, w),
+            |one, os| self.kr_fast(factors, one, cos_view, os),
+        );
     }
 
     /// k_r(ωo) per wavelength from the factor tables.
@@ -517,9 +496,8 @@ impl HeTorranceFilm {
         let x = cos_view.clamp(0.0, 1.0) * (ALBEDO_NODES - 1) as f64;
         let i = (x as usize).min(ALBEDO_NODES - 2);
         let t = x - i as f64;
-        let at_cos = |v: &[f64; ALBEDO_NODES]| (1.0 - t) * v[i] + t * v[i + 1];
         let mean = self.mean_coarse_kr(hit.wavelengths_nm, i, t);
-        let albedo = at_cos(&self.diffuse_albedo);
+        let albedo = at_cos(&self.diffuse_albedo, i, t);
         let p = mean / (mean + albedo.max(0.0));
         if mean > 0.0 && p.is_finite() {
             p.clamp(P_DELTA_RANGE.0, P_DELTA_RANGE.1)
@@ -550,8 +528,7 @@ impl HeTorranceFilm {
             let j = (x as usize).min(last);
             let s = (x - j as f64).clamp(0.0, 1.0);
             let (a, b) = (&self.coarse_kr[j], &self.coarse_kr[j + 1]);
-            let at_cos = |v: &[f64; ALBEDO_NODES]| (1.0 - t) * v[i] + t * v[i + 1];
-            sum += (1.0 - s) * at_cos(a) + s * at_cos(b);
+            sum += (1.0 - s) * at_cos(a, i, t) + s * at_cos(b, i, t);
         }
         sum / ws.len().max(1) as f64
     }
@@ -612,6 +589,40 @@ impl HeTorranceFilm {
 #[inline]
 fn avx2() -> bool {
     crate::kernel::Isa::detect() != crate::kernel::Isa::Portable
+}
+
+/// The hit's wavelengths in groups of 4 through `kernel` (a short last group repeats its last
+/// wavelength), each group it declines (`None`) through `fallback` as a hit of its own;
+/// `out` holds one value per wavelength.
+#[cfg(all(target_arch = "x86_64", feature = "std"))]
+#[inline(always)]
+fn by_fours(
+    hit: &Hit<'_>,
+    out: &mut [f64],
+    mut kernel: impl FnMut([f64; 4]) -> Option<[f64; 4]>,
+    mut fallback: impl FnMut(&Hit<'_>, &mut [f64]),
+) {
+    let ws = hit.wavelengths_nm;
+    for (i, os) in out.chunks_mut(4).enumerate() {
+        let group = &ws[4 * i..(4 * i + 4).min(ws.len())];
+        let w = core::array::from_fn(|l| group[l.min(group.len() - 1)]);
+        match kernel(w) {
+            Some(r) => os.copy_from_slice(&r[..os.len()]),
+            None => fallback(
+                &Hit {
+                    wavelengths_nm: group,
+                    ..*hit
+                },
+                os,
+            ),
+        }
+    }
+}
+
+/// A table over the ALBEDO_NODES cos θo nodes at node i + t, linear between nodes i and i + 1.
+#[inline(always)]
+fn at_cos(v: &[f64; ALBEDO_NODES], i: usize, t: f64) -> f64 {
+    (1.0 - t) * v[i] + t * v[i + 1]
 }
 
 /// The cos θo of node i of the P_δ estimates (0.02 at the first: the albedo quadrature's

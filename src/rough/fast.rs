@@ -792,13 +792,9 @@ impl FastSeed {
             Ok((start, wi, wj)) => stencil(&self.series, start, self.sqrt_a.n, wi, wj).exp(),
             Err((ln_g, y)) => directional_diffuse_series(ln_g.exp(), y * y),
         };
-        if series.is_nan() || series <= 0.0 {
-            return 0.0;
-        }
         let (start, wl, wc) = c.fresnel;
         let f = stencil(&self.fresnel, start, self.fresnel_cos.n, wl, wc);
-        let rho = c.front_k2 * series * f.clamp(0.0, 1.0);
-        if rho.is_finite() { rho.max(0.0) } else { 0.0 }
+        rho_of(c.front_k2, series, f)
     }
 
     /// η_d²(l, v, φ) = ρ_dd + ρ_ud at one wavelength, for light and view cosines in the ambient
@@ -817,6 +813,22 @@ impl FastSeed {
             .map_or(0.0, |p| self.rho_dd_at(&self.rho_cells(&p, &lw)));
         rho + self.uniform_diffuse
     }
+}
+
+/// ρ_dd = p.front·k² · D · |F(θ_b)|² from its pieces (the Fresnel sum clamped to [0, 1]); 0 where
+/// the series D is NaN or ≤ 0, and finite and ≥ 0 ([`finite_nonneg`]).
+#[inline(always)]
+fn rho_of(front_k2: f64, series: f64, fresnel: f64) -> f64 {
+    if series.is_nan() || series <= 0.0 {
+        return 0.0;
+    }
+    finite_nonneg(front_k2 * series * fresnel.clamp(0.0, 1.0))
+}
+
+/// x where it is finite, at least 0; else 0 (the fast mode's output policy).
+#[inline(always)]
+pub(crate) fn finite_nonneg(x: f64) -> f64 {
+    if x.is_finite() { x.max(0.0) } else { 0.0 }
 }
 
 /// The series table's first node and weights in (ln g, √A).
@@ -880,10 +892,18 @@ pub(crate) mod group {
         }
     }
 
-    /// 4-point Lagrange weights and first nodes of 4 positions (clamped as [`Axis::cubic`]).
+    /// The first nodes and 4-point Lagrange weights of 4 lanes.
+    type Cubic4 = ([usize; 4], [__m256d; 4]);
+
+    /// 4-point Lagrange weights and first nodes of 4 coordinates (clamped as [`Axis::cubic`]).
     #[inline(always)]
-    fn cubic(a: &Axis, x: __m256d) -> ([usize; 4], [__m256d; 4]) {
-        let u = position(a, x);
+    fn cubic(a: &Axis, x: __m256d) -> Cubic4 {
+        cubic_at(a, position(a, x))
+    }
+
+    /// [`cubic`] at positions u from [`position`].
+    #[inline(always)]
+    fn cubic_at(a: &Axis, u: __m256d) -> Cubic4 {
         // SAFETY: compiled inside kd4 (AVX2 + FMA; see the module docs).
         unsafe {
             let base = _mm256_min_pd(
@@ -1044,13 +1064,7 @@ pub(crate) mod group {
         if rows.len() < 2 || i + 1 >= N {
             return None;
         }
-        let x = _mm256_setr_pd(w[0], w[1], w[2], w[3]);
-        let inside = _mm256_cmp_pd::<_CMP_GE_OQ>(x, _mm256_set1_pd(lo));
-        let x = _mm256_blendv_pd(
-            _mm256_set1_pd(lo),
-            _mm256_min_pd(x, _mm256_set1_pd(hi)),
-            inside,
-        );
+        let x = clamped((lo, hi), w);
         let u = _mm256_mul_pd(_mm256_sub_pd(x, _mm256_set1_pd(lo)), _mm256_set1_pd(per_nm));
         let u = _mm256_max_pd(u, _mm256_setzero_pd());
         let j = _mm256_min_pd(_mm256_floor_pd(u), _mm256_set1_pd((rows.len() - 2) as f64));
@@ -1109,11 +1123,11 @@ pub(crate) mod group {
         }
     }
 
-    /// The wavelengths clamped to the range (NaN as its start) as a vector.
+    /// The wavelengths clamped to [lo, hi] (NaN as lo, as [`super::clamp_wavelength`]) as a
+    /// vector.
     #[inline(always)]
-    fn clamped(lam: &Wavelengths, w: A4) -> __m256d {
-        let (lo, hi) = lam.range_nm;
-        // SAFETY: compiled inside kd4 or kr4 (AVX2 + FMA).
+    fn clamped((lo, hi): (f64, f64), w: A4) -> __m256d {
+        // SAFETY: compiled inside kd4, kr4 or bilinear_mean4 (AVX2 + FMA).
         unsafe {
             let x = _mm256_setr_pd(w[0], w[1], w[2], w[3]);
             let inside = _mm256_cmp_pd::<_CMP_GE_OQ>(x, _mm256_set1_pd(lo));
@@ -1125,22 +1139,17 @@ pub(crate) mod group {
         }
     }
 
-    /// The cubic λ weights of 4 wavelengths ([`Wavelengths::weights`]).
+    /// The λ weights of 4 wavelengths ([`Wavelengths::weights`]): the cubic nodes and weights,
+    /// and the linear nodes with the weights of each and the next.
     #[inline(always)]
-    fn lambda_cubic(lam: &Wavelengths, w: A4) -> ([usize; 4], [__m256d; 4]) {
-        cubic(&lam.axis, clamped(lam, w))
-    }
-
-    /// The linear λ weights of 4 wavelengths ([`Wavelengths::weights`]): nodes and the weights
-    /// of each and the next.
-    #[inline(always)]
-    fn lambda_linear(lam: &Wavelengths, w: A4) -> ([usize; 4], __m256d, __m256d) {
-        let u = position(&lam.axis, clamped(lam, w));
+    fn lambda4(lam: &Wavelengths, w: A4) -> (Cubic4, ([usize; 4], __m256d, __m256d)) {
+        let u = position(&lam.axis, clamped(lam.range_nm, w));
         // SAFETY: compiled inside kd4 or kr4 (AVX2 + FMA).
         unsafe {
             let fl = _mm256_min_pd(_mm256_floor_pd(u), _mm256_set1_pd((lam.axis.n - 2) as f64));
             let tl = _mm256_sub_pd(u, fl);
-            (indices(fl), _mm256_sub_pd(_mm256_set1_pd(1.0), tl), tl)
+            let linear = (indices(fl), _mm256_sub_pd(_mm256_set1_pd(1.0), tl), tl);
+            (cubic_at(&lam.axis, u), linear)
         }
     }
 
@@ -1149,7 +1158,7 @@ pub(crate) mod group {
     #[target_feature(enable = "avx2,fma")]
     pub(crate) fn kr4(factors: &FilmFactors, (first, wc): (usize, A4), w: A4) -> Option<A4> {
         let cn = factors.cos.n();
-        let (il, wl) = lambda_cubic(&factors.lambda, w);
+        let ((il, wl), _) = lambda4(&factors.lambda, w);
         let mut at = [0; 4];
         for l in 0..4 {
             at[l] = il[l] * cn + first;
@@ -1195,19 +1204,13 @@ pub(crate) mod group {
         w: A4,
     ) -> Option<A4> {
         let lam = &seed.lambda;
-        let nl = lam.axis.n;
         let (sn, fnc, cn) = (seed.sqrt_a.n, seed.fresnel_cos.n, factors.cos.n());
-        // The tables share the λ grid (one build); anything else takes the other path.
-        if factors.lambda != *lam
-            || factors.phi.len() != nl * cn
-            || seed.fresnel.len() != nl * fnc
-            || seed.series.len() != seed.ln_g.n * sn
-            || seed.per_lambda.len() != nl
-        {
+        // The tables share the λ grid (one build); anything else takes the other path. (Every
+        // row read below is checked against its table's length: `fits`.)
+        if factors.lambda != *lam || seed.per_lambda.len() != lam.axis.n {
             return None;
         }
-        let (il, wl) = lambda_cubic(lam, w);
-        let (ilin, w0, w1) = lambda_linear(lam, w);
+        let ((il, wl), (ilin, w0, w1)) = lambda4(lam, w);
         // k and ln k, linear between the nodes (ilin[l] + 1 < nl).
         let pl = &seed.per_lambda;
         let (a0, a1, a2, a3) = (pl[ilin[0]], pl[ilin[1]], pl[ilin[2]], pl[ilin[3]]);
@@ -1307,15 +1310,8 @@ pub(crate) mod group {
         let series = lanes(exp(_mm256_setr_pd(ln_ds[0], ln_ds[1], ln_ds[2], ln_ds[3])));
         let mut out = [0.0; 4];
         for l in 0..4 {
-            let s = series[l];
-            let rho = if s.is_nan() || s <= 0.0 {
-                0.0
-            } else {
-                let r = p.front * k[l] * k[l] * s * fresnel[l].clamp(0.0, 1.0);
-                if r.is_finite() { r.max(0.0) } else { 0.0 }
-            };
-            let x = (rho + rho_ud) * product[l];
-            out[l] = if x.is_finite() { x.max(0.0) } else { 0.0 };
+            let rho = super::rho_of(p.front * k[l] * k[l], series[l], fresnel[l]);
+            out[l] = super::finite_nonneg((rho + rho_ud) * product[l]);
         }
         Some(out)
     }
